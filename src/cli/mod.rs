@@ -1,0 +1,101 @@
+//! The clap front end of the `enap` binary. No logic lives here: each command parses its
+//! arguments, calls the library, and prints.
+//!
+//! Exit codes: 0 success, 1 a property is violated or `equiv` found a difference, 2 bad input.
+
+use std::fmt;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+pub mod bench;
+pub mod check;
+pub mod convert;
+pub mod equiv;
+pub mod info;
+pub mod learn;
+pub mod minimize;
+pub mod random;
+pub mod run;
+
+/// enap: learn automata and prove things about them.
+#[derive(Debug, Parser)]
+#[command(name = "enap", version, about, long_about = None, propagate_version = true)]
+pub struct Cli {
+    /// The command to run.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The top-level commands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Learn a model (active: from a black box; pmm/alergia: from trajectories).
+    #[command(subcommand)]
+    Learn(learn::LearnCommand),
+    /// Check LTL, LTLf and probabilistic properties of a model.
+    Check(check::Args),
+    /// Convert a model between DOT, JSON and PRISM.
+    Convert(convert::Args),
+    /// Print what a model is: type, states, inputs, outputs, minimal, complete, deterministic.
+    Info(info::Args),
+    /// Decide whether two models are equivalent; print a shortest separating word if not.
+    Equiv(equiv::Args),
+    /// Minimise a deterministic model.
+    Minimize(minimize::Args),
+    /// Generate a seeded random model.
+    Random(random::Args),
+    /// Run a model on an input word (e.g. a PMM as a reactive controller).
+    #[command(subcommand)]
+    Run(run::RunCommand),
+    /// Benchmarks: learning suites, PMM recovery, probabilistic engines.
+    #[command(subcommand)]
+    Bench(bench::BenchCommand),
+}
+
+/// Runs a parsed command line.
+pub fn run(cli: Cli) -> Result<ExitCode, CliError> {
+    match cli.command {
+        Command::Learn(c) => learn::run(c),
+        Command::Check(a) => check::run(a),
+        Command::Convert(a) => convert::run(a),
+        Command::Info(a) => info::run(a),
+        Command::Equiv(a) => equiv::run(a),
+        Command::Minimize(a) => minimize::run(a),
+        Command::Random(a) => random::run(a),
+        Command::Run(c) => run::run(c),
+        Command::Bench(c) => bench::run(c),
+    }
+}
+
+/// An error that ends a command, with the exit code it maps to.
+#[derive(Debug)]
+pub struct CliError {
+    message: String,
+    code: u8,
+}
+
+impl CliError {
+    /// Bad input (file, syntax, arguments): exit code 2.
+    pub fn bad_input(message: impl fmt::Display) -> Self {
+        Self { message: message.to_string(), code: 2 }
+    }
+
+    /// A failure that is not the user's input (I/O while writing, internal): exit code 3.
+    pub fn failure(message: impl fmt::Display) -> Self {
+        Self { message: message.to_string(), code: 3 }
+    }
+
+    /// The process exit code for this error.
+    pub fn exit_code(&self) -> u8 {
+        self.code
+    }
+}
+
+impl fmt::Display for CliError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.message)
+    }
+}
+
+impl std::error::Error for CliError {}

@@ -1,0 +1,18 @@
+//! Active learning of deterministic machines, and the learners for probabilistic ones.
+//!
+//! The pieces, LearnLib-style:
+//! - [`Sul`]: the system under learning (reset with `pre`, then `step` inputs).
+//! - [`MembershipOracle`]: answers output queries over input *indices*; decorators add a
+//!   cache and counters around it.
+//! - [`EquivalenceOracle`]: looks for a word on which a hypothesis and the system differ.
+//! - [`Learner`]: `start` / `refine(counterexample)` / `hypothesis`. Oracles are passed to
+//!   each call rather than owned, so one system and cache serve learner and tester alike.
+//!
+//! Output convention: the answer to a word `w` is the output observed after each of its
+//! symbols (`w.len()` outputs). A Mealy machine emits the transition output; a Moore machine
+//! or DFA "emits" the output of the state it enters. The output of the empty word (the
+//! initial state's, for Moore/DFA) is [`MembershipOracle::initial_output`].
+
+mod traits;
+
+pub use traits::{Counterexample, EquivalenceOracle, Learner, MembershipOracle, OracleError, Sul, SulError};

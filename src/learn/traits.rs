@@ -1,0 +1,169 @@
+//! The query and learner traits.
+
+use std::fmt;
+
+use crate::automata::{Symbol, SymbolIdx};
+
+/// The system under learning (`#[doc(alias = "SystemUnderLearning")]`): reset, then step.
+///
+/// Implement `pre` (reset to the initial state), `step`, and for Moore/DFA systems
+/// `initial_output`. `post` is called after each query for cleanup.
+#[doc(alias = "SystemUnderLearning")]
+pub trait Sul {
+    /// Input symbol type.
+    type Input: Symbol;
+    /// Output symbol type.
+    type Output: Symbol;
+    /// Resets the system to its initial state.
+    fn pre(&mut self);
+    /// Cleans up after a query (default: nothing).
+    fn post(&mut self) {}
+    /// Feeds one input and returns the output observed.
+    fn step(&mut self, input: &Self::Input) -> Result<Self::Output, SulError>;
+    /// The output of the current state before any input (Moore/DFA); `None` for Mealy systems.
+    /// Called right after `pre`.
+    fn initial_output(&mut self) -> Result<Option<Self::Output>, SulError> {
+        Ok(None)
+    }
+}
+
+/// The system could not answer a step.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct SulError {
+    message: String,
+}
+
+impl SulError {
+    /// An error with a message saying what went wrong.
+    pub fn new(message: impl Into<String>) -> Self {
+        Self { message: message.into() }
+    }
+}
+
+impl fmt::Display for SulError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.message)
+    }
+}
+
+impl std::error::Error for SulError {}
+
+/// Answers output queries over words of input indices.
+///
+/// Batch-first: [`MembershipOracle::answer`] takes many words; [`MembershipOracle::answer_one`]
+/// is the single-query shortcut. The answer to `w` has `w.len()` outputs (see the module docs).
+pub trait MembershipOracle {
+    /// Output symbol type.
+    type Output: Symbol;
+    /// The outputs after each symbol of each word.
+    fn answer(&mut self, words: &[&[SymbolIdx]]) -> Result<Vec<Vec<Self::Output>>, OracleError>;
+    /// The outputs after each symbol of one word.
+    fn answer_one(&mut self, word: &[SymbolIdx]) -> Result<Vec<Self::Output>, OracleError> {
+        Ok(self.answer(&[word])?.pop().expect("one answer per query"))
+    }
+    /// The output of the empty word (Moore/DFA: the initial state's output; Mealy: `None`).
+    fn initial_output(&mut self) -> Result<Option<Self::Output>, OracleError>;
+}
+
+impl<M: MembershipOracle + ?Sized> MembershipOracle for &mut M {
+    type Output = M::Output;
+    fn answer(&mut self, words: &[&[SymbolIdx]]) -> Result<Vec<Vec<Self::Output>>, OracleError> {
+        (**self).answer(words)
+    }
+    fn answer_one(&mut self, word: &[SymbolIdx]) -> Result<Vec<Self::Output>, OracleError> {
+        (**self).answer_one(word)
+    }
+    fn initial_output(&mut self) -> Result<Option<Self::Output>, OracleError> {
+        (**self).initial_output()
+    }
+}
+
+/// A word on which the hypothesis and the system differ, with the system's outputs.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Counterexample<O> {
+    /// The input word (indices into the learner's input alphabet).
+    pub input: Vec<SymbolIdx>,
+    /// The system's output after each input symbol.
+    pub output: Vec<O>,
+}
+
+/// Searches for a counterexample to a hypothesis.
+///
+/// CAVEAT (as in LearnLib): `Ok(None)` means this oracle found no counterexample, not that
+/// none exists — unless the oracle is exact (the perfect oracle, or W/Wp with a correct bound
+/// on the number of states).
+pub trait EquivalenceOracle<H> {
+    /// Output symbol type of the system.
+    type Output: Symbol;
+    /// Looks for a word on which `hypothesis` and the system differ, querying the system
+    /// through `system`.
+    fn find_counterexample(
+        &mut self,
+        hypothesis: &H,
+        system: &mut dyn MembershipOracle<Output = Self::Output>,
+    ) -> Result<Option<Counterexample<Self::Output>>, OracleError>;
+}
+
+/// A learning algorithm: start, refine with counterexamples, read the hypothesis.
+///
+/// The experiment loop lives outside the learner: start, then repeat {hypothesis → find a
+/// counterexample → refine} until the equivalence oracle finds none.
+pub trait Learner {
+    /// The model type learned (`Dfa`, `Mealy` or `Moore`).
+    type Hypothesis;
+    /// Output symbol type of the system.
+    type Output: Symbol;
+    /// Builds the first hypothesis.
+    fn start(&mut self, oracle: &mut dyn MembershipOracle<Output = Self::Output>) -> Result<(), OracleError>;
+    /// Refines with a counterexample; returns whether the hypothesis changed.
+    fn refine(
+        &mut self,
+        counterexample: &Counterexample<Self::Output>,
+        oracle: &mut dyn MembershipOracle<Output = Self::Output>,
+    ) -> Result<bool, OracleError>;
+    /// The current hypothesis (valid until the next `refine`).
+    fn hypothesis(&self) -> &Self::Hypothesis;
+}
+
+/// A query could not be answered.
+#[derive(Clone, Debug)]
+#[non_exhaustive]
+pub enum OracleError {
+    /// The system gave two different answers to the same word: it is not deterministic.
+    NonDeterministic {
+        /// The input word (symbols, debug form).
+        input: Vec<String>,
+        /// The first answer seen.
+        first: Vec<String>,
+        /// The conflicting answer.
+        second: Vec<String>,
+    },
+    /// The system failed.
+    Sul(SulError),
+    /// Anything else.
+    Other(String),
+}
+
+impl fmt::Display for OracleError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            OracleError::NonDeterministic { input, first, second } => write!(
+                f,
+                "the system is not deterministic: input [{}] gave [{}] and later [{}]",
+                input.join(", "),
+                first.join(", "),
+                second.join(", ")
+            ),
+            OracleError::Sul(e) => write!(f, "the system failed: {e}"),
+            OracleError::Other(m) => f.write_str(m),
+        }
+    }
+}
+
+impl std::error::Error for OracleError {}
+
+impl From<SulError> for OracleError {
+    fn from(e: SulError) -> Self {
+        OracleError::Sul(e)
+    }
+}

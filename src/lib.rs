@@ -1,0 +1,7 @@
+//! enap learns automata and proves things about them.
+#![warn(missing_docs)]
+
+pub mod automata;
+pub mod cli;
+pub mod io;
+pub mod learn;
