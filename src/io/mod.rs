@@ -8,6 +8,8 @@ use std::path::{Path, PathBuf};
 
 use crate::automata::{Dfa, MachineKind, Mealy, Moore, Pmm};
 
+pub mod dataset;
+
 /// A model of any kind, as read from a file.
 #[derive(Clone, Debug, PartialEq)]
 pub enum AnyModel {

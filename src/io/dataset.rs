@@ -1,0 +1,956 @@
+//! Trajectory datasets: recorded episodes of (input symbol, continuous action) steps.
+//!
+//! Use this module to load demonstrations for the extended L* ([`crate::learn::extended`]) and
+//! the passive learners. Two file formats are read (see `DESIGN.md`):
+//!
+//! - **JSON Lines** (`.jsonl`, `.ndjson`, `.json`): one episode per line,
+//!   `{"id": "ep0", "steps": [{"input": "c0", "action": [0.0, 1.0]}, ...]}`. A step may carry
+//!   `"features"` instead of `"input"` (to be symbolized later) and an `"embedding"` (a history
+//!   embedding computed elsewhere). Python's `json.dumps` writes `NaN`/`Infinity` literally; they
+//!   are read so that the error can name the step.
+//! - **NumPy `.npz`**: flat arrays over all N steps: `actions` [N, d], `inputs` [N] integer symbol
+//!   ids (optional `input_names` [K] strings) or `features` [N, f], optional `embeddings` [N, e],
+//!   and `episode_starts` [E] (index of each episode's first step). Without `input_names` a
+//!   symbol id `k` is named `"k"`.
+//!
+//! The [`Dataset`] is stored column-wise (one flat array per field, episodes as offsets), so a
+//! million steps cost a few flat allocations. Build one in code with [`Dataset::from_episodes`]
+//! (row form, validated like a file) or [`Dataset::from_columns`].
+//!
+//! Every validation error is an [`IoError`] naming the file and, with [`Location::Episode`], the
+//! episode (its id) and step: non-finite numbers, ragged dimensions, unknown symbols, empty
+//! episodes, missing fields, an empty dataset.
+
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::io::{BufWriter, Read, Write};
+use std::path::{Path, PathBuf};
+
+use serde::Deserialize;
+
+use super::{IoError, Location};
+use crate::automata::{Alphabet, SymbolIdx};
+
+/// One step of an episode in row form (see [`Dataset::from_episodes`]).
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct Step {
+    /// The input symbol observed at this step (`None` when only features are given).
+    pub input: Option<String>,
+    /// The continuous action taken.
+    pub action: Vec<f64>,
+    /// Raw features, to be symbolized.
+    pub features: Option<Vec<f64>>,
+    /// A history embedding computed elsewhere (of the history up to and including this step).
+    pub embedding: Option<Vec<f32>>,
+}
+
+/// One episode in row form.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct Episode {
+    /// Episode id (as written in the file; the index for `.npz`).
+    pub id: String,
+    /// The steps, in time order.
+    pub steps: Vec<Step>,
+}
+
+/// A dense row-major matrix of `rows × dim` values.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct Columns<T> {
+    /// Number of values per row.
+    pub dim: usize,
+    /// `rows * dim` values, row after row.
+    pub data: Vec<T>,
+}
+
+impl<T> Columns<T> {
+    /// Row `r`.
+    #[inline]
+    pub fn row(&self, r: usize) -> &[T] {
+        &self.data[r * self.dim..(r + 1) * self.dim]
+    }
+}
+
+/// A trajectory dataset, stored column-wise over all steps of all episodes.
+///
+/// Steps are numbered globally (`0..num_steps()`, episode after episode); episode `e` owns the
+/// rows [`Dataset::episode_range`]`(e)`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Dataset {
+    source: PathBuf,
+    inputs: Alphabet<String>,
+    episode_ids: Vec<String>,
+    offsets: Vec<usize>,
+    actions: Columns<f64>,
+    symbols: Option<Vec<SymbolIdx>>,
+    features: Option<Columns<f64>>,
+    embeddings: Option<Columns<f32>>,
+}
+
+/// A view of one episode of a [`Dataset`].
+#[derive(Clone, Copy, Debug)]
+pub struct EpisodeRef<'a> {
+    data: &'a Dataset,
+    index: usize,
+}
+
+impl<'a> EpisodeRef<'a> {
+    /// Episode index in the dataset.
+    pub fn index(&self) -> usize {
+        self.index
+    }
+    /// Episode id.
+    pub fn id(&self) -> &'a str {
+        &self.data.episode_ids[self.index]
+    }
+    /// Global step rows of this episode.
+    pub fn rows(&self) -> std::ops::Range<usize> {
+        self.data.episode_range(self.index)
+    }
+    /// Number of steps.
+    pub fn len(&self) -> usize {
+        self.rows().len()
+    }
+    /// Whether the episode has no steps (never true for a validated dataset).
+    pub fn is_empty(&self) -> bool {
+        self.rows().is_empty()
+    }
+    /// The input symbols of the episode, if the dataset has symbols.
+    pub fn symbols(&self) -> Option<&'a [SymbolIdx]> {
+        self.data.symbols.as_deref().map(|s| &s[self.rows()])
+    }
+    /// The action of step `t` of this episode.
+    pub fn action(&self, t: usize) -> &'a [f64] {
+        self.data.action(self.rows().start + t)
+    }
+}
+
+fn err_at(path: &Path, episode: &str, step: Option<usize>, message: impl Into<String>) -> IoError {
+    IoError::new(path, Location::Episode { episode: episode.to_string(), step }, message)
+}
+
+impl Dataset {
+    /// Reads a dataset, choosing the format by extension: `.npz` is NumPy, anything else JSON Lines.
+    pub fn read(path: impl AsRef<Path>) -> Result<Self, IoError> {
+        let path = path.as_ref();
+        match path.extension().and_then(|e| e.to_str()) {
+            Some(e) if e.eq_ignore_ascii_case("npz") => read_npz(path),
+            _ => read_jsonl(path),
+        }
+    }
+
+    /// Builds a dataset from episodes in row form, validating it as if read from `source`
+    /// (the name used in error messages).
+    pub fn from_episodes(episodes: Vec<Episode>, source: impl AsRef<Path>) -> Result<Self, IoError> {
+        let path = source.as_ref();
+        let mut b = ColumnBuilder::new(path);
+        for ep in episodes {
+            b.begin_episode(ep.id)?;
+            for (t, s) in ep.steps.into_iter().enumerate() {
+                b.push_step(t, s.input.as_deref(), &s.action, s.features.as_deref(), s.embedding.as_deref())?;
+            }
+            b.end_episode()?;
+        }
+        b.finish()
+    }
+
+    /// Builds a dataset from columns: `offsets` has one entry per episode plus the total step
+    /// count (`offsets[e]..offsets[e+1]` are episode `e`'s rows); `symbols` index `inputs`.
+    /// Validated like a file read from `source`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn from_columns(
+        source: impl AsRef<Path>,
+        inputs: Alphabet<String>,
+        episode_ids: Vec<String>,
+        offsets: Vec<usize>,
+        actions: Columns<f64>,
+        symbols: Option<Vec<SymbolIdx>>,
+        features: Option<Columns<f64>>,
+        embeddings: Option<Columns<f32>>,
+    ) -> Result<Self, IoError> {
+        let path = source.as_ref().to_path_buf();
+        let file_err = |m: String| IoError::new(&path, Location::File, m);
+        if episode_ids.is_empty() {
+            return Err(file_err("dataset has no episodes".into()));
+        }
+        if offsets.len() != episode_ids.len() + 1 || offsets[0] != 0 {
+            return Err(file_err(format!(
+                "episode offsets must start at 0 and have {} entries, found {}",
+                episode_ids.len() + 1,
+                offsets.len()
+            )));
+        }
+        let n = *offsets.last().unwrap_or(&0);
+        for e in 0..episode_ids.len() {
+            if offsets[e + 1] <= offsets[e] {
+                if offsets[e + 1] < offsets[e] {
+                    return Err(file_err(format!("episode offsets decrease at episode {e}")));
+                }
+                return Err(err_at(&path, &episode_ids[e], None, "episode has no steps"));
+            }
+        }
+        let check_len = |what: &str, len: usize, dim: usize| {
+            if len != n * dim {
+                Err(file_err(format!("{what} has {len} values, expected {n} steps × {dim}")))
+            } else {
+                Ok(())
+            }
+        };
+        check_len("actions", actions.data.len(), actions.dim)?;
+        if let Some(f) = &features {
+            check_len("features", f.data.len(), f.dim)?;
+        }
+        if let Some(f) = &embeddings {
+            check_len("embeddings", f.data.len(), f.dim)?;
+        }
+        if symbols.is_none() && features.is_none() {
+            return Err(file_err("dataset has neither input symbols nor features".into()));
+        }
+        let ds = Self { source: path, inputs, episode_ids, offsets, actions, symbols, features, embeddings };
+        ds.validate_values()?;
+        Ok(ds)
+    }
+
+    fn validate_values(&self) -> Result<(), IoError> {
+        let find_bad = |cols: &Columns<f64>| cols.data.iter().position(|x| !x.is_finite());
+        let report = |what: &str, pos: usize, dim: usize| {
+            let row = pos / dim.max(1);
+            let (e, t) = self.locate(row);
+            err_at(
+                &self.source,
+                &self.episode_ids[e],
+                Some(t),
+                format!("{what}[{}] is not a finite number", pos % dim.max(1)),
+            )
+        };
+        if let Some(p) = find_bad(&self.actions) {
+            return Err(report("action", p, self.actions.dim));
+        }
+        if let Some(f) = &self.features {
+            if let Some(p) = find_bad(f) {
+                return Err(report("features", p, f.dim));
+            }
+        }
+        if let Some(f) = &self.embeddings {
+            if let Some(p) = f.data.iter().position(|x| !x.is_finite()) {
+                return Err(report("embedding", p, f.dim));
+            }
+        }
+        if let Some(s) = &self.symbols {
+            if let Some(p) = s.iter().position(|x| x.index() >= self.inputs.len()) {
+                let (e, t) = self.locate(p);
+                return Err(err_at(
+                    &self.source,
+                    &self.episode_ids[e],
+                    Some(t),
+                    format!("unknown symbol {}: the input alphabet has {} symbols", s[p].0, self.inputs.len()),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// The file the dataset was read from (or the name given when built in code).
+    pub fn source(&self) -> &Path {
+        &self.source
+    }
+    /// The input alphabet (JSON Lines: order of first appearance; `.npz`: symbol id order).
+    pub fn inputs(&self) -> &Alphabet<String> {
+        &self.inputs
+    }
+    /// Number of episodes.
+    pub fn num_episodes(&self) -> usize {
+        self.episode_ids.len()
+    }
+    /// Total number of steps.
+    pub fn num_steps(&self) -> usize {
+        *self.offsets.last().unwrap_or(&0)
+    }
+    /// Action dimension.
+    pub fn action_dim(&self) -> usize {
+        self.actions.dim
+    }
+    /// Episode `e`.
+    pub fn episode(&self, e: usize) -> EpisodeRef<'_> {
+        EpisodeRef { data: self, index: e }
+    }
+    /// All episodes in order.
+    pub fn episodes(&self) -> impl ExactSizeIterator<Item = EpisodeRef<'_>> {
+        (0..self.num_episodes()).map(move |e| self.episode(e))
+    }
+    /// The global rows of episode `e`.
+    pub fn episode_range(&self, e: usize) -> std::ops::Range<usize> {
+        self.offsets[e]..self.offsets[e + 1]
+    }
+    /// Episode offsets: `num_episodes() + 1` entries, the last is `num_steps()`.
+    pub fn offsets(&self) -> &[usize] {
+        &self.offsets
+    }
+    /// Episode ids.
+    pub fn episode_ids(&self) -> &[String] {
+        &self.episode_ids
+    }
+    /// `(episode, step)` of global row `row`.
+    pub fn locate(&self, row: usize) -> (usize, usize) {
+        let e = self.offsets.partition_point(|&o| o <= row) - 1;
+        (e, row - self.offsets[e])
+    }
+    /// The action of global row `row`.
+    #[inline]
+    pub fn action(&self, row: usize) -> &[f64] {
+        self.actions.row(row)
+    }
+    /// All actions.
+    pub fn actions(&self) -> &Columns<f64> {
+        &self.actions
+    }
+    /// The input symbols of all steps (`None` when the dataset carries only features).
+    pub fn symbols(&self) -> Option<&[SymbolIdx]> {
+        self.symbols.as_deref()
+    }
+    /// Raw features of all steps, if present.
+    pub fn features(&self) -> Option<&Columns<f64>> {
+        self.features.as_ref()
+    }
+    /// History embeddings of all steps, if present (row `r`: the history through step `r`).
+    pub fn embeddings(&self) -> Option<&Columns<f32>> {
+        self.embeddings.as_ref()
+    }
+    /// The dataset with the given symbols in place of its own (e.g. after symbolizing features).
+    pub fn with_symbols(mut self, inputs: Alphabet<String>, symbols: Vec<SymbolIdx>) -> Result<Self, IoError> {
+        if symbols.len() != self.num_steps() {
+            return Err(IoError::new(
+                &self.source,
+                Location::File,
+                format!("{} symbols given for {} steps", symbols.len(), self.num_steps()),
+            ));
+        }
+        self.inputs = inputs;
+        self.symbols = Some(symbols);
+        self.validate_values()?;
+        Ok(self)
+    }
+
+    /// The episodes in row form.
+    pub fn to_episodes(&self) -> Vec<Episode> {
+        self.episodes()
+            .map(|ep| Episode {
+                id: ep.id().to_string(),
+                steps: ep
+                    .rows()
+                    .map(|r| Step {
+                        input: self.symbols.as_ref().map(|s| self.inputs.symbol(s[r]).clone()),
+                        action: self.action(r).to_vec(),
+                        features: self.features.as_ref().map(|f| f.row(r).to_vec()),
+                        embedding: self.embeddings.as_ref().map(|f| f.row(r).to_vec()),
+                    })
+                    .collect(),
+            })
+            .collect()
+    }
+
+    /// Writes the dataset as JSON Lines (one episode per line, fields in the order of
+    /// `DESIGN.md`); the same dataset always gives the same bytes.
+    pub fn write_jsonl(&self, path: impl AsRef<Path>) -> Result<(), IoError> {
+        let path = path.as_ref();
+        let werr = |e: std::io::Error| IoError::new(path, Location::File, format!("cannot write: {e}"));
+        let mut w = BufWriter::new(File::create(path).map_err(werr)?);
+        w.write_all(self.to_jsonl_string().as_bytes()).map_err(werr)?;
+        w.flush().map_err(werr)
+    }
+
+    /// The dataset as JSON Lines text.
+    pub fn to_jsonl_string(&self) -> String {
+        let mut out = String::new();
+        for ep in self.to_episodes() {
+            let steps: Vec<serde_json::Value> = ep
+                .steps
+                .iter()
+                .map(|s| {
+                    let mut m = serde_json::Map::new();
+                    if let Some(i) = &s.input {
+                        m.insert("input".into(), i.clone().into());
+                    }
+                    m.insert("action".into(), s.action.clone().into());
+                    if let Some(f) = &s.features {
+                        m.insert("features".into(), f.clone().into());
+                    }
+                    if let Some(f) = &s.embedding {
+                        m.insert("embedding".into(), f.clone().into());
+                    }
+                    serde_json::Value::Object(m)
+                })
+                .collect();
+            let line = serde_json::json!({ "id": ep.id, "steps": steps });
+            out.push_str(&line.to_string());
+            out.push('\n');
+        }
+        out
+    }
+}
+
+/// Accumulates validated columns, step by step, with errors naming episode and step.
+struct ColumnBuilder<'p> {
+    path: &'p Path,
+    inputs: Alphabet<String>,
+    ids: Vec<String>,
+    offsets: Vec<usize>,
+    actions: Columns<f64>,
+    symbols: Vec<SymbolIdx>,
+    features: Columns<f64>,
+    embeddings: Columns<f32>,
+    /// Which optional fields the dataset has, fixed by its first step.
+    shape: Option<StepShape>,
+    /// Where the shape was fixed (for error messages).
+    shape_origin: String,
+    rows: usize,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq)]
+struct StepShape {
+    has_input: bool,
+    features: Option<usize>,
+    embedding: Option<usize>,
+    action_dim: usize,
+}
+
+impl<'p> ColumnBuilder<'p> {
+    fn new(path: &'p Path) -> Self {
+        Self {
+            path,
+            inputs: Alphabet::default(),
+            ids: Vec::new(),
+            offsets: vec![0],
+            actions: Columns::default(),
+            symbols: Vec::new(),
+            features: Columns::default(),
+            embeddings: Columns::default(),
+            shape: None,
+            shape_origin: String::new(),
+            rows: 0,
+        }
+    }
+
+    fn current(&self) -> &str {
+        self.ids.last().map(String::as_str).unwrap_or("?")
+    }
+
+    fn begin_episode(&mut self, id: String) -> Result<(), IoError> {
+        self.ids.push(id);
+        Ok(())
+    }
+
+    fn end_episode(&mut self) -> Result<(), IoError> {
+        if self.rows == *self.offsets.last().unwrap_or(&0) {
+            return Err(err_at(self.path, self.current(), None, "episode has no steps"));
+        }
+        self.offsets.push(self.rows);
+        Ok(())
+    }
+
+    fn finite<T: Copy + Into<f64>>(&self, t: usize, what: &str, xs: &[T]) -> Result<(), IoError> {
+        if let Some(i) = xs.iter().position(|&x| !x.into().is_finite()) {
+            return Err(err_at(self.path, self.current(), Some(t), format!("{what}[{i}] is not a finite number")));
+        }
+        Ok(())
+    }
+
+    fn push_step(
+        &mut self,
+        t: usize,
+        input: Option<&str>,
+        action: &[f64],
+        features: Option<&[f64]>,
+        embedding: Option<&[f32]>,
+    ) -> Result<(), IoError> {
+        if input.is_none() && features.is_none() {
+            return Err(err_at(self.path, self.current(), Some(t), "missing field `input` (or `features`)"));
+        }
+        let shape = StepShape {
+            has_input: input.is_some(),
+            features: features.map(<[f64]>::len),
+            embedding: embedding.map(<[f32]>::len),
+            action_dim: action.len(),
+        };
+        match self.shape {
+            None => {
+                self.shape = Some(shape);
+                self.shape_origin = format!("episode {}, step {t}", self.current());
+                self.actions.dim = shape.action_dim;
+                self.features.dim = shape.features.unwrap_or(0);
+                self.embeddings.dim = shape.embedding.unwrap_or(0);
+            }
+            Some(first) if first != shape => {
+                let msg = self.shape_mismatch(first, shape);
+                return Err(err_at(self.path, self.current(), Some(t), msg));
+            }
+            Some(_) => {}
+        }
+        self.finite(t, "action", action)?;
+        self.actions.data.extend_from_slice(action);
+        if let Some(i) = input {
+            let idx = self.inputs.insert(i.to_string());
+            self.symbols.push(idx);
+        }
+        if let Some(f) = features {
+            self.finite(t, "features", f)?;
+            self.features.data.extend_from_slice(f);
+        }
+        if let Some(f) = embedding {
+            self.finite(t, "embedding", f)?;
+            self.embeddings.data.extend_from_slice(f);
+        }
+        self.rows += 1;
+        Ok(())
+    }
+
+    fn shape_mismatch(&self, first: StepShape, now: StepShape) -> String {
+        let origin = &self.shape_origin;
+        if first.action_dim != now.action_dim {
+            return format!(
+                "ragged actions: action has {} dimensions, expected {} (as in {origin})",
+                now.action_dim, first.action_dim
+            );
+        }
+        let presence = |name: &str, a: bool, b: bool| {
+            if a && !b {
+                Some(format!("missing field `{name}` (present in {origin})"))
+            } else if !a && b {
+                Some(format!("unexpected field `{name}` (absent in {origin}; every step must have the same fields)"))
+            } else {
+                None
+            }
+        };
+        if let Some(m) = presence("input", first.has_input, now.has_input) {
+            return m;
+        }
+        if let Some(m) = presence("features", first.features.is_some(), now.features.is_some()) {
+            return m;
+        }
+        if let Some(m) = presence("embedding", first.embedding.is_some(), now.embedding.is_some()) {
+            return m;
+        }
+        let (what, a, b) = if first.features != now.features {
+            ("features", first.features, now.features)
+        } else {
+            ("embedding", first.embedding, now.embedding)
+        };
+        format!("ragged {what}: {} dimensions, expected {} (as in {origin})", b.unwrap_or(0), a.unwrap_or(0))
+    }
+
+    fn finish(self) -> Result<Dataset, IoError> {
+        if self.ids.is_empty() {
+            return Err(IoError::new(self.path, Location::File, "dataset has no episodes"));
+        }
+        let shape = self.shape.expect("a non-empty dataset has a first step");
+        Ok(Dataset {
+            source: self.path.to_path_buf(),
+            inputs: self.inputs,
+            episode_ids: self.ids,
+            offsets: self.offsets,
+            actions: self.actions,
+            symbols: shape.has_input.then_some(self.symbols),
+            features: shape.features.map(|_| self.features),
+            embeddings: shape.embedding.map(|_| self.embeddings),
+        })
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// JSON Lines
+
+#[derive(Deserialize)]
+struct RawEpisode {
+    #[serde(default)]
+    id: Option<RawName>,
+    #[serde(default)]
+    steps: Option<Vec<RawStep>>,
+}
+
+#[derive(Deserialize)]
+#[serde(untagged)]
+enum RawName {
+    Text(String),
+    Int(i64),
+}
+
+impl RawName {
+    fn into_string(self) -> String {
+        match self {
+            RawName::Text(s) => s,
+            RawName::Int(i) => i.to_string(),
+        }
+    }
+}
+
+#[derive(Deserialize)]
+struct RawStep {
+    #[serde(default)]
+    input: Option<RawName>,
+    #[serde(default)]
+    action: Option<Vec<Option<f64>>>,
+    #[serde(default)]
+    features: Option<Vec<Option<f64>>>,
+    #[serde(default)]
+    embedding: Option<Vec<Option<f64>>>,
+}
+
+/// Replaces the bare tokens `NaN`, `Infinity` and `-Infinity` (outside strings) by `null`, so a
+/// file written by Python's `json` module parses and the bad value can be reported by step.
+fn nullify_non_finite(line: &str) -> String {
+    let mut out = String::with_capacity(line.len());
+    let (mut in_str, mut esc) = (false, false);
+    let mut rest = line;
+    while let Some(ch) = rest.chars().next() {
+        if !in_str {
+            if let Some(tok) = ["-Infinity", "Infinity", "NaN"].into_iter().find(|t| rest.starts_with(t)) {
+                out.push_str("null");
+                rest = &rest[tok.len()..];
+                continue;
+            }
+            in_str = ch == '"';
+        } else if esc {
+            esc = false;
+        } else if ch == '\\' {
+            esc = true;
+        } else if ch == '"' {
+            in_str = false;
+        }
+        out.push(ch);
+        rest = &rest[ch.len_utf8()..];
+    }
+    out
+}
+
+/// Reads a JSON Lines dataset.
+pub fn read_jsonl(path: impl AsRef<Path>) -> Result<Dataset, IoError> {
+    let path = path.as_ref();
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| IoError::new(path, Location::File, format!("cannot read dataset: {e}")))?;
+    parse_jsonl(&text, path)
+}
+
+/// Parses JSON Lines text; `path` names the source in error messages.
+pub fn parse_jsonl(text: &str, path: impl AsRef<Path>) -> Result<Dataset, IoError> {
+    let path = path.as_ref();
+    let mut b = ColumnBuilder::new(path);
+    for (lineno, line) in text.lines().enumerate() {
+        if line.trim().is_empty() {
+            continue;
+        }
+        let line_no = lineno + 1;
+        let raw: RawEpisode = match serde_json::from_str(line) {
+            Ok(r) => r,
+            Err(first) => {
+                let retry = (line.contains("NaN") || line.contains("Infinity"))
+                    .then(|| serde_json::from_str(&nullify_non_finite(line)).ok())
+                    .flatten();
+                match retry {
+                    Some(r) => r,
+                    None => {
+                        let msg = first.to_string();
+                        let msg = msg.split(" at line ").next().unwrap_or(&msg).to_string();
+                        return Err(IoError::new(
+                            path,
+                            Location::Line { line: line_no, column: first.column() },
+                            format!("not a valid episode: {msg}"),
+                        ));
+                    }
+                }
+            }
+        };
+        let episode_index = b.ids.len();
+        let id = raw.id.map(RawName::into_string).unwrap_or_else(|| episode_index.to_string());
+        b.begin_episode(id)?;
+        let Some(steps) = raw.steps else {
+            return Err(err_at(path, b.current(), None, format!("missing field `steps` (line {line_no})")));
+        };
+        for (t, s) in steps.into_iter().enumerate() {
+            let nums = |what: &str, v: Option<Vec<Option<f64>>>| -> Result<Option<Vec<f64>>, IoError> {
+                match v {
+                    None => Ok(None),
+                    Some(v) => v
+                        .into_iter()
+                        .enumerate()
+                        .map(|(i, x)| {
+                            x.ok_or_else(|| {
+                                err_at(
+                                    path,
+                                    b.current(),
+                                    Some(t),
+                                    format!("{what}[{i}] is not a finite number (NaN, Infinity or null)"),
+                                )
+                            })
+                        })
+                        .collect::<Result<Vec<f64>, IoError>>()
+                        .map(Some),
+                }
+            };
+            let Some(action) = nums("action", s.action)? else {
+                return Err(err_at(path, b.current(), Some(t), "missing field `action`"));
+            };
+            let features = nums("features", s.features)?;
+            let embedding: Option<Vec<f32>> =
+                nums("embedding", s.embedding)?.map(|v| v.into_iter().map(|x| x as f32).collect());
+            let input = s.input.map(RawName::into_string);
+            b.push_step(t, input.as_deref(), &action, features.as_deref(), embedding.as_deref())?;
+        }
+        b.end_episode()?;
+    }
+    b.finish()
+}
+
+// ---------------------------------------------------------------------------------------------
+// NumPy .npz
+
+/// Reads a NumPy `.npz` dataset (arrays as described in the module docs).
+pub fn read_npz(path: impl AsRef<Path>) -> Result<Dataset, IoError> {
+    use ndarray_npy::NpzReader;
+
+    let path = path.as_ref();
+    let file_err = |m: String| IoError::new(path, Location::File, m);
+    let open = || File::open(path).map_err(|e| file_err(format!("cannot read dataset: {e}")));
+    let mut npz = NpzReader::new(open()?).map_err(|e| file_err(format!("not a NumPy .npz archive: {e}")))?;
+    let names: Vec<String> = npz.names().map_err(|e| file_err(format!("cannot list arrays: {e}")))?;
+    let has = |n: &str| names.iter().any(|x| x == n);
+
+    fn floats2<R: Read + std::io::Seek>(
+        npz: &mut NpzReader<R>,
+        name: &str,
+    ) -> Result<(usize, usize, Vec<f64>), String> {
+        if let Ok(a) = npz.by_name::<ndarray::OwnedRepr<f64>, ndarray::Ix2>(name) {
+            let (r, c) = a.dim();
+            return Ok((r, c, a.as_standard_layout().iter().copied().collect()));
+        }
+        if let Ok(a) = npz.by_name::<ndarray::OwnedRepr<f32>, ndarray::Ix2>(name) {
+            let (r, c) = a.dim();
+            return Ok((r, c, a.as_standard_layout().iter().map(|&x| x as f64).collect()));
+        }
+        if let Ok(a) = npz.by_name::<ndarray::OwnedRepr<f64>, ndarray::Ix1>(name) {
+            return Ok((a.len(), 1, a.to_vec()));
+        }
+        if let Ok(a) = npz.by_name::<ndarray::OwnedRepr<f32>, ndarray::Ix1>(name) {
+            return Ok((a.len(), 1, a.iter().map(|&x| x as f64).collect()));
+        }
+        Err(format!("array `{name}` must be a float32/float64 array of shape [N, d]"))
+    }
+    fn ints1<R: Read + std::io::Seek>(npz: &mut NpzReader<R>, name: &str) -> Result<Vec<i64>, String> {
+        macro_rules! try_int {
+            ($t:ty) => {
+                if let Ok(a) = npz.by_name::<ndarray::OwnedRepr<$t>, ndarray::Ix1>(name) {
+                    return Ok(a.iter().map(|&x| x as i64).collect());
+                }
+            };
+        }
+        try_int!(i64);
+        try_int!(i32);
+        try_int!(u32);
+        try_int!(u64);
+        try_int!(i16);
+        try_int!(u16);
+        try_int!(i8);
+        try_int!(u8);
+        Err(format!("array `{name}` must be a one-dimensional integer array"))
+    }
+    if !has("actions") {
+        return Err(file_err("missing array `actions` ([N, d] float)".into()));
+    }
+    if !has("episode_starts") {
+        return Err(file_err("missing array `episode_starts` ([E] int, index of each episode's first step)".into()));
+    }
+    let (n, d, actions) = floats2(&mut npz, "actions").map_err(file_err)?;
+    let starts = ints1(&mut npz, "episode_starts").map_err(file_err)?;
+    if starts.is_empty() || n == 0 {
+        return Err(file_err("dataset has no episodes".into()));
+    }
+    if starts[0] != 0 {
+        return Err(file_err(format!("episode_starts[0] must be 0, found {}", starts[0])));
+    }
+    let ids: Vec<String> = (0..starts.len()).map(|e| e.to_string()).collect();
+    let mut offsets = Vec::with_capacity(starts.len() + 1);
+    for (e, &s) in starts.iter().enumerate() {
+        let next = starts.get(e + 1).copied().unwrap_or(n as i64);
+        if next > n as i64 {
+            return Err(file_err(format!("episode_starts[{}] = {next} is past the last step ({n} steps)", e + 1)));
+        }
+        if next < s {
+            return Err(file_err(format!("episode_starts must increase: [{e}] = {s}, [{}] = {next}", e + 1)));
+        }
+        if next == s {
+            return Err(err_at(path, &ids[e], None, "episode has no steps"));
+        }
+        offsets.push(s as usize);
+    }
+    offsets.push(n);
+
+    let (inputs, symbols) = if has("inputs") {
+        let raw = ints1(&mut npz, "inputs").map_err(file_err)?;
+        if raw.len() != n {
+            return Err(file_err(format!("array `inputs` has {} entries, `actions` has {n} rows", raw.len())));
+        }
+        let names = if has("input_names") { Some(read_npz_strings(path, "input_names")?) } else { None };
+        let locate = |row: usize| {
+            let e = offsets.partition_point(|&o| o <= row) - 1;
+            (e, row - offsets[e])
+        };
+        let k = match &names {
+            Some(v) => v.len() as i64,
+            None => raw.iter().copied().max().unwrap_or(0) + 1,
+        };
+        if let Some(row) = raw.iter().position(|&x| x < 0 || x >= k) {
+            let (e, t) = locate(row);
+            let msg = match &names {
+                Some(v) => format!("unknown symbol {}: `input_names` has {} names", raw[row], v.len()),
+                None => format!("unknown symbol {}: symbol ids must be non-negative", raw[row]),
+            };
+            return Err(err_at(path, &ids[e], Some(t), msg));
+        }
+        let alphabet = match names {
+            Some(v) => {
+                let a = Alphabet::new(v.iter().cloned());
+                if a.len() != v.len() {
+                    return Err(file_err("`input_names` repeats a name".into()));
+                }
+                a
+            }
+            None => Alphabet::new((0..k).map(|i| i.to_string())),
+        };
+        (alphabet, Some(raw.into_iter().map(|x| SymbolIdx(x as u32)).collect()))
+    } else {
+        (Alphabet::default(), None)
+    };
+    let features = if has("features") {
+        let (r, c, data) = floats2(&mut npz, "features").map_err(file_err)?;
+        if r != n {
+            return Err(file_err(format!("array `features` has {r} rows, `actions` has {n}")));
+        }
+        Some(Columns { dim: c, data })
+    } else {
+        None
+    };
+    if symbols.is_none() && features.is_none() {
+        return Err(file_err("missing array `inputs` ([N] int symbol ids) or `features` ([N, f] float)".into()));
+    }
+    let embeddings = if has("embeddings") {
+        let (r, c, data) = floats2(&mut npz, "embeddings").map_err(file_err)?;
+        if r != n {
+            return Err(file_err(format!("array `embeddings` has {r} rows, `actions` has {n}")));
+        }
+        Some(Columns { dim: c, data: data.into_iter().map(|x| x as f32).collect() })
+    } else {
+        None
+    };
+    Dataset::from_columns(path, inputs, ids, offsets, Columns { dim: d, data: actions }, symbols, features, embeddings)
+}
+
+/// Reads a one-dimensional NumPy string array (`<U…` unicode or `|S…` bytes) from an `.npz`.
+fn read_npz_strings(path: &Path, name: &str) -> Result<Vec<String>, IoError> {
+    let file_err = |m: String| IoError::new(path, Location::File, m);
+    let f = File::open(path).map_err(|e| file_err(format!("cannot read dataset: {e}")))?;
+    let mut zip = zip::ZipArchive::new(f).map_err(|e| file_err(format!("not a NumPy .npz archive: {e}")))?;
+    let mut bytes = Vec::new();
+    {
+        let npy = format!("{name}.npy");
+        let member = if zip.index_for_name(&npy).is_some() { npy } else { name.to_string() };
+        let mut entry = zip.by_name(&member).map_err(|e| file_err(format!("cannot read `{name}`: {e}")))?;
+        entry.read_to_end(&mut bytes).map_err(|e| file_err(format!("cannot read `{name}`: {e}")))?;
+    }
+    parse_npy_strings(&bytes).map_err(|m| file_err(format!("array `{name}`: {m}")))
+}
+
+fn parse_npy_strings(bytes: &[u8]) -> Result<Vec<String>, String> {
+    if bytes.len() < 10 || &bytes[..6] != b"\x93NUMPY" {
+        return Err("not a .npy array".into());
+    }
+    let (hlen, hstart) = match bytes[6] {
+        1 => (u16::from_le_bytes([bytes[8], bytes[9]]) as usize, 10),
+        _ if bytes.len() >= 12 => (u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]) as usize, 12),
+        _ => return Err("truncated header".into()),
+    };
+    let header = std::str::from_utf8(bytes.get(hstart..hstart + hlen).ok_or("truncated header")?)
+        .map_err(|_| "header is not text")?;
+    let field = |key: &str| -> Option<&str> {
+        let i = header.find(&format!("'{key}'"))?;
+        let rest = header[i + key.len() + 2..].trim_start().strip_prefix(':')?.trim_start();
+        Some(rest)
+    };
+    let descr = field("descr").ok_or("header has no descr")?;
+    let descr = descr.strip_prefix('\'').and_then(|d| d.split('\'').next()).ok_or("bad descr")?;
+    let shape = field("shape").ok_or("header has no shape")?;
+    let shape = shape.strip_prefix('(').and_then(|s| s.split(')').next()).ok_or("bad shape")?;
+    let dims: Vec<usize> = shape
+        .split(',')
+        .filter(|s| !s.trim().is_empty())
+        .map(|s| s.trim().parse().map_err(|_| "bad shape"))
+        .collect::<Result<_, _>>()?;
+    if dims.len() != 1 {
+        return Err(format!("must be one-dimensional, has shape {dims:?}"));
+    }
+    let k = dims[0];
+    let data = &bytes[hstart + hlen..];
+    let (unicode, width) = if let Some(w) = descr.strip_prefix("<U") {
+        (true, w.parse::<usize>().map_err(|_| "bad descr")?)
+    } else if let Some(w) = descr.strip_prefix("|S") {
+        (false, w.parse::<usize>().map_err(|_| "bad descr")?)
+    } else {
+        return Err(format!("must be a string array (dtype <U or S), found dtype {descr}"));
+    };
+    let item = if unicode { width * 4 } else { width };
+    if data.len() < k * item {
+        return Err("truncated data".into());
+    }
+    let mut out = Vec::with_capacity(k);
+    for i in 0..k {
+        let raw = &data[i * item..(i + 1) * item];
+        let s = if unicode {
+            raw.chunks_exact(4)
+                .map(|c| u32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+                .take_while(|&c| c != 0)
+                .map(|c| char::from_u32(c).ok_or("invalid character"))
+                .collect::<Result<String, _>>()?
+        } else {
+            let end = raw.iter().position(|&c| c == 0).unwrap_or(raw.len());
+            String::from_utf8(raw[..end].to_vec()).map_err(|_| "names are not UTF-8")?
+        };
+        out.push(s);
+    }
+    Ok(out)
+}
+
+/// Counts of each input symbol (sorted by symbol index), for summaries.
+pub fn symbol_counts(data: &Dataset) -> BTreeMap<SymbolIdx, usize> {
+    let mut m = BTreeMap::new();
+    for &s in data.symbols().unwrap_or(&[]) {
+        *m.entry(s).or_default() += 1;
+    }
+    m
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn python_non_finite_tokens_become_null_outside_strings() {
+        let s = r#"{"id": "NaN", "steps": [{"input": "a", "action": [NaN, -Infinity, Infinity, 1.0]}]}"#;
+        assert_eq!(
+            nullify_non_finite(s),
+            r#"{"id": "NaN", "steps": [{"input": "a", "action": [null, null, null, 1.0]}]}"#
+        );
+    }
+
+    #[test]
+    fn npy_unicode_strings_parse() {
+        let header = "{'descr': '<U2', 'fortran_order': False, 'shape': (2,), }";
+        let mut b = b"\x93NUMPY\x01\x00".to_vec();
+        b.extend_from_slice(&(header.len() as u16).to_le_bytes());
+        b.extend_from_slice(header.as_bytes());
+        for s in ["c0", "d"] {
+            let mut cs: Vec<u32> = s.chars().map(|c| c as u32).collect();
+            cs.resize(2, 0);
+            for c in cs {
+                b.extend_from_slice(&c.to_le_bytes());
+            }
+        }
+        assert_eq!(parse_npy_strings(&b).unwrap(), vec!["c0".to_string(), "d".to_string()]);
+    }
+}
