@@ -93,6 +93,7 @@ impl Table {
         (t != NONE).then_some(StateId(t))
     }
     #[inline]
+    #[allow(dead_code)] // kept for readers that fill tables in place
     pub(crate) fn set(&mut self, s: StateId, i: SymbolIdx, t: Option<StateId>) {
         self.succ[s.index() * self.k + i.index()] = t.map_or(NONE, |t| t.0);
     }

@@ -45,7 +45,7 @@ impl<I: Symbol, O: Symbol> Mealy<I, O> {
         names: Vec<String>,
     ) -> Result<Self, ModelError> {
         let k = inputs.len();
-        let n = if k == 0 { names.len().max(1) } else { transitions.len() / k };
+        let n = transitions.len().checked_div(k).unwrap_or(names.len().max(1));
         if k > 0 && transitions.len() != n * k {
             return Err(ModelError::new(ModelErrorKind::SizeMismatch {
                 expected: n * k,

@@ -18,6 +18,8 @@ mod moore;
 mod pmm;
 mod word;
 
+pub mod ops;
+
 pub use alphabet::{Alphabet, Symbol, SymbolIdx};
 pub use dfa::{Dfa, DfaBuilder};
 pub use error::{ModelError, ModelErrorKind, RunError};

@@ -202,6 +202,7 @@ impl<I: Symbol, O: Symbol> Pmm<I, O> {
         self.dist.iter().all(|d| !d.is_empty())
     }
     /// Decomposes into parts (for transformations that rebuild with [`Pmm::from_parts`]).
+    #[allow(clippy::type_complexity)]
     pub fn into_parts(self) -> (Alphabet<I>, Alphabet<O>, StateId, Vec<PmmState>, Vec<Vec<PmmBranch>>) {
         (self.inputs, self.outputs, self.initial, self.states, self.dist)
     }
