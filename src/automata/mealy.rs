@@ -15,7 +15,7 @@ use super::machine::{default_names, DetMachine, Table, NONE};
 /// # Example
 /// ```
 /// use enap::automata::MealyBuilder;
-/// let mut b = MealyBuilder::new();
+/// let mut b = MealyBuilder::<&str, &str>::new();
 /// b.add_transition("s0", "a", "x", "s1").unwrap();
 /// b.add_transition("s1", "a", "y", "s0").unwrap();
 /// let m = b.build("s0").unwrap();

@@ -14,7 +14,7 @@ use super::machine::{default_names, DetMachine, Table};
 /// # Example
 /// ```
 /// use enap::automata::MooreBuilder;
-/// let mut b = MooreBuilder::new();
+/// let mut b = MooreBuilder::<&str, &str>::new();
 /// b.set_output("s0", "even");
 /// b.set_output("s1", "odd");
 /// b.add_transition("s0", "a", "s1").unwrap();
