@@ -101,3 +101,13 @@ impl fmt::Display for IoError {
 }
 
 impl std::error::Error for IoError {}
+
+pub mod dot;
+pub mod json;
+mod model_file;
+pub mod prism;
+
+pub use model_file::{
+    load_model, load_model_with, save_model, to_dot_string, to_format_string, to_json_string, to_prism_string,
+    LoadOptions, ModelFormat,
+};
