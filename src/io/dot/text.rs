@@ -296,13 +296,25 @@ pub(crate) fn edge_line(src: &str, from: &str, to: &str, label_fragment: &str) -
     for (n, line) in src.lines().enumerate() {
         let Some(arrow) = line.find("->") else { continue };
         if contains_token(&line[..arrow], from) && contains_token(&line[arrow + 2..], to) {
-            if label_fragment.is_empty() || line.contains(label_fragment) {
+            if label_fragment.is_empty() || label_starts_with(line, label_fragment) {
                 return Some(n + 1);
             }
             fallback.get_or_insert(n + 1);
         }
     }
     fallback
+}
+
+/// Whether some `label = ...` attribute on `line` starts with `fragment` (after an optional
+/// opening quote or angle bracket).
+fn label_starts_with(line: &str, fragment: &str) -> bool {
+    line.match_indices("label").any(|(p, _)| {
+        let rest = line[p + 5..].trim_start();
+        let Some(rest) = rest.strip_prefix('=') else { return false };
+        let rest = rest.trim_start();
+        let rest = rest.strip_prefix(['"', '<']).unwrap_or(rest);
+        rest.starts_with(fragment)
+    })
 }
 
 /// The 1-based line where node `id` is declared with attributes (first line that starts with
