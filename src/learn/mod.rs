@@ -15,4 +15,24 @@
 
 mod traits;
 
+pub mod algorithm;
+pub mod eq;
+pub mod experiment;
+pub mod hypothesis;
+pub mod lstar;
+pub mod oracles;
+pub mod sul;
+mod text;
+
+pub use algorithm::{ActiveLearner, Algorithm, CexProcessing, LearnerConfig, OracleSpec, ShowTable};
+pub use eq::{
+    PerfectOracle, RandomWalkOracle, RandomWordsOracle, RandomWpOracle, StatePrefixOracle, WMethodOracle,
+    WpMethodOracle,
+};
+pub use experiment::{Experiment, LearningStats, Outcome, Round};
+pub use hypothesis::LearnedMachine;
+pub use lstar::{ClosingStrategy, InitialSuffixes, LStar, LStarConfig};
+pub use oracles::{CachedOracle, CountingOracle, OracleChain, QueryCounts};
+pub use sul::{MachineOracle, MachineSul, SulOracle};
+pub use text::symbol_text;
 pub use traits::{Counterexample, EquivalenceOracle, Learner, MembershipOracle, OracleError, Sul, SulError};

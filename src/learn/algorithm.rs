@@ -1,0 +1,293 @@
+//! Choosing a learner and an equivalence oracle by name, as `enap learn active` does.
+//!
+//! [`Algorithm`] names a learner (`lstar`, `kv`, `lsharp`) and builds it for any
+//! [`LearnedMachine`] kind; [`OracleSpec`] parses the `--oracle` strings (`perfect`, `w:K`,
+//! `wp:K`, `random-wp:N`, `random-walk:N`, `random-words:N`, `state-prefix:N`) and builds the
+//! oracle; [`CexProcessing`] names the counterexample strategies.
+
+use std::fmt;
+use std::str::FromStr;
+
+use crate::automata::{Alphabet, DetMachine};
+
+use super::eq::{
+    PerfectOracle, RandomWalkOracle, RandomWordsOracle, RandomWpOracle, StatePrefixOracle, WMethodOracle,
+    WpMethodOracle,
+};
+use super::hypothesis::LearnedMachine;
+use super::lstar::{LStar, LStarConfig};
+use super::oracles::OracleChain;
+use super::traits::{EquivalenceOracle, Learner};
+
+/// A learner that can also print its data structure (observation table, tree) for people,
+/// as `--show-table` does after each round.
+pub trait ShowTable {
+    /// The learner's current table or tree, as text.
+    fn show_table(&self) -> String;
+}
+
+/// A [`Learner`] that can [`ShowTable`]: what [`Algorithm::learner`] returns.
+pub trait ActiveLearner: Learner + ShowTable {}
+impl<T: Learner + ShowTable> ActiveLearner for T {}
+
+/// How a counterexample is turned into new rows or columns.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum CexProcessing {
+    /// Rivest–Schapire: binary search for one distinguishing suffix (`rs`).
+    #[default]
+    RivestSchapire,
+    /// Angluin: every prefix of the counterexample becomes a row (`angluin`).
+    Angluin,
+    /// Maler–Pnueli: every suffix becomes a column (`maler-pnueli`).
+    MalerPnueli,
+    /// Shahbaz–Groz: the suffixes after the longest prefix already in the table (`longest-prefix`).
+    LongestPrefix,
+}
+
+impl CexProcessing {
+    /// Every strategy, in the order the help text lists them.
+    pub const ALL: [CexProcessing; 4] = [
+        CexProcessing::RivestSchapire,
+        CexProcessing::Angluin,
+        CexProcessing::MalerPnueli,
+        CexProcessing::LongestPrefix,
+    ];
+
+    /// The command-line name.
+    pub fn name(self) -> &'static str {
+        match self {
+            CexProcessing::RivestSchapire => "rs",
+            CexProcessing::Angluin => "angluin",
+            CexProcessing::MalerPnueli => "maler-pnueli",
+            CexProcessing::LongestPrefix => "longest-prefix",
+        }
+    }
+}
+
+impl fmt::Display for CexProcessing {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for CexProcessing {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        Self::ALL.into_iter().find(|c| c.name() == s).ok_or_else(|| {
+            let names: Vec<&str> = Self::ALL.iter().map(|c| c.name()).collect();
+            format!("unknown counterexample processing `{s}`: expected one of {}", names.join(", "))
+        })
+    }
+}
+
+/// Settings shared by every learner [`Algorithm::learner`] builds.
+#[derive(Clone, Debug, Default)]
+pub struct LearnerConfig {
+    /// Counterexample processing (L*; KV uses Rivest–Schapire analysis whatever is set).
+    pub cex: CexProcessing,
+    /// L*-specific settings (closing strategy, initial suffixes); `cex` overrides its `cex`.
+    pub lstar: LStarConfig,
+}
+
+/// A learning algorithm, by name.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum Algorithm {
+    /// Angluin's L* with an observation table (`lstar`).
+    LStar,
+}
+
+impl Algorithm {
+    /// Every algorithm, in the order the help text lists them.
+    pub const ALL: &'static [Algorithm] = &[Algorithm::LStar];
+
+    /// The command-line name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Algorithm::LStar => "lstar",
+        }
+    }
+
+    /// A fresh learner of this algorithm for machines of type `H` over `inputs`.
+    pub fn learner<H>(
+        self,
+        inputs: Alphabet<H::Input>,
+        config: &LearnerConfig,
+    ) -> Box<dyn ActiveLearner<Hypothesis = H, Output = H::Output>>
+    where
+        H: LearnedMachine + Clone + 'static,
+    {
+        match self {
+            Algorithm::LStar => {
+                let mut c = config.lstar.clone();
+                c.cex = config.cex;
+                Box::new(LStar::<H>::new(inputs, c))
+            }
+        }
+    }
+}
+
+impl fmt::Display for Algorithm {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for Algorithm {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        Self::ALL.iter().copied().find(|a| a.name() == s).ok_or_else(|| {
+            let names: Vec<&str> = Self::ALL.iter().map(|a| a.name()).collect();
+            format!("unknown algorithm `{s}`: expected one of {}", names.join(", "))
+        })
+    }
+}
+
+/// Random Wp tests per hypothesis state in the default oracle.
+pub const DEFAULT_RANDOM_WP_TESTS_PER_STATE: usize = 100;
+/// Extra states the default oracle's final Wp-method assumes.
+pub const DEFAULT_WP_EXTRA_STATES: usize = 1;
+
+/// An equivalence oracle, as written after `--oracle`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum OracleSpec {
+    /// `perfect`: the white-box shortest counterexample.
+    Perfect,
+    /// `w:K`: W-method with K extra states.
+    W(usize),
+    /// `wp:K`: Wp-method with K extra states.
+    Wp(usize),
+    /// `random-wp:N`: N random Wp tests per query.
+    RandomWp(usize),
+    /// `random-walk:N`: N random steps per query (reset probability 0.09).
+    RandomWalk(usize),
+    /// `random-words:N`: N random words of 10–30 symbols per query.
+    RandomWords(usize),
+    /// `state-prefix:N`: N random walks of 12 steps after each state's access sequence.
+    StatePrefix(usize),
+    /// The default (no `--oracle`): random Wp with
+    /// [`DEFAULT_RANDOM_WP_TESTS_PER_STATE`] tests per hypothesis state, then the Wp-method
+    /// with [`DEFAULT_WP_EXTRA_STATES`] extra state.
+    Default,
+}
+
+impl OracleSpec {
+    /// The name written to the statistics.
+    pub fn describe(&self) -> String {
+        match self {
+            OracleSpec::Perfect => "perfect".into(),
+            OracleSpec::W(k) => format!("w:{k}"),
+            OracleSpec::Wp(k) => format!("wp:{k}"),
+            OracleSpec::RandomWp(n) => format!("random-wp:{n}"),
+            OracleSpec::RandomWalk(n) => format!("random-walk:{n}"),
+            OracleSpec::RandomWords(n) => format!("random-words:{n}"),
+            OracleSpec::StatePrefix(n) => format!("state-prefix:{n}"),
+            OracleSpec::Default => format!(
+                "default (random-wp:{DEFAULT_RANDOM_WP_TESTS_PER_STATE}/state, then wp:{DEFAULT_WP_EXTRA_STATES})"
+            ),
+        }
+    }
+
+    /// Builds the oracle for hypotheses of type `H`. `target` is only read by `perfect`;
+    /// `seed` seeds the random ones.
+    pub fn build<'a, H, M>(&self, target: &'a M, seed: u64) -> Box<dyn EquivalenceOracle<H, Output = H::Output> + 'a>
+    where
+        H: LearnedMachine + 'a,
+        M: DetMachine<Output = H::Output>,
+    {
+        match *self {
+            OracleSpec::Perfect => Box::new(PerfectOracle::symbols(target)),
+            OracleSpec::W(k) => Box::new(WMethodOracle::new(k)),
+            OracleSpec::Wp(k) => Box::new(WpMethodOracle::new(k)),
+            OracleSpec::RandomWp(n) => Box::new(RandomWpOracle::new(n, seed)),
+            OracleSpec::RandomWalk(n) => Box::new(RandomWalkOracle::new(n, seed)),
+            OracleSpec::RandomWords(n) => Box::new(RandomWordsOracle::new(n, seed)),
+            OracleSpec::StatePrefix(n) => Box::new(StatePrefixOracle::new(n, 12, seed)),
+            OracleSpec::Default => Box::new(default_oracle::<H>(seed)),
+        }
+    }
+}
+
+/// The default equivalence oracle: [`DEFAULT_RANDOM_WP_TESTS_PER_STATE`] random Wp tests per
+/// hypothesis state, then the Wp-method with [`DEFAULT_WP_EXTRA_STATES`] extra state.
+pub fn default_oracle<'a, H: LearnedMachine + 'a>(seed: u64) -> OracleChain<'a, H, H::Output> {
+    OracleChain::new()
+        .with(RandomWpOracle::per_state(DEFAULT_RANDOM_WP_TESTS_PER_STATE, seed))
+        .with(WpMethodOracle::new(DEFAULT_WP_EXTRA_STATES))
+}
+
+impl fmt::Display for OracleSpec {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.describe())
+    }
+}
+
+impl FromStr for OracleSpec {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        let expected = "expected perfect, w:K, wp:K, random-wp:N, random-walk:N, random-words:N or state-prefix:N \
+                        (K extra states, N tests; whole numbers)";
+        if s == "perfect" {
+            return Ok(OracleSpec::Perfect);
+        }
+        let Some((name, arg)) = s.split_once(':') else {
+            return Err(format!("unknown oracle `{s}`: {expected}"));
+        };
+        let number = |what: &str| -> Result<usize, String> {
+            arg.parse::<usize>()
+                .map_err(|_| format!("oracle `{s}`: `{arg}` is not a whole number of {what}; {expected}"))
+        };
+        let positive = |what: &str| -> Result<usize, String> {
+            match number(what)? {
+                0 => Err(format!("oracle `{s}`: the number of {what} must be at least 1")),
+                n => Ok(n),
+            }
+        };
+        match name {
+            "w" => Ok(OracleSpec::W(number("extra states")?)),
+            "wp" => Ok(OracleSpec::Wp(number("extra states")?)),
+            "random-wp" => Ok(OracleSpec::RandomWp(positive("tests")?)),
+            "random-walk" => Ok(OracleSpec::RandomWalk(positive("steps")?)),
+            "random-words" => Ok(OracleSpec::RandomWords(positive("words")?)),
+            "state-prefix" => Ok(OracleSpec::StatePrefix(positive("walks per state")?)),
+            _ => Err(format!("unknown oracle `{s}`: {expected}")),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn oracle_strings_parse_or_say_what_was_expected() {
+        assert_eq!("perfect".parse(), Ok(OracleSpec::Perfect));
+        assert_eq!("wp:2".parse(), Ok(OracleSpec::Wp(2)));
+        assert_eq!("w:0".parse(), Ok(OracleSpec::W(0)));
+        assert_eq!("random-wp:500".parse(), Ok(OracleSpec::RandomWp(500)));
+        assert_eq!("random-walk:1000".parse(), Ok(OracleSpec::RandomWalk(1000)));
+        assert_eq!("random-words:10".parse(), Ok(OracleSpec::RandomWords(10)));
+        assert_eq!("state-prefix:25".parse(), Ok(OracleSpec::StatePrefix(25)));
+        let e = "wp:two".parse::<OracleSpec>().unwrap_err();
+        assert!(e.contains("`two` is not a whole number of extra states"), "{e}");
+        let e = "magic".parse::<OracleSpec>().unwrap_err();
+        assert!(e.starts_with("unknown oracle `magic`: expected perfect, w:K"), "{e}");
+        assert!("random-wp:0".parse::<OracleSpec>().unwrap_err().contains("at least 1"));
+        assert!("wp".parse::<OracleSpec>().is_err());
+        for spec in ["perfect", "w:1", "wp:2", "random-wp:5", "random-walk:5", "random-words:5", "state-prefix:5"] {
+            assert_eq!(spec.parse::<OracleSpec>().unwrap().describe(), spec);
+        }
+    }
+
+    #[test]
+    fn algorithm_and_cex_names_round_trip() {
+        for a in Algorithm::ALL {
+            assert_eq!(a.name().parse::<Algorithm>(), Ok(*a));
+        }
+        for c in CexProcessing::ALL {
+            assert_eq!(c.name().parse::<CexProcessing>(), Ok(c));
+        }
+        assert!("dfs".parse::<Algorithm>().unwrap_err().contains("expected one of lstar"));
+        assert!("x".parse::<CexProcessing>().unwrap_err().contains("rs, angluin, maler-pnueli, longest-prefix"));
+    }
+}

@@ -1,0 +1,153 @@
+//! Equivalence oracles: ways to look for a word on which a hypothesis and the system differ.
+//!
+//! | oracle | finds every difference? | cost |
+//! |---|---|---|
+//! | [`PerfectOracle`] | yes (white box: needs the true model), and the shortest one | no queries |
+//! | [`WMethodOracle`], [`WpMethodOracle`] | yes, if the system has at most `hypothesis states + K` states | grows as `k^K` |
+//! | [`RandomWpOracle`] (Smetsers et al.) | no; good at finding the rare long ones | `N` tests |
+//! | [`RandomWalkOracle`] | no | `N` steps |
+//! | [`RandomWordsOracle`] | no | `N` words |
+//! | [`StatePrefixOracle`] (AALpy's) | no | walks per state |
+//!
+//! Chain several with [`crate::learn::OracleChain`]. Every random oracle takes a seed, so the
+//! same run gives the same counterexamples. Tests are generated lazily and sent in small
+//! batches (never a materialised test suite); the first failing test, in generation order, is
+//! returned, trimmed to its first differing position.
+
+mod perfect;
+mod random;
+mod structure;
+mod wmethod;
+
+pub use perfect::PerfectOracle;
+pub use random::{RandomWalkOracle, RandomWordsOracle, RandomWpOracle, StatePrefixOracle};
+pub use structure::{access_sequences, separating_family};
+pub use wmethod::{WMethodOracle, WpMethodOracle};
+
+use crate::automata::{DetMachine, SymbolIdx};
+use crate::learn::hypothesis::{first_difference, initial_output_of};
+use crate::learn::traits::{Counterexample, MembershipOracle, OracleError};
+
+/// Sends generated test words to the system in growing batches and stops at the first one
+/// on which the hypothesis is wrong.
+pub(crate) struct Tester<'a, H: DetMachine> {
+    hypothesis: &'a H,
+    system: &'a mut dyn MembershipOracle<Output = H::Output>,
+    batch: Vec<Vec<SymbolIdx>>,
+    limit: usize,
+    found: Option<Counterexample<H::Output>>,
+}
+
+const FIRST_BATCH: usize = 8;
+const LARGEST_BATCH: usize = 512;
+
+impl<'a, H: DetMachine> Tester<'a, H> {
+    /// A tester; first checks the initial output (DFA, Moore).
+    pub(crate) fn new(
+        hypothesis: &'a H,
+        system: &'a mut dyn MembershipOracle<Output = H::Output>,
+    ) -> Result<Self, OracleError> {
+        let mut t = Self { hypothesis, system, batch: Vec::new(), limit: FIRST_BATCH, found: None };
+        if let Some(h) = initial_output_of(hypothesis) {
+            let s = t.system.initial_output()?;
+            if s.as_ref() != Some(h) {
+                t.found = Some(Counterexample { input: Vec::new(), output: Vec::new() });
+            }
+        }
+        Ok(t)
+    }
+
+    /// Whether a counterexample was found (stop generating tests).
+    pub(crate) fn done(&self) -> bool {
+        self.found.is_some()
+    }
+
+    /// Queues a test; returns `true` once a counterexample is known.
+    pub(crate) fn push(&mut self, word: Vec<SymbolIdx>) -> Result<bool, OracleError> {
+        if self.found.is_some() {
+            return Ok(true);
+        }
+        self.batch.push(word);
+        if self.batch.len() >= self.limit {
+            self.flush()?;
+            self.limit = (self.limit * 2).min(LARGEST_BATCH);
+        }
+        Ok(self.found.is_some())
+    }
+
+    fn flush(&mut self) -> Result<(), OracleError> {
+        if self.batch.is_empty() || self.found.is_some() {
+            return Ok(());
+        }
+        let refs: Vec<&[SymbolIdx]> = self.batch.iter().map(|w| w.as_slice()).collect();
+        let answers = self.system.answer(&refs)?;
+        for (word, answer) in self.batch.iter().zip(answers) {
+            if let Some(pos) = first_difference(self.hypothesis, word, &answer) {
+                let mut output = answer;
+                output.truncate(pos + 1);
+                self.found = Some(Counterexample { input: word[..=pos].to_vec(), output });
+                break;
+            }
+        }
+        self.batch.clear();
+        Ok(())
+    }
+
+    /// Sends what is queued and returns the counterexample, if any.
+    pub(crate) fn finish(mut self) -> Result<Option<Counterexample<H::Output>>, OracleError> {
+        self.flush()?;
+        Ok(self.found)
+    }
+}
+
+/// Calls `f` with every word over `k` inputs of length `0..=max_len`, shortest first, then in
+/// input order; stops early when `f` returns `true`.
+pub(crate) fn for_each_word_up_to(
+    k: usize,
+    max_len: usize,
+    mut f: impl FnMut(&[SymbolIdx]) -> Result<bool, OracleError>,
+) -> Result<bool, OracleError> {
+    for len in 0..=max_len {
+        if k == 0 && len > 0 {
+            break;
+        }
+        let mut word = vec![SymbolIdx(0); len];
+        loop {
+            if f(&word)? {
+                return Ok(true);
+            }
+            // Next word of this length, as a base-k counter; overflow ends the length.
+            let mut carry = true;
+            let mut pos = len;
+            while carry && pos > 0 {
+                pos -= 1;
+                word[pos].0 += 1;
+                if word[pos].index() < k {
+                    carry = false;
+                } else {
+                    word[pos] = SymbolIdx(0);
+                }
+            }
+            if carry {
+                break;
+            }
+        }
+    }
+    Ok(false)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn words_up_to_length_are_enumerated_shortest_first() {
+        let mut seen = Vec::new();
+        for_each_word_up_to(2, 2, |w| {
+            seen.push(w.iter().map(|i| i.0).collect::<Vec<_>>());
+            Ok(false)
+        })
+        .unwrap();
+        assert_eq!(seen, vec![vec![], vec![0], vec![1], vec![0, 0], vec![0, 1], vec![1, 0], vec![1, 1]]);
+    }
+}

@@ -1,0 +1,274 @@
+//! Seeded random-testing equivalence oracles.
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use crate::automata::{DetMachine, SymbolIdx};
+use crate::learn::traits::{Counterexample, EquivalenceOracle, MembershipOracle, OracleError};
+
+use super::structure::{access_sequences, characterisation_set, separating_family};
+use super::Tester;
+
+fn random_word(rng: &mut ChaCha8Rng, k: usize, len: usize) -> impl Iterator<Item = SymbolIdx> + '_ {
+    (0..len).map(move |_| SymbolIdx(rng.random_range(0..k as u32)))
+}
+
+/// Randomised Wp-method (Smetsers, Moerman, Janssen, Verwer 2016, as in LearnLib and AALpy):
+/// each test is a random access sequence, a random middle part (at least `min_length`
+/// symbols, then geometrically many more with mean `expected_length`), and a random word of
+/// the reached state's identification set (or, half of the time, of the global
+/// characterisation set). `tests` tests per equivalence query.
+#[derive(Clone, Debug)]
+pub struct RandomWpOracle {
+    tests: usize,
+    per_state: bool,
+    min_length: usize,
+    expected_length: usize,
+    rng: ChaCha8Rng,
+}
+
+impl RandomWpOracle {
+    /// `tests` tests per query, middle parts of at least 1 symbol and 10 more on average.
+    pub fn new(tests: usize, seed: u64) -> Self {
+        Self::with_lengths(tests, 1, 10, seed)
+    }
+
+    /// Full control over the middle part's length.
+    pub fn with_lengths(tests: usize, min_length: usize, expected_length: usize, seed: u64) -> Self {
+        Self { tests, per_state: false, min_length, expected_length, rng: ChaCha8Rng::seed_from_u64(seed) }
+    }
+
+    /// `tests_per_state` tests per hypothesis state per query (so larger hypotheses are tested
+    /// harder), middle parts as in [`RandomWpOracle::new`].
+    pub fn per_state(tests_per_state: usize, seed: u64) -> Self {
+        Self { per_state: true, ..Self::new(tests_per_state, seed) }
+    }
+}
+
+impl<H: DetMachine> EquivalenceOracle<H> for RandomWpOracle {
+    type Output = H::Output;
+
+    fn find_counterexample(
+        &mut self,
+        hypothesis: &H,
+        system: &mut dyn MembershipOracle<Output = H::Output>,
+    ) -> Result<Option<Counterexample<H::Output>>, OracleError> {
+        let k = hypothesis.inputs().len();
+        let access: Vec<Vec<SymbolIdx>> = access_sequences(hypothesis).into_iter().flatten().collect();
+        let family = separating_family(hypothesis);
+        let global = characterisation_set(&family);
+        let mut tester = Tester::new(hypothesis, system)?;
+        if k == 0 || tester.done() {
+            return tester.finish();
+        }
+        let stop = 1.0 / (self.expected_length as f64 + 1.0);
+        let tests = if self.per_state { self.tests * hypothesis.num_states() } else { self.tests };
+        for _ in 0..tests {
+            let rng = &mut self.rng;
+            let mut word = access[rng.random_range(0..access.len())].clone();
+            let mut len = self.min_length;
+            while !rng.random_bool(stop) {
+                len += 1;
+            }
+            word.extend(random_word(rng, k, len));
+            let Some(state) = hypothesis.walk(hypothesis.initial(), &word) else { continue };
+            let local = &family[state.index()];
+            let suffixes = if local.is_empty() || rng.random_bool(0.5) { &global } else { local };
+            word.extend_from_slice(&suffixes[rng.random_range(0..suffixes.len())]);
+            if tester.push(word)? {
+                break;
+            }
+        }
+        tester.finish()
+    }
+}
+
+/// A random walk of `steps` steps in total, reset with probability `reset_probability` after
+/// each step (AALpy's `RandomWalkEqOracle`, default 0.09). Each stretch between resets is one
+/// test word.
+#[derive(Clone, Debug)]
+pub struct RandomWalkOracle {
+    steps: usize,
+    reset_probability: f64,
+    rng: ChaCha8Rng,
+}
+
+impl RandomWalkOracle {
+    /// `steps` steps per query with reset probability 0.09.
+    pub fn new(steps: usize, seed: u64) -> Self {
+        Self::with_reset_probability(steps, 0.09, seed)
+    }
+
+    /// Steps per query and the reset probability (clamped to `(0, 1]`).
+    pub fn with_reset_probability(steps: usize, reset_probability: f64, seed: u64) -> Self {
+        let p = if reset_probability.is_finite() { reset_probability.clamp(1e-6, 1.0) } else { 0.09 };
+        Self { steps, reset_probability: p, rng: ChaCha8Rng::seed_from_u64(seed) }
+    }
+}
+
+impl<H: DetMachine> EquivalenceOracle<H> for RandomWalkOracle {
+    type Output = H::Output;
+
+    fn find_counterexample(
+        &mut self,
+        hypothesis: &H,
+        system: &mut dyn MembershipOracle<Output = H::Output>,
+    ) -> Result<Option<Counterexample<H::Output>>, OracleError> {
+        let k = hypothesis.inputs().len();
+        let mut tester = Tester::new(hypothesis, system)?;
+        if k == 0 || tester.done() {
+            return tester.finish();
+        }
+        let mut left = self.steps;
+        while left > 0 {
+            let mut word = Vec::new();
+            while left > 0 {
+                word.push(SymbolIdx(self.rng.random_range(0..k as u32)));
+                left -= 1;
+                if self.rng.random_bool(self.reset_probability) {
+                    break;
+                }
+            }
+            if tester.push(word)? {
+                break;
+            }
+        }
+        tester.finish()
+    }
+}
+
+/// `words` random words with lengths uniform in `min_length..=max_length` (AALpy's
+/// `RandomWordEqOracle`: 10 to 30).
+#[derive(Clone, Debug)]
+pub struct RandomWordsOracle {
+    words: usize,
+    min_length: usize,
+    max_length: usize,
+    rng: ChaCha8Rng,
+}
+
+impl RandomWordsOracle {
+    /// `words` words of 10 to 30 symbols per query.
+    pub fn new(words: usize, seed: u64) -> Self {
+        Self::with_lengths(words, 10, 30, seed)
+    }
+
+    /// Words per query and their length range.
+    pub fn with_lengths(words: usize, min_length: usize, max_length: usize, seed: u64) -> Self {
+        Self { words, min_length, max_length: max_length.max(min_length), rng: ChaCha8Rng::seed_from_u64(seed) }
+    }
+}
+
+impl<H: DetMachine> EquivalenceOracle<H> for RandomWordsOracle {
+    type Output = H::Output;
+
+    fn find_counterexample(
+        &mut self,
+        hypothesis: &H,
+        system: &mut dyn MembershipOracle<Output = H::Output>,
+    ) -> Result<Option<Counterexample<H::Output>>, OracleError> {
+        let k = hypothesis.inputs().len();
+        let mut tester = Tester::new(hypothesis, system)?;
+        if k == 0 || tester.done() {
+            return tester.finish();
+        }
+        for _ in 0..self.words {
+            let len = self.rng.random_range(self.min_length..=self.max_length);
+            let word = random_word(&mut self.rng, k, len).collect();
+            if tester.push(word)? {
+                break;
+            }
+        }
+        tester.finish()
+    }
+}
+
+/// AALpy's `StatePrefixEqOracle`: for every state of the hypothesis (in random order),
+/// `walks_per_state` tests made of the state's access sequence and `walk_length` random symbols.
+#[derive(Clone, Debug)]
+pub struct StatePrefixOracle {
+    walks_per_state: usize,
+    walk_length: usize,
+    rng: ChaCha8Rng,
+}
+
+impl StatePrefixOracle {
+    /// `walks_per_state` walks of `walk_length` random symbols after each access sequence.
+    pub fn new(walks_per_state: usize, walk_length: usize, seed: u64) -> Self {
+        Self { walks_per_state, walk_length, rng: ChaCha8Rng::seed_from_u64(seed) }
+    }
+}
+
+impl<H: DetMachine> EquivalenceOracle<H> for StatePrefixOracle {
+    type Output = H::Output;
+
+    fn find_counterexample(
+        &mut self,
+        hypothesis: &H,
+        system: &mut dyn MembershipOracle<Output = H::Output>,
+    ) -> Result<Option<Counterexample<H::Output>>, OracleError> {
+        let k = hypothesis.inputs().len();
+        let mut access: Vec<Vec<SymbolIdx>> = access_sequences(hypothesis).into_iter().flatten().collect();
+        let mut tester = Tester::new(hypothesis, system)?;
+        if k == 0 || tester.done() {
+            return tester.finish();
+        }
+        // Fisher–Yates shuffle of the states, then the walks.
+        for i in (1..access.len()).rev() {
+            let j = self.rng.random_range(0..=i);
+            access.swap(i, j);
+        }
+        for prefix in &access {
+            for _ in 0..self.walks_per_state {
+                let mut word = prefix.clone();
+                word.extend(random_word(&mut self.rng, k, self.walk_length));
+                if tester.push(word)? {
+                    return tester.finish();
+                }
+            }
+        }
+        tester.finish()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::automata::{Alphabet, Mealy};
+    use crate::learn::hypothesis::LearnedMachine;
+    use crate::learn::MachineOracle;
+
+    /// `b`^depth then `a` outputs 1, everything else 0 (`a` resets).
+    fn ladder(n: u32) -> Mealy<char, u8> {
+        let ab = Alphabet::new(['a', 'b']);
+        let mut succ = Vec::new();
+        let mut out = Vec::new();
+        for s in 0..=n {
+            succ.extend([0, (s + 1).min(n)]);
+            out.extend([u8::from(s == n), 0]);
+        }
+        Mealy::assemble(&ab, &succ, &[], &out)
+    }
+
+    fn check_finds_and_is_seeded<E: EquivalenceOracle<Mealy<char, u8>, Output = u8>>(make: impl Fn(u64) -> E) {
+        let target = ladder(3);
+        let hyp: Mealy<char, u8> = Mealy::assemble(target.inputs(), &[0, 0], &[], &[0, 0]);
+        let mut sys = MachineOracle::symbols(&target);
+        let a = make(7).find_counterexample(&hyp, &mut sys).unwrap().expect("found");
+        let b = make(7).find_counterexample(&hyp, &mut sys).unwrap().expect("found");
+        assert_eq!(a, b, "same seed, same counterexample");
+        // Trimmed: the last output is the first difference, the only 1 in the answer.
+        assert_eq!(a.output.last(), Some(&1));
+        assert!(a.output[..a.output.len() - 1].iter().all(|&o| o == 0));
+        assert!(a.input.ends_with(&[SymbolIdx(1), SymbolIdx(1), SymbolIdx(1), SymbolIdx(0)]));
+        assert!(make(7).find_counterexample(&target, &mut sys).unwrap().is_none());
+    }
+
+    #[test]
+    fn random_oracles_find_a_deep_difference_reproducibly() {
+        check_finds_and_is_seeded(|s| RandomWpOracle::new(500, s));
+        check_finds_and_is_seeded(|s| RandomWalkOracle::with_reset_probability(5000, 0.05, s));
+        check_finds_and_is_seeded(|s| RandomWordsOracle::new(200, s));
+        check_finds_and_is_seeded(|s| StatePrefixOracle::new(200, 12, s));
+    }
+}

@@ -1,0 +1,180 @@
+//! The W-method and the Wp-method (Chow 1978; Fujiwara et al. 1991), streamed.
+
+use crate::automata::{DetMachine, SymbolIdx};
+use crate::learn::traits::{Counterexample, EquivalenceOracle, MembershipOracle, OracleError};
+
+use super::structure::{access_sequences, characterisation_set, separating_family};
+use super::{for_each_word_up_to, Tester};
+
+/// The W-method: every word `p · m · w` with `p` in the transition cover, `m` any word of
+/// length `0..=extra_states`, `w` in a characterisation set of the hypothesis.
+///
+/// Exact when the system has at most `hypothesis states + extra_states` states. Tests are
+/// generated one at a time, never stored as a suite.
+#[derive(Clone, Debug)]
+pub struct WMethodOracle {
+    extra_states: usize,
+}
+
+impl WMethodOracle {
+    /// A W-method oracle that assumes at most `extra_states` states more than the hypothesis.
+    pub fn new(extra_states: usize) -> Self {
+        Self { extra_states }
+    }
+}
+
+impl<H: DetMachine> EquivalenceOracle<H> for WMethodOracle {
+    type Output = H::Output;
+
+    fn find_counterexample(
+        &mut self,
+        hypothesis: &H,
+        system: &mut dyn MembershipOracle<Output = H::Output>,
+    ) -> Result<Option<Counterexample<H::Output>>, OracleError> {
+        let k = hypothesis.inputs().len();
+        let access: Vec<Vec<SymbolIdx>> = access_sequences(hypothesis).into_iter().flatten().collect();
+        let w_set = characterisation_set(&separating_family(hypothesis));
+        let mut tester = Tester::new(hypothesis, system)?;
+        if tester.done() {
+            return tester.finish();
+        }
+        // Transition cover: each access sequence, then each of its one-symbol extensions.
+        'cover: for q in &access {
+            for ext in std::iter::once(None).chain((0..k as u32).map(|i| Some(SymbolIdx(i)))) {
+                let mut p = q.clone();
+                p.extend(ext);
+                let stop = for_each_word_up_to(k, self.extra_states, |m| {
+                    for w in &w_set {
+                        let test: Vec<SymbolIdx> = p.iter().chain(m).chain(w).copied().collect();
+                        if tester.push(test)? {
+                            return Ok(true);
+                        }
+                    }
+                    Ok(false)
+                })?;
+                if stop {
+                    break 'cover;
+                }
+            }
+        }
+        tester.finish()
+    }
+}
+
+/// The Wp-method: the W-method's tests from the state cover, then, for the remaining
+/// transitions, only the identification set of the state each test word reaches.
+///
+/// As exact as the W-method (at most `hypothesis states + extra_states` states) with far
+/// fewer tests. `wp:K` on the command line.
+#[derive(Clone, Debug)]
+pub struct WpMethodOracle {
+    extra_states: usize,
+}
+
+impl WpMethodOracle {
+    /// A Wp-method oracle that assumes at most `extra_states` states more than the hypothesis.
+    pub fn new(extra_states: usize) -> Self {
+        Self { extra_states }
+    }
+}
+
+impl<H: DetMachine> EquivalenceOracle<H> for WpMethodOracle {
+    type Output = H::Output;
+
+    fn find_counterexample(
+        &mut self,
+        hypothesis: &H,
+        system: &mut dyn MembershipOracle<Output = H::Output>,
+    ) -> Result<Option<Counterexample<H::Output>>, OracleError> {
+        let k = hypothesis.inputs().len();
+        let access_by_state = access_sequences(hypothesis);
+        let access: Vec<Vec<SymbolIdx>> = access_by_state.iter().flatten().cloned().collect();
+        let family = separating_family(hypothesis);
+        let w_set = characterisation_set(&family);
+        let empty = vec![Vec::new()];
+        let local = |state: usize| if family[state].is_empty() { &empty } else { &family[state] };
+        let mut tester = Tester::new(hypothesis, system)?;
+        if tester.done() {
+            return tester.finish();
+        }
+        // Phase 1: state cover · Σ^{≤K} · W.
+        for q in &access {
+            let stop = for_each_word_up_to(k, self.extra_states, |m| {
+                for w in &w_set {
+                    if tester.push(q.iter().chain(m).chain(w).copied().collect())? {
+                        return Ok(true);
+                    }
+                }
+                Ok(false)
+            })?;
+            if stop {
+                return tester.finish();
+            }
+        }
+        // Phase 2: (transition cover minus state cover) · Σ^{≤K} · W_state.
+        for q in &access {
+            for i in 0..k as u32 {
+                let mut p = q.clone();
+                p.push(SymbolIdx(i));
+                let Some(after_p) = hypothesis.walk(hypothesis.initial(), &p) else { continue };
+                if access_by_state[after_p.index()].as_ref() == Some(&p) {
+                    continue; // p is itself in the state cover
+                }
+                let stop = for_each_word_up_to(k, self.extra_states, |m| {
+                    let Some(s) = hypothesis.walk(after_p, m) else { return Ok(false) };
+                    for w in local(s.index()) {
+                        if tester.push(p.iter().chain(m).chain(w).copied().collect())? {
+                            return Ok(true);
+                        }
+                    }
+                    Ok(false)
+                })?;
+                if stop {
+                    return tester.finish();
+                }
+            }
+        }
+        tester.finish()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::automata::{Alphabet, Mealy};
+    use crate::learn::hypothesis::LearnedMachine;
+    use crate::learn::{CachedOracle, CountingOracle, MachineOracle};
+
+    /// States 0..=n: `b` climbs (capped at n), `a` resets; only `a` in state n outputs 1.
+    fn ladder(n: u32) -> Mealy<char, u8> {
+        let ab = Alphabet::new(['a', 'b']);
+        let mut succ = Vec::new();
+        let mut out = Vec::new();
+        for s in 0..=n {
+            succ.extend([0, (s + 1).min(n)]);
+            out.extend([u8::from(s == n), 0]);
+        }
+        Mealy::assemble(&ab, &succ, &[], &out)
+    }
+
+    #[test]
+    fn w_and_wp_find_a_deep_difference_within_their_bound_only() {
+        let target = ladder(2);
+        let hyp: Mealy<char, u8> = Mealy::assemble(target.inputs(), &[0, 0], &[], &[0, 0]);
+        for extra in [1usize, 2] {
+            let mut sys = CachedOracle::new(CountingOracle::new(MachineOracle::symbols(&target)), target.inputs());
+            let w = WMethodOracle::new(extra).find_counterexample(&hyp, &mut sys).unwrap();
+            let wp = WpMethodOracle::new(extra).find_counterexample(&hyp, &mut sys).unwrap();
+            // The only differences start with `b b a`: a test of length 3 needs two extra states.
+            assert_eq!(w.is_some(), extra >= 2, "W with {extra} extra states");
+            assert_eq!(wp.is_some(), extra >= 2, "Wp with {extra} extra states");
+            for cex in w.into_iter().chain(wp) {
+                assert_eq!(cex.input, vec![SymbolIdx(1), SymbolIdx(1), SymbolIdx(0)]);
+                assert_eq!(cex.output, vec![0, 0, 1]);
+            }
+        }
+        let mut sys = MachineOracle::symbols(&target);
+        assert!(WpMethodOracle::new(2).find_counterexample(&target, &mut sys).unwrap().is_none());
+        assert!(WMethodOracle::new(1).find_counterexample(&target, &mut sys).unwrap().is_none());
+    }
+}

@@ -1,0 +1,198 @@
+//! The experiment loop: start, then {hypothesis → equivalence query → refine} until no
+//! counterexample is found, with the statistics `enap learn active --stats` writes.
+
+use std::time::{Duration, Instant};
+
+use crate::automata::{Alphabet, DetMachine, Symbol, SymbolIdx};
+
+use super::oracles::{CachedOracle, CountingOracle, QueryCounts};
+use super::traits::{Counterexample, EquivalenceOracle, Learner, MembershipOracle, OracleError};
+
+/// What one learning run cost, as written by `enap learn active --stats` (field names are
+/// part of the CLI contract in DESIGN.md).
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
+pub struct LearningStats {
+    /// The learner (`lstar`, `kv`, `lsharp`).
+    pub algorithm: String,
+    /// The equivalence oracle, as given on the command line (or the default's description).
+    pub oracle: String,
+    /// States of the final hypothesis.
+    pub states: usize,
+    /// Hypotheses built (one per equivalence query).
+    pub learning_rounds: u64,
+    /// Queries the learner sent that reached the system (after the cache; not counting the
+    /// equivalence oracle's).
+    pub membership_queries: u64,
+    /// Input symbols in those queries.
+    pub membership_symbols: u64,
+    /// Learner queries answered by the cache.
+    pub cache_hits: u64,
+    /// Equivalence queries asked.
+    pub equivalence_queries: u64,
+    /// Test queries of the equivalence oracle that reached the system (after the cache).
+    pub eq_oracle_queries: u64,
+    /// Input symbols in those test queries.
+    pub eq_oracle_symbols: u64,
+    /// Time spent in the learner (building and refining hypotheses, with its queries).
+    pub learning_seconds: f64,
+    /// Wall-clock time of the whole run.
+    pub total_seconds: f64,
+    /// Whether the result is equivalent to the target (an exact check made by the caller who
+    /// knows the target; `null` for a true black box).
+    pub equivalent_to_target: Option<bool>,
+}
+
+/// One round of a run: the hypothesis size and the counterexample that ended it.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Round {
+    /// Round number, from 1.
+    pub number: usize,
+    /// States of the hypothesis of this round.
+    pub hypothesis_states: usize,
+    /// The counterexample found (input indices), `None` in the last round.
+    pub counterexample: Option<Vec<SymbolIdx>>,
+}
+
+/// The result of a run: the final hypothesis, the statistics and the rounds.
+#[derive(Clone, Debug)]
+pub struct Outcome<H> {
+    /// The final hypothesis.
+    pub hypothesis: H,
+    /// What it cost.
+    pub stats: LearningStats,
+    /// Round by round.
+    pub rounds: Vec<Round>,
+}
+
+/// Runs learners against a system with an equivalence oracle, counting everything.
+///
+/// The system is wrapped in a counter and a [`CachedOracle`]; the learner and the equivalence
+/// oracle share the cache (so tests already run answer later learner queries), and the
+/// counter is read around each phase so learning and testing are counted apart.
+///
+/// # Example
+/// ```
+/// use enap::automata::{DetMachine, MealyBuilder};
+/// use enap::learn::{Experiment, LStar, LStarConfig, MachineOracle, PerfectOracle};
+/// let mut b = MealyBuilder::<String, String>::new();
+/// b.add_transition("s0", "a", "x", "s1").unwrap();
+/// b.add_transition("s1", "a", "y", "s0").unwrap();
+/// let target = b.build("s0").unwrap();
+/// let mut learner = LStar::new(target.inputs().clone(), LStarConfig::default());
+/// let outcome = Experiment::new("lstar", "perfect")
+///     .run(&mut learner, &mut PerfectOracle::symbols(&target), MachineOracle::symbols(&target), target.inputs())
+///     .unwrap();
+/// assert_eq!(outcome.stats.states, 2);
+/// ```
+#[derive(Debug)]
+pub struct Experiment {
+    algorithm: String,
+    oracle: String,
+}
+
+impl Experiment {
+    /// An experiment whose statistics name `algorithm` and `oracle`.
+    pub fn new(algorithm: impl Into<String>, oracle: impl Into<String>) -> Self {
+        Self { algorithm: algorithm.into(), oracle: oracle.into() }
+    }
+
+    /// Learns until the equivalence oracle finds no counterexample.
+    pub fn run<L, E, S, I>(
+        &self,
+        learner: &mut L,
+        equivalence: &mut E,
+        system: S,
+        inputs: &Alphabet<I>,
+    ) -> Result<Outcome<L::Hypothesis>, OracleError>
+    where
+        L: Learner,
+        L::Hypothesis: DetMachine + Clone,
+        E: EquivalenceOracle<L::Hypothesis, Output = L::Output>,
+        S: MembershipOracle<Output = L::Output>,
+        I: Symbol,
+    {
+        self.run_observed(learner, equivalence, system, inputs, |_, _| {})
+    }
+
+    /// Like [`Experiment::run`], calling `observe(learner, round)` after each hypothesis is
+    /// built (before it is tested), e.g. to print the observation table.
+    pub fn run_observed<L, E, S, I>(
+        &self,
+        learner: &mut L,
+        equivalence: &mut E,
+        system: S,
+        inputs: &Alphabet<I>,
+        mut observe: impl FnMut(&L, usize),
+    ) -> Result<Outcome<L::Hypothesis>, OracleError>
+    where
+        L: Learner,
+        L::Hypothesis: DetMachine + Clone,
+        E: EquivalenceOracle<L::Hypothesis, Output = L::Output>,
+        S: MembershipOracle<Output = L::Output>,
+        I: Symbol,
+    {
+        let total = Instant::now();
+        let mut cache = CachedOracle::new(CountingOracle::new(system), inputs);
+        let mut learning = Duration::ZERO;
+        let mut learn_counts = QueryCounts::default();
+        let mut eq_counts = QueryCounts::default();
+        let mut learn_hits = 0u64;
+        let mut rounds = Vec::new();
+
+        let phase = |cache: &mut CachedOracle<CountingOracle<S>>| (cache.inner().counts(), cache.hits());
+        let (c0, h0) = phase(&mut cache);
+        let t = Instant::now();
+        learner.start(&mut cache)?;
+        learning += t.elapsed();
+        let (c1, h1) = phase(&mut cache);
+        learn_counts += c1 - c0;
+        learn_hits += h1 - h0;
+
+        loop {
+            let number = rounds.len() + 1;
+            observe(learner, number);
+            let hypothesis = learner.hypothesis();
+            let (c0, _) = phase(&mut cache);
+            let cex: Option<Counterexample<L::Output>> = equivalence.find_counterexample(hypothesis, &mut cache)?;
+            let (c1, _) = phase(&mut cache);
+            eq_counts += c1 - c0;
+            rounds.push(Round {
+                number,
+                hypothesis_states: hypothesis.num_states(),
+                counterexample: cex.as_ref().map(|c| c.input.clone()),
+            });
+            let Some(cex) = cex else { break };
+            let (c0, h0) = phase(&mut cache);
+            let t = Instant::now();
+            let changed = learner.refine(&cex, &mut cache)?;
+            learning += t.elapsed();
+            let (c1, h1) = phase(&mut cache);
+            learn_counts += c1 - c0;
+            learn_hits += h1 - h0;
+            if !changed {
+                return Err(OracleError::Other(format!(
+                    "the learner could not use the counterexample {:?} (round {number}): the equivalence oracle and the \
+                     system disagree, or the system is not deterministic",
+                    cex.input.iter().map(|i| i.0).collect::<Vec<_>>()
+                )));
+            }
+        }
+        let hypothesis = learner.hypothesis().clone();
+        let stats = LearningStats {
+            algorithm: self.algorithm.clone(),
+            oracle: self.oracle.clone(),
+            states: hypothesis.num_states(),
+            learning_rounds: rounds.len() as u64,
+            membership_queries: learn_counts.queries,
+            membership_symbols: learn_counts.symbols,
+            cache_hits: learn_hits,
+            equivalence_queries: rounds.len() as u64,
+            eq_oracle_queries: eq_counts.queries,
+            eq_oracle_symbols: eq_counts.symbols,
+            learning_seconds: learning.as_secs_f64(),
+            total_seconds: total.elapsed().as_secs_f64(),
+            equivalent_to_target: None,
+        };
+        Ok(Outcome { hypothesis, stats, rounds })
+    }
+}

@@ -1,0 +1,112 @@
+//! What learners build, and how hypotheses are compared with the system's answers.
+//!
+//! [`LearnedMachine`] lets a learner write its hypothesis construction once: it fills dense
+//! tables (successors, state or transition outputs) and the trait assembles a `Dfa`, `Mealy`
+//! or `Moore`. [`first_difference`] finds where a hypothesis and an observed trace part, which
+//! is how counterexamples are trimmed.
+
+use crate::automata::{Alphabet, DetMachine, Dfa, MachineKind, Mealy, Moore, StateId, Symbol, SymbolIdx};
+
+/// A machine type a learner can produce: `Dfa<I>` (outputs `bool`), `Mealy<I, O>`, `Moore<I, O>`.
+pub trait LearnedMachine: DetMachine + Sized {
+    /// The kind of machine.
+    const KIND: MachineKind;
+
+    /// Whether outputs sit on states (DFA, Moore) rather than transitions (Mealy).
+    fn outputs_on_states() -> bool {
+        Self::KIND != MachineKind::Mealy
+    }
+
+    /// Builds the machine with states `0..n` (initial state 0) from dense tables:
+    /// `successors[s * k + i]` (`k = inputs.len()`), and either `state_outputs[s]` (DFA,
+    /// Moore) or `transition_outputs[s * k + i]` (Mealy); the other slice is ignored.
+    /// Output symbols are numbered in order of first appearance.
+    fn assemble(
+        inputs: &Alphabet<Self::Input>,
+        successors: &[u32],
+        state_outputs: &[Self::Output],
+        transition_outputs: &[Self::Output],
+    ) -> Self;
+}
+
+fn targets(successors: &[u32]) -> impl Iterator<Item = Option<StateId>> + '_ {
+    successors.iter().map(|&t| Some(StateId(t)))
+}
+
+impl<I: Symbol> LearnedMachine for Dfa<I> {
+    const KIND: MachineKind = MachineKind::Dfa;
+
+    fn assemble(inputs: &Alphabet<I>, successors: &[u32], state_outputs: &[bool], _: &[bool]) -> Self {
+        Dfa::from_parts(inputs.clone(), StateId(0), state_outputs.to_vec(), targets(successors).collect(), Vec::new())
+            .expect("learned tables are well formed")
+    }
+}
+
+impl<I: Symbol, O: Symbol> LearnedMachine for Moore<I, O> {
+    const KIND: MachineKind = MachineKind::Moore;
+
+    fn assemble(inputs: &Alphabet<I>, successors: &[u32], state_outputs: &[O], _: &[O]) -> Self {
+        let mut outputs = Alphabet::default();
+        let outs = state_outputs.iter().map(|o| outputs.insert(o.clone())).collect();
+        Moore::from_parts(inputs.clone(), outputs, StateId(0), outs, targets(successors).collect(), Vec::new())
+            .expect("learned tables are well formed")
+    }
+}
+
+impl<I: Symbol, O: Symbol> LearnedMachine for Mealy<I, O> {
+    const KIND: MachineKind = MachineKind::Mealy;
+
+    fn assemble(inputs: &Alphabet<I>, successors: &[u32], _: &[O], transition_outputs: &[O]) -> Self {
+        let mut outputs = Alphabet::default();
+        let tr = successors
+            .iter()
+            .zip(transition_outputs)
+            .map(|(&t, o)| Some((StateId(t), outputs.insert(o.clone()))))
+            .collect();
+        Mealy::from_parts(inputs.clone(), outputs, StateId(0), tr, Vec::new()).expect("learned tables are well formed")
+    }
+}
+
+/// The first position where `machine`'s outputs on `word` differ from `observed` (the
+/// system's output after each symbol), or where the machine has no transition. `None` when
+/// they agree on the whole word.
+pub fn first_difference<M: DetMachine>(machine: &M, word: &[SymbolIdx], observed: &[M::Output]) -> Option<usize> {
+    let mut s = machine.initial();
+    for (pos, (&i, o)) in word.iter().zip(observed).enumerate() {
+        let (Some(out), Some(t)) = (machine.step_output(s, i), machine.successor(s, i)) else {
+            return Some(pos);
+        };
+        if machine.outputs().symbol(out) != o {
+            return Some(pos);
+        }
+        s = t;
+    }
+    None
+}
+
+/// The initial state's output (DFA, Moore), as a symbol.
+pub fn initial_output_of<M: DetMachine>(machine: &M) -> Option<&M::Output> {
+    machine.state_output(machine.initial()).map(|o| machine.outputs().symbol(o))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn assembled_machines_run_as_tabled() {
+        let ab = Alphabet::new(['a', 'b']);
+        // Two states; a toggles, b stays.
+        let succ = [1, 0, 0, 1];
+        let d = Dfa::assemble(&ab, &succ, &[true, false], &[]);
+        assert!(d.accepts(&['a', 'a', 'b']).unwrap());
+        assert!(!d.accepts(&['b', 'a']).unwrap());
+        let m: Mealy<char, &str> = Mealy::assemble(&ab, &succ, &[], &["x", "y", "y", "x"]);
+        assert_eq!(m.run(&['a', 'a', 'b']).unwrap(), vec!["x", "y", "y"]);
+        let mo: Moore<char, u8> = Moore::assemble(&ab, &succ, &[7, 9], &[]);
+        assert_eq!(mo.run(&['a']).unwrap(), vec![7, 9]);
+        assert_eq!(first_difference(&m, &[SymbolIdx(0), SymbolIdx(0)], &["x", "x"]), Some(1));
+        assert_eq!(first_difference(&m, &[SymbolIdx(0)], &["x"]), None);
+        assert_eq!(initial_output_of(&mo), Some(&7));
+    }
+}
