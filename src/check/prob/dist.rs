@@ -25,6 +25,9 @@ use serde_json::Value;
 use crate::automata::{Pmm, SymbolIdx, PROB_SUM_TOLERANCE};
 use crate::io::{IoError, Location};
 
+/// One distribution: input names and their probabilities.
+type Distribution = Vec<(String, f64)>;
+
 /// A parsed input distribution (not yet matched against a model).
 #[derive(Clone, Debug, PartialEq)]
 pub struct InputDist {
@@ -121,7 +124,7 @@ impl InputDist {
     /// Per state, the probability of each enabled input (renormalised over the enabled ones).
     pub fn resolve(&self, pmm: &Pmm) -> Result<Vec<Vec<(SymbolIdx, f64)>>, IoError> {
         let n = pmm.num_states();
-        let mut chosen: Vec<Option<(String, &Vec<(String, f64)>)>> = vec![None; n];
+        let mut chosen: Vec<Option<(String, &Distribution)>> = vec![None; n];
         for (key, d) in &self.states {
             let jp = format!("$.states.{key}");
             let s = pmm

@@ -25,6 +25,9 @@
 //! `F<=k φ` asks for `φ` at some position `i <= k`. The proposition `"init"` holds in the
 //! initial state unless the model defines it.
 
+// Numeric kernels index several parallel arrays with one loop variable; ranges read better.
+#![allow(clippy::needless_range_loop)]
+
 pub mod confidence;
 pub mod dist;
 pub mod exact;
