@@ -6,3 +6,4 @@ pub mod check;
 pub mod cli;
 pub mod io;
 pub mod learn;
+pub mod robot;

@@ -17,6 +17,7 @@ pub mod learn;
 pub mod minimize;
 pub mod random;
 pub mod run;
+pub mod run_pmm;
 
 /// enap: learn automata and prove things about them.
 #[derive(Debug, Parser)]

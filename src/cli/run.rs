@@ -6,9 +6,14 @@ use super::CliError;
 
 /// What to run.
 #[derive(Debug, clap::Subcommand)]
-pub enum RunCommand {}
+pub enum RunCommand {
+    /// A learned PMM as a reactive controller: prints the state/action trace of an input sequence.
+    Pmm(super::run_pmm::Args),
+}
 
 /// Runs `enap run ...`.
 pub fn run(cmd: RunCommand) -> Result<ExitCode, CliError> {
-    match cmd {}
+    match cmd {
+        RunCommand::Pmm(a) => super::run_pmm::run(a),
+    }
 }

@@ -315,6 +315,10 @@ impl Dataset {
     pub fn embeddings(&self) -> Option<&Columns<f32>> {
         self.embeddings.as_ref()
     }
+    /// Moves the embedding column out of the dataset (to hand it to an encoder without a copy).
+    pub fn take_embeddings(&mut self) -> Option<Columns<f32>> {
+        self.embeddings.take()
+    }
     /// The dataset with the given symbols in place of its own (e.g. after symbolizing features).
     pub fn with_symbols(mut self, inputs: Alphabet<String>, symbols: Vec<SymbolIdx>) -> Result<Self, IoError> {
         if symbols.len() != self.num_steps() {

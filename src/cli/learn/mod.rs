@@ -4,11 +4,18 @@ use std::process::ExitCode;
 
 use super::CliError;
 
+pub mod pmm;
+
 /// The learning commands.
 #[derive(Debug, clap::Subcommand)]
-pub enum LearnCommand {}
+pub enum LearnCommand {
+    /// Learn a PMM from trajectories with the ENAP extended L*.
+    Pmm(pmm::Args),
+}
 
 /// Runs `enap learn ...`.
 pub fn run(cmd: LearnCommand) -> Result<ExitCode, CliError> {
-    match cmd {}
+    match cmd {
+        LearnCommand::Pmm(a) => pmm::run(a),
+    }
 }

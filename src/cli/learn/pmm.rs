@@ -1,0 +1,165 @@
+//! `enap learn pmm`: the ENAP extended L* on a trajectory dataset.
+
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use serde_json::json;
+
+use crate::cli::CliError;
+use crate::io::dataset::Dataset;
+use crate::io::{save_model, to_json_string, AnyModel};
+use crate::learn::extended::{
+    learn_from_embeddings, learn_pmm, ActionCheck, EncoderSpec, ExtendedConfig, HistoryEmbeddings, LearnedPmm,
+};
+
+/// Arguments of `enap learn pmm`.
+#[derive(Debug, clap::Args)]
+#[command(after_help = "\
+The dataset is JSON Lines (one episode per line: {\"id\": ..., \"steps\": [{\"input\": \"c0\",
+\"action\": [..]}, ...]}) or NumPy .npz (actions, inputs, input_names, embeddings, episode_starts).
+
+Encoders (how histories are compared): exact (identical histories only), window:K (the last K
+symbols must agree; the last K actions are compared by cosine), random-rnn (a seeded untrained
+tanh RNN, hidden 64, the paper's FrozenLake setting), embeddings (the dataset's own `embedding`
+column). Default: embeddings when the dataset has them, window:1 otherwise.
+
+Without --out the PMM is printed as JSON on stdout. --out FILE.dot writes DOT with edge labels
+`input / mean action / probability / NIS`.
+
+Example:
+  enap learn pmm --data examples/data/frozenlake.jsonl --encoder random-rnn --action-check mean --out fl.dot")]
+pub struct Args {
+    /// Trajectory dataset (.jsonl or .npz).
+    #[arg(long)]
+    pub data: PathBuf,
+    /// Cosine threshold τ_sim for two histories to be the same state.
+    #[arg(long, default_value_t = 0.6)]
+    pub tau_sim: f32,
+    /// EQ action tolerance (L2, raw action space).
+    #[arg(long, default_value_t = 0.3)]
+    pub action_tol: f64,
+    /// What the EQ compares a step's action with: `nearest` action stored on the edge (authors'
+    /// code) or the edge `mean` (paper text).
+    #[arg(long, default_value = "nearest", value_parser = parse_check)]
+    pub action_check: ActionCheck,
+    /// History encoder: exact | window:K | random-rnn | embeddings.
+    #[arg(long, value_parser = parse_encoder)]
+    pub encoder: Option<EncoderSpec>,
+    /// Seed of the random RNN.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Upper bound on EQ rounds.
+    #[arg(long, default_value_t = 100)]
+    pub max_rounds: usize,
+    /// Skip stable-phase pruning.
+    #[arg(long)]
+    pub no_prune: bool,
+    /// Write the PMM here (.json or .dot); default: JSON on stdout.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Write learning statistics (one JSON object) here.
+    #[arg(long)]
+    pub stats: Option<PathBuf>,
+}
+
+fn parse_encoder(s: &str) -> Result<EncoderSpec, String> {
+    s.parse()
+}
+
+fn parse_check(s: &str) -> Result<ActionCheck, String> {
+    match s {
+        "nearest" => Ok(ActionCheck::Nearest),
+        "mean" => Ok(ActionCheck::Mean),
+        _ => Err(format!("unknown action check `{s}`: expected nearest or mean")),
+    }
+}
+
+/// The statistics object written by `--stats`.
+pub fn stats_json(learned: &LearnedPmm, args_tau: f32, args_tol: f64) -> serde_json::Value {
+    let s = &learned.stats;
+    json!({
+        "algorithm": "extended-lstar",
+        "encoder": s.encoder,
+        "tau_sim": args_tau.to_string().parse::<f64>().unwrap_or(args_tau as f64),
+        "action_tol": args_tol,
+        "episodes": s.episodes,
+        "steps": s.steps,
+        "rounds": s.rounds,
+        "counterexamples": s.counterexamples,
+        "representatives": s.representatives,
+        "eq_passed": s.eq_passed,
+        "stalled": s.stalled,
+        "states_before_pruning": s.states_before_pruning,
+        "merged_by_pruning": s.merged_by_pruning,
+        "states": s.states,
+        "transitions": s.transitions,
+        "encode_seconds": s.encode_seconds,
+        "learning_seconds": s.learn_seconds,
+        "total_seconds": s.encode_seconds + s.learn_seconds,
+    })
+}
+
+/// Runs `enap learn pmm`.
+pub fn run(args: Args) -> Result<ExitCode, CliError> {
+    let data = Dataset::read(&args.data).map_err(CliError::bad_input)?;
+    let encoder = args.encoder.unwrap_or(if data.embeddings().is_some() {
+        EncoderSpec::Embeddings
+    } else {
+        EncoderSpec::Window(1)
+    });
+    let config = ExtendedConfig {
+        tau_sim: args.tau_sim,
+        action_tol: args.action_tol,
+        action_check: args.action_check,
+        max_rounds: args.max_rounds.max(1),
+        prune: !args.no_prune,
+        record_iterations: false,
+        encoder,
+        seed: args.seed,
+    };
+    let spinner = std::io::stderr().is_terminal().then(|| {
+        let pb = indicatif::ProgressBar::new_spinner();
+        pb.set_message(format!("extended L* on {} steps ({encoder})", data.num_steps()));
+        pb.enable_steady_tick(std::time::Duration::from_millis(120));
+        pb
+    });
+    let learned = if encoder == EncoderSpec::Embeddings && data.embeddings().is_some() {
+        // Hand the embedding column over instead of copying it (1M × 64 floats are 256 MB).
+        let mut data = data;
+        let cols = data.take_embeddings().expect("checked above");
+        let t0 = std::time::Instant::now();
+        let emb = HistoryEmbeddings::dense(cols.dim, cols.data);
+        let encode_seconds = t0.elapsed().as_secs_f64();
+        learn_from_embeddings(&data, emb, "embeddings", &config).map(|mut l| {
+            l.stats.encode_seconds = encode_seconds;
+            l
+        })
+    } else {
+        learn_pmm(&data, &config)
+    }
+    .map_err(CliError::bad_input);
+    if let Some(pb) = spinner {
+        pb.finish_and_clear();
+    }
+    let learned = learned?;
+    let model = AnyModel::Pmm(learned.pmm.clone());
+    match &args.out {
+        Some(p) => save_model(&model, p).map_err(CliError::bad_input)?,
+        None => println!("{}", to_json_string(&model)),
+    }
+    if let Some(p) = &args.stats {
+        let text = serde_json::to_string_pretty(&stats_json(&learned, args.tau_sim, args.action_tol))
+            .expect("stats serialise");
+        std::fs::write(p, text + "\n")
+            .map_err(|e| CliError::failure(format!("{}: cannot write stats: {e}", p.display())))?;
+    }
+    if !learned.stats.eq_passed {
+        eprintln!(
+            "warning: the final hypothesis does not pass the EQ on every episode ({} rounds{})",
+            learned.stats.rounds,
+            if learned.stats.stalled { ", stalled: a counterexample added no new representative" } else { "" }
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
