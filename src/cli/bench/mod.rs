@@ -4,11 +4,18 @@ use std::process::ExitCode;
 
 use super::CliError;
 
+pub mod pmm_scale;
+
 /// The benchmarks.
 #[derive(Debug, clap::Subcommand)]
-pub enum BenchCommand {}
+pub enum BenchCommand {
+    /// Extended L* scaling: seconds and peak memory from 10k to 1M steps with 64-d embeddings.
+    PmmScale(pmm_scale::Args),
+}
 
 /// Runs `enap bench ...`.
 pub fn run(cmd: BenchCommand) -> Result<ExitCode, CliError> {
-    match cmd {}
+    match cmd {
+        BenchCommand::PmmScale(a) => pmm_scale::run(a),
+    }
 }

@@ -334,6 +334,14 @@ pub struct LearnStats {
     pub encode_seconds: f64,
     /// Seconds spent in the algorithm (closedness, hypotheses, EQ, pruning).
     pub learn_seconds: f64,
+    /// Of which: building the database and the closedness loops.
+    pub closure_seconds: f64,
+    /// Of which: building hypotheses.
+    pub hypothesis_seconds: f64,
+    /// Of which: equivalence queries.
+    pub eq_seconds: f64,
+    /// Of which: pruning and the final replay.
+    pub prune_seconds: f64,
 }
 
 /// The result of [`super::learn_pmm`].
@@ -443,10 +451,16 @@ impl<'d> ExtendedLStar<'d> {
         let mut snapshots = Vec::new();
         let hyp = loop {
             stats.rounds += 1;
+            let t = Instant::now();
             self.close();
+            stats.closure_seconds += t.elapsed().as_secs_f64();
             let reps_closed = self.db.representatives().len();
+            let t = Instant::now();
             let hyp = self.hypothesis();
+            stats.hypothesis_seconds += t.elapsed().as_secs_f64();
+            let t = Instant::now();
             let failures = equivalence_failures(self.data, &hyp, &self.config);
+            stats.eq_seconds += t.elapsed().as_secs_f64();
             // The shortest failing prefix that teaches something: a counterexample whose histories
             // are all represented already (an identical direction is in 𝒰) cannot change the
             // hypothesis, so the next failing episode is tried.
@@ -487,7 +501,9 @@ impl<'d> ExtendedLStar<'d> {
         };
         stats.representatives = self.db.representatives().len();
         stats.states_before_pruning = hyp.num_nodes();
+        let t = Instant::now();
         let hyp = if self.config.prune { prune(self.data, hyp) } else { hyp };
+        stats.prune_seconds = t.elapsed().as_secs_f64();
         stats.merged_by_pruning = stats.states_before_pruning - hyp.num_nodes();
         stats.states = hyp.num_nodes();
         stats.transitions = hyp.edges().len();
@@ -549,9 +565,13 @@ pub fn learn_from_embeddings(
 ) -> Result<LearnedPmm, ExtendedError> {
     let t0 = Instant::now();
     let learner = ExtendedLStar::new(data, embeddings, config.clone())?;
+    let setup = t0.elapsed().as_secs_f64();
     let (hypothesis, mut stats, iterations) = learner.run();
     stats.encoder = encoder_name.to_string();
-    stats.learn_seconds = t0.elapsed().as_secs_f64();
+    stats.closure_seconds += setup;
+    let t = Instant::now();
     let pmm = hypothesis.to_pmm(data);
+    stats.prune_seconds += t.elapsed().as_secs_f64();
+    stats.learn_seconds = t0.elapsed().as_secs_f64();
     Ok(LearnedPmm { pmm, hypothesis, stats, iterations })
 }
