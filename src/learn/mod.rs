@@ -13,6 +13,8 @@
 //! or DFA "emits" the output of the state it enters. The output of the empty word (the
 //! initial state's, for Moore/DFA) is [`MembershipOracle::initial_output`].
 
+pub mod alergia;
+pub mod compare;
 mod traits;
 
 pub use traits::{Counterexample, EquivalenceOracle, Learner, MembershipOracle, OracleError, Sul, SulError};
