@@ -36,7 +36,8 @@
 //! // hundred of them to tell states apart; with four, everything merges into one state).
 //! let symbols = Alphabet::new(["a", "b", "c"]);
 //! let (a, b, c) = (SymbolIdx(0), SymbolIdx(1), SymbolIdx(2));
-//! let traces = vec![vec![a, b, c], vec![a, b, b, c], vec![a, c], vec![a, b, b, b, c]].repeat(50);
+//! let four = [vec![a, b, c], vec![a, b, b, c], vec![a, c], vec![a, b, b, b, c]];
+//! let traces: Vec<Vec<SymbolIdx>> = four.iter().cycle().take(200).cloned().collect();
 //! let learned = alergia(&symbols, &traces, &AlergiaConfig::default()).unwrap();
 //! // start --a--> phase (self-loop b) --c--> done
 //! assert_eq!(learned.model.num_states(), 3);
