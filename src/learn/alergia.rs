@@ -32,12 +32,16 @@
 //! ```
 //! use enap::automata::{Alphabet, SymbolIdx};
 //! use enap::learn::alergia::{alergia, AlergiaConfig};
-//! // Observed symbols of episodes "a, then some b's, then c" (the Hoeffding test needs a few
-//! // hundred of them to tell states apart; with four, everything merges into one state).
+//! // Observed symbols of episodes "a, then k b's, then c", k with frequency 2^-(k+1) (the
+//! // Hoeffding test needs a few hundred episodes to tell states apart; with four, everything
+//! // would merge into one state).
 //! let symbols = Alphabet::new(["a", "b", "c"]);
 //! let (a, b, c) = (SymbolIdx(0), SymbolIdx(1), SymbolIdx(2));
-//! let four = [vec![a, b, c], vec![a, b, b, c], vec![a, c], vec![a, b, b, b, c]];
-//! let traces: Vec<Vec<SymbolIdx>> = four.iter().cycle().take(200).cloned().collect();
+//! let mut traces = Vec::new();
+//! for k in 0..8 {
+//!     let episode: Vec<SymbolIdx> = [a].into_iter().chain(vec![b; k]).chain([c]).collect();
+//!     traces.extend(std::iter::repeat(episode).take(1 << (7 - k)));
+//! }
 //! let learned = alergia(&symbols, &traces, &AlergiaConfig::default()).unwrap();
 //! // start --a--> phase (self-loop b) --c--> done
 //! assert_eq!(learned.model.num_states(), 3);
