@@ -841,10 +841,9 @@ mod tests {
         assert!(tv.max < 0.05, "{tv:?}");
         for q in learned.model.state_ids() {
             for i in learned.model.inputs().indices() {
-                let mut l = learned.model.output_marginal(q, i);
-                let mut t = truth.output_marginal(map.apply(q), i);
-                l.sort_by(|a, b| a.0.cmp(&b.0));
-                t.sort_by(|a, b| a.0.cmp(&b.0));
+                // Both sorted by output index; the alphabets are the same.
+                let l = learned.model.output_marginal(q, i);
+                let t = truth.output_marginal(map.apply(q), i);
                 assert_eq!(l.len(), t.len());
                 for ((lo, lp), (to, tp)) in l.iter().zip(&t) {
                     assert_eq!(lo, to);

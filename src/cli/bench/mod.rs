@@ -4,11 +4,18 @@ use std::process::ExitCode;
 
 use super::CliError;
 
+pub mod pmm;
+
 /// The benchmarks.
 #[derive(Debug, clap::Subcommand)]
-pub enum BenchCommand {}
+pub enum BenchCommand {
+    /// PMM recovery: learn random task PMMs back from sampled episodes (Alergia, extended L*).
+    Pmm(pmm::Args),
+}
 
 /// Runs `enap bench ...`.
 pub fn run(cmd: BenchCommand) -> Result<ExitCode, CliError> {
-    match cmd {}
+    match cmd {
+        BenchCommand::Pmm(a) => pmm::run(a),
+    }
 }

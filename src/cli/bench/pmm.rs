@@ -1,0 +1,368 @@
+//! `enap bench pmm`: the recovery benchmark. Samples episodes from random task PMMs
+//! ([`task`]), learns them back, and reports how often the learned PMM is isomorphic to the
+//! truth, the total-variation error of δ and of the next-symbol frequencies on the matched
+//! states, the state-count error, and (with `--timing`) the seconds per learning run, as the
+//! episode count, action noise and symbol-flip rate vary (one axis at a time around the base
+//! setting: `--base-episodes`, no noise, no flips).
+//!
+//! Learners: `alergia` (Alergia on the observed symbols, see `crate::learn::alergia`; the
+//! task data has no discrete outputs, so IOAlergia reduces to it).
+//!
+//! Everything is seeded by `--seed`: the same command prints the same bytes (the seconds
+//! column appears only with `--timing`).
+
+pub mod task;
+
+use std::fmt::Write as _;
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Instant;
+
+use rayon::prelude::*;
+
+use self::task::{random_task, SampleConfig, SampledEpisode, TaskClass, TaskConfig, TaskPmm};
+use crate::automata::Pmm;
+use crate::cli::CliError;
+use crate::learn::alergia::{alergia_traces, AlergiaConfig};
+use crate::learn::compare::{delta_tv, input_frequencies, isomorphism, tv_distance};
+
+/// Arguments of `enap bench pmm`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Seed of everything (task PMMs, episodes, learners).
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Random task PMMs per class and setting.
+    #[arg(long, default_value_t = 20)]
+    pub models: usize,
+    /// Task classes to run.
+    #[arg(long, value_enum, value_delimiter = ',', default_values_t = [ClassArg::LastTwo, ClassArg::General])]
+    pub classes: Vec<ClassArg>,
+    /// Learners to run.
+    #[arg(long, value_enum, value_delimiter = ',', default_values_t = [LearnerArg::Alergia])]
+    pub learners: Vec<LearnerArg>,
+    /// Episode count of the base setting.
+    #[arg(long, default_value_t = 200)]
+    pub base_episodes: usize,
+    /// Episode counts to sweep (noise-free).
+    #[arg(long, value_delimiter = ',', default_values_t = [50usize, 1000])]
+    pub episodes: Vec<usize>,
+    /// Action-noise standard deviations to sweep (with the base episode count).
+    #[arg(long, value_delimiter = ',', default_values_t = [0.05f64, 0.2])]
+    pub noise: Vec<f64>,
+    /// Symbol-flip rates to sweep (with the base episode count).
+    #[arg(long, value_delimiter = ',', default_values_t = [0.01f64, 0.05])]
+    pub flip: Vec<f64>,
+    /// Alergia's Hoeffding eps.
+    #[arg(long, default_value_t = 0.005)]
+    pub eps: f64,
+    /// Add the mean seconds per learning run (not byte-reproducible).
+    #[arg(long)]
+    pub timing: bool,
+    /// Also write the table as CSV.
+    #[arg(long, value_name = "OUT")]
+    pub csv: Option<PathBuf>,
+}
+
+/// `--classes`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum ClassArg {
+    /// The state is a function of the last two symbols.
+    LastTwo,
+    /// Unrestricted random task PMMs.
+    General,
+}
+
+/// `--learners`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum LearnerArg {
+    /// Alergia over the observed symbols.
+    Alergia,
+}
+
+impl LearnerArg {
+    fn name(self) -> &'static str {
+        match self {
+            LearnerArg::Alergia => "alergia",
+        }
+    }
+}
+
+/// One point of the sweep.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Setting {
+    /// Episodes sampled per model.
+    pub episodes: usize,
+    /// Action noise (standard deviation).
+    pub noise: f64,
+    /// Symbol-flip rate.
+    pub flip: f64,
+}
+
+/// The scores of one learner on one model.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Score {
+    /// Learned state count.
+    pub states: usize,
+    /// Whether the learned PMM is isomorphic to the truth.
+    pub isomorphic: bool,
+    /// Mean TV error of δ over matched (state, symbol) pairs (isomorphic models only).
+    pub delta_tv: Option<f64>,
+    /// Mean TV error of the next-symbol frequencies over matched states (isomorphic only).
+    pub input_tv: Option<f64>,
+    /// Seconds spent learning.
+    pub seconds: f64,
+}
+
+/// Learns one model with one learner.
+pub fn learn(learner: LearnerArg, truth: &TaskPmm, episodes: &[SampledEpisode], eps: f64) -> Result<Pmm, String> {
+    match learner {
+        LearnerArg::Alergia => {
+            let traces: Vec<_> = episodes.iter().map(|e| e.symbols.clone()).collect();
+            let actions: Vec<_> = episodes.iter().map(|e| e.actions.clone()).collect();
+            alergia_traces(truth.pmm.inputs(), &traces, &actions, &AlergiaConfig::with_eps(eps))
+                .map(|r| r.model)
+                .map_err(|e| e.to_string())
+        }
+    }
+}
+
+/// Scores a learned PMM against the truth.
+pub fn score(truth: &TaskPmm, learned: &Pmm, seconds: f64) -> Score {
+    let map = isomorphism(learned, &truth.pmm);
+    let (delta, input) = match &map {
+        Some(m) => {
+            let d = delta_tv(learned, &truth.pmm, m).map(|r| r.mean);
+            let mut sum = 0.0;
+            let mut n = 0usize;
+            for q in learned.state_ids() {
+                let t = &truth.input_dist[m.apply(q).index()];
+                if t.is_empty() {
+                    continue;
+                }
+                let l = input_frequencies(learned, q).into_iter().map(|(i, p)| (learned.inputs().symbol(i).clone(), p));
+                let t = t.iter().map(|&(i, p)| (truth.pmm.inputs().symbol(i).clone(), p));
+                sum += tv_distance(l, t);
+                n += 1;
+            }
+            (d, (n > 0).then(|| sum / n as f64))
+        }
+        None => (None, None),
+    };
+    Score { states: learned.num_states(), isomorphic: map.is_some(), delta_tv: delta, input_tv: input, seconds }
+}
+
+/// A row of the result table.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Row {
+    /// Task class.
+    pub class: TaskClass,
+    /// The sweep point.
+    pub setting: Setting,
+    /// Learner name.
+    pub learner: &'static str,
+    /// Models scored.
+    pub models: usize,
+    /// Isomorphic models.
+    pub isomorphic: usize,
+    /// Learning failures (errors), counted as not isomorphic.
+    pub failures: usize,
+    /// Mean |learned states − true states|.
+    pub state_error: f64,
+    /// Mean δ TV over isomorphic models.
+    pub delta_tv: Option<f64>,
+    /// Mean next-symbol TV over isomorphic models.
+    pub input_tv: Option<f64>,
+    /// Mean seconds per learning run.
+    pub seconds: f64,
+}
+
+fn mix(a: u64, b: u64) -> u64 {
+    // SplitMix64 finaliser over a combination: distinct, well-spread seeds per (a, b).
+    let mut z = a.wrapping_mul(0x9E37_79B9_7F4A_7C15).wrapping_add(b).wrapping_add(0x632B_E59B_D9B4_E019);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+fn mean(xs: impl Iterator<Item = f64>) -> Option<f64> {
+    let (s, n) = xs.fold((0.0, 0usize), |(s, n), x| (s + x, n + 1));
+    (n > 0).then(|| s / n as f64)
+}
+
+/// The sweep: the base setting, then each axis varied alone.
+pub fn settings(args: &Args) -> Vec<Setting> {
+    let base = Setting { episodes: args.base_episodes, noise: 0.0, flip: 0.0 };
+    let mut out = vec![base];
+    let mut push = |s: Setting| {
+        if !out.contains(&s) {
+            out.push(s);
+        }
+    };
+    for &e in &args.episodes {
+        push(Setting { episodes: e, ..base });
+    }
+    for &n in &args.noise {
+        push(Setting { noise: n, ..base });
+    }
+    for &f in &args.flip {
+        push(Setting { flip: f, ..base });
+    }
+    out
+}
+
+/// Runs the whole benchmark and returns its rows (in class, setting, learner order).
+pub fn run_bench(args: &Args, progress: Option<&indicatif::ProgressBar>) -> Vec<Row> {
+    let settings = settings(args);
+    let mut rows = Vec::new();
+    for (ci, class) in args.classes.iter().enumerate() {
+        let class = match class {
+            ClassArg::LastTwo => TaskClass::LastTwo,
+            ClassArg::General => TaskClass::General,
+        };
+        let cfg = TaskConfig { class, ..TaskConfig::default() };
+        let truths: Vec<TaskPmm> =
+            (0..args.models).map(|j| random_task(&cfg, mix(mix(args.seed, ci as u64), j as u64))).collect();
+        for (si, setting) in settings.iter().enumerate() {
+            let sample = SampleConfig {
+                episodes: setting.episodes,
+                action_noise: setting.noise,
+                flip_rate: setting.flip,
+                max_len: 200,
+            };
+            let per_model: Vec<Vec<Result<Score, String>>> = truths
+                .par_iter()
+                .enumerate()
+                .map(|(j, truth)| {
+                    let data = truth.sample(&sample, mix(mix(args.seed ^ 0x5A5A, si as u64), j as u64));
+                    let scores = args
+                        .learners
+                        .iter()
+                        .map(|&l| {
+                            let t0 = Instant::now();
+                            let learned = learn(l, truth, &data, args.eps)?;
+                            Ok(score(truth, &learned, t0.elapsed().as_secs_f64()))
+                        })
+                        .collect();
+                    if let Some(p) = progress {
+                        p.inc(1);
+                    }
+                    scores
+                })
+                .collect();
+            for (li, &learner) in args.learners.iter().enumerate() {
+                let ok: Vec<&Score> = per_model.iter().filter_map(|s| s[li].as_ref().ok()).collect();
+                let iso: Vec<&&Score> = ok.iter().filter(|s| s.isomorphic).collect();
+                rows.push(Row {
+                    class,
+                    setting: *setting,
+                    learner: learner.name(),
+                    models: truths.len(),
+                    isomorphic: iso.len(),
+                    failures: truths.len() - ok.len(),
+                    state_error: mean(
+                        ok.iter().zip(&truths).map(|(s, t)| (s.states as f64 - t.pmm.num_states() as f64).abs()),
+                    )
+                    .unwrap_or(0.0),
+                    delta_tv: mean(iso.iter().filter_map(|s| s.delta_tv)),
+                    input_tv: mean(iso.iter().filter_map(|s| s.input_tv)),
+                    seconds: mean(ok.iter().map(|s| s.seconds)).unwrap_or(0.0),
+                });
+            }
+        }
+    }
+    rows
+}
+
+fn opt(x: Option<f64>) -> String {
+    x.map_or_else(|| "-".to_string(), |v| format!("{v:.4}"))
+}
+
+/// The rows as a Markdown table.
+pub fn markdown(rows: &[Row], timing: bool) -> String {
+    let mut s =
+        String::from("| class | episodes | noise | flip | learner | isomorphic | state err | δ TV | P(σ|q) TV |");
+    s.push_str(if timing { " seconds |\n" } else { "\n" });
+    s.push_str("|---|---:|---:|---:|---|---:|---:|---:|---:|");
+    s.push_str(if timing { "---:|\n" } else { "\n" });
+    for r in rows {
+        let _ = write!(
+            s,
+            "| {} | {} | {} | {} | {} | {}/{} ({:.0}%) | {:.2} | {} | {} |",
+            r.class.name(),
+            r.setting.episodes,
+            r.setting.noise,
+            r.setting.flip,
+            r.learner,
+            r.isomorphic,
+            r.models,
+            100.0 * r.isomorphic as f64 / r.models.max(1) as f64,
+            r.state_error,
+            opt(r.delta_tv),
+            opt(r.input_tv)
+        );
+        if timing {
+            let _ = write!(s, " {:.4} |", r.seconds);
+        }
+        s.push('\n');
+    }
+    s
+}
+
+/// The rows as CSV (one header line).
+pub fn csv(rows: &[Row], timing: bool) -> String {
+    let mut s =
+        String::from("class,episodes,noise,flip,learner,models,isomorphic,failures,state_error,delta_tv,input_tv");
+    s.push_str(if timing { ",seconds\n" } else { "\n" });
+    for r in rows {
+        let _ = write!(
+            s,
+            "{},{},{},{},{},{},{},{},{:.4},{},{}",
+            r.class.name(),
+            r.setting.episodes,
+            r.setting.noise,
+            r.setting.flip,
+            r.learner,
+            r.models,
+            r.isomorphic,
+            r.failures,
+            r.state_error,
+            r.delta_tv.map_or(String::new(), |v| format!("{v:.6}")),
+            r.input_tv.map_or(String::new(), |v| format!("{v:.6}"))
+        );
+        if timing {
+            let _ = write!(s, ",{:.6}", r.seconds);
+        }
+        s.push('\n');
+    }
+    s
+}
+
+/// Runs `enap bench pmm`.
+pub fn run(args: Args) -> Result<ExitCode, CliError> {
+    if args.models == 0 || args.base_episodes == 0 || args.episodes.contains(&0) {
+        return Err(CliError::bad_input("--models and episode counts must be at least 1"));
+    }
+    if let Some(x) = args.noise.iter().find(|x| !(x.is_finite() && **x >= 0.0)) {
+        return Err(CliError::bad_input(format!("--noise {x}: expected a finite standard deviation >= 0")));
+    }
+    if let Some(x) = args.flip.iter().find(|x| !(0.0..=1.0).contains(*x)) {
+        return Err(CliError::bad_input(format!("--flip {x}: expected a rate in [0, 1]")));
+    }
+    if !(args.eps.is_finite() && args.eps > 0.0 && args.eps <= 2.0) {
+        return Err(CliError::bad_input(format!("--eps {}: expected a number in (0, 2]", args.eps)));
+    }
+    let total = (args.classes.len() * settings(&args).len() * args.models) as u64;
+    let bar = std::io::stderr().is_terminal().then(|| indicatif::ProgressBar::new(total));
+    let rows = run_bench(&args, bar.as_ref());
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    print!("{}", markdown(&rows, args.timing));
+    if let Some(path) = &args.csv {
+        std::fs::write(path, csv(&rows, args.timing))
+            .map_err(|e| CliError::failure(format!("{}: cannot write the CSV: {e}", path.display())))?;
+    }
+    Ok(ExitCode::SUCCESS)
+}

@@ -1,0 +1,79 @@
+//! `enap bench pmm`: seeded, byte-reproducible output; CSV; bad arguments exit 2; and the
+//! recovery harness scores a learner that sees enough data as isomorphic.
+
+use std::process::Command;
+
+use enap::cli::bench::pmm::task::{random_task, SampleConfig, TaskClass, TaskConfig};
+use enap::cli::bench::pmm::{learn, score, LearnerArg};
+
+fn enap(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_enap")).args(args).output().expect("run enap")
+}
+
+#[test]
+fn same_seed_same_bytes_and_csv_matches_the_table() {
+    let dir = std::env::temp_dir().join(format!("enap-bench-pmm-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let csv = dir.join("out.csv");
+    let args = [
+        "bench",
+        "pmm",
+        "--models",
+        "3",
+        "--episodes",
+        "40",
+        "--noise",
+        "0.1",
+        "--flip",
+        "0.02",
+        "--seed",
+        "5",
+        "--csv",
+    ];
+    let mut a: Vec<&str> = args.to_vec();
+    a.push(csv.to_str().unwrap());
+    let first = enap(&a);
+    assert!(first.status.success(), "{}", String::from_utf8_lossy(&first.stderr));
+    let csv_first = std::fs::read_to_string(&csv).unwrap();
+    let second = enap(&a);
+    assert_eq!(first.stdout, second.stdout);
+    assert_eq!(csv_first, std::fs::read_to_string(&csv).unwrap());
+    let table = String::from_utf8(first.stdout).unwrap();
+    // header + separator + 2 classes × 4 settings (base, 40 episodes, noise 0.1, flip 0.02)
+    assert_eq!(table.lines().count(), 2 + 8, "{table}");
+    assert_eq!(csv_first.lines().count(), 1 + 8, "{csv_first}");
+    assert!(csv_first.starts_with("class,episodes,noise,flip,learner,models,isomorphic,failures,"));
+    let other_seed = enap(&["bench", "pmm", "--models", "3", "--episodes", "40", "--seed", "6"]);
+    assert_ne!(table.as_bytes(), other_seed.stdout.as_slice());
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn bad_arguments_exit_2() {
+    for (bad, named) in
+        [("--flip=1.5", "--flip"), ("--noise=-1", "--noise"), ("--models=0", "--models"), ("--eps=0", "--eps")]
+    {
+        let out = enap(&["bench", "pmm", bad]);
+        assert_eq!(out.status.code(), Some(2), "{bad}: {}", String::from_utf8_lossy(&out.stderr));
+        assert!(String::from_utf8_lossy(&out.stderr).contains(named), "{bad}");
+    }
+}
+
+#[test]
+fn alergia_recovers_last_two_tasks_from_plenty_of_clean_episodes() {
+    let sample = SampleConfig { episodes: 3000, action_noise: 0.0, flip_rate: 0.0, max_len: 200 };
+    let mut isomorphic = 0;
+    for seed in 0..6 {
+        let truth = random_task(&TaskConfig { class: TaskClass::LastTwo, ..TaskConfig::default() }, seed);
+        let data = truth.sample(&sample, 100 + seed);
+        let learned = learn(LearnerArg::Alergia, &truth, &data, 0.05).unwrap();
+        let s = score(&truth, &learned, 0.0);
+        if s.isomorphic {
+            isomorphic += 1;
+            // δ is deterministic in this class; the symbol frequencies come from ~10^4 steps.
+            assert_eq!(s.delta_tv, Some(0.0));
+            assert!(s.input_tv.unwrap() < 0.03, "seed {seed}: {s:?}");
+        }
+    }
+    assert!(isomorphic >= 5, "{isomorphic}/6 isomorphic");
+}
