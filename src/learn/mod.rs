@@ -15,6 +15,7 @@
 
 pub mod alergia;
 pub mod compare;
+pub mod extended;
 mod traits;
 
 pub mod algorithm;
