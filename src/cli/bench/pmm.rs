@@ -14,7 +14,7 @@
 pub mod task;
 
 use std::fmt::Write as _;
-use std::io::IsTerminal;
+use std::io::{IsTerminal, Write as _};
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
@@ -359,10 +359,13 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     if let Some(b) = bar {
         b.finish_and_clear();
     }
-    print!("{}", markdown(&rows, args.timing));
     if let Some(path) = &args.csv {
         std::fs::write(path, csv(&rows, args.timing))
             .map_err(|e| CliError::failure(format!("{}: cannot write the CSV: {e}", path.display())))?;
     }
-    Ok(ExitCode::SUCCESS)
+    let mut stdout = std::io::stdout().lock();
+    match stdout.write_all(markdown(&rows, args.timing).as_bytes()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(CliError::failure(format!("cannot write: {e}"))),
+        _ => Ok(ExitCode::SUCCESS),
+    }
 }

@@ -16,6 +16,7 @@
 //! fields, non-finite numbers, empty episodes and steps with `features` but no `input`.
 
 use std::collections::BTreeSet;
+use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -78,7 +79,10 @@ pub struct DiscreteEpisode {
     pub actions: Vec<Vec<f64>>,
 }
 
+/// What a marked non-finite token reads as after parsing ...
 const NON_FINITE_MARK: &str = "\u{1}enap-non-finite:";
+/// ... and how it is written into the JSON text (a control character must be escaped).
+const NON_FINITE_MARK_JSON: &str = "\\u0001enap-non-finite:";
 
 /// Replaces the bare tokens `NaN`, `Infinity`, `-Infinity` outside strings (Python's `json`
 /// writes them) by marked strings, so the line parses and the value is reported by step.
@@ -105,7 +109,7 @@ fn mark_non_finite(line: &str) -> String {
         let token = ["-Infinity", "Infinity", "NaN"].into_iter().find(|t| rest.starts_with(t));
         if let Some(t) = token {
             out.push('"');
-            out.push_str(NON_FINITE_MARK);
+            out.push_str(NON_FINITE_MARK_JSON);
             out.push_str(t);
             out.push('"');
             rest = &rest[t.len()..];
@@ -162,7 +166,11 @@ pub fn parse_discrete_episodes(text: &str, path: &Path) -> Result<Vec<DiscreteEp
         let value: Value = serde_json::from_str(&mark_non_finite(line)).map_err(|e| {
             let msg = e.to_string();
             let msg = msg.split(" at line ").next().unwrap_or(&msg).to_string();
-            IoError::new(path, Location::Line { line: line_no, column: e.column() }, format!("not a JSON episode: {msg}"))
+            IoError::new(
+                path,
+                Location::Line { line: line_no, column: e.column() },
+                format!("not a JSON episode: {msg}"),
+            )
         })?;
         let index = episodes.len();
         let Value::Object(obj) = value else {
@@ -204,9 +212,8 @@ pub fn parse_discrete_episodes(text: &str, path: &Path) -> Result<Vec<DiscreteEp
             };
             check_step_fields(s).map_err(|m| at(Some(t), m))?;
             let input = match s.get("input") {
-                Some(v) => {
-                    symbol(v).ok_or_else(|| at(Some(t), format!("`input` must be a symbol name, got {}", describe(v))))?
-                }
+                Some(v) => symbol(v)
+                    .ok_or_else(|| at(Some(t), format!("`input` must be a symbol name, got {}", describe(v))))?,
                 None if s.contains_key("features") => {
                     return Err(at(
                         Some(t),
@@ -278,7 +285,11 @@ pub fn parse_discrete_episodes(text: &str, path: &Path) -> Result<Vec<DiscreteEp
         episodes.push(ep);
     }
     if episodes.is_empty() {
-        return Err(IoError::new(path, Location::File, "the dataset has no episodes (expected one JSON object per line)"));
+        return Err(IoError::new(
+            path,
+            Location::File,
+            "the dataset has no episodes (expected one JSON object per line)",
+        ));
     }
     Ok(episodes)
 }
@@ -311,16 +322,15 @@ pub fn learn(episodes: &[DiscreteEpisode], args: &Args) -> Result<(AnyModel, Str
     let compare_ends = args.ends.map(|e| e == EndsArg::Compare);
     let config = AlergiaConfig { eps: args.eps, test, compare_ends };
     let steps: usize = episodes.iter().map(|e| e.inputs.len()).sum();
-    // Sorted alphabets: the result does not depend on the order symbols first appear in.
-    let inputs = Alphabet::new(episodes.iter().flat_map(|e| e.inputs.iter().cloned()).collect::<BTreeSet<_>>());
+    // Sorted alphabets (digit runs by value: c2 < c10), so the result does not depend on the
+    // order in which symbols first appear.
+    let inputs = natural_alphabet(episodes.iter().flat_map(|e| e.inputs.iter().cloned()));
     let encode = |a: &Alphabet<String>, w: &[String]| -> Vec<SymbolIdx> {
         w.iter().map(|s| a.index_of(s).expect("symbol was collected")).collect()
     };
     let has_outputs = episodes.first().is_some_and(|e| e.outputs.is_some());
     let (model, kind, r_states, fpta, merges) = if has_outputs {
-        let outputs = Alphabet::new(
-            episodes.iter().flat_map(|e| e.outputs.iter().flatten().cloned()).collect::<BTreeSet<_>>(),
-        );
+        let outputs = natural_alphabet(episodes.iter().flat_map(|e| e.outputs.iter().flatten().cloned()));
         let traces: Vec<IoTrace> = episodes
             .iter()
             .map(|e| IoTrace {
@@ -352,6 +362,33 @@ pub fn learn(episodes: &[DiscreteEpisode], args: &Args) -> Result<(AnyModel, Str
     Ok((AnyModel::Pmm(model), summary))
 }
 
+/// The distinct symbols, in natural order: runs of digits compare by value (`c2 < c10`).
+fn natural_alphabet(symbols: impl Iterator<Item = String>) -> Alphabet<String> {
+    let mut v: Vec<String> = symbols.collect::<BTreeSet<_>>().into_iter().collect();
+    v.sort_by(|a, b| natural_key(a).cmp(&natural_key(b)).then_with(|| a.cmp(b)));
+    Alphabet::new(v)
+}
+
+/// A key that orders digit runs by value (leading zeros ignored, then by length).
+fn natural_key(s: &str) -> Vec<(bool, String)> {
+    let mut out: Vec<(bool, String)> = Vec::new();
+    for c in s.chars() {
+        let digit = c.is_ascii_digit();
+        match out.last_mut() {
+            Some((d, run)) if *d == digit => run.push(c),
+            _ => out.push((digit, c.to_string())),
+        }
+    }
+    for (digit, run) in &mut out {
+        if *digit {
+            let trimmed = run.trim_start_matches('0');
+            // Zero-padded to a fixed width so that string order is numeric order.
+            *run = format!("{:0>40}", trimmed);
+        }
+    }
+    out
+}
+
 impl TestArg {
     fn name(self) -> &'static str {
         match self {
@@ -366,16 +403,19 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     let episodes = read_discrete_episodes(&args.data).map_err(CliError::bad_input)?;
     let (model, summary) =
         learn(&episodes, &args).map_err(|e| CliError::bad_input(format!("{}: {e}", args.data.display())))?;
-    match &args.out {
+    let text = match &args.out {
         Some(out) => {
             crate::io::save_model(&model, out).map_err(CliError::bad_input)?;
-            println!("{summary}; written to {}", out.display());
+            format!("{summary}; written to {}", out.display())
         }
-        None => {
-            println!("{}", crate::io::to_json_string(&model));
-        }
+        None => crate::io::to_json_string(&model),
+    };
+    let mut stdout = std::io::stdout().lock();
+    match writeln!(stdout, "{text}") {
+        // A closed pipe (`| head`) is the reader's choice, not an error.
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(CliError::failure(format!("cannot write: {e}"))),
+        _ => Ok(ExitCode::SUCCESS),
     }
-    Ok(ExitCode::SUCCESS)
 }
 
 #[cfg(test)]
@@ -385,9 +425,6 @@ mod tests {
     #[test]
     fn non_finite_tokens_are_marked_only_outside_strings() {
         let s = mark_non_finite(r#"{"id": "NaN", "a": [NaN, -Infinity, 1]}"#);
-        assert_eq!(
-            s,
-            format!(r#"{{"id": "NaN", "a": ["{m}NaN", "{m}-Infinity", 1]}}"#, m = NON_FINITE_MARK)
-        );
+        assert_eq!(s, format!(r#"{{"id": "NaN", "a": ["{m}NaN", "{m}-Infinity", 1]}}"#, m = NON_FINITE_MARK_JSON));
     }
 }

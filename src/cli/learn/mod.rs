@@ -4,11 +4,18 @@ use std::process::ExitCode;
 
 use super::CliError;
 
+pub mod alergia;
+
 /// The learning commands.
 #[derive(Debug, clap::Subcommand)]
-pub enum LearnCommand {}
+pub enum LearnCommand {
+    /// Alergia / IOAlergia: a passive state-merging baseline on discrete traces.
+    Alergia(alergia::Args),
+}
 
 /// Runs `enap learn ...`.
 pub fn run(cmd: LearnCommand) -> Result<ExitCode, CliError> {
-    match cmd {}
+    match cmd {
+        LearnCommand::Alergia(a) => alergia::run(a),
+    }
 }

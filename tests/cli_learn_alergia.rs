@@ -1,0 +1,212 @@
+//! `enap learn alergia`: learning from JSON Lines (symbol traces and input/output traces),
+//! output files, and every kind of bad input (exit 2, naming file, episode and step).
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+use serde_json::Value;
+
+fn enap(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_enap")).args(args).output().expect("run enap")
+}
+
+struct TempDir(PathBuf);
+
+impl TempDir {
+    fn new(name: &str) -> Self {
+        let d = std::env::temp_dir().join(format!("enap-alergia-{name}-{}", std::process::id()));
+        std::fs::create_dir_all(&d).unwrap();
+        Self(d)
+    }
+    fn file(&self, name: &str, text: &str) -> String {
+        let p = self.0.join(name);
+        std::fs::write(&p, text).unwrap();
+        p.to_str().unwrap().to_string()
+    }
+}
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        std::fs::remove_dir_all(&self.0).ok();
+    }
+}
+
+/// Two FrozenLake paths (0,4,8,9,13,14,15 and 0,4,8,9,10,14,15), alternating, 100 each.
+fn frozen_lake() -> String {
+    let mut s = String::new();
+    for e in 0..200 {
+        let path: &[u32] = if e % 2 == 0 { &[0, 4, 8, 9, 13, 14, 15] } else { &[0, 4, 8, 9, 10, 14, 15] };
+        let steps: Vec<String> =
+            path.iter().map(|c| format!(r#"{{"input": "c{c}", "action": [{}.0, 1.0]}}"#, c % 2)).collect();
+        s.push_str(&format!("{{\"id\": \"ep{e}\", \"steps\": [{}]}}\n", steps.join(", ")));
+    }
+    s
+}
+
+#[test]
+fn symbol_traces_give_an_enap_form_pmm_with_the_shared_future_merged() {
+    let dir = TempDir::new("fl");
+    let data = dir.file("fl.jsonl", &frozen_lake());
+    let out = enap(&["learn", "alergia", "--data", &data]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let again = enap(&["learn", "alergia", "--data", &data]);
+    assert_eq!(out.stdout, again.stdout, "same data, same bytes");
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["format"], "enap.pmm");
+    assert_eq!(v["outputs"], serde_json::json!([]));
+    // Natural order of the symbols.
+    assert_eq!(v["inputs"], serde_json::json!(["c0", "c4", "c8", "c9", "c10", "c13", "c14", "c15"]));
+    // c0 c4 c8 c9, branch on c10 | c13, both continue with c14 c15 alike: Alergia merges the
+    // two branch states (their futures are the same), unlike ENAP's history-based states.
+    assert_eq!(v["states"].as_array().unwrap().len(), 8);
+    let t = v["transitions"].as_array().unwrap();
+    assert_eq!(t.len(), 8);
+    let edge = |input: &str| t.iter().find(|e| e["input"] == input).unwrap();
+    assert_eq!(edge("c10")["to"], edge("c13")["to"]);
+    assert_eq!(edge("c10")["count"], 100);
+    assert_eq!(edge("c9")["nis"], serde_json::json!(["c10", "c13"]));
+    assert_eq!(edge("c9")["action_mean"], serde_json::json!([1.0, 1.0]));
+    assert!(t.iter().all(|e| e["prob"] == 1.0 && e["output"].is_null()));
+
+    let dot = dir.0.join("fl.dot");
+    let out = enap(&["learn", "alergia", "--data", &data, "--out", dot.to_str().unwrap()]);
+    assert!(out.status.success());
+    assert!(
+        String::from_utf8_lossy(&out.stdout).starts_with("alergia: 8 states, 8 edges from 200 episodes (1400 steps)")
+    );
+    let text = std::fs::read_to_string(&dot).unwrap();
+    assert!(text.starts_with("digraph") && text.contains("__start0 -> q0"), "{text}");
+}
+
+#[test]
+fn input_output_traces_give_a_stochastic_mealy_machine() {
+    // One state: on `x`, output `a` with probability 3/4 and `b` with 1/4 (drawn i.i.d. by a
+    // fixed linear congruential generator); always back to itself.
+    let mut s = String::new();
+    let mut lcg: u64 = 12345;
+    let mut draw = || {
+        lcg = lcg.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (lcg >> 33) % 4 == 0
+    };
+    for _ in 0..400 {
+        let steps: Vec<String> =
+            (0..5).map(|_| format!(r#"{{"input": "x", "output": "{}"}}"#, if draw() { "b" } else { "a" })).collect();
+        s.push_str(&format!("{{\"steps\": [{}]}}\n", steps.join(",")));
+    }
+    let dir = TempDir::new("io");
+    let data = dir.file("io.jsonl", &s);
+    let out = enap(&["learn", "alergia", "--data", &data, "--eps", "0.05"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["outputs"], serde_json::json!(["a", "b"]));
+    assert_eq!(v["states"].as_array().unwrap().len(), 1);
+    let t = v["transitions"].as_array().unwrap();
+    assert_eq!(t.len(), 2);
+    assert_eq!((t[0]["output"].as_str(), t[1]["output"].as_str()), (Some("a"), Some("b")));
+    // 2000 draws: the standard error of the frequency is about 0.01.
+    let pa = t[0]["prob"].as_f64().unwrap();
+    assert!((pa - 0.75).abs() < 0.04, "{pa}");
+    assert_eq!(t[0]["count"].as_u64().unwrap() + t[1]["count"].as_u64().unwrap(), 2000);
+}
+
+/// Runs on `text` and expects exit 2 with every `needles` in stderr (and the file name).
+fn rejects(name: &str, text: &str, needles: &[&str]) {
+    let dir = TempDir::new(name);
+    let data = dir.file(&format!("{name}.jsonl"), text);
+    let out = enap(&["learn", "alergia", "--data", &data]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{name}: {err}");
+    assert!(err.contains(&format!("{name}.jsonl")), "{name}: {err}");
+    for n in needles {
+        assert!(err.contains(n), "{name}: expected {n:?} in {err}");
+    }
+}
+
+#[test]
+fn empty_data_is_rejected() {
+    rejects("empty", "", &["no episodes"]);
+    rejects("blank", "\n  \n", &["no episodes"]);
+    rejects("nosteps", "{\"id\": \"e0\", \"steps\": []}\n", &["episode \"e0\"", "no steps"]);
+}
+
+#[test]
+fn unknown_fields_are_rejected_with_episode_and_step() {
+    rejects(
+        "epfield",
+        "{\"id\": \"a\", \"steps\": [{\"input\": \"c\"}], \"extra\": 1}\n",
+        &["episode \"a\"", "unknown field `extra`"],
+    );
+    rejects(
+        "stepfield",
+        "{\"steps\": [{\"input\": \"c\"}]}\n{\"id\": \"b\", \"steps\": [{\"input\": \"c\"}, {\"input\": \"c\", \"reward\": 1}]}\n",
+        &["episode \"b\" (line 2), step 1", "unknown field `reward`"],
+    );
+}
+
+#[test]
+fn nan_where_numbers_are_expected_is_rejected() {
+    rejects(
+        "nan",
+        "{\"id\": \"e0\", \"steps\": [{\"input\": \"c\", \"action\": [0.0, 1.0]}, {\"input\": \"c\", \"action\": [0.0, NaN]}]}\n",
+        &["episode \"e0\" (line 1), step 1", "`action`[1] is NaN"],
+    );
+    rejects(
+        "inf",
+        "{\"id\": \"e0\", \"steps\": [{\"input\": \"c\", \"action\": [-Infinity]}]}\n",
+        &["step 0", "-Infinity"],
+    );
+    rejects(
+        "nanstring",
+        "{\"id\": \"e0\", \"steps\": [{\"input\": \"c\", \"action\": [\"NaN\"]}]}\n",
+        &["step 0", "expected a finite number"],
+    );
+    rejects(
+        "nanfeatures",
+        "{\"id\": \"e0\", \"steps\": [{\"input\": \"c\", \"features\": [NaN]}]}\n",
+        &["step 0", "`features`[0] is NaN"],
+    );
+}
+
+#[test]
+fn other_malformed_episodes_are_rejected() {
+    rejects("syntax", "{\"steps\": [\n", &["syntax.jsonl:1:", "not a JSON episode"]);
+    rejects(
+        "noinput",
+        "{\"id\": 3, \"steps\": [{\"action\": [1.0]}]}\n",
+        &["episode \"3\"", "step 0", "missing field `input`"],
+    );
+    rejects(
+        "features",
+        "{\"id\": \"e\", \"steps\": [{\"features\": [1.0]}]}\n",
+        &["step 0", "symbolize the features first"],
+    );
+    rejects(
+        "mixed",
+        "{\"id\": \"e\", \"steps\": [{\"input\": \"c\", \"output\": \"o\"}, {\"input\": \"c\"}]}\n",
+        &["step 1", "has an `output` but", "has none"],
+    );
+    rejects(
+        "ragged",
+        "{\"id\": \"e\", \"steps\": [{\"input\": \"c\", \"action\": [1.0]}, {\"input\": \"c\", \"action\": [1.0, 2.0]}]}\n",
+        &["step 1", "dimension 2", "dimension 1"],
+    );
+    rejects(
+        "badinput",
+        "{\"id\": \"e\", \"steps\": [{\"input\": [1]}]}\n",
+        &["step 0", "`input` must be a symbol name"],
+    );
+}
+
+#[test]
+fn bad_arguments_exit_2() {
+    let dir = TempDir::new("args");
+    let data = dir.file("ok.jsonl", "{\"steps\": [{\"input\": \"c\"}]}\n");
+    let out = enap(&["learn", "alergia", "--data", &data, "--eps", "3"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("eps must be a number in (0, 2]"));
+    let out = enap(&["learn", "alergia", "--data", &dir.0.join("missing.jsonl").to_string_lossy()]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("missing.jsonl"));
+    let out = enap(&["learn", "alergia", "--data", &data, "--out", &dir.0.join("m.txt").to_string_lossy()]);
+    assert_eq!(out.status.code(), Some(2), "{}", String::from_utf8_lossy(&out.stderr));
+}
