@@ -3,8 +3,8 @@
 //! checked against brute force over all words, and W sets / separating families separate.
 
 use enap::automata::ops::{
-    characterisation_set, equivalent, find_separating_word, is_minimal, minimize, random_dfa, random_mealy,
-    random_moore, separating_family, shortest_difference, state_cover, Quotient,
+    access_sequences, characterisation_set, equivalent, find_separating_word, is_minimal, minimize, random_dfa,
+    random_mealy, random_moore, separating_family, shortest_difference, state_cover, transition_cover, Quotient,
 };
 use enap::automata::{Alphabet, DetMachine, Dfa, MachineKind, Mealy, Moore, StateId, SymbolIdx};
 use proptest::prelude::*;
@@ -204,11 +204,30 @@ fn check_w<M: DetMachine>(m: &M) {
             assert_eq!(h[p.index()].iter().filter(|x| h[q.index()].contains(x)).any(differs), inequivalent);
         }
     }
+}
+
+/// Access sequences are the shortlex-least words reaching their states (brute force), the
+/// state cover lists them, and the transition cover is {ε} ∪ P·Σ.
+fn check_cover<M: DetMachine>(m: &M) {
+    let acc = access_sequences(m);
+    let idx: Vec<SymbolIdx> = m.inputs().indices().collect();
+    let mut first: Vec<Option<Vec<SymbolIdx>>> = vec![None; m.num_states()];
+    for len in 0..m.num_states() {
+        for w in words_of_len(&idx, len) {
+            if let Some(t) = m.walk(m.initial(), &w) {
+                first[t.index()].get_or_insert(w);
+            }
+        }
+    }
+    assert_eq!(acc, first);
     let cover = state_cover(m);
-    for (j, acc) in cover.iter().enumerate() {
-        assert!(m.walk(m.initial(), acc).is_some());
-        if j > 0 {
-            assert!(cover[j - 1].len() <= acc.len());
+    assert_eq!(cover.len(), acc.iter().flatten().count());
+    assert!(cover.iter().all(|w| acc.contains(&Some(w.clone()))));
+    let tc = transition_cover(m);
+    assert_eq!(tc.len(), 1 + cover.len() * idx.len());
+    for p in &cover {
+        for &i in &idx {
+            assert!(tc.contains(&[p.clone(), vec![i]].concat()));
         }
     }
 }
@@ -280,14 +299,14 @@ proptest! {
     }
 
     #[test]
-    fn characterisation_sets_separate(seed in any::<u64>(), kind in 0u8..3, n in 1usize..10, k in 1usize..4,
+    fn characterisation_sets_separate_and_covers_are_shortest(seed in any::<u64>(), kind in 0u8..3, n in 1usize..10, k in 1usize..4,
                                       partial in prop::bool::ANY) {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let spec = Spec::random(&mut rng, kind_of(kind), n, k, 2, if partial { 0.2 } else { 0.0 });
         match spec.kind {
-            MachineKind::Dfa => check_w(&spec.dfa(false)),
-            MachineKind::Mealy => check_w(&spec.mealy(false)),
-            _ => check_w(&spec.moore(false)),
+            MachineKind::Dfa => { check_w(&spec.dfa(false)); check_cover(&spec.dfa(false)) }
+            MachineKind::Mealy => { check_w(&spec.mealy(false)); check_cover(&spec.mealy(false)) }
+            _ => { check_w(&spec.moore(false)); check_cover(&spec.moore(false)) }
         }
     }
 }

@@ -168,3 +168,72 @@ pub fn complete_mealy<I: Symbol, O: Symbol>(m: &Mealy<I, O>, how: MealyCompletio
     }
     Mealy::from_parts(m.inputs().clone(), outputs, m.initial(), t, names).expect("a completed Mealy machine is valid")
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::automata::ops::{find_separating_word, is_minimal};
+    use crate::automata::{DfaBuilder, MealyBuilder, MooreBuilder};
+
+    #[test]
+    fn mealy_sink_keeps_defined_behaviour_and_names_the_sink_freshly() {
+        let mut b = MealyBuilder::<char, &str>::new();
+        b.add_transition("sink", 'a', "x", "s1").unwrap();
+        b.add_transition("s1", 'b', "y", "sink").unwrap();
+        let m = b.build("sink").unwrap();
+        let c = complete_mealy(&m, MealyCompletion::Sink("err"));
+        assert!(c.is_complete());
+        assert_eq!(c.num_states(), 3);
+        assert_eq!(c.state_name(StateId(2)), "sink1");
+        assert_eq!(c.run(&['a', 'b', 'a']).unwrap(), vec!["x", "y", "x"]);
+        assert_eq!(c.run(&['b', 'a', 'b']).unwrap(), vec!["err", "err", "err"]);
+        // The completion differs from the partial machine exactly where it was undefined.
+        let sep = find_separating_word(&m, &c).unwrap().unwrap();
+        assert_eq!((sep.word, sep.output_a, sep.output_b), (vec!['b'], vec![None], vec![Some("err")]));
+        // Already complete: unchanged, no sink added.
+        assert_eq!(complete_mealy(&c, MealyCompletion::Sink("other")), c);
+    }
+
+    #[test]
+    fn mealy_self_loops_add_the_output_symbol() {
+        let mut b = MealyBuilder::<char, &str>::new();
+        b.add_transition("s0", 'a', "x", "s1").unwrap();
+        b.add_transition("s1", 'a', "x", "s0").unwrap();
+        b.add_transition("s1", 'b', "x", "s1").unwrap();
+        let c = complete_mealy(&b.build("s0").unwrap(), MealyCompletion::SelfLoop("quiet"));
+        assert_eq!(c.num_states(), 2);
+        assert_eq!(c.outputs().symbols(), &["x", "quiet"]);
+        assert_eq!(c.transition(StateId(0), SymbolIdx(1)), Some((StateId(0), SymbolIdx(1))));
+    }
+
+    #[test]
+    fn dfa_and_moore_completions() {
+        let mut b = DfaBuilder::<char>::new();
+        b.set_accepting("s0", true);
+        b.add_transition("s0", 'a', "s0").unwrap();
+        b.add_transition("s0", 'b', "s1").unwrap();
+        let d = b.build("s0").unwrap();
+        let loops = complete_dfa(&d, Completion::SelfLoop);
+        assert_eq!(loops.num_states(), 2);
+        assert_eq!(loops.successor(StateId(1), SymbolIdx(0)), Some(StateId(1)));
+        let sink = complete_dfa(&d, Completion::Sink(false));
+        for w in [&['a', 'b'][..], &['b', 'a'], &['a', 'a'], &['b', 'b', 'a']] {
+            assert_eq!(sink.accepts(w).unwrap(), d.accepts(w).unwrap(), "{w:?}");
+        }
+        // s1 (rejecting, no transitions) and the rejecting sink are equivalent once completed.
+        assert!(!is_minimal(&sink));
+
+        let mut b = MooreBuilder::<char, u8>::new();
+        b.set_output("s0", 0);
+        b.add_transition("s0", 'a', "s0").unwrap();
+        b.add_transition("s0", 'b', "s0").unwrap();
+        b.set_output("s1", 1);
+        b.add_transition("s1", 'a', "s0").unwrap();
+        let m = b.build("s0").unwrap();
+        let c = complete_moore(&m, Completion::Sink(9));
+        assert_eq!(c.num_states(), 3);
+        assert_eq!(c.outputs().symbol(c.output_of(StateId(2))), &9);
+        assert_eq!(c.successor(StateId(1), SymbolIdx(1)), Some(StateId(2)));
+        assert_eq!(complete_moore(&m, Completion::SelfLoop).successor(StateId(1), SymbolIdx(1)), Some(StateId(1)));
+    }
+}
