@@ -358,31 +358,40 @@ pub fn random_pmm(config: &RandomPmmConfig) -> Result<Pmm<String, String>, Rando
     for s in 0..n {
         for i in 0..k {
             let slot = s * k + i;
-            // Distinct (output, target) outcomes; a tree slot's first target is its tree child.
-            let mut outcomes: Vec<(Option<SymbolIdx>, u32)> = Vec::with_capacity(branching);
-            let targets = if self_loop.is_some() && n > 1 { n - 1 } else { n };
-            let wanted = branching.min(targets * m.max(1));
+            // The self-loop (if any) first; then distinct (output, target) outcomes, none of them
+            // another self-loop when there are other states, the tree child first on a tree slot.
+            let loop_branch = self_loop.filter(|&p| p > 0.0).map(|p| (draw_output(&mut rng), p));
+            let here = s as u32;
+            let excluded = |o: &(Option<SymbolIdx>, u32)| match loop_branch {
+                Some(_) if n > 1 => o.1 == here,
+                Some((lo, _)) => *o == (lo, here),
+                None => false,
+            };
+            let possible = match loop_branch {
+                Some(_) if n > 1 => (n - 1) * m.max(1),
+                Some(_) => m.max(1) - 1,
+                None => n * m.max(1),
+            };
+            let wanted = branching.min(possible);
+            let mut outcomes: Vec<(Option<SymbolIdx>, u32)> = Vec::with_capacity(wanted);
             if tree[slot] {
                 outcomes.push((draw_output(&mut rng), tree_succ[slot]));
             }
             while outcomes.len() < wanted {
                 let o = (draw_output(&mut rng), rng.random_range(0..n as u32));
-                let clashes_loop = self_loop.is_some() && o.1 == s as u32 && n > 1;
-                if !clashes_loop && !outcomes.contains(&o) {
+                if !excluded(&o) && !outcomes.contains(&o) {
                     outcomes.push(o);
                 }
             }
             let weights: Vec<f64> = outcomes.iter().map(|_| rng.random_range(0.2..1.0)).collect();
             let total: f64 = weights.iter().sum();
-            let rest = 1.0 - self_loop.unwrap_or(0.0);
             let mut branches: Vec<PmmBranch> = Vec::with_capacity(outcomes.len() + 1);
-            if let Some(p) = self_loop.filter(|&p| p > 0.0) {
-                branches.push(PmmBranch {
-                    output: draw_output(&mut rng),
-                    to: StateId(s as u32),
-                    prob: p,
-                    stats: stats(&mut rng),
-                });
+            let mut rest = 1.0;
+            if let Some((output, p)) = loop_branch {
+                // With nowhere else to go the self-loop takes all the mass.
+                let prob = if outcomes.is_empty() { 1.0 } else { p };
+                rest -= prob;
+                branches.push(PmmBranch { output, to: StateId(here), prob, stats: stats(&mut rng) });
             }
             for (&(output, to), w) in outcomes.iter().zip(&weights) {
                 branches.push(PmmBranch { output, to: StateId(to), prob: rest * w / total, stats: stats(&mut rng) });
@@ -466,7 +475,17 @@ mod tests {
             assert!(seen.iter().all(|&x| x), "seed {seed}");
             if let Some(p_loop) = cfg.self_loop {
                 let d = p.distribution(StateId(0), SymbolIdx(0));
-                assert_eq!((d[0].to, d[0].prob), (StateId(0), p_loop));
+                let expected = if cfg.states == 1 && cfg.outputs <= 1 { 1.0 } else { p_loop };
+                assert_eq!((d[0].to, d[0].prob), (StateId(0), expected));
+            }
+            // No two branches of one distribution share (output, target).
+            for s in p.state_ids() {
+                for i in p.inputs().indices() {
+                    let d = p.distribution(s, i);
+                    for (x, b) in d.iter().enumerate() {
+                        assert!(d[..x].iter().all(|c| (c.output, c.to) != (b.output, b.to)), "seed {seed}");
+                    }
+                }
             }
         }
     }
