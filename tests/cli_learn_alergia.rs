@@ -86,7 +86,7 @@ fn input_output_traces_give_a_stochastic_mealy_machine() {
     let mut lcg: u64 = 12345;
     let mut draw = || {
         lcg = lcg.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-        (lcg >> 33) % 4 == 0
+        (lcg >> 33).is_multiple_of(4)
     };
     for _ in 0..400 {
         let steps: Vec<String> =
