@@ -15,6 +15,7 @@ pub mod equiv;
 pub mod info;
 pub mod learn;
 pub mod minimize;
+pub mod model_args;
 pub mod random;
 pub mod run;
 

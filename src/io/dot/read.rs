@@ -163,7 +163,7 @@ fn parse_error(ctx: &Ctx, err: &str) -> IoError {
     });
     let expected = err
         .lines()
-        .find_map(|l| l.trim_start().strip_prefix("= ").map(str::to_string))
+        .find_map(|l| l.trim_start().strip_prefix("= ").map(friendly_expectation))
         .unwrap_or_else(|| "syntax error".to_string());
     let truncated = pos.is_some_and(|(l, c)| {
         let last_line = ctx.src.lines().count().max(1);
@@ -173,12 +173,48 @@ fn parse_error(ctx: &Ctx, err: &str) -> IoError {
     let what = if truncated {
         format!("the file ends too early (is it truncated? a `}}` or `]` may be missing): {expected}")
     } else {
-        format!("DOT syntax error: {}", expected.replace("EOI", "end of file"))
+        format!("DOT syntax error: {expected}")
     };
     match pos {
         Some((line, column)) => IoError::new(ctx.path, Location::Line { line, column }, what),
         None => IoError::new(ctx.path, Location::File, what),
     }
+}
+
+/// pest names grammar rules (`expected bare_attr`); say what they mean instead.
+fn friendly_expectation(pest_text: &str) -> String {
+    let meaning = |rule: &str| -> Option<&'static str> {
+        Some(match rule {
+            "bare_attr" => "an attribute `name=value`",
+            "edge_tail" => "`->` and a node",
+            "attr_list" => "an attribute list `[...]`",
+            "attr_stmt" => "a `graph`/`node`/`edge` attribute statement",
+            "node_id" | "vertex" => "a node id",
+            "graph_ty" => "`digraph`",
+            "string_qt" => "a quoted string",
+            "plain" => "an identifier",
+            "stmt" => "a statement",
+            "EOI" => "end of file",
+            "id" => "an identifier or a quoted string",
+            "port" => "a port",
+            _ => return None,
+        })
+    };
+    let mut result = String::with_capacity(pest_text.len());
+    let mut token = String::new();
+    for c in pest_text.chars().map(Some).chain(std::iter::once(None)) {
+        match c {
+            Some(c) if c.is_alphanumeric() || c == '_' => token.push(c),
+            _ => {
+                result.push_str(meaning(&token).unwrap_or(&token));
+                token.clear();
+                if let Some(c) = c {
+                    result.push(c);
+                }
+            }
+        }
+    }
+    result
 }
 
 /// What the label of an edge says, once the model type is known.
@@ -363,9 +399,11 @@ pub(crate) fn read(src: &str, path: &Path, opts: &DotReadOptions) -> Result<AnyM
     // The initial state.
     let initial_name = match scan.starts.as_slice() {
         [] => {
-            return Err(
-                ctx.err_at(None, "no initial state: expected an edge `__start0 -> STATE` marking the start state")
-            )
+            let closing = src.lines().enumerate().filter(|(_, l)| l.contains('}')).map(|(n, _)| n + 1).last();
+            return Err(ctx.err_at(
+                closing,
+                "no initial state: expected an edge `__start0 -> STATE` marking the start state (AALpy's convention)",
+            ));
         }
         [(m, s)] => {
             if !scan.state_index.contains_key(s) {

@@ -91,6 +91,9 @@ pub(crate) fn rewrite_html_labels(src: &str) -> Result<(String, Vec<HtmlLabel>),
                 let mut end = None;
                 while j < chars.len() {
                     match chars[j] {
+                        // An edge arrow is not the end of a label: a label that never closes
+                        // would otherwise swallow the next edge statement.
+                        '-' if chars.get(j + 1) == Some(&'>') => j += 1,
                         '<' => depth += 1,
                         '>' => {
                             depth -= 1;
@@ -394,6 +397,8 @@ mod tests {
     fn unclosed_html_label_is_reported_where_it_opens() {
         let err = rewrite_html_labels("a;\nb [label=<x<br/>];").unwrap_err();
         assert_eq!(err, UnclosedHtml { line: 2, column: 10 });
+        let err = rewrite_html_labels("a -> b [label=<x<br/>y];\nc -> d;").unwrap_err();
+        assert_eq!(err, UnclosedHtml { line: 1, column: 15 });
     }
 
     #[test]
