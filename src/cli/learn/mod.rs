@@ -4,11 +4,14 @@ use std::process::ExitCode;
 
 use super::CliError;
 
+pub mod alergia;
 pub mod pmm;
 
 /// The learning commands.
 #[derive(Debug, clap::Subcommand)]
 pub enum LearnCommand {
+    /// Alergia / IOAlergia: a passive state-merging baseline on discrete traces.
+    Alergia(alergia::Args),
     /// Learn a PMM from trajectories with the ENAP extended L*.
     Pmm(pmm::Args),
 }
@@ -16,6 +19,7 @@ pub enum LearnCommand {
 /// Runs `enap learn ...`.
 pub fn run(cmd: LearnCommand) -> Result<ExitCode, CliError> {
     match cmd {
+        LearnCommand::Alergia(a) => alergia::run(a),
         LearnCommand::Pmm(a) => pmm::run(a),
     }
 }
