@@ -249,11 +249,21 @@ fn build_quotient(mdp: &SparseMdp, q: &Qualitative, opt: Opt) -> Quotient {
 impl Quotient {
     #[inline]
     fn update(&self, v: usize, x: &[[f64; 2]], opt: Opt) -> [f64; 2] {
+        match opt {
+            Opt::Max => self.update_opt::<true>(v, x),
+            Opt::Min => self.update_opt::<false>(v, x),
+        }
+    }
+
+    #[inline(always)]
+    fn update_opt<const MAX: bool>(&self, v: usize, x: &[[f64; 2]]) -> [f64; 2] {
         let (c0, c1) = (self.node_start[v] as usize, self.node_start[v + 1] as usize);
-        let mut best = match opt {
-            Opt::Max => [0.0f64, 0.0f64],
-            Opt::Min => [f64::INFINITY, f64::INFINITY],
-        };
+        let old = x[v];
+        if c0 == c1 {
+            // Graph analysis leaves no numeric state without an exit; keep the sound bounds.
+            return old;
+        }
+        let mut best = if MAX { [0.0f64, 0.0f64] } else { [f64::INFINITY, f64::INFINITY] };
         for c in c0..c1 {
             let k = self.choice_const[c];
             let (mut lo, mut hi) = (k, k);
@@ -263,23 +273,47 @@ impl Quotient {
                 lo += p * t[0];
                 hi += p * t[1];
             }
-            match opt {
-                Opt::Max => {
-                    best[0] = best[0].max(lo);
-                    best[1] = best[1].max(hi);
-                }
-                Opt::Min => {
-                    best[0] = best[0].min(lo);
-                    best[1] = best[1].min(hi);
-                }
+            if MAX {
+                best = [best[0].max(lo), best[1].max(hi)];
+            } else {
+                best = [best[0].min(lo), best[1].min(hi)];
             }
         }
-        let old = x[v];
-        if c0 == c1 {
-            // Graph analysis leaves no numeric state without an exit; keep the sound bounds.
-            return old;
-        }
         [old[0].max(best[0]).min(1.0), old[1].min(best[1]).max(0.0)]
+    }
+
+    /// One Gauss–Seidel sweep over nodes `a..b`; returns the largest width. Successor values
+    /// are prefetched a few dozen branches ahead: the sweep is bound by the latency of those
+    /// scattered reads.
+    fn sweep(&self, a: usize, b: usize, x: &mut [[f64; 2]], opt: Opt) -> f64 {
+        match opt {
+            Opt::Max => self.sweep_opt::<true>(a, b, x),
+            Opt::Min => self.sweep_opt::<false>(a, b, x),
+        }
+    }
+
+    fn sweep_opt<const MAX: bool>(&self, a: usize, b: usize, x: &mut [[f64; 2]]) -> f64 {
+        const AHEAD: usize = 64;
+        let mut width = 0.0f64;
+        let nb = self.succ.len();
+        for v in a..b {
+            #[cfg(target_arch = "x86_64")]
+            {
+                let (c0, c1) = (self.node_start[v] as usize, self.node_start[v + 1] as usize);
+                let (b0, b1) = (self.choice_start[c0] as usize + AHEAD, self.choice_start[c1] as usize + AHEAD);
+                for j in b0.min(nb)..b1.min(nb) {
+                    let t = self.succ[j] as usize;
+                    // SAFETY: `t` is a node index (< x.len()); prefetching has no side effects.
+                    unsafe {
+                        std::arch::x86_64::_mm_prefetch(x.as_ptr().add(t) as *const i8, std::arch::x86_64::_MM_HINT_T0);
+                    }
+                }
+            }
+            let nv = self.update_opt::<MAX>(v, x);
+            x[v] = nv;
+            width = width.max(nv[1] - nv[0]);
+        }
+        width
     }
 }
 
@@ -354,15 +388,14 @@ fn iterate_quotient(quot: &Quotient, opt: Opt, precision: f64, max_sweeps: u64) 
             }
         }
         let goal = exit_width + share;
+        let init = quot.initial as usize;
+        let last = k == init_comp;
         loop {
-            let mut width = 0.0f64;
-            for v in a..b {
-                let nv = quot.update(v, &x, opt);
-                x[v] = nv;
-                width = width.max(nv[1] - nv[0]);
-            }
+            let width = quot.sweep(a, b, &mut x, opt);
             sweeps += (b - a) as u64;
-            if width <= goal {
+            // Upstream components need every state of this one tight; the initial state's own
+            // component only needs the initial state (all bounds are sound at every sweep).
+            if width <= goal || (last && x[init][1] - x[init][0] <= precision * 0.999) {
                 break;
             }
             if sweeps >= max_sweeps {

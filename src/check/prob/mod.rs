@@ -34,6 +34,7 @@ pub mod exact;
 pub mod graph;
 pub mod interval;
 pub mod query;
+pub mod random;
 pub mod sparse;
 
 use std::fmt;

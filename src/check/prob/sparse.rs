@@ -98,9 +98,10 @@ impl SparseMdp {
         Predecessors { start, choice, owner: self.choice_owners() }
     }
 
-    /// Writes the model in PRISM's explicit format (`.tra` transitions, `.lab` labels), which
-    /// PRISM (`-importtrans/-importlabels`) and Storm (`--explicit`) read. `labels` are
-    /// `(name, states)` pairs; the initial state is labelled `init`.
+    /// Writes the model in the explicit format Storm reads (`storm --explicit m.tra m.lab`,
+    /// `stormpy.build_model_from_explicit`): PRISM's explicit layout (`src [choice] dst prob`
+    /// lines, `#DECLARATION` label file) with a first line `mdp` or `dtmc` naming the model type.
+    /// `labels` are `(name, states)` pairs; the initial state is labelled `init`.
     pub fn write_prism_explicit(
         &self,
         tra: &mut impl Write,

@@ -4,11 +4,18 @@ use std::process::ExitCode;
 
 use super::CliError;
 
+pub mod prob;
+
 /// The benchmarks.
 #[derive(Debug, clap::Subcommand)]
-pub enum BenchCommand {}
+pub enum BenchCommand {
+    /// Probabilistic engine: sound Pmax on a random MDP (scale), random PMMs for Storm (differential).
+    Prob(prob::Args),
+}
 
 /// Runs `enap bench ...`.
 pub fn run(cmd: BenchCommand) -> Result<ExitCode, CliError> {
-    match cmd {}
+    match cmd {
+        BenchCommand::Prob(a) => prob::run(a),
+    }
 }
