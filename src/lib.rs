@@ -2,6 +2,7 @@
 #![warn(missing_docs)]
 
 pub mod automata;
+pub mod check;
 pub mod cli;
 pub mod io;
 pub mod learn;

@@ -1,0 +1,222 @@
+//! Counterexamples people can read: a [`Run`] as input/output words, as a step table, as JSON,
+//! and as a DOT picture of the model with the violating path highlighted. For a learned PMM,
+//! each step lists the demonstration episodes and steps behind its edge
+//! ([`EdgeStats::provenance`](crate::automata::EdgeStats)).
+
+use std::fmt::Write as _;
+
+use serde_json::{json, Value};
+
+use super::system::TransitionSystem;
+use super::{Run, RunStep};
+use crate::automata::{Pmm, Provenance, StateId, SymbolIdx};
+
+/// How many provenance entries a step shows in the table (JSON lists them all).
+const EVIDENCE_SHOWN: usize = 5;
+
+/// The demonstration steps behind a run step's edge (empty unless the model is a learned PMM).
+pub fn evidence(system: &TransitionSystem, pmm: Option<&Pmm>, step: &RunStep) -> Vec<Provenance> {
+    let Some(pmm) = pmm else { return Vec::new() };
+    let st = system.step(step.step);
+    pmm.distribution(StateId(step.from), SymbolIdx(st.input))
+        .get(st.branch as usize)
+        .and_then(|b| b.stats.as_ref())
+        .map(|s| s.provenance.clone())
+        .unwrap_or_default()
+}
+
+fn step_json(system: &TransitionSystem, pmm: Option<&Pmm>, s: &RunStep) -> Value {
+    let st = system.step(s.step);
+    let mut obj = json!({
+        "state": system.state_name(s.from),
+        "input": system.input_name(st.input),
+        "output": system.output_name(st.output).or_else(|| system.state_output(st.to)),
+        "to": system.state_name(st.to),
+    });
+    if pmm.is_some() {
+        obj["prob"] = json!(st.prob);
+        let ev: Vec<Value> =
+            evidence(system, pmm, s).iter().map(|p| json!({"episode": p.episode, "step": p.step})).collect();
+        obj["evidence"] = Value::Array(ev);
+    }
+    obj
+}
+
+/// The run as JSON: `kind` (`lasso` or `finite`), `inputs`/`outputs` of the prefix,
+/// `cycle_inputs`/`cycle_outputs` (lasso only), `end` (the cycle's or the run's last state),
+/// and `steps`/`cycle` with every step (`state`, `input`, `output`, `to`; for a PMM also `prob`
+/// and `evidence`).
+pub fn to_json(system: &TransitionSystem, pmm: Option<&Pmm>, run: &Run) -> Value {
+    let (pi, ci) = run.inputs(system);
+    let (po, co) = run.outputs(system);
+    let mut v = json!({
+        "kind": if run.is_lasso() { "lasso" } else { "finite" },
+        "inputs": pi,
+        "outputs": po,
+    });
+    if run.is_lasso() {
+        v["cycle_inputs"] = json!(ci);
+        v["cycle_outputs"] = json!(co);
+    }
+    v["end"] = json!(system.state_name(run.end));
+    v["steps"] = Value::Array(run.prefix.iter().map(|s| step_json(system, pmm, s)).collect());
+    if run.is_lasso() {
+        v["cycle"] = Value::Array(run.cycle.iter().map(|s| step_json(system, pmm, s)).collect());
+    }
+    v
+}
+
+/// The run as a step table, e.g.
+/// ```text
+///   step  state  input  output  next
+///   0     s0     a      x       s1
+/// ↻ 1     s1     b      y       s1
+/// ```
+/// (`↻` marks the cycle; a finite run ends with its last state.)
+pub fn to_table(system: &TransitionSystem, pmm: Option<&Pmm>, run: &Run) -> String {
+    let mut rows: Vec<[String; 6]> =
+        vec![[String::new(), "step".into(), "state".into(), "input".into(), "output".into(), "next".into()]];
+    let mut evid: Vec<String> = vec![String::new()];
+    for (i, s) in run.prefix.iter().chain(&run.cycle).enumerate() {
+        let st = system.step(s.step);
+        let out = system.output_name(st.output).or_else(|| system.state_output(st.to)).unwrap_or("-");
+        let mark = if i >= run.prefix.len() { "↻" } else { " " };
+        rows.push([
+            mark.into(),
+            i.to_string(),
+            system.state_name(s.from).into(),
+            system.input_name(st.input).into(),
+            out.into(),
+            system.state_name(st.to).into(),
+        ]);
+        let ev = evidence(system, pmm, s);
+        let mut e = String::new();
+        if pmm.is_some() {
+            let _ = write!(e, "p={:.4}", st.prob);
+            if !ev.is_empty() {
+                let shown: Vec<String> =
+                    ev.iter().take(EVIDENCE_SHOWN).map(|p| format!("ep{} step {}", p.episode, p.step)).collect();
+                let _ = write!(e, "  from {}", shown.join(", "));
+                if ev.len() > EVIDENCE_SHOWN {
+                    let _ = write!(e, " (+{} more)", ev.len() - EVIDENCE_SHOWN);
+                }
+            }
+        }
+        evid.push(e);
+    }
+    let widths: Vec<usize> = (0..6).map(|c| rows.iter().map(|r| r[c].chars().count()).max().unwrap_or(0)).collect();
+    let mut out = String::new();
+    for (r, e) in rows.iter().zip(&evid) {
+        let mut line = String::new();
+        for (c, cell) in r.iter().enumerate() {
+            let pad = widths[c] - cell.chars().count();
+            let _ = write!(line, "{cell}{}  ", " ".repeat(pad));
+        }
+        line.push_str(e);
+        out.push_str(line.trim_end());
+        out.push('\n');
+    }
+    if run.is_lasso() {
+        let _ = writeln!(out, "(the ↻ steps repeat forever from state {})", system.state_name(run.end));
+    } else {
+        let _ = writeln!(out, "(the run ends in state {})", system.state_name(run.end));
+    }
+    out
+}
+
+/// A one-line summary: `prefix a/x b/y, then (c/z)^ω` or `a/x b/y, ending in s3`.
+pub fn to_words(system: &TransitionSystem, run: &Run) -> String {
+    let (pi, ci) = run.inputs(system);
+    let (po, co) = run.outputs(system);
+    let word = |i: &[String], o: &[Option<String>]| {
+        i.iter()
+            .zip(o)
+            .map(|(i, o)| match o {
+                Some(o) => format!("{i}/{o}"),
+                None => i.clone(),
+            })
+            .collect::<Vec<_>>()
+            .join(" ")
+    };
+    let p = if pi.is_empty() { "ε".to_string() } else { word(&pi, &po) };
+    if run.is_lasso() {
+        format!("{p}, then ({})^ω", word(&ci, &co))
+    } else {
+        format!("{p}, ending in {}", system.state_name(run.end))
+    }
+}
+
+fn dot_id(s: &str) -> String {
+    format!("\"{}\"", s.replace('\\', "\\\\").replace('"', "\\\""))
+}
+
+/// The model as DOT with the run's edges drawn red and bold (numbered by step) and its states
+/// filled. Models with more than `max_states` states show only the states on the run and the
+/// edges between them.
+pub fn to_dot(system: &TransitionSystem, run: &Run, max_states: usize) -> String {
+    let on_run: Vec<&RunStep> = run.prefix.iter().chain(&run.cycle).collect();
+    let mut path_states = std::collections::BTreeSet::from([system.initial()]);
+    for s in &on_run {
+        path_states.insert(s.from);
+        path_states.insert(system.step(s.step).to);
+    }
+    let shown: Vec<u32> = if system.num_states() <= max_states {
+        (0..system.num_states() as u32).collect()
+    } else {
+        path_states.iter().copied().collect()
+    };
+    let shown_set: std::collections::BTreeSet<u32> = shown.iter().copied().collect();
+    let mut out = String::from("digraph counterexample {\n  rankdir=LR;\n  node [shape=circle];\n");
+    for &s in &shown {
+        let mut attrs = vec![format!("label={}", dot_id(system.state_name(s)))];
+        if let Some(o) = system.state_output(s) {
+            attrs[0] = format!("label={}", dot_id(&format!("{}|{o}", system.state_name(s))));
+        }
+        let props: Vec<&str> = system.props_of(s).collect();
+        if !props.is_empty() {
+            attrs.push(format!("xlabel={}", dot_id(&props.join(","))));
+        }
+        if path_states.contains(&s) {
+            attrs.push("style=filled, fillcolor=\"#ffe0e0\", color=red".into());
+        }
+        let _ = writeln!(out, "  {} [{}];", dot_id(system.state_name(s)), attrs.join(", "));
+    }
+    let _ = writeln!(
+        out,
+        "  __start0 [label=\"\", shape=none];\n  __start0 -> {};",
+        dot_id(system.state_name(system.initial()))
+    );
+    for &s in &shown {
+        for id in system.step_range(s) {
+            let st = system.step(id);
+            if !shown_set.contains(&st.to) {
+                continue;
+            }
+            let mut label = system.input_name(st.input).to_string();
+            if let Some(o) = system.output_name(st.output) {
+                label = format!("{label}/{o}");
+            }
+            if system.kind() == crate::automata::MachineKind::Pmm {
+                label = format!("{label}:{}", st.prob);
+            }
+            let idx: Vec<String> = on_run
+                .iter()
+                .enumerate()
+                .filter(|(_, r)| r.step == id && r.from == s)
+                .map(|(i, _)| i.to_string())
+                .collect();
+            let attrs = if idx.is_empty() {
+                format!("label={}", dot_id(&label))
+            } else {
+                format!(
+                    "label={}, color=red, fontcolor=red, penwidth=2.5",
+                    dot_id(&format!("{label} [{}]", idx.join(",")))
+                )
+            };
+            let _ =
+                writeln!(out, "  {} -> {} [{attrs}];", dot_id(system.state_name(s)), dot_id(system.state_name(st.to)));
+        }
+    }
+    out.push_str("}\n");
+    out
+}

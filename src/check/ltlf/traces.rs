@@ -1,0 +1,190 @@
+//! Monitoring recorded traces with an LTLf formula.
+//!
+//! A trace file is JSON Lines, one episode per line, in the dataset format of `DESIGN.md`:
+//! `{"id": "ep0", "steps": [{"input": "a", "output": "x", "props": ["p"]}, ...]}`. `output`
+//! and `props` are optional, other fields (`action`, `features`, ...) are ignored. Each trace is
+//! replayed on the model from its initial state, so a position also holds the propositions of
+//! the state the model is in, and the trace ends with the last position of the state reached
+//! (see the module docs of [`crate::check::ltlf`]). `props` of a step add propositions at that
+//! position; propositions the model does not know may be used when some trace mentions them.
+
+use std::collections::BTreeSet;
+use std::path::Path;
+
+use serde_json::Value;
+
+use super::{LtlfAutomaton, Run, RunStep};
+use crate::check::spec::{Atom, ParsedFormula, SpecError};
+use crate::check::system::{Labeller, TransitionSystem};
+use crate::io::{IoError, Location};
+
+/// One step of a recorded trace.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct TraceStep {
+    /// The input symbol.
+    pub input: String,
+    /// The output symbol, when recorded.
+    pub output: Option<String>,
+    /// Extra propositions true at this position.
+    pub props: Vec<String>,
+}
+
+/// A recorded trace (episode).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Trace {
+    /// The episode id (`id` field, or its line number).
+    pub id: String,
+    /// Its steps.
+    pub steps: Vec<TraceStep>,
+}
+
+/// Reads a JSON Lines trace file.
+pub fn read_traces(path: &Path) -> Result<Vec<Trace>, IoError> {
+    let text =
+        std::fs::read_to_string(path).map_err(|e| IoError::new(path, Location::File, format!("cannot read: {e}")))?;
+    parse_traces(path, &text)
+}
+
+/// Parses JSON Lines trace text; `path` names it in errors.
+pub fn parse_traces(path: &Path, text: &str) -> Result<Vec<Trace>, IoError> {
+    let mut out = Vec::new();
+    for (n, line) in text.lines().enumerate() {
+        if line.trim().is_empty() {
+            continue;
+        }
+        let lineno = n + 1;
+        let v: Value = serde_json::from_str(line).map_err(|e| {
+            IoError::new(path, Location::Line { line: lineno, column: e.column() }, format!("not JSON: {e}"))
+        })?;
+        let id = match v.get("id") {
+            Some(Value::String(s)) => s.clone(),
+            Some(Value::Number(x)) => x.to_string(),
+            _ => format!("line {lineno}"),
+        };
+        let ep =
+            |step: Option<usize>, msg: String| IoError::new(path, Location::Episode { episode: id.clone(), step }, msg);
+        let steps =
+            v.get("steps").and_then(Value::as_array).ok_or_else(|| ep(None, "expected a `steps` array".into()))?;
+        let mut trace = Trace { id: id.clone(), steps: Vec::with_capacity(steps.len()) };
+        for (i, st) in steps.iter().enumerate() {
+            let input = match st.get("input") {
+                Some(Value::String(s)) => s.clone(),
+                Some(Value::Number(x)) => x.to_string(),
+                _ => return Err(ep(Some(i), "expected `input` (a string): traces are monitored over symbols".into())),
+            };
+            let output = match st.get("output") {
+                None | Some(Value::Null) => None,
+                Some(Value::String(s)) => Some(s.clone()),
+                Some(Value::Number(x)) => Some(x.to_string()),
+                Some(_) => return Err(ep(Some(i), "expected `output` to be a string or null".into())),
+            };
+            let props = match st.get("props") {
+                None | Some(Value::Null) => Vec::new(),
+                Some(Value::Array(a)) => {
+                    a.iter()
+                        .map(|p| p.as_str().map(str::to_string))
+                        .collect::<Option<Vec<_>>>()
+                        .ok_or_else(|| ep(Some(i), "expected `props` to be an array of strings".into()))?
+                }
+                Some(_) => return Err(ep(Some(i), "expected `props` to be an array of strings".into())),
+            };
+            trace.steps.push(TraceStep { input, output, props });
+        }
+        out.push(trace);
+    }
+    Ok(out)
+}
+
+/// The verdict on one trace.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct TraceVerdict {
+    /// The trace id.
+    pub id: String,
+    /// Whether the trace satisfies the formula.
+    pub holds: bool,
+    /// The run of the model that the trace replays.
+    pub run: Run,
+}
+
+/// Why a trace could not be monitored.
+#[derive(Clone, Debug)]
+pub enum MonitorError {
+    /// The formula uses an atom neither the model nor the traces know.
+    Spec(SpecError),
+    /// A trace is not a run of the model (names the episode and step).
+    Trace(IoError),
+}
+
+/// Monitors every trace with `formula` (traces replayed on `system`). `path` names the trace
+/// file in errors.
+pub fn monitor(
+    system: &TransitionSystem,
+    formula: &ParsedFormula,
+    traces: &[Trace],
+    path: &Path,
+) -> Result<Vec<TraceVerdict>, MonitorError> {
+    let trace_props: BTreeSet<Atom> = traces
+        .iter()
+        .flat_map(|t| t.steps.iter().flat_map(|s| s.props.iter().map(|p| Atom::Prop(p.clone()))))
+        .collect();
+    let labeller = Labeller::with_extra(system, formula, &trace_props).map_err(MonitorError::Spec)?;
+    let bit_of = |a: &Atom| labeller.bit_of(a).expect("resolved");
+    let mut aut = LtlfAutomaton::new(&formula.formula, &bit_of);
+    let mut out = Vec::with_capacity(traces.len());
+    for t in traces {
+        let err = |step: usize, msg: String| {
+            MonitorError::Trace(IoError::new(path, Location::Episode { episode: t.id.clone(), step: Some(step) }, msg))
+        };
+        let mut q = system.initial();
+        let mut d = aut.initial();
+        let mut run_steps = Vec::with_capacity(t.steps.len());
+        for (i, st) in t.steps.iter().enumerate() {
+            let input = system.input_index(&st.input).ok_or_else(|| err(i, format!("unknown input `{}`", st.input)))?;
+            let output = match &st.output {
+                Some(o) => Some(system.output_index(o).ok_or_else(|| err(i, format!("unknown output `{o}`")))?),
+                None => None,
+            };
+            let matching: Vec<usize> = system
+                .step_range(q)
+                .filter(|&id| {
+                    let s = system.step(id);
+                    s.input == input && output.is_none_or(|o| s.output == o)
+                })
+                .collect();
+            let Some(&first) = matching.first() else {
+                return Err(err(
+                    i,
+                    format!(
+                        "the model has no step from state `{}` on input `{}`{}",
+                        system.state_name(q),
+                        st.input,
+                        st.output.as_ref().map(|o| format!(" with output `{o}`")).unwrap_or_default()
+                    ),
+                ));
+            };
+            let to = system.step(first).to;
+            if matching.iter().any(|&id| system.step(id).to != to) {
+                return Err(err(
+                    i,
+                    format!(
+                        "the trace does not determine the model's state after this step (state `{}`, input `{}`): record outputs",
+                        system.state_name(q),
+                        st.input
+                    ),
+                ));
+            }
+            let mut letter = labeller.letter(q, system.step(first));
+            for p in &st.props {
+                if let Some(b) = labeller.bit_of(&Atom::Prop(p.clone())) {
+                    letter |= 1 << b;
+                }
+            }
+            d = aut.step(d, letter);
+            run_steps.push(RunStep { from: q, step: first });
+            q = to;
+        }
+        d = aut.step(d, labeller.final_letter(q));
+        out.push(TraceVerdict { id: t.id.clone(), holds: aut.accepts_here(d), run: Run::finite(system, run_steps) });
+    }
+    Ok(out)
+}
