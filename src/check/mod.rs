@@ -17,6 +17,7 @@ pub mod ltl;
 pub mod ltlf;
 mod nnf;
 pub mod property_oracle;
+pub mod report;
 pub mod spec;
 pub mod system;
 

@@ -141,7 +141,7 @@ where
                         property: name.clone(),
                         input: word,
                         output: observed,
-                        lasso: run.is_lasso().then(|| (run.prefix.len(), run.cycle.len())),
+                        lasso: run.is_lasso().then_some((run.prefix.len(), run.cycle.len())),
                     });
                     return Ok(None);
                 }

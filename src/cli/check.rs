@@ -1,14 +1,147 @@
-//! `enap check`.
+//! `enap check MODEL (--spec FILE | --ltl F | --ltlf F | --prob Q)... [--json]`.
+//!
+//! Prints one line (or, with `--json`, one JSON object) per property. Exit code 0 when every
+//! property holds, 1 when one is violated, 2 on bad input (model, formula, unknown
+//! proposition, trace file). Properties whose verdict is `unknown` do not change the exit code;
+//! a note goes to stderr.
 
+use std::path::PathBuf;
 use std::process::ExitCode;
 
+use enap_check::{CheckOptions, Checker, PropertyReport, Verdict};
+
 use super::CliError;
+use crate::check::counterexample;
+use crate::check::ltlf::{traces::read_traces, RunEnd};
+use crate::check::report as enap_check;
+use crate::check::spec::{parse_spec_file, Property, PropertyKind};
+
+/// The checking engine.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Engine {
+    /// Explicit-state: Büchi/DFA products (and the probabilistic engine for `prob`).
+    Explicit,
+    /// Bounded model checking with Z3 (build with `--features smt`).
+    Smt,
+}
 
 /// Arguments of `enap check`.
 #[derive(Debug, clap::Args)]
-pub struct Args {}
+pub struct Args {
+    /// The model (DOT or JSON).
+    pub model: PathBuf,
+    /// A specification file (`ltl: ...`, `ltlf: ...`, `prob: ...` lines; repeatable).
+    #[arg(long, value_name = "FILE")]
+    pub spec: Vec<PathBuf>,
+    /// An LTL formula over infinite runs (repeatable).
+    #[arg(long, value_name = "FORMULA")]
+    pub ltl: Vec<String>,
+    /// An LTLf formula over finite runs (repeatable).
+    #[arg(long, value_name = "FORMULA")]
+    pub ltlf: Vec<String>,
+    /// A probabilistic query such as 'P<=0.01 [ F "unsafe" ]' (repeatable).
+    #[arg(long, value_name = "QUERY")]
+    pub prob: Vec<String>,
+    /// The engine for LTL/LTLf properties.
+    #[arg(long, value_enum, default_value = "explicit")]
+    pub engine: Engine,
+    /// Unrolling depth of the SMT engine.
+    #[arg(long, default_value_t = 20, value_name = "K")]
+    pub bound: usize,
+    /// Input distribution for probabilistic queries (the PMM becomes a Markov chain).
+    #[arg(long, value_name = "FILE")]
+    pub input_dist: Option<PathBuf>,
+    /// Monitor LTLf properties over these traces (JSON Lines episodes) instead of all runs.
+    #[arg(long, value_name = "FILE")]
+    pub traces: Option<PathBuf>,
+    /// LTLf: only finite runs that end in a state with this proposition.
+    #[arg(long, value_name = "PROP", conflicts_with = "maximal")]
+    pub ends_in: Option<String>,
+    /// LTLf: only maximal finite runs (ending where no input is enabled).
+    #[arg(long)]
+    pub maximal: bool,
+    /// Write the first counterexample as DOT with its path highlighted.
+    #[arg(long, value_name = "FILE")]
+    pub dot: Option<PathBuf>,
+    /// Print one JSON object per property.
+    #[arg(long)]
+    pub json: bool,
+}
 
 /// Runs `enap check`.
-pub fn run(_args: Args) -> Result<ExitCode, CliError> {
-    Err(CliError::failure("`enap check` is not built yet"))
+pub fn run(args: Args) -> Result<ExitCode, CliError> {
+    let model = crate::io::load_model(&args.model).map_err(CliError::bad_input)?;
+    let mut properties: Vec<Property> = Vec::new();
+    for path in &args.spec {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| CliError::bad_input(format!("{}: cannot read the specification: {e}", path.display())))?;
+        properties.extend(parse_spec_file(&path.display().to_string(), &text).map_err(CliError::bad_input)?);
+    }
+    for (kind, list) in
+        [(PropertyKind::Ltl, &args.ltl), (PropertyKind::Ltlf, &args.ltlf), (PropertyKind::Prob, &args.prob)]
+    {
+        for text in list {
+            properties.push(Property::from_option(kind, text).map_err(CliError::bad_input)?);
+        }
+    }
+    if properties.is_empty() {
+        return Err(CliError::bad_input("nothing to check: give --spec FILE, --ltl, --ltlf or --prob"));
+    }
+    let ends = match (&args.ends_in, args.maximal) {
+        (Some(p), _) => RunEnd::Prop(p.clone()),
+        (None, true) => RunEnd::Deadlock,
+        (None, false) => RunEnd::Any,
+    };
+    let traces = match &args.traces {
+        Some(p) => Some((p.clone(), read_traces(p).map_err(CliError::bad_input)?)),
+        None => None,
+    };
+    let options = CheckOptions { ends, traces };
+    let checker = Checker::new(&model);
+    for p in &properties {
+        checker.validate(p, &options).map_err(CliError::bad_input)?;
+    }
+    let mut reports: Vec<PropertyReport> = Vec::new();
+    let mut first_cex = None;
+    for p in &properties {
+        let report = match p.kind {
+            PropertyKind::Prob => prob_report(&model, p, &args)?,
+            _ => match args.engine {
+                Engine::Explicit => {
+                    let (report, run) = checker.check_temporal(p, &options).map_err(CliError::bad_input)?;
+                    if first_cex.is_none() {
+                        first_cex = run;
+                    }
+                    report
+                }
+                Engine::Smt => smt_report(&checker, p, &args)?,
+            },
+        };
+        if args.json {
+            println!("{}", report.to_json());
+        } else {
+            println!("{report}");
+        }
+        reports.push(report);
+    }
+    if let (Some(path), Some(run)) = (&args.dot, &first_cex) {
+        let dot = counterexample::to_dot(&checker.system, run, 200);
+        std::fs::write(path, dot).map_err(|e| CliError::failure(format!("{}: cannot write: {e}", path.display())))?;
+    }
+    let unknown = reports.iter().filter(|r| r.result == Verdict::Unknown).count();
+    if unknown > 0 {
+        eprintln!("note: {unknown} propert{} undecided (unknown)", if unknown == 1 { "y is" } else { "ies are" });
+    }
+    Ok(if reports.iter().any(|r| r.result == Verdict::Violated) { ExitCode::from(1) } else { ExitCode::SUCCESS })
+}
+
+fn prob_report(_model: &crate::io::AnyModel, p: &Property, _args: &Args) -> Result<PropertyReport, CliError> {
+    Err(CliError::bad_input(format!(
+        "{}: probabilistic queries are evaluated by the probabilistic engine, which is not part of this build yet",
+        p.origin.source
+    )))
+}
+
+fn smt_report(_checker: &Checker<'_>, _p: &Property, _args: &Args) -> Result<PropertyReport, CliError> {
+    Err(CliError::bad_input("the SMT engine needs a build with `--features smt`"))
 }

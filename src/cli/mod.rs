@@ -34,7 +34,7 @@ pub enum Command {
     #[command(subcommand)]
     Learn(learn::LearnCommand),
     /// Check LTL, LTLf and probabilistic properties of a model.
-    Check(check::Args),
+    Check(Box<check::Args>),
     /// Convert a model between DOT, JSON and PRISM.
     Convert(convert::Args),
     /// Print what a model is: type, states, inputs, outputs, minimal, complete, deterministic.
@@ -57,7 +57,7 @@ pub enum Command {
 pub fn run(cli: Cli) -> Result<ExitCode, CliError> {
     match cli.command {
         Command::Learn(c) => learn::run(c),
-        Command::Check(a) => check::run(a),
+        Command::Check(a) => check::run(*a),
         Command::Convert(a) => convert::run(a),
         Command::Info(a) => info::run(a),
         Command::Equiv(a) => equiv::run(a),
