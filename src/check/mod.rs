@@ -6,6 +6,8 @@
 //! - [`ltl`]: LTL → generalised Büchi (GPVW tableau), product emptiness, lasso counterexamples.
 //! - [`ltlf`]: LTLf → DFA by progression, finite-run checking, trace monitoring.
 //! - [`counterexample`]: printing runs as words, tables, JSON and DOT.
+//! - [`prob`]: probabilistic reachability on PMMs (read as MDPs or, with an input
+//!   distribution, Markov chains): sound interval iteration, exact solving, confidence.
 //! - [`property_oracle`]: a specification used as an equivalence oracle during learning.
 //! - `smt` (feature `smt`): bounded model checking with Z3.
 //!
@@ -16,6 +18,7 @@ pub mod counterexample;
 pub mod ltl;
 pub mod ltlf;
 mod nnf;
+pub mod prob;
 pub mod property_oracle;
 pub mod report;
 pub mod spec;
