@@ -182,3 +182,27 @@ fn dot_counterexample_highlights_the_path() {
         ]
     );
 }
+
+#[test]
+fn probabilistic_queries_report_intervals() {
+    let (code, out, _) = enap(&["check", CHAIN, "--spec", "specs/req_ack_chain.spec", "--json"]);
+    assert_eq!(code, 1, "the response property is violated on a path");
+    let v = json_lines(&out);
+    let got: Vec<(&str, &str)> =
+        v.iter().map(|o| (o["name"].as_str().unwrap(), o["result"].as_str().unwrap())).collect();
+    assert_eq!(
+        got,
+        [
+            ("response", "violated"),
+            ("fair", "holds"),
+            ("ack_then_req", "holds"),
+            ("reach_ack", "holds"),
+            ("ack_in_2", "holds")
+        ]
+    );
+    assert_eq!(v[3]["value"], serde_json::json!([1.0, 1.0]));
+    assert_eq!(v[4]["value"], serde_json::json!([0.75, 0.75]));
+    let (code, _, err) = enap(&["check", CHAIN, "--prob", "P>=1 [ F \"acks\" ]"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("--prob, column 10: unknown proposition"), "{err}");
+}

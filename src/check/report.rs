@@ -10,6 +10,7 @@ use super::counterexample;
 use super::ltl::check_ltl;
 use super::ltlf::traces::{monitor, MonitorError, Trace};
 use super::ltlf::{check_ltlf, RunEnd};
+use super::prob::{evaluate, parse_query, pmm_from_det, ProbError, ProbOptions, QueryError};
 use super::spec::{Property, PropertyBody, PropertyKind, SpecError};
 use super::system::{Labeller, TransitionSystem};
 use super::Run;
@@ -26,6 +27,8 @@ pub enum Verdict {
     /// Not decided (a probability interval straddling the bound, a bounded search that found
     /// nothing).
     Unknown,
+    /// A value query (`Pmax=? [...]`): read `value`.
+    Value,
 }
 
 impl Verdict {
@@ -35,13 +38,16 @@ impl Verdict {
             Verdict::Holds => "holds",
             Verdict::Violated => "violated",
             Verdict::Unknown => "unknown",
+            Verdict::Value => "value",
         }
     }
 }
 
-/// How temporal properties are checked.
+/// How properties are checked.
 #[derive(Clone, Debug, Default)]
 pub struct CheckOptions {
+    /// Options of the probabilistic engine (input distribution, precision).
+    pub prob: ProbOptions,
     /// Which finite runs LTLf properties are checked on.
     pub ends: RunEnd,
     /// Monitor LTLf properties over these traces instead of checking all finite runs.
@@ -137,9 +143,12 @@ impl<'a> Checker<'a> {
         }
     }
 
-    /// Resolves a temporal property's atoms without checking it, so that every input error is
-    /// reported before any verdict.
+    /// Parses and resolves a property without checking it, so that input errors are reported
+    /// before any verdict (probabilistic queries are only parsed here).
     pub fn validate(&self, property: &Property, options: &CheckOptions) -> Result<(), CheckError> {
+        if let PropertyBody::Prob(q) = &property.body {
+            parse_query(q).map_err(|e| CheckError::Spec(property.origin.place(query_error(q, &e))))?;
+        }
         if let PropertyBody::Temporal(f) = &property.body {
             if property.kind == PropertyKind::Ltlf && options.traces.is_some() {
                 return Ok(()); // trace propositions are resolved when monitoring
@@ -223,6 +232,64 @@ impl<'a> Checker<'a> {
             report.details = text;
         }
         Ok((report, run))
+    }
+}
+
+/// A probabilistic engine error as a [`SpecError`] at the same column.
+fn query_error(text: &str, e: &QueryError) -> SpecError {
+    let start = text.char_indices().nth(e.column.saturating_sub(1)).map_or(text.len(), |(b, _)| b);
+    let end = text[start..].chars().next().map_or(start, |c| start + c.len_utf8());
+    SpecError::at(text, start, end, e.message.clone())
+}
+
+impl Checker<'_> {
+    /// Evaluates a probabilistic query with [`crate::check::prob`]; deterministic machines are
+    /// read as Dirac PMMs.
+    pub fn check_prob(&self, property: &Property, options: &CheckOptions) -> Result<PropertyReport, CheckError> {
+        let PropertyBody::Prob(text) = &property.body else {
+            return Err(CheckError::Other("not a probabilistic query".into()));
+        };
+        let query = parse_query(text).map_err(|e| CheckError::Spec(property.origin.place(query_error(text, &e))))?;
+        let converted;
+        let pmm = match self.model {
+            AnyModel::Pmm(p) => p,
+            AnyModel::Dfa(m) => {
+                converted = pmm_from_det(m);
+                &converted
+            }
+            AnyModel::Mealy(m) => {
+                converted = pmm_from_det(m);
+                &converted
+            }
+            AnyModel::Moore(m) => {
+                converted = pmm_from_det(m);
+                &converted
+            }
+        };
+        let r = evaluate(pmm, &query, &options.prob).map_err(|e| match e {
+            ProbError::Query(q) => CheckError::Spec(property.origin.place(query_error(&q.text, &q))),
+            ProbError::InputDist(io) => CheckError::Io(io),
+            other => CheckError::Other(format!("{}: {other}", property.origin.source)),
+        })?;
+        let result = match r.verdict {
+            super::prob::Verdict::Holds => Verdict::Holds,
+            super::prob::Verdict::Violated => Verdict::Violated,
+            super::prob::Verdict::Unknown => Verdict::Unknown,
+            super::prob::Verdict::Value => Verdict::Value,
+        };
+        let mut details = format!("{} ({}, {})", r, r.semantics, r.method);
+        if !r.converged {
+            details.push_str("\n(iteration budget exhausted: the interval is sound but wider than requested)");
+        }
+        Ok(PropertyReport {
+            name: property.name.clone(),
+            kind: property.kind,
+            property: text.clone(),
+            result,
+            value: Some([r.lower, r.upper]),
+            counterexample: None,
+            details,
+        })
     }
 }
 

@@ -96,7 +96,11 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         Some(p) => Some((p.clone(), read_traces(p).map_err(CliError::bad_input)?)),
         None => None,
     };
-    let options = CheckOptions { ends, traces };
+    let mut prob = crate::check::prob::ProbOptions::default();
+    if let Some(p) = &args.input_dist {
+        prob.input_dist = Some(crate::check::prob::InputDist::load(p).map_err(CliError::bad_input)?);
+    }
+    let options = CheckOptions { prob, ends, traces };
     let checker = Checker::new(&model);
     for p in &properties {
         checker.validate(p, &options).map_err(CliError::bad_input)?;
@@ -105,7 +109,7 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     let mut first_cex = None;
     for p in &properties {
         let report = match p.kind {
-            PropertyKind::Prob => prob_report(&model, p, &args)?,
+            PropertyKind::Prob => checker.check_prob(p, &options).map_err(CliError::bad_input)?,
             _ => match args.engine {
                 Engine::Explicit => {
                     let (report, run) = checker.check_temporal(p, &options).map_err(CliError::bad_input)?;
@@ -133,13 +137,6 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         eprintln!("note: {unknown} propert{} undecided (unknown)", if unknown == 1 { "y is" } else { "ies are" });
     }
     Ok(if reports.iter().any(|r| r.result == Verdict::Violated) { ExitCode::from(1) } else { ExitCode::SUCCESS })
-}
-
-fn prob_report(_model: &crate::io::AnyModel, p: &Property, _args: &Args) -> Result<PropertyReport, CliError> {
-    Err(CliError::bad_input(format!(
-        "{}: probabilistic queries are evaluated by the probabilistic engine, which is not part of this build yet",
-        p.origin.source
-    )))
 }
 
 fn smt_report(_checker: &Checker<'_>, _p: &Property, _args: &Args) -> Result<PropertyReport, CliError> {
