@@ -6,6 +6,7 @@ use super::CliError;
 
 pub mod pmm;
 pub mod pmm_scale;
+pub mod prob;
 
 /// The benchmarks.
 #[derive(Debug, clap::Subcommand)]
@@ -14,6 +15,8 @@ pub enum BenchCommand {
     Pmm(pmm::Args),
     /// Extended L* scaling: seconds and peak memory from 10k to 1M steps with 64-d embeddings.
     PmmScale(pmm_scale::Args),
+    /// Probabilistic engine: sound Pmax on a random MDP (scale), random PMMs for Storm (differential).
+    Prob(prob::Args),
 }
 
 /// Runs `enap bench ...`.
@@ -21,5 +24,6 @@ pub fn run(cmd: BenchCommand) -> Result<ExitCode, CliError> {
     match cmd {
         BenchCommand::Pmm(a) => pmm::run(a),
         BenchCommand::PmmScale(a) => pmm_scale::run(a),
+        BenchCommand::Prob(a) => prob::run(a),
     }
 }
