@@ -220,3 +220,71 @@ fn type_override_reads_pushdown_labels_as_plain_inputs() {
     assert_eq!(d.inputs().symbols(), &["( / push(()", ") / pop(()", "+", "1"]);
     assert!(d.accepts(&["1".to_string(), "+".to_string(), "1".to_string()]).unwrap());
 }
+
+#[test]
+fn random_machines_round_trip_through_dot() {
+    use enap::automata::ops::{find_separating_word, random_dfa, random_mealy, random_moore};
+    let p = Path::new("random.dot");
+    let opts = DotReadOptions::default();
+    for seed in 0..12 {
+        let models = [
+            AnyModel::Dfa(random_dfa(9, 3, seed).unwrap()),
+            AnyModel::Mealy(random_mealy(12, 4, 12, seed).unwrap()),
+            AnyModel::Moore(random_moore(10, 30, 3, seed).unwrap()),
+        ];
+        for m in models {
+            let dot = to_dot(&m, &DotOptions::default());
+            let back = read_dot(&dot, p, &opts).unwrap_or_else(|e| panic!("seed {seed}: {e}\n{dot}"));
+            assert_eq!(to_dot(&back, &DotOptions::default()), dot, "seed {seed}: bytes differ");
+            // DOT has no alphabet declaration: an output no transition shows cannot come back,
+            // so compare behaviour (and exact equality where every output is used).
+            let separated = match (&m, &back) {
+                (AnyModel::Dfa(a), AnyModel::Dfa(b)) => find_separating_word(a, b).unwrap().is_some(),
+                (AnyModel::Mealy(a), AnyModel::Mealy(b)) => find_separating_word(a, b).unwrap().is_some(),
+                (AnyModel::Moore(a), AnyModel::Moore(b)) => find_separating_word(a, b).unwrap().is_some(),
+                _ => panic!("seed {seed}: the type changed from {} to {}", m.kind(), back.kind()),
+            };
+            assert!(!separated, "seed {seed}: the re-read {} behaves differently", m.kind());
+            if let (AnyModel::Dfa(_), AnyModel::Dfa(_)) = (&m, &back) {
+                assert_eq!(back, m);
+            }
+        }
+    }
+}
+
+#[test]
+fn stochastic_mealy_machines_round_trip_through_dot() {
+    use enap::automata::ops::{random_pmm, RandomPmmConfig};
+    let cfg = RandomPmmConfig { states: 5, inputs: 3, outputs: 2, branching: 2, seed: 7, ..Default::default() };
+    let m = AnyModel::Pmm(random_pmm(&cfg).unwrap());
+    let dot = to_dot(&m, &DotOptions::default());
+    assert!(dot.lines().any(|l| l.contains("/o1:")), "SMM labels `input/output:probability`:\n{dot}");
+    roundtrip(Path::new("smm.dot"), &m);
+}
+
+#[test]
+fn learned_pmm_edges_show_mean_action_probability_and_nis() {
+    use enap::automata::ops::{random_pmm, RandomPmmConfig};
+    let cfg = RandomPmmConfig {
+        states: 3,
+        inputs: 2,
+        outputs: 0,
+        branching: 1,
+        action_dim: 2,
+        seed: 3,
+        ..Default::default()
+    };
+    let m = random_pmm(&cfg).unwrap();
+    let dot = enap::io::dot::pmm_to_dot(&m, &DotOptions::default());
+    let s0 = m.initial();
+    let b = &m.distribution(s0, SymbolIdx(0))[0];
+    let st = b.stats.as_ref().unwrap();
+    let mean: Vec<String> = st
+        .action_mean
+        .iter()
+        .map(|x| format!("{:.3}", x).trim_end_matches('0').trim_end_matches('.').to_string())
+        .collect();
+    let nis: Vec<&str> = st.nis.iter().map(|&i| m.inputs().symbol(i).as_str()).collect();
+    let expected = format!("a / [{}] / 1 / {{{}}}", mean.join(", "), nis.join(", "));
+    assert!(dot.contains(&expected), "expected `{expected}` in\n{dot}");
+}

@@ -19,7 +19,11 @@ fn bench_dir() -> PathBuf {
 fn json_roundtrip(m: &AnyModel, what: &str) {
     let text = to_json_string(m);
     let back = read_json(&text, Path::new(what)).unwrap_or_else(|e| panic!("{what}: {e}"));
-    assert!(&back == m, "{what}: JSON round trip changed the model");
+    if &back != m {
+        let again = to_json_string(&back);
+        let diff = text.lines().zip(again.lines()).find(|(a, b)| a != b);
+        panic!("{what}: JSON round trip changed the model (first differing line: {diff:?})");
+    }
     assert_eq!(to_json_string(&back), text, "{what}: JSON re-write differs");
 }
 
@@ -157,4 +161,26 @@ fn deterministic_duplicates_and_truncation_are_rejected() {
     let (loc, m) = json_err(&mealy[..60]);
     assert!(matches!(loc, Location::Line { line: 1, .. }), "{loc:?}");
     assert!(m.contains("truncated"), "{m}");
+}
+
+#[test]
+fn random_models_of_every_type_round_trip_exactly() {
+    use enap::automata::ops::{random_dfa, random_mealy, random_moore, random_pmm, RandomPmmConfig};
+    for seed in 0..8 {
+        json_roundtrip(&AnyModel::Dfa(random_dfa(7, 3, seed).unwrap()), "dfa");
+        json_roundtrip(&AnyModel::Mealy(random_mealy(9, 3, 5, seed).unwrap()), "mealy");
+        json_roundtrip(&AnyModel::Moore(random_moore(9, 2, 4, seed).unwrap()), "moore");
+        for (outputs, action_dim) in [(3, 0), (0, 2), (2, 3)] {
+            let cfg = RandomPmmConfig {
+                states: 6,
+                inputs: 3,
+                outputs,
+                action_dim,
+                self_loop: Some(0.5),
+                seed,
+                ..Default::default()
+            };
+            json_roundtrip(&AnyModel::Pmm(random_pmm(&cfg).unwrap()), "pmm");
+        }
+    }
 }
