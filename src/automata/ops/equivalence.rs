@@ -1,6 +1,6 @@
 //! Equivalence of two machines, with a shortest separating word (product BFS).
 
-use std::collections::HashMap;
+use std::collections::HashSet;
 use std::fmt;
 
 use crate::automata::{DetMachine, MachineKind, StateId, SymbolIdx};
@@ -87,8 +87,7 @@ fn product_bfs<A: DetMachine, B: DetMachine>(
     }
     // nodes[j] = (state in A, state in B, parent node, input from parent)
     let mut nodes: Vec<(StateId, StateId, u32, SymbolIdx)> = vec![(sa, sb, u32::MAX, SymbolIdx(0))];
-    let mut seen: HashMap<(StateId, StateId), ()> = HashMap::new();
-    seen.insert((sa, sb), ());
+    let mut seen: HashSet<(StateId, StateId)> = HashSet::from([(sa, sb)]);
     let word_to = |nodes: &[(StateId, StateId, u32, SymbolIdx)], mut j: usize, last: SymbolIdx| {
         let mut w = vec![last];
         while nodes[j].2 != u32::MAX {
@@ -108,7 +107,7 @@ fn product_bfs<A: DetMachine, B: DetMachine>(
             }
             // Equal observations: either both undefined (nothing more to see) or both defined.
             if let (Some(ta), Some(tb)) = (a.successor(pa, i), b.successor(pb, ib)) {
-                if seen.insert((ta, tb), ()).is_none() {
+                if seen.insert((ta, tb)) {
                     nodes.push((ta, tb, head as u32, i));
                 }
             }
