@@ -5,17 +5,21 @@ use std::process::ExitCode;
 use super::CliError;
 
 pub mod pmm;
+pub mod prob;
 
 /// The benchmarks.
 #[derive(Debug, clap::Subcommand)]
 pub enum BenchCommand {
     /// PMM recovery: learn random task PMMs back from sampled episodes (Alergia, extended L*).
     Pmm(pmm::Args),
+    /// Probabilistic engine: sound Pmax on a random MDP (scale), random PMMs for Storm (differential).
+    Prob(prob::Args),
 }
 
 /// Runs `enap bench ...`.
 pub fn run(cmd: BenchCommand) -> Result<ExitCode, CliError> {
     match cmd {
         BenchCommand::Pmm(a) => pmm::run(a),
+        BenchCommand::Prob(a) => prob::run(a),
     }
 }
