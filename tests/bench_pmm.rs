@@ -40,8 +40,10 @@ fn same_seed_same_bytes_and_csv_matches_the_table() {
     assert_eq!(csv_first, std::fs::read_to_string(&csv).unwrap());
     let table = String::from_utf8(first.stdout).unwrap();
     // header + separator + 2 classes × 4 settings (base, 40 episodes, noise 0.1, flip 0.02)
-    assert_eq!(table.lines().count(), 2 + 8, "{table}");
-    assert_eq!(csv_first.lines().count(), 1 + 8, "{csv_first}");
+    // × 6 learners
+    assert_eq!(table.lines().count(), 2 + 48, "{table}");
+    assert_eq!(csv_first.lines().count(), 1 + 48, "{csv_first}");
+    assert!(table.contains("| last-two | 200 | 0 | 0 | ext-window:2 |"), "{table}");
     assert!(csv_first.starts_with("class,episodes,noise,flip,learner,models,isomorphic,failures,"));
     let other_seed = enap(&["bench", "pmm", "--models", "3", "--episodes", "40", "--seed", "6"]);
     assert_ne!(table.as_bytes(), other_seed.stdout.as_slice());
@@ -60,18 +62,36 @@ fn bad_arguments_exit_2() {
 }
 
 #[test]
-fn alergia_recovers_last_two_tasks_from_plenty_of_clean_episodes() {
-    let sample = SampleConfig { episodes: 3000, action_noise: 0.0, flip_rate: 0.0, max_len: 200 };
-    let mut isomorphic = 0;
+fn window_two_recovers_last_two_tasks_from_200_clean_episodes() {
+    let sample = SampleConfig { episodes: 200, action_noise: 0.0, flip_rate: 0.0, max_len: 200 };
     for seed in 0..6 {
         let truth = random_task(&TaskConfig { class: TaskClass::LastTwo, ..TaskConfig::default() }, seed);
         let data = truth.sample(&sample, 100 + seed);
-        let learned = learn(LearnerArg::Alergia, &truth, &data, 0.05).unwrap();
+        let learned = learn(LearnerArg::ExtWindow2, &truth, &data, 0.005, 0).unwrap();
+        let s = score(&truth, &learned, 0.0);
+        assert!(s.isomorphic, "seed {seed}: {} states, truth {}", s.states, truth.pmm.num_states());
+        // δ is deterministic in this class; P(σ | q) is estimated from a few thousand steps.
+        assert_eq!(s.delta_tv, Some(0.0));
+        assert!(s.input_tv.unwrap() < 0.1, "seed {seed}: {s:?}");
+        // A window of one symbol cannot tell (b, c) from (b', c): fewer states than the truth.
+        let w1 = learn(LearnerArg::ExtWindow1, &truth, &data, 0.005, 0).unwrap();
+        assert!(w1.num_states() < truth.pmm.num_states() || score(&truth, &w1, 0.0).isomorphic, "seed {seed}");
+    }
+}
+
+#[test]
+fn alergia_recovers_general_tasks_with_a_deterministic_delta_from_plenty_of_episodes() {
+    let sample = SampleConfig { episodes: 3000, action_noise: 0.0, flip_rate: 0.0, max_len: 200 };
+    let cfg = TaskConfig { class: TaskClass::General, share_symbol: 0.0, ..TaskConfig::default() };
+    // With distinct phase symbols δ is deterministic and the phases are Alergia's states.
+    let mut isomorphic = 0;
+    for seed in 0..6 {
+        let truth = random_task(&cfg, seed);
+        let data = truth.sample(&sample, 7 + seed);
+        let learned = learn(LearnerArg::Alergia, &truth, &data, 0.05, 0).unwrap();
         let s = score(&truth, &learned, 0.0);
         if s.isomorphic {
             isomorphic += 1;
-            // δ is deterministic in this class; the symbol frequencies come from ~10^4 steps.
-            assert_eq!(s.delta_tv, Some(0.0));
             assert!(s.input_tv.unwrap() < 0.03, "seed {seed}: {s:?}");
         }
     }

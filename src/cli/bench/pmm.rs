@@ -6,7 +6,9 @@
 //! setting: `--base-episodes`, no noise, no flips).
 //!
 //! Learners: `alergia` (Alergia on the observed symbols, see `crate::learn::alergia`; the
-//! task data has no discrete outputs, so IOAlergia reduces to it).
+//! task data has no discrete outputs, so IOAlergia reduces to it), and the extended L*
+//! (`crate::learn::extended`, default thresholds) with each encoder: `exact`, `window:1`,
+//! `window:2`, `random-rnn`, and `embeddings` fed the one-hot true state (`ext-oracle`).
 //!
 //! Everything is seeded by `--seed`: the same command prints the same bytes (the seconds
 //! column appears only with `--timing`).
@@ -24,8 +26,10 @@ use rayon::prelude::*;
 use self::task::{random_task, SampleConfig, SampledEpisode, TaskClass, TaskConfig, TaskPmm};
 use crate::automata::Pmm;
 use crate::cli::CliError;
+use crate::io::dataset::{Dataset, Episode, Step};
 use crate::learn::alergia::{alergia_traces, AlergiaConfig};
 use crate::learn::compare::{delta_tv, input_frequencies, isomorphism, tv_distance};
+use crate::learn::extended::{learn_pmm, EncoderSpec, ExtendedConfig};
 
 /// Arguments of `enap bench pmm`.
 #[derive(Debug, clap::Args)]
@@ -40,7 +44,7 @@ pub struct Args {
     #[arg(long, value_enum, value_delimiter = ',', default_values_t = [ClassArg::LastTwo, ClassArg::General])]
     pub classes: Vec<ClassArg>,
     /// Learners to run.
-    #[arg(long, value_enum, value_delimiter = ',', default_values_t = [LearnerArg::Alergia])]
+    #[arg(long, value_enum, value_delimiter = ',', default_values_t = LearnerArg::ALL)]
     pub learners: Vec<LearnerArg>,
     /// Episode count of the base setting.
     #[arg(long, default_value_t = 200)]
@@ -79,14 +83,84 @@ pub enum ClassArg {
 pub enum LearnerArg {
     /// Alergia over the observed symbols.
     Alergia,
+    /// Extended L* with the `exact` encoder.
+    #[value(name = "ext-exact")]
+    ExtExact,
+    /// Extended L* with `window:1`.
+    #[value(name = "ext-window:1")]
+    ExtWindow1,
+    /// Extended L* with `window:2`.
+    #[value(name = "ext-window:2")]
+    ExtWindow2,
+    /// Extended L* with the seeded random RNN.
+    #[value(name = "ext-random-rnn")]
+    ExtRandomRnn,
+    /// Extended L* with `embeddings` = one-hot of the true state (an oracle encoder: what the
+    /// learner does when histories are perfectly summarised).
+    #[value(name = "ext-oracle")]
+    ExtOracle,
 }
 
 impl LearnerArg {
-    fn name(self) -> &'static str {
+    /// Every learner, in table order.
+    pub const ALL: [LearnerArg; 6] = [
+        LearnerArg::Alergia,
+        LearnerArg::ExtExact,
+        LearnerArg::ExtWindow1,
+        LearnerArg::ExtWindow2,
+        LearnerArg::ExtRandomRnn,
+        LearnerArg::ExtOracle,
+    ];
+
+    /// Name in tables.
+    pub fn name(self) -> &'static str {
         match self {
             LearnerArg::Alergia => "alergia",
+            LearnerArg::ExtExact => "ext-exact",
+            LearnerArg::ExtWindow1 => "ext-window:1",
+            LearnerArg::ExtWindow2 => "ext-window:2",
+            LearnerArg::ExtRandomRnn => "ext-random-rnn",
+            LearnerArg::ExtOracle => "ext-oracle",
         }
     }
+
+    fn encoder(self) -> Option<EncoderSpec> {
+        match self {
+            LearnerArg::Alergia => None,
+            LearnerArg::ExtExact => Some(EncoderSpec::Exact),
+            LearnerArg::ExtWindow1 => Some(EncoderSpec::Window(1)),
+            LearnerArg::ExtWindow2 => Some(EncoderSpec::Window(2)),
+            LearnerArg::ExtRandomRnn => Some(EncoderSpec::RandomRnn),
+            LearnerArg::ExtOracle => Some(EncoderSpec::Embeddings),
+        }
+    }
+}
+
+/// The episodes as an extended-L* dataset (with the true state one-hot as `embedding` when
+/// `oracle`).
+pub fn to_dataset(truth: &TaskPmm, episodes: &[SampledEpisode], oracle: bool) -> Result<Dataset, String> {
+    let n = truth.pmm.num_states();
+    let eps = episodes
+        .iter()
+        .enumerate()
+        .map(|(e, ep)| Episode {
+            id: format!("ep{e}"),
+            steps: (0..ep.symbols.len())
+                .map(|t| Step {
+                    input: Some(truth.pmm.inputs().symbol(ep.symbols[t]).clone()),
+                    action: ep.actions[t].clone(),
+                    features: None,
+                    embedding: oracle.then(|| {
+                        let mut v = vec![0.0f32; n];
+                        v[ep.states[t].index()] = 1.0;
+                        v
+                    }),
+                })
+                .collect(),
+        })
+        .filter(|e| !e.steps.is_empty())
+        .collect();
+    Dataset::from_episodes(eps, "bench-pmm").map_err(|e| e.to_string())
 }
 
 /// One point of the sweep.
@@ -116,7 +190,15 @@ pub struct Score {
 }
 
 /// Learns one model with one learner.
-pub fn learn(learner: LearnerArg, truth: &TaskPmm, episodes: &[SampledEpisode], eps: f64) -> Result<Pmm, String> {
+///
+/// `eps` is Alergia's Hoeffding parameter, `seed` the random RNN's seed.
+pub fn learn(
+    learner: LearnerArg,
+    truth: &TaskPmm,
+    episodes: &[SampledEpisode],
+    eps: f64,
+    seed: u64,
+) -> Result<Pmm, String> {
     match learner {
         LearnerArg::Alergia => {
             let traces: Vec<_> = episodes.iter().map(|e| e.symbols.clone()).collect();
@@ -124,6 +206,12 @@ pub fn learn(learner: LearnerArg, truth: &TaskPmm, episodes: &[SampledEpisode], 
             alergia_traces(truth.pmm.inputs(), &traces, &actions, &AlergiaConfig::with_eps(eps))
                 .map(|r| r.model)
                 .map_err(|e| e.to_string())
+        }
+        ext => {
+            let encoder = ext.encoder().expect("extended learners have an encoder");
+            let data = to_dataset(truth, episodes, encoder == EncoderSpec::Embeddings)?;
+            let config = ExtendedConfig { encoder, seed, ..ExtendedConfig::default() };
+            learn_pmm(&data, &config).map(|l| l.pmm).map_err(|e| e.to_string())
         }
     }
 }
@@ -241,7 +329,7 @@ pub fn run_bench(args: &Args, progress: Option<&indicatif::ProgressBar>) -> Vec<
                         .iter()
                         .map(|&l| {
                             let t0 = Instant::now();
-                            let learned = learn(l, truth, &data, args.eps)?;
+                            let learned = learn(l, truth, &data, args.eps, args.seed)?;
                             Ok(score(truth, &learned, t0.elapsed().as_secs_f64()))
                         })
                         .collect();
