@@ -145,8 +145,10 @@ impl FromStr for Algorithm {
 
 /// Random Wp tests per hypothesis state in the default oracle.
 pub const DEFAULT_RANDOM_WP_TESTS_PER_STATE: usize = 100;
-/// Extra states the default oracle's final Wp-method assumes.
-pub const DEFAULT_WP_EXTRA_STATES: usize = 1;
+/// Most extra states the default oracle's final Wp-method assumes.
+pub const DEFAULT_WP_MAX_EXTRA_STATES: usize = 3;
+/// Test budget from which the default oracle's Wp-method derives its bound.
+pub const DEFAULT_WP_BUDGET: usize = 100_000;
 
 /// An equivalence oracle, as written after `--oracle`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -165,9 +167,7 @@ pub enum OracleSpec {
     RandomWords(usize),
     /// `state-prefix:N`: N random walks of 12 steps after each state's access sequence.
     StatePrefix(usize),
-    /// The default (no `--oracle`): random Wp with
-    /// [`DEFAULT_RANDOM_WP_TESTS_PER_STATE`] tests per hypothesis state, then the Wp-method
-    /// with [`DEFAULT_WP_EXTRA_STATES`] extra state.
+    /// The default (no `--oracle`), see [`default_oracle`].
     Default,
 }
 
@@ -183,7 +183,7 @@ impl OracleSpec {
             OracleSpec::RandomWords(n) => format!("random-words:{n}"),
             OracleSpec::StatePrefix(n) => format!("state-prefix:{n}"),
             OracleSpec::Default => format!(
-                "default (random-wp:{DEFAULT_RANDOM_WP_TESTS_PER_STATE}/state, then wp:{DEFAULT_WP_EXTRA_STATES})"
+                "default: random-wp:{DEFAULT_RANDOM_WP_TESTS_PER_STATE}/state then wp:1-{DEFAULT_WP_MAX_EXTRA_STATES} within {DEFAULT_WP_BUDGET} tests"
             ),
         }
     }
@@ -209,11 +209,14 @@ impl OracleSpec {
 }
 
 /// The default equivalence oracle: [`DEFAULT_RANDOM_WP_TESTS_PER_STATE`] random Wp tests per
-/// hypothesis state, then the Wp-method with [`DEFAULT_WP_EXTRA_STATES`] extra state.
+/// hypothesis state (cheap, finds most counterexamples), then the Wp-method with a bound
+/// derived from the hypothesis: as many extra states, from 1 to
+/// [`DEFAULT_WP_MAX_EXTRA_STATES`], as fit in about [`DEFAULT_WP_BUDGET`] tests. Small
+/// hypotheses, whose missing states random tests rarely reach, are thus tested deeper.
 pub fn default_oracle<'a, H: LearnedMachine + 'a>(seed: u64) -> OracleChain<'a, H, H::Output> {
     OracleChain::new()
         .with(RandomWpOracle::per_state(DEFAULT_RANDOM_WP_TESTS_PER_STATE, seed))
-        .with(WpMethodOracle::new(DEFAULT_WP_EXTRA_STATES))
+        .with(WpMethodOracle::budgeted(DEFAULT_WP_BUDGET, DEFAULT_WP_MAX_EXTRA_STATES))
 }
 
 impl fmt::Display for OracleSpec {

@@ -66,9 +66,10 @@ pub struct Outcome<H> {
 
 /// Runs learners against a system with an equivalence oracle, counting everything.
 ///
-/// The system is wrapped in a counter and a [`CachedOracle`]; the learner and the equivalence
-/// oracle share the cache (so tests already run answer later learner queries), and the
-/// counter is read around each phase so learning and testing are counted apart.
+/// The system is wrapped in a counter and a [`CachedOracle`]. The equivalence oracle's tests
+/// go through the cache (answered from it when the learner already asked, checked against it
+/// for non-determinism) but are not remembered, so memory stays proportional to the learner's
+/// queries. The counter is read around each phase so learning and testing are counted apart.
 ///
 /// # Example
 /// ```
@@ -105,9 +106,9 @@ impl Experiment {
         inputs: &Alphabet<I>,
     ) -> Result<Outcome<L::Hypothesis>, OracleError>
     where
-        L: Learner,
+        L: Learner + ?Sized,
         L::Hypothesis: DetMachine + Clone,
-        E: EquivalenceOracle<L::Hypothesis, Output = L::Output>,
+        E: EquivalenceOracle<L::Hypothesis, Output = L::Output> + ?Sized,
         S: MembershipOracle<Output = L::Output>,
         I: Symbol,
     {
@@ -125,9 +126,9 @@ impl Experiment {
         mut observe: impl FnMut(&L, usize),
     ) -> Result<Outcome<L::Hypothesis>, OracleError>
     where
-        L: Learner,
+        L: Learner + ?Sized,
         L::Hypothesis: DetMachine + Clone,
-        E: EquivalenceOracle<L::Hypothesis, Output = L::Output>,
+        E: EquivalenceOracle<L::Hypothesis, Output = L::Output> + ?Sized,
         S: MembershipOracle<Output = L::Output>,
         I: Symbol,
     {
@@ -153,7 +154,9 @@ impl Experiment {
             observe(learner, number);
             let hypothesis = learner.hypothesis();
             let (c0, _) = phase(&mut cache);
+            cache.set_recording(false);
             let cex: Option<Counterexample<L::Output>> = equivalence.find_counterexample(hypothesis, &mut cache)?;
+            cache.set_recording(true);
             let (c1, _) = phase(&mut cache);
             eq_counts += c1 - c0;
             rounds.push(Round {

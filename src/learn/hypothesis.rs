@@ -6,6 +6,7 @@
 //! is how counterexamples are trimmed.
 
 use crate::automata::{Alphabet, DetMachine, Dfa, MachineKind, Mealy, Moore, StateId, Symbol, SymbolIdx};
+use crate::learn::fxhash::FxHashMap;
 
 /// A machine type a learner can produce: `Dfa<I>` (outputs `bool`), `Mealy<I, O>`, `Moore<I, O>`.
 pub trait LearnedMachine: DetMachine + Sized {
@@ -29,6 +30,22 @@ pub trait LearnedMachine: DetMachine + Sized {
     ) -> Self;
 }
 
+/// Numbers output symbols in order of first appearance: (alphabet, index of each value).
+fn intern<O: Symbol>(values: &[O]) -> (Alphabet<O>, Vec<SymbolIdx>) {
+    let mut seen: FxHashMap<&O, SymbolIdx> = FxHashMap::default();
+    let mut distinct = Vec::new();
+    let idx = values
+        .iter()
+        .map(|o| {
+            *seen.entry(o).or_insert_with(|| {
+                distinct.push(o.clone());
+                SymbolIdx(distinct.len() as u32 - 1)
+            })
+        })
+        .collect();
+    (Alphabet::new(distinct), idx)
+}
+
 fn targets(successors: &[u32]) -> impl Iterator<Item = Option<StateId>> + '_ {
     successors.iter().map(|&t| Some(StateId(t)))
 }
@@ -46,8 +63,7 @@ impl<I: Symbol, O: Symbol> LearnedMachine for Moore<I, O> {
     const KIND: MachineKind = MachineKind::Moore;
 
     fn assemble(inputs: &Alphabet<I>, successors: &[u32], state_outputs: &[O], _: &[O]) -> Self {
-        let mut outputs = Alphabet::default();
-        let outs = state_outputs.iter().map(|o| outputs.insert(o.clone())).collect();
+        let (outputs, outs) = intern(state_outputs);
         Moore::from_parts(inputs.clone(), outputs, StateId(0), outs, targets(successors).collect(), Vec::new())
             .expect("learned tables are well formed")
     }
@@ -57,12 +73,8 @@ impl<I: Symbol, O: Symbol> LearnedMachine for Mealy<I, O> {
     const KIND: MachineKind = MachineKind::Mealy;
 
     fn assemble(inputs: &Alphabet<I>, successors: &[u32], _: &[O], transition_outputs: &[O]) -> Self {
-        let mut outputs = Alphabet::default();
-        let tr = successors
-            .iter()
-            .zip(transition_outputs)
-            .map(|(&t, o)| Some((StateId(t), outputs.insert(o.clone()))))
-            .collect();
+        let (outputs, outs) = intern(transition_outputs);
+        let tr = successors.iter().zip(outs).map(|(&t, o)| Some((StateId(t), o))).collect();
         Mealy::from_parts(inputs.clone(), outputs, StateId(0), tr, Vec::new()).expect("learned tables are well formed")
     }
 }

@@ -18,6 +18,7 @@ mod traits;
 pub mod algorithm;
 pub mod eq;
 pub mod experiment;
+mod fxhash;
 pub mod hypothesis;
 pub mod lstar;
 pub mod oracles;

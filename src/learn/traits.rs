@@ -63,6 +63,15 @@ pub trait MembershipOracle {
     }
     /// The output of the empty word (Moore/DFA: the initial state's output; Mealy: `None`).
     fn initial_output(&mut self) -> Result<Option<Self::Output>, OracleError>;
+    /// The output after the last symbol of each (non-empty) word: what observation tables
+    /// store. The default asks [`MembershipOracle::answer`]; caches answer it without
+    /// building whole output words.
+    fn answer_last(&mut self, words: &[&[SymbolIdx]]) -> Result<Vec<Self::Output>, OracleError> {
+        self.answer(words)?
+            .into_iter()
+            .map(|a| a.last().cloned().ok_or_else(|| OracleError::Other("answer_last needs non-empty words".into())))
+            .collect()
+    }
 }
 
 impl<M: MembershipOracle + ?Sized> MembershipOracle for &mut M {
@@ -75,6 +84,9 @@ impl<M: MembershipOracle + ?Sized> MembershipOracle for &mut M {
     }
     fn initial_output(&mut self) -> Result<Option<Self::Output>, OracleError> {
         (**self).initial_output()
+    }
+    fn answer_last(&mut self, words: &[&[SymbolIdx]]) -> Result<Vec<Self::Output>, OracleError> {
+        (**self).answer_last(words)
     }
 }
 

@@ -16,17 +16,38 @@
 
 mod perfect;
 mod random;
-mod structure;
 mod wmethod;
 
 pub use perfect::PerfectOracle;
 pub use random::{RandomWalkOracle, RandomWordsOracle, RandomWpOracle, StatePrefixOracle};
-pub use structure::{access_sequences, separating_family};
 pub use wmethod::{WMethodOracle, WpMethodOracle};
 
-use crate::automata::{DetMachine, SymbolIdx};
+use crate::automata::{ops, DetMachine, SymbolIdx};
 use crate::learn::hypothesis::{first_difference, initial_output_of};
 use crate::learn::traits::{Counterexample, MembershipOracle, OracleError};
+
+/// The structure conformance tests are built from: access sequences of the reachable states
+/// (by state), the harmonised separating family, and a characterisation set (never empty: a
+/// machine with one state is "characterised" by the empty word).
+pub(crate) struct TestStructure {
+    pub(crate) access_by_state: Vec<Option<Vec<SymbolIdx>>>,
+    pub(crate) access: Vec<Vec<SymbolIdx>>,
+    pub(crate) family: Vec<Vec<Vec<SymbolIdx>>>,
+    pub(crate) characterisation: Vec<Vec<SymbolIdx>>,
+}
+
+impl TestStructure {
+    pub(crate) fn of<H: DetMachine>(hypothesis: &H) -> Self {
+        let access_by_state = ops::access_sequences(hypothesis);
+        let access = access_by_state.iter().flatten().cloned().collect();
+        let family = ops::separating_family(hypothesis);
+        let mut characterisation = ops::characterisation_set(hypothesis);
+        if characterisation.is_empty() {
+            characterisation.push(Vec::new());
+        }
+        Self { access_by_state, access, family, characterisation }
+    }
+}
 
 /// Sends generated test words to the system in growing batches and stops at the first one
 /// on which the hypothesis is wrong.

@@ -3,11 +3,10 @@
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use crate::automata::{DetMachine, SymbolIdx};
+use crate::automata::{ops, DetMachine, SymbolIdx};
 use crate::learn::traits::{Counterexample, EquivalenceOracle, MembershipOracle, OracleError};
 
-use super::structure::{access_sequences, characterisation_set, separating_family};
-use super::Tester;
+use super::{TestStructure, Tester};
 
 fn random_word(rng: &mut ChaCha8Rng, k: usize, len: usize) -> impl Iterator<Item = SymbolIdx> + '_ {
     (0..len).map(move |_| SymbolIdx(rng.random_range(0..k as u32)))
@@ -43,6 +42,16 @@ impl RandomWpOracle {
     pub fn per_state(tests_per_state: usize, seed: u64) -> Self {
         Self { per_state: true, ..Self::new(tests_per_state, seed) }
     }
+
+    /// Tests per hypothesis state, with full control over the middle part's length.
+    pub fn per_state_with_lengths(
+        tests_per_state: usize,
+        min_length: usize,
+        expected_length: usize,
+        seed: u64,
+    ) -> Self {
+        Self { per_state: true, ..Self::with_lengths(tests_per_state, min_length, expected_length, seed) }
+    }
 }
 
 impl<H: DetMachine> EquivalenceOracle<H> for RandomWpOracle {
@@ -54,9 +63,7 @@ impl<H: DetMachine> EquivalenceOracle<H> for RandomWpOracle {
         system: &mut dyn MembershipOracle<Output = H::Output>,
     ) -> Result<Option<Counterexample<H::Output>>, OracleError> {
         let k = hypothesis.inputs().len();
-        let access: Vec<Vec<SymbolIdx>> = access_sequences(hypothesis).into_iter().flatten().collect();
-        let family = separating_family(hypothesis);
-        let global = characterisation_set(&family);
+        let TestStructure { access, family, characterisation: global, .. } = TestStructure::of(hypothesis);
         let mut tester = Tester::new(hypothesis, system)?;
         if k == 0 || tester.done() {
             return tester.finish();
@@ -208,7 +215,7 @@ impl<H: DetMachine> EquivalenceOracle<H> for StatePrefixOracle {
         system: &mut dyn MembershipOracle<Output = H::Output>,
     ) -> Result<Option<Counterexample<H::Output>>, OracleError> {
         let k = hypothesis.inputs().len();
-        let mut access: Vec<Vec<SymbolIdx>> = access_sequences(hypothesis).into_iter().flatten().collect();
+        let mut access: Vec<Vec<SymbolIdx>> = ops::access_sequences(hypothesis).into_iter().flatten().collect();
         let mut tester = Tester::new(hypothesis, system)?;
         if k == 0 || tester.done() {
             return tester.finish();

@@ -1,10 +1,9 @@
 //! The W-method and the Wp-method (Chow 1978; Fujiwara et al. 1991), streamed.
 
-use crate::automata::{DetMachine, SymbolIdx};
+use crate::automata::{ops, DetMachine, SymbolIdx};
 use crate::learn::traits::{Counterexample, EquivalenceOracle, MembershipOracle, OracleError};
 
-use super::structure::{access_sequences, characterisation_set, separating_family};
-use super::{for_each_word_up_to, Tester};
+use super::{for_each_word_up_to, TestStructure, Tester};
 
 /// The W-method: every word `p · m · w` with `p` in the transition cover, `m` any word of
 /// length `0..=extra_states`, `w` in a characterisation set of the hypothesis.
@@ -32,8 +31,7 @@ impl<H: DetMachine> EquivalenceOracle<H> for WMethodOracle {
         system: &mut dyn MembershipOracle<Output = H::Output>,
     ) -> Result<Option<Counterexample<H::Output>>, OracleError> {
         let k = hypothesis.inputs().len();
-        let access: Vec<Vec<SymbolIdx>> = access_sequences(hypothesis).into_iter().flatten().collect();
-        let w_set = characterisation_set(&separating_family(hypothesis));
+        let TestStructure { access, characterisation: w_set, .. } = TestStructure::of(hypothesis);
         let mut tester = Tester::new(hypothesis, system)?;
         if tester.done() {
             return tester.finish();
@@ -69,12 +67,44 @@ impl<H: DetMachine> EquivalenceOracle<H> for WMethodOracle {
 #[derive(Clone, Debug)]
 pub struct WpMethodOracle {
     extra_states: usize,
+    budget: Option<usize>,
 }
 
 impl WpMethodOracle {
     /// A Wp-method oracle that assumes at most `extra_states` states more than the hypothesis.
     pub fn new(extra_states: usize) -> Self {
-        Self { extra_states }
+        Self { extra_states, budget: None }
+    }
+
+    /// A Wp-method oracle whose bound is derived from each hypothesis: the largest number of
+    /// extra states, from 1 up to `max_extra_states`, whose test suite is estimated to need
+    /// at most `budget` tests (small hypotheses are tested deeper than large ones).
+    pub fn budgeted(budget: usize, max_extra_states: usize) -> Self {
+        Self { extra_states: max_extra_states.max(1), budget: Some(budget) }
+    }
+
+    /// The number of extra states used for `hypothesis` (see [`WpMethodOracle::budgeted`]).
+    pub fn extra_states_for<H: DetMachine>(&self, hypothesis: &H) -> usize {
+        let Some(budget) = self.budget else { return self.extra_states };
+        self.bound_within(
+            budget,
+            hypothesis.num_states(),
+            hypothesis.inputs().len(),
+            &ops::separating_family(hypothesis),
+        )
+    }
+
+    fn bound_within(&self, budget: usize, n: usize, k: usize, family: &[Vec<Vec<SymbolIdx>>]) -> usize {
+        let mean_ids = family.iter().map(|f| f.len().max(1)).sum::<usize>() as f64 / n.max(1) as f64;
+        let mut best = 1;
+        for extra in 1..=self.extra_states {
+            let middles: f64 = (0..=extra).map(|i| (k as f64).powi(i as i32)).sum();
+            let estimate = n as f64 * (k as f64 + 1.0) * middles * mean_ids;
+            if estimate <= budget as f64 {
+                best = extra;
+            }
+        }
+        best
     }
 }
 
@@ -87,10 +117,11 @@ impl<H: DetMachine> EquivalenceOracle<H> for WpMethodOracle {
         system: &mut dyn MembershipOracle<Output = H::Output>,
     ) -> Result<Option<Counterexample<H::Output>>, OracleError> {
         let k = hypothesis.inputs().len();
-        let access_by_state = access_sequences(hypothesis);
-        let access: Vec<Vec<SymbolIdx>> = access_by_state.iter().flatten().cloned().collect();
-        let family = separating_family(hypothesis);
-        let w_set = characterisation_set(&family);
+        let TestStructure { access_by_state, access, family, characterisation: w_set } = TestStructure::of(hypothesis);
+        let extra_states = match self.budget {
+            Some(budget) => self.bound_within(budget, hypothesis.num_states(), k, &family),
+            None => self.extra_states,
+        };
         let empty = vec![Vec::new()];
         let local = |state: usize| if family[state].is_empty() { &empty } else { &family[state] };
         let mut tester = Tester::new(hypothesis, system)?;
@@ -99,7 +130,7 @@ impl<H: DetMachine> EquivalenceOracle<H> for WpMethodOracle {
         }
         // Phase 1: state cover · Σ^{≤K} · W.
         for q in &access {
-            let stop = for_each_word_up_to(k, self.extra_states, |m| {
+            let stop = for_each_word_up_to(k, extra_states, |m| {
                 for w in &w_set {
                     if tester.push(q.iter().chain(m).chain(w).copied().collect())? {
                         return Ok(true);
@@ -120,7 +151,7 @@ impl<H: DetMachine> EquivalenceOracle<H> for WpMethodOracle {
                 if access_by_state[after_p.index()].as_ref() == Some(&p) {
                     continue; // p is itself in the state cover
                 }
-                let stop = for_each_word_up_to(k, self.extra_states, |m| {
+                let stop = for_each_word_up_to(k, extra_states, |m| {
                     let Some(s) = hypothesis.walk(after_p, m) else { return Ok(false) };
                     for w in local(s.index()) {
                         if tester.push(p.iter().chain(m).chain(w).copied().collect())? {

@@ -22,8 +22,6 @@ mod table;
 
 pub use table::ObservationTable;
 
-use std::collections::HashMap;
-
 use crate::automata::{Alphabet, SymbolIdx};
 use crate::learn::algorithm::{CexProcessing, ShowTable};
 use crate::learn::hypothesis::{first_difference, LearnedMachine};
@@ -101,8 +99,6 @@ pub struct LStar<H: LearnedMachine> {
     config: LStarConfig,
     table: ObservationTable<H::Output>,
     hypothesis: Option<H>,
-    /// Hypothesis state of each upper row's class representative, by row.
-    state_of_row: HashMap<u32, u32>,
     /// The representative row of each hypothesis state.
     representatives: Vec<u32>,
 }
@@ -127,7 +123,6 @@ impl<H: LearnedMachine> LStar<H> {
             config,
             table: ObservationTable::new(k, mealy, suffixes),
             hypothesis: None,
-            state_of_row: HashMap::new(),
             representatives: Vec::new(),
         }
     }
@@ -196,16 +191,14 @@ impl<H: LearnedMachine> LStar<H> {
     fn build_hypothesis(&mut self) {
         let t = &self.table;
         let k = self.inputs.len();
-        let mut class: HashMap<&[H::Output], u32> = HashMap::new();
+        let mut state_of_class = vec![u32::MAX; t.num_classes()];
         let mut reps = Vec::new();
-        let mut state_of_row = HashMap::new();
         for &r in &t.upper {
-            let next = reps.len() as u32;
-            let s = *class.entry(t.rows[r as usize].cells.as_slice()).or_insert_with(|| {
+            let c = t.rows[r as usize].class as usize;
+            if state_of_class[c] == u32::MAX {
+                state_of_class[c] = reps.len() as u32;
                 reps.push(r);
-                next
-            });
-            state_of_row.insert(r, s);
+            }
         }
         let mut succ = Vec::with_capacity(reps.len() * k);
         let mut state_out = Vec::new();
@@ -217,14 +210,13 @@ impl<H: LearnedMachine> LStar<H> {
             }
             for &to in &row.succ {
                 let target = &t.rows[to as usize];
-                succ.push(class[target.cells.as_slice()]);
+                succ.push(state_of_class[target.class as usize]);
                 if !H::outputs_on_states() {
                     trans_out.push(target.last.clone().expect("filled"));
                 }
             }
         }
         self.hypothesis = Some(H::assemble(&self.inputs, &succ, &state_out, &trans_out));
-        self.state_of_row = state_of_row;
         self.representatives = reps;
     }
 
@@ -240,7 +232,8 @@ impl<H: LearnedMachine> LStar<H> {
     }
 
     /// Rivest–Schapire: binary search for the position where swapping the prefix for the
-    /// access sequence of its state changes the outcome; the rest is a new column.
+    /// access sequence of its state changes the outcome; the rest (and its prefixes) become
+    /// columns.
     fn rivest_schapire(
         &mut self,
         word: &[SymbolIdx],
@@ -283,7 +276,13 @@ impl<H: LearnedMachine> LStar<H> {
         if suffix.is_empty() {
             return Ok(false);
         }
-        Ok(self.table.add_suffix(suffix))
+        // The suffix's prefixes come free: the answer to `u · v` holds the outputs after each
+        // prefix of `v`, so these columns cost no queries and separate rows sooner.
+        let mut added = false;
+        for l in 1..=suffix.len() {
+            added |= self.table.add_suffix(suffix[..l].to_vec());
+        }
+        Ok(added)
     }
 
     fn angluin(&mut self, word: &[SymbolIdx]) -> bool {

@@ -2,6 +2,8 @@
 
 use std::collections::HashMap;
 
+use crate::learn::fxhash::FxHashMap;
+
 use crate::automata::{Symbol, SymbolIdx};
 use crate::learn::traits::{MembershipOracle, OracleError};
 
@@ -23,6 +25,11 @@ pub(crate) struct Row<O> {
     pub(crate) promoted_in: u32,
     /// For upper rows: the row of `word · a`, per input.
     pub(crate) succ: Vec<u32>,
+    /// The row's content class: rows with equal cells have equal classes (see
+    /// [`ObservationTable::refold`]).
+    pub(crate) class: u32,
+    /// How many cells `class` accounts for.
+    folded: usize,
 }
 
 /// An observation table over input indices with outputs `O`.
@@ -36,10 +43,13 @@ pub struct ObservationTable<O> {
     k: usize,
     mealy: bool,
     pub(crate) rows: Vec<Row<O>>,
-    index: HashMap<Vec<SymbolIdx>, u32>,
+    index: FxHashMap<Vec<SymbolIdx>, u32>,
     pub(crate) upper: Vec<u32>,
     pub(crate) suffixes: Vec<Vec<SymbolIdx>>,
     pub(crate) round: u32,
+    /// Per column j: (class over columns `..j`, cell j) -> class over columns `..=j`. Classes
+    /// are refined one column at a time, so a row's class costs one small lookup per column.
+    levels: Vec<FxHashMap<(u32, O), u32>>,
 }
 
 impl<O: Symbol> ObservationTable<O> {
@@ -49,10 +59,11 @@ impl<O: Symbol> ObservationTable<O> {
             k,
             mealy,
             rows: Vec::new(),
-            index: HashMap::new(),
+            index: FxHashMap::default(),
             upper: Vec::new(),
             suffixes: Vec::new(),
             round: 1,
+            levels: Vec::new(),
         };
         for s in suffixes {
             t.add_suffix(s);
@@ -97,8 +108,29 @@ impl<O: Symbol> ObservationTable<O> {
             upper: false,
             promoted_in: 0,
             succ: Vec::new(),
+            class: 0,
+            folded: 0,
         });
         r
+    }
+
+    /// Number of distinct row contents so far (class ids are `0..num_classes()`).
+    pub(crate) fn num_classes(&self) -> usize {
+        self.levels.last().map_or(1, |l| l.len().max(1))
+    }
+
+    /// Brings every row's class up to date with its cells.
+    fn refold(&mut self) {
+        let levels = &mut self.levels;
+        for row in &mut self.rows {
+            while row.folded < row.cells.len() {
+                let j = row.folded;
+                let level = &mut levels[j];
+                let next = level.len() as u32;
+                row.class = *level.entry((row.class, row.cells[j].clone())).or_insert(next);
+                row.folded += 1;
+            }
+        }
     }
 
     /// Moves a row to S and adds its one-symbol extensions.
@@ -124,74 +156,78 @@ impl<O: Symbol> ObservationTable<O> {
             return false;
         }
         self.suffixes.push(suffix);
+        self.levels.push(FxHashMap::default());
         true
     }
 
     /// Asks every missing cell (and, for Mealy tables, every missing transition output) in one
     /// batch.
     pub(crate) fn fill(&mut self, oracle: &mut dyn MembershipOracle<Output = O>) -> Result<(), OracleError> {
-        // (row, column or usize::MAX for `last` only)
-        let mut jobs: Vec<(u32, usize)> = Vec::new();
-        let mut words: Vec<Vec<SymbolIdx>> = Vec::new();
+        // (row, column or usize::MAX for the row's own last output, end of the word in `flat`)
+        let mut jobs: Vec<(u32, usize, usize)> = Vec::new();
+        let mut flat: Vec<SymbolIdx> = Vec::new();
+        let new_cells: usize = self.rows.iter().map(|r| self.suffixes.len() - r.cells.len() + 1).sum();
+        jobs.reserve(new_cells);
+        flat.reserve(new_cells * (self.rows.last().map_or(0, |r| r.word.len()) + 4));
         for (r, row) in self.rows.iter().enumerate() {
-            let need_last = self.mealy && row.last.is_none() && !row.word.is_empty();
-            for (j, e) in self.suffixes.iter().enumerate().skip(row.cells.len()) {
-                jobs.push((r as u32, j));
-                words.push(row.word.iter().chain(e).copied().collect());
+            if self.mealy && row.last.is_none() && !row.word.is_empty() {
+                flat.extend_from_slice(&row.word);
+                jobs.push((r as u32, usize::MAX, flat.len()));
             }
-            if need_last && row.cells.len() == self.suffixes.len() {
-                jobs.push((r as u32, usize::MAX));
-                words.push(row.word.clone());
+            for (j, e) in self.suffixes.iter().enumerate().skip(row.cells.len()) {
+                flat.extend_from_slice(&row.word);
+                flat.extend_from_slice(e);
+                jobs.push((r as u32, j, flat.len()));
             }
         }
         if jobs.is_empty() {
+            self.refold();
             return Ok(());
         }
-        let asked: Vec<&[SymbolIdx]> = words.iter().filter(|w| !w.is_empty()).map(|w| w.as_slice()).collect();
-        let mut answers = oracle.answer(&asked)?.into_iter();
-        let mut initial: Option<O> = None;
-        for ((r, j), word) in jobs.into_iter().zip(&words) {
-            let answer = if word.is_empty() {
-                Vec::new()
+        let mut start = 0;
+        let mut asked: Vec<&[SymbolIdx]> = Vec::with_capacity(jobs.len());
+        for &(_, _, end) in &jobs {
+            if end > start {
+                asked.push(&flat[start..end]);
+            }
+            start = end;
+        }
+        let mut answers = oracle.answer_last(&asked)?.into_iter();
+        let mut start = 0;
+        for (r, j, end) in jobs {
+            let cell = if end == start {
+                oracle.initial_output()?.ok_or_else(|| {
+                    OracleError::Other("the system has no initial output, but the table has an ε column".into())
+                })?
             } else {
                 answers.next().ok_or_else(|| OracleError::Other("the oracle answered too few queries".into()))?
             };
+            start = end;
             let row = &mut self.rows[r as usize];
-            if self.mealy && row.last.is_none() && !row.word.is_empty() {
-                row.last = Some(answer[row.word.len() - 1].clone());
-            }
             if j == usize::MAX {
-                continue;
+                row.last = Some(cell);
+            } else {
+                debug_assert_eq!(row.cells.len(), j);
+                row.cells.push(cell);
             }
-            let cell = match answer.last() {
-                Some(o) => o.clone(),
-                None => {
-                    if initial.is_none() {
-                        initial = Some(oracle.initial_output()?.ok_or_else(|| {
-                            OracleError::Other("the system has no initial output, but the table has an ε column".into())
-                        })?);
-                    }
-                    initial.clone().expect("just set")
-                }
-            };
-            debug_assert_eq!(row.cells.len(), j);
-            row.cells.push(cell);
         }
+        self.refold();
         Ok(())
     }
 
-    /// Lower rows whose cells match no upper row: one per distinct signature, or only the
-    /// first when `first_only`.
+    /// Lower rows whose cells match no upper row: one per distinct content, or only the
+    /// first when `first_only`. Call after [`ObservationTable::fill`].
     pub(crate) fn unclosed(&self, first_only: bool) -> Vec<u32> {
-        let known: HashMap<&[O], u32> =
-            self.upper.iter().rev().map(|&r| (self.rows[r as usize].cells.as_slice(), r)).collect();
-        let mut seen: HashMap<&[O], ()> = HashMap::new();
+        let nc = self.num_classes();
+        let mut covered = vec![false; nc];
+        for &r in &self.upper {
+            covered[self.rows[r as usize].class as usize] = true;
+        }
         let mut out = Vec::new();
         for (r, row) in self.rows.iter().enumerate() {
-            if row.upper || known.contains_key(row.cells.as_slice()) {
-                continue;
-            }
-            if seen.insert(row.cells.as_slice(), ()).is_none() {
+            let c = row.class as usize;
+            if !row.upper && !covered[c] {
+                covered[c] = true;
                 out.push(r as u32);
                 if first_only {
                     break;
@@ -203,27 +239,24 @@ impl<O: Symbol> ObservationTable<O> {
 
     /// A suffix that separates two equal upper rows after one more symbol, if any.
     pub(crate) fn inconsistency(&self) -> Option<Vec<SymbolIdx>> {
-        let mut groups: HashMap<&[O], Vec<u32>> = HashMap::new();
-        for &r in &self.upper {
-            groups.entry(self.rows[r as usize].cells.as_slice()).or_default().push(r);
-        }
-        for &r in &self.upper {
-            let group = &groups[self.rows[r as usize].cells.as_slice()];
-            if group[0] != r {
+        let mut first_of = vec![NO_ROW; self.num_classes()];
+        for &u in &self.upper {
+            let c = self.rows[u as usize].class as usize;
+            if first_of[c] == NO_ROW {
+                first_of[c] = u;
                 continue;
             }
-            for &u in &group[1..] {
-                let (a, b) = (&self.rows[r as usize], &self.rows[u as usize]);
-                for i in 0..self.k {
-                    let (ra, rb) = (&self.rows[a.succ[i] as usize], &self.rows[b.succ[i] as usize]);
-                    if self.mealy && ra.last != rb.last {
-                        return Some(vec![SymbolIdx(i as u32)]);
-                    }
-                    if let Some(j) = (0..self.suffixes.len()).find(|&j| ra.cells[j] != rb.cells[j]) {
-                        let mut s = vec![SymbolIdx(i as u32)];
-                        s.extend_from_slice(&self.suffixes[j]);
-                        return Some(s);
-                    }
+            let (a, b) = (&self.rows[first_of[c] as usize], &self.rows[u as usize]);
+            for i in 0..self.k {
+                let (ra, rb) = (&self.rows[a.succ[i] as usize], &self.rows[b.succ[i] as usize]);
+                if self.mealy && ra.last != rb.last {
+                    return Some(vec![SymbolIdx(i as u32)]);
+                }
+                if ra.class != rb.class {
+                    let j = (0..self.suffixes.len()).find(|&j| ra.cells[j] != rb.cells[j]).expect("classes differ");
+                    let mut s = vec![SymbolIdx(i as u32)];
+                    s.extend_from_slice(&self.suffixes[j]);
+                    return Some(s);
                 }
             }
         }

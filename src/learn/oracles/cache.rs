@@ -38,6 +38,7 @@ pub struct CachedOracle<M: MembershipOracle> {
     outputs: Vec<Option<M::Output>>,
     initial: Option<Option<M::Output>>,
     hits: u64,
+    recording: bool,
 }
 
 impl<M: MembershipOracle> CachedOracle<M> {
@@ -46,13 +47,30 @@ impl<M: MembershipOracle> CachedOracle<M> {
     pub fn new<I: Symbol>(inner: M, inputs: &Alphabet<I>) -> Self {
         let input_names = inputs.symbols().iter().map(|s| crate::learn::symbol_text(s)).collect();
         let k = inputs.len();
-        Self { inner, k, input_names, children: vec![NONE; k], outputs: vec![None], initial: None, hits: 0 }
+        Self {
+            inner,
+            k,
+            input_names,
+            children: vec![NONE; k],
+            outputs: vec![None],
+            initial: None,
+            hits: 0,
+            recording: true,
+        }
     }
 
     /// Queries answered from the cache so far (a word that was a prefix of another word of
     /// the same batch counts as a hit).
     pub fn hits(&self) -> u64 {
         self.hits
+    }
+
+    /// Whether new answers are kept (the default). When off, answers are still checked
+    /// against the tree (so non-determinism is still caught) and words of one batch still
+    /// share answers, but nothing new is remembered: the experiment loop turns recording off
+    /// while the equivalence oracle tests, so that millions of test words do not fill memory.
+    pub fn set_recording(&mut self, recording: bool) {
+        self.recording = recording;
     }
 
     /// Number of nodes in the prefix tree (one per distinct non-empty prefix seen, plus the root).
@@ -70,10 +88,9 @@ impl<M: MembershipOracle> CachedOracle<M> {
         &mut self.inner
     }
 
-    /// The answer to `word` if every output along it is known.
-    pub fn lookup(&self, word: &[SymbolIdx]) -> Option<Vec<M::Output>> {
+    /// The node reached by `word`, if its whole path is in the tree.
+    fn node_of(&self, word: &[SymbolIdx]) -> Option<usize> {
         let mut node = 0usize;
-        let mut out = Vec::with_capacity(word.len());
         for &i in word {
             if i.index() >= self.k {
                 return None;
@@ -83,44 +100,18 @@ impl<M: MembershipOracle> CachedOracle<M> {
                 return None;
             }
             node = next as usize;
-            out.push(self.outputs[node].clone()?);
         }
-        Some(out)
+        Some(node)
     }
 
-    /// Whether the path of `word` exists (outputs known or being asked).
-    fn has_path(&self, word: &[SymbolIdx]) -> bool {
-        let mut node = 0usize;
-        for &i in word {
-            let next = self.children[node * self.k + i.index()];
-            if next == NONE {
-                return false;
-            }
-            node = next as usize;
-        }
-        true
+    /// The answer to `word` if it is in the tree.
+    pub fn lookup(&self, word: &[SymbolIdx]) -> Option<Vec<M::Output>> {
+        self.node_of(word)?;
+        Some(self.trace(word))
     }
 
-    /// Adds the path of `word`, recording every new child slot in `created`.
-    fn add_path(&mut self, word: &[SymbolIdx], created: &mut Vec<usize>) {
-        let mut node = 0usize;
-        for &i in word {
-            let slot = node * self.k + i.index();
-            let next = self.children[slot];
-            node = if next == NONE {
-                let n = self.outputs.len();
-                self.children[slot] = n as u32;
-                self.children.extend(std::iter::repeat_n(NONE, self.k));
-                self.outputs.push(None);
-                created.push(slot);
-                n
-            } else {
-                next as usize
-            };
-        }
-    }
-
-    /// Writes the system's `answer` to `word` into the tree; a conflict is non-determinism.
+    /// Writes the system's `answer` to `word` into its (already added) path; an answer that
+    /// differs from a known output is non-determinism.
     fn store(&mut self, word: &[SymbolIdx], answer: &[M::Output]) -> Result<(), OracleError> {
         if answer.len() != word.len() {
             return Err(OracleError::Other(format!(
@@ -131,7 +122,10 @@ impl<M: MembershipOracle> CachedOracle<M> {
         }
         let mut node = 0usize;
         for (pos, (&i, o)) in word.iter().zip(answer).enumerate() {
-            node = self.children[node * self.k + i.index()] as usize;
+            let slot = node * self.k + i.index();
+            let next = self.children[slot];
+            debug_assert!(next != NONE, "paths are added before answers are stored");
+            node = next as usize;
             match &self.outputs[node] {
                 Some(old) if old != o => return Err(self.conflict(word, answer, pos)),
                 Some(_) => {}
@@ -139,6 +133,15 @@ impl<M: MembershipOracle> CachedOracle<M> {
             }
         }
         Ok(())
+    }
+
+    /// Removes the nodes added for a batch, so no path with unknown outputs remains.
+    fn roll_back(&mut self, created: &[usize], nodes_before: usize) {
+        for &slot in created {
+            self.children[slot] = NONE;
+        }
+        self.outputs.truncate(nodes_before);
+        self.children.truncate(nodes_before * self.k);
     }
 
     fn conflict(&self, word: &[SymbolIdx], answer: &[M::Output], pos: usize) -> OracleError {
@@ -154,21 +157,27 @@ impl<M: MembershipOracle> CachedOracle<M> {
             second: answer[..=pos].iter().map(crate::learn::symbol_text).collect(),
         }
     }
-
-    /// Removes the nodes added for a batch that failed, so no half-known path remains.
-    fn roll_back(&mut self, created: &[usize], nodes_before: usize) {
-        for &slot in created {
-            self.children[slot] = NONE;
-        }
-        self.outputs.truncate(nodes_before);
-        self.children.truncate(nodes_before * self.k);
-    }
 }
 
-impl<M: MembershipOracle> MembershipOracle for CachedOracle<M> {
-    type Output = M::Output;
+impl<M: MembershipOracle> CachedOracle<M> {
+    /// The outputs along the (stored) path of `word`.
+    fn trace(&self, word: &[SymbolIdx]) -> Vec<M::Output> {
+        let mut node = 0usize;
+        word.iter()
+            .map(|&i| {
+                node = self.children[node * self.k + i.index()] as usize;
+                self.outputs[node].clone().expect("stored paths carry outputs")
+            })
+            .collect()
+    }
 
-    fn answer(&mut self, words: &[&[SymbolIdx]]) -> Result<Vec<Vec<M::Output>>, OracleError> {
+    /// Answers a batch: calls `take(cache, word index, end node, answer if the system just
+    /// gave it)` for every word, in order, while the word's path is in the tree.
+    fn answer_with(
+        &mut self,
+        words: &[&[SymbolIdx]],
+        mut take: impl FnMut(&Self, usize, usize, Option<Vec<M::Output>>),
+    ) -> Result<(), OracleError> {
         if let Some(w) = words.iter().find(|w| w.iter().any(|i| i.index() >= self.k)) {
             return Err(OracleError::Other(format!(
                 "query {:?} uses an input index outside the alphabet of {}",
@@ -176,39 +185,106 @@ impl<M: MembershipOracle> MembershipOracle for CachedOracle<M> {
                 self.k
             )));
         }
-        let mut answers: Vec<Option<Vec<M::Output>>> = words.iter().map(|w| self.lookup(w)).collect();
-        let mut missing: Vec<usize> = (0..words.len()).filter(|&j| answers[j].is_none()).collect();
-        self.hits += (words.len() - missing.len()) as u64;
-        if missing.is_empty() {
-            return Ok(answers.into_iter().map(|a| a.expect("all answered")).collect());
+        let known: Vec<usize> = words.iter().map(|w| self.node_of(w).map_or(usize::MAX, |n| n)).collect();
+        let missing = known.iter().filter(|&&n| n == usize::MAX).count();
+        self.hits += (words.len() - missing) as u64;
+        if missing == 0 {
+            for (j, &node) in known.iter().enumerate() {
+                take(self, j, node, None);
+            }
+            return Ok(());
         }
-        // Longest first, so that shorter words of the batch become prefixes of asked ones.
-        missing.sort_by_key(|&j| std::cmp::Reverse(words[j].len()));
+        // Add the missing words' paths (outputs unknown for now); a word whose last node got
+        // a child in this batch is a prefix of a longer word of the batch and is not sent.
         let nodes_before = self.outputs.len();
-        let mut created = Vec::new();
+        let new_symbols: usize = words.iter().zip(&known).filter(|(_, &n)| n == usize::MAX).map(|(w, _)| w.len()).sum();
+        self.children.reserve(new_symbols * self.k);
+        self.outputs.reserve(new_symbols);
+        let mut created = Vec::with_capacity(new_symbols);
+        let mut extended: Vec<bool> = Vec::with_capacity(new_symbols);
+        let mut ends = known.clone();
+        for (j, end) in ends.iter_mut().enumerate() {
+            if *end != usize::MAX {
+                continue;
+            }
+            let mut node = 0usize;
+            for &i in words[j] {
+                let slot = node * self.k + i.index();
+                let next = self.children[slot];
+                node = if next == NONE {
+                    if node >= nodes_before {
+                        extended[node - nodes_before] = true;
+                    }
+                    let n = self.outputs.len();
+                    self.children[slot] = n as u32;
+                    self.children.extend(std::iter::repeat_n(NONE, self.k));
+                    self.outputs.push(None);
+                    extended.push(false);
+                    created.push(slot);
+                    n
+                } else {
+                    next as usize
+                };
+            }
+            *end = node;
+        }
         let mut ask: Vec<&[SymbolIdx]> = Vec::new();
-        for &j in &missing {
-            if self.has_path(words[j]) {
-                self.hits += 1;
-            } else {
-                self.add_path(words[j], &mut created);
+        let mut sent = vec![false; extended.len()];
+        for (j, &end) in ends.iter().enumerate() {
+            if known[j] == usize::MAX && !extended[end - nodes_before] && !sent[end - nodes_before] {
+                sent[end - nodes_before] = true;
                 ask.push(words[j]);
             }
         }
+        self.hits += (missing - ask.len()) as u64;
         let result = self.inner.answer(&ask).and_then(|got| {
+            if got.len() != ask.len() {
+                return Err(OracleError::Other("the system answered a different number of queries".into()));
+            }
             for (w, a) in ask.iter().zip(&got) {
                 self.store(w, a)?;
             }
-            Ok(())
+            Ok(got)
         });
-        if let Err(e) = result {
+        let mut got = match result {
+            Ok(got) => got.into_iter(),
+            Err(e) => {
+                self.roll_back(&created, nodes_before);
+                return Err(e);
+            }
+        };
+        for (j, &end) in ends.iter().enumerate() {
+            let fresh = known[j] == usize::MAX && std::mem::take(&mut sent[end - nodes_before]);
+            take(self, j, end, if fresh { got.next() } else { None });
+        }
+        if !self.recording {
             self.roll_back(&created, nodes_before);
-            return Err(e);
         }
-        for j in missing {
-            answers[j] = self.lookup(words[j]);
+        Ok(())
+    }
+}
+
+impl<M: MembershipOracle> MembershipOracle for CachedOracle<M> {
+    type Output = M::Output;
+
+    fn answer(&mut self, words: &[&[SymbolIdx]]) -> Result<Vec<Vec<M::Output>>, OracleError> {
+        let mut out = Vec::with_capacity(words.len());
+        self.answer_with(words, |cache, j, _, fresh| out.push(fresh.unwrap_or_else(|| cache.trace(words[j]))))?;
+        Ok(out)
+    }
+
+    fn answer_last(&mut self, words: &[&[SymbolIdx]]) -> Result<Vec<M::Output>, OracleError> {
+        if words.iter().any(|w| w.is_empty()) {
+            return Err(OracleError::Other("answer_last needs non-empty words".into()));
         }
-        Ok(answers.into_iter().map(|a| a.expect("answered by the system")).collect())
+        let mut out = Vec::with_capacity(words.len());
+        self.answer_with(words, |cache, _, node, fresh| {
+            out.push(match fresh {
+                Some(mut a) => a.pop().expect("non-empty"),
+                None => cache.outputs[node].clone().expect("stored"),
+            })
+        })?;
+        Ok(out)
     }
 
     fn initial_output(&mut self) -> Result<Option<M::Output>, OracleError> {
@@ -217,7 +293,9 @@ impl<M: MembershipOracle> MembershipOracle for CachedOracle<M> {
             return Ok(o.clone());
         }
         let o = self.inner.initial_output()?;
-        self.initial = Some(o.clone());
+        if self.recording {
+            self.initial = Some(o.clone());
+        }
         Ok(o)
     }
 }
@@ -275,6 +353,18 @@ mod tests {
     }
 
     use crate::learn::oracles::QueryCounts;
+
+    #[test]
+    fn without_recording_answers_are_checked_but_not_kept() {
+        let mut c = CachedOracle::new(CountingOracle::new(Flaky { calls: 0, flip_at: 0 }), &ab());
+        let (a, b) = (SymbolIdx(0), SymbolIdx(1));
+        c.answer(&[&[a]]).unwrap();
+        c.set_recording(false);
+        c.answer(&[&[a, b], &[a, b, b], &[a]]).unwrap();
+        assert_eq!(c.inner().counts().queries, 2, "one new query; [a, b] is its prefix, [a] is known");
+        assert_eq!(c.size(), 2);
+        assert_eq!(c.lookup(&[a, b]), None);
+    }
 
     #[test]
     fn a_conflicting_answer_is_non_determinism_with_both_traces() {
