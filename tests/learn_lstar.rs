@@ -6,7 +6,7 @@ mod support;
 
 use std::path::{Path, PathBuf};
 
-use enap::automata::{ops, DetMachine};
+use enap::automata::ops;
 use enap::io::{load_model, AnyModel};
 use enap::learn::{
     CexProcessing, Experiment, LStar, LStarConfig, LearnedMachine, LearningStats, MachineOracle, OracleSpec,

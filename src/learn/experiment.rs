@@ -73,13 +73,13 @@ pub struct Outcome<H> {
 ///
 /// # Example
 /// ```
-/// use enap::automata::{DetMachine, MealyBuilder};
+/// use enap::automata::{DetMachine, Mealy, MealyBuilder};
 /// use enap::learn::{Experiment, LStar, LStarConfig, MachineOracle, PerfectOracle};
 /// let mut b = MealyBuilder::<String, String>::new();
 /// b.add_transition("s0", "a", "x", "s1").unwrap();
 /// b.add_transition("s1", "a", "y", "s0").unwrap();
 /// let target = b.build("s0").unwrap();
-/// let mut learner = LStar::new(target.inputs().clone(), LStarConfig::default());
+/// let mut learner = LStar::<Mealy>::new(target.inputs().clone(), LStarConfig::default());
 /// let outcome = Experiment::new("lstar", "perfect")
 ///     .run(&mut learner, &mut PerfectOracle::symbols(&target), MachineOracle::symbols(&target), target.inputs())
 ///     .unwrap();
