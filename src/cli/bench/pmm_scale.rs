@@ -119,22 +119,22 @@ pub fn generate(steps: usize, dim: usize, states: usize, episode_len: usize, noi
     ScaleData { data, embeddings: Columns { dim, data: emb } }
 }
 
-/// The naive closedness loop: every round scans every row against every representative and
-/// adds the first dissimilar reachable row; repeats until a round adds nothing. Returns |𝒰|.
+/// The naive closedness loop: every round scans every row against every representative (the
+/// nearest match of each row is recomputed from scratch) and adds the first row that matches
+/// none; repeats until a round adds nothing. Returns |𝒰|.
 pub fn naive_closure(emb: &HistoryEmbeddings, tau: f32) -> usize {
     let mut reps: Vec<usize> = Vec::new();
     loop {
-        let mut added = false;
+        let mut first_unmatched = None;
         for r in 0..emb.len() {
             let best = reps.iter().map(|&u| emb.cosine(r, u)).fold(f32::NEG_INFINITY, f32::max);
-            if best < tau {
-                reps.push(r);
-                added = true;
-                break;
+            if best < tau && first_unmatched.is_none() {
+                first_unmatched = Some(r);
             }
         }
-        if !added {
-            return reps.len();
+        match first_unmatched {
+            Some(r) => reps.push(r),
+            None => return reps.len(),
         }
     }
 }

@@ -2,11 +2,14 @@
 //! for every row its nearest representative.
 //!
 //! The naive closedness check compares every embedding with every representative in every round
-//! (O(rounds · N · |𝒰| · d)). Here each row is compared with each representative exactly once, when
-//! the representative is added: the database keeps, per row, the best cosine so far and its
-//! representative. Rows are stored sorted by group, so a new representative is compared only with
-//! the rows of its own group (a contiguous slice), in parallel, with an 8-lane f32 dot product.
-//! The updates are element-wise, so the result does not depend on the thread count.
+//! (O(rounds · N · |𝒰| · d)). Here each row is compared with each representative of its group
+//! exactly once: the database keeps, per row, the best cosine so far, its representative and how
+//! many representatives of the group it has seen. Updates are lazy — a row catches up with the
+//! representatives added since it was last looked at — so the closedness scan reads the
+//! embeddings once, block by block in parallel, and a final parallel pass brings every row up to
+//! date ([`EmbeddingDatabase::refresh`]). Rows of different groups are never compared. The
+//! 8-lane f32 dot product and the element-wise updates make the result independent of the
+//! thread count.
 
 use rayon::prelude::*;
 
@@ -21,70 +24,40 @@ pub const NO_REP: RepId = RepId::MAX;
 /// Rows per parallel task when updating best matches.
 const CHUNK: usize = 16 * 1024;
 
-/// Embeddings sorted by group, with the nearest representative of every row.
+/// Embeddings with the nearest representative of every row.
 #[derive(Debug)]
 pub struct EmbeddingDatabase {
     dim: usize,
-    /// Unit vectors in position order (`pos_of[row]`).
+    /// Unit vectors, row-major in row order.
     vectors: Vec<f32>,
-    /// Position -> row, and row -> position (empty when the identity).
-    row_of: Vec<u32>,
-    pos_of: Vec<u32>,
     /// Group of each row.
     groups: Vec<u32>,
-    /// Per group: its contiguous position range.
-    group_start: Vec<usize>,
-    /// Best cosine with any representative, per position.
+    /// Best cosine with a representative seen so far, per row.
     best: Vec<f32>,
-    /// That representative, per position.
+    /// That representative, per row.
     best_rep: Vec<RepId>,
+    /// How many representatives of its group each row has been compared with.
+    seen: Vec<u32>,
+    /// Representatives of each group, in order of addition.
+    group_reps: Vec<Vec<RepId>>,
     /// Representative rows, in the order they were added.
     reps: Vec<u32>,
 }
 
 impl EmbeddingDatabase {
-    /// Builds the database (sorting rows by group when there is more than one).
+    /// Builds the database.
     pub fn new(emb: HistoryEmbeddings) -> Self {
         let n = emb.len();
-        let (groups, dim, data) = emb.into_parts();
+        let (groups, dim, vectors) = emb.into_parts();
         let num_groups = groups.iter().copied().max().map_or(0, |g| g as usize + 1);
-        let mut counts = vec![0usize; num_groups + 1];
-        for &g in &groups {
-            counts[g as usize + 1] += 1;
-        }
-        for i in 1..counts.len() {
-            counts[i] += counts[i - 1];
-        }
-        let group_start = counts;
-        let sorted = groups.windows(2).all(|w| w[0] <= w[1]);
-        let (vectors, row_of, pos_of) = if sorted {
-            (data, Vec::new(), Vec::new())
-        } else {
-            let mut next = group_start.clone();
-            let mut row_of = vec![0u32; n];
-            let mut pos_of = vec![0u32; n];
-            for (r, &g) in groups.iter().enumerate() {
-                let p = next[g as usize];
-                next[g as usize] += 1;
-                row_of[p] = r as u32;
-                pos_of[r] = p as u32;
-            }
-            let mut v = vec![0.0f32; n * dim];
-            v.par_chunks_mut(dim).enumerate().for_each(|(p, dst)| {
-                let r = row_of[p] as usize;
-                dst.copy_from_slice(&data[r * dim..(r + 1) * dim]);
-            });
-            (v, row_of, pos_of)
-        };
         Self {
             dim,
             vectors,
-            row_of,
-            pos_of,
             groups,
-            group_start,
             best: vec![f32::NEG_INFINITY; n],
             best_rep: vec![NO_REP; n],
+            seen: vec![0; n],
+            group_reps: vec![Vec::new(); num_groups],
             reps: Vec::new(),
         }
     }
@@ -98,23 +71,9 @@ impl EmbeddingDatabase {
         self.groups.is_empty()
     }
 
-    #[inline]
-    fn pos(&self, row: usize) -> usize {
-        if self.pos_of.is_empty() {
-            row
-        } else {
-            self.pos_of[row] as usize
-        }
-    }
-
-    #[inline]
-    fn vector_at(&self, pos: usize) -> &[f32] {
-        &self.vectors[pos * self.dim..(pos + 1) * self.dim]
-    }
-
     /// The unit embedding of `row`.
     pub fn vector(&self, row: usize) -> &[f32] {
-        self.vector_at(self.pos(row))
+        &self.vectors[row * self.dim..(row + 1) * self.dim]
     }
 
     /// Representative rows, in order of addition.
@@ -122,76 +81,144 @@ impl EmbeddingDatabase {
         &self.reps
     }
 
-    /// Best cosine of `row` with any representative (−∞ before the first one of its group).
+    /// Compares one row with the representatives of its group it has not seen yet.
     #[inline]
-    pub fn best_similarity(&self, row: usize) -> f32 {
-        self.best[self.pos(row)]
+    #[allow(clippy::too_many_arguments)]
+    fn catch_up(
+        vectors: &[f32],
+        dim: usize,
+        reps: &[u32],
+        group_reps: &[RepId],
+        row: usize,
+        best: &mut f32,
+        best_rep: &mut RepId,
+        seen: &mut u32,
+    ) {
+        let v = &vectors[row * dim..(row + 1) * dim];
+        for &id in &group_reps[*seen as usize..] {
+            let u = reps[id as usize] as usize;
+            let c = if u == row { 1.0 } else { dot(v, &vectors[u * dim..(u + 1) * dim]) };
+            if c > *best {
+                *best = c;
+                *best_rep = id;
+            }
+        }
+        *seen = group_reps.len() as u32;
     }
 
-    /// Nearest representative of `row` if its cosine is at least `tau`; ties go to the earlier one.
+    fn update_row(&mut self, row: usize) {
+        let g = self.groups[row] as usize;
+        Self::catch_up(
+            &self.vectors,
+            self.dim,
+            &self.reps,
+            &self.group_reps[g],
+            row,
+            &mut self.best[row],
+            &mut self.best_rep[row],
+            &mut self.seen[row],
+        );
+    }
+
+    /// Brings the rows `range` up to date, in parallel.
+    fn update_range(&mut self, range: std::ops::Range<usize>) {
+        let (dim, vectors, reps, group_reps, groups) =
+            (self.dim, &self.vectors, &self.reps, &self.group_reps, &self.groups);
+        let lo = range.start;
+        self.best[range.clone()]
+            .par_chunks_mut(CHUNK)
+            .zip(self.best_rep[range.clone()].par_chunks_mut(CHUNK))
+            .zip(self.seen[range].par_chunks_mut(CHUNK))
+            .enumerate()
+            .for_each(|(c, ((best, rep), seen))| {
+                for i in 0..best.len() {
+                    let row = lo + c * CHUNK + i;
+                    let g = groups[row] as usize;
+                    Self::catch_up(vectors, dim, reps, &group_reps[g], row, &mut best[i], &mut rep[i], &mut seen[i]);
+                }
+            });
+    }
+
+    /// Brings every row up to date with every representative (call before reading matches).
+    pub fn refresh(&mut self) {
+        self.update_range(0..self.len());
+    }
+
+    /// Best cosine of `row` with any representative (−∞ before the first one of its group), as of
+    /// the last [`refresh`](Self::refresh).
+    #[inline]
+    pub fn best_similarity(&self, row: usize) -> f32 {
+        self.best[row]
+    }
+
+    /// Nearest representative of `row` if its cosine is at least `tau`; ties go to the earlier one
+    /// (as of the last [`refresh`](Self::refresh)).
     #[inline]
     pub fn nearest(&self, row: usize, tau: f32) -> Option<RepId> {
-        let p = self.pos(row);
-        (self.best[p] >= tau && self.best_rep[p] != NO_REP).then_some(self.best_rep[p])
+        (self.best[row] >= tau && self.best_rep[row] != NO_REP).then_some(self.best_rep[row])
     }
 
     /// Nearest representative of every row, regardless of threshold (`NO_REP` if none in its group).
-    pub fn nearest_all(&self) -> Vec<RepId> {
-        if self.pos_of.is_empty() {
-            self.best_rep.clone()
-        } else {
-            self.pos_of.iter().map(|&p| self.best_rep[p as usize]).collect()
-        }
+    pub fn nearest_all(&mut self) -> Vec<RepId> {
+        self.refresh();
+        self.best_rep.clone()
     }
 
     /// Whether some representative has exactly the direction of `row` (adding it would change nothing).
-    pub fn is_duplicate(&self, row: usize) -> bool {
-        self.best_similarity(row) >= 1.0 - 1e-6
+    pub fn is_duplicate(&mut self, row: usize) -> bool {
+        self.update_row(row);
+        self.best[row] >= 1.0 - 1e-6
     }
 
-    /// Adds `row` as a representative and updates every row of its group.
+    /// Adds `row` as a representative. Other rows see it at their next update.
     pub fn add_representative(&mut self, row: usize) -> RepId {
+        self.update_row(row);
         let id = self.reps.len() as RepId;
         self.reps.push(row as u32);
         let g = self.groups[row] as usize;
-        let (lo, hi) = (self.group_start[g], self.group_start[g + 1]);
-        let dim = self.dim;
-        let u: Vec<f32> = self.vector(row).to_vec();
-        let vectors = &self.vectors[lo * dim..hi * dim];
-        self.best[lo..hi]
-            .par_chunks_mut(CHUNK)
-            .zip(self.best_rep[lo..hi].par_chunks_mut(CHUNK))
-            .zip(vectors.par_chunks(CHUNK * dim))
-            .for_each(|((best, rep), vecs)| {
-                for (i, v) in vecs.chunks_exact(dim).enumerate() {
-                    let c = dot(v, &u);
-                    if c > best[i] {
-                        best[i] = c;
-                        rep[i] = id;
-                    }
-                }
-            });
+        self.group_reps[g].push(id);
         // The representative is its own nearest (ties with an identical earlier one stay earlier).
-        let p = self.pos(row);
-        if self.best_rep[p] != id && self.best[p] < 1.0 {
-            self.best[p] = 1.0;
-            self.best_rep[p] = id;
+        if self.best[row] < 1.0 {
+            self.best[row] = 1.0;
+            self.best_rep[row] = id;
         }
+        self.seen[row] = self.group_reps[g].len() as u32;
         id
+    }
+
+    /// The closedness scan: in row order, a row whose best cosine is below `tau` becomes a
+    /// representative. Blocks of rows are compared in parallel; after each new representative
+    /// the rest of the block only catches up with it. Ends with every row up to date.
+    /// Returns how many representatives were added.
+    pub fn close(&mut self, tau: f32) -> usize {
+        let before = self.reps.len();
+        let n = self.len();
+        let mut lo = 0;
+        while lo < n {
+            let hi = (lo + 4 * CHUNK).min(n);
+            let mut from = lo;
+            while from < hi {
+                self.update_range(from..hi);
+                match (from..hi).find(|&r| self.best[r] < tau) {
+                    Some(r) => {
+                        self.add_representative(r);
+                        from = r + 1;
+                    }
+                    None => from = hi,
+                }
+            }
+            lo = hi;
+        }
+        self.refresh();
+        self.reps.len() - before
     }
 
     /// MQ_D(u): the rows whose cosine with representative `rep` is at least `tau` (ascending).
     pub fn similar_rows(&self, rep: RepId, tau: f32) -> Vec<usize> {
         let row = self.reps[rep as usize] as usize;
-        let g = self.groups[row] as usize;
-        let (lo, hi) = (self.group_start[g], self.group_start[g + 1]);
+        let g = self.groups[row];
         let u = self.vector(row);
-        let mut out: Vec<usize> = (lo..hi)
-            .filter(|&p| dot(self.vector_at(p), u) >= tau)
-            .map(|p| if self.row_of.is_empty() { p } else { self.row_of[p] as usize })
-            .collect();
-        out.sort_unstable();
-        out
+        (0..self.len()).filter(|&r| self.groups[r] == g && dot(self.vector(r), u) >= tau).collect()
     }
 }
 
@@ -206,15 +233,29 @@ mod tests {
         let mut db = EmbeddingDatabase::new(emb);
         assert_eq!(db.nearest(2, 0.6), None);
         let a = db.add_representative(1);
+        db.refresh();
         assert_eq!(db.nearest(2, 0.6), Some(a));
         assert_eq!(db.nearest(3, 0.6), None);
         assert_eq!(db.nearest(0, 0.6), None, "another group never matches");
         let b = db.add_representative(3);
+        db.refresh();
         assert_eq!(db.nearest(2, 0.6), Some(a), "0.8 > 0.6");
         assert_eq!(db.nearest(3, 0.6), Some(b));
         assert_eq!(db.similar_rows(a, 0.6), vec![1, 2]);
         assert_eq!(db.similar_rows(b, 0.6), vec![2, 3]);
         assert!(db.is_duplicate(1));
         assert!(!db.is_duplicate(2));
+    }
+
+    #[test]
+    fn close_is_the_leader_scan_in_row_order() {
+        // [1,0], [0.8,0.6], [0,1], [0.6,0.8]: row 0 leads; row 1 (0.8) joins it; row 2 (0) leads;
+        // row 3 has 0.6 with row 0 and 0.8 with row 2: nearest is row 2's representative.
+        let emb = HistoryEmbeddings::dense(2, vec![1.0, 0.0, 0.8, 0.6, 0.0, 1.0, 0.6, 0.8]);
+        let mut db = EmbeddingDatabase::new(emb);
+        assert_eq!(db.close(0.7), 2);
+        assert_eq!(db.representatives(), &[0, 2]);
+        assert_eq!((0..4).map(|r| db.nearest(r, 0.7)).collect::<Vec<_>>(), vec![Some(0), Some(0), Some(1), Some(1)]);
+        assert_eq!(db.close(0.7), 0, "closed");
     }
 }

@@ -404,18 +404,11 @@ impl<'d> ExtendedLStar<'d> {
     /// in dataset order visits each history after its source, so one pass closes 𝒰.
     /// Returns how many representatives were added.
     pub fn close(&mut self) -> usize {
-        let before = self.db.representatives().len();
-        let tau = self.config.tau_sim;
-        for r in 0..self.db.len() {
-            if self.db.nearest(r, tau).is_none() {
-                self.db.add_representative(r);
-            }
-        }
-        self.db.representatives().len() - before
+        self.db.close(self.config.tau_sim)
     }
 
     /// The hypothesis of the current (closed) 𝒰: each step goes to its nearest representative.
-    pub fn hypothesis(&self) -> Hypothesis {
+    pub fn hypothesis(&mut self) -> Hypothesis {
         let raw: Vec<u32> = self.db.nearest_all().into_iter().map(|x| x.wrapping_add(1)).collect();
         Hypothesis::from_assignment(self.data, &raw)
     }
