@@ -210,3 +210,23 @@ fn bad_arguments_exit_2() {
     let out = enap(&["learn", "alergia", "--data", &data, "--out", &dir.0.join("m.txt").to_string_lossy()]);
     assert_eq!(out.status.code(), Some(2), "{}", String::from_utf8_lossy(&out.stderr));
 }
+
+#[test]
+fn npz_datasets_are_read_through_the_dataset_reader() {
+    use ndarray::{arr1, arr2};
+    // Two episodes of symbols 0 1 1 2 (ids become the symbol names).
+    let dir = TempDir::new("npz");
+    let p = dir.0.join("d.npz");
+    let mut w = ndarray_npy::NpzWriter::new(std::fs::File::create(&p).unwrap());
+    w.add_array("actions", &arr2(&[[0.5f64], [1.0], [1.0], [0.0], [0.5], [1.0], [1.0], [0.0]])).unwrap();
+    w.add_array("inputs", &arr1(&[0i64, 1, 1, 2, 0, 1, 1, 2])).unwrap();
+    w.add_array("episode_starts", &arr1(&[0i64, 4])).unwrap();
+    w.finish().unwrap();
+    let out = enap(&["learn", "alergia", "--data", p.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["inputs"], serde_json::json!(["0", "1", "2"]));
+    let t = v["transitions"].as_array().unwrap();
+    assert_eq!(t.iter().map(|e| e["count"].as_u64().unwrap()).sum::<u64>(), 8);
+    assert_eq!(t[0]["action_mean"], serde_json::json!([0.5]));
+}

@@ -1,6 +1,7 @@
 //! `enap learn alergia`: the passive baseline (Alergia / IOAlergia) on a trajectory dataset.
 //!
-//! The dataset is JSON Lines, one episode per line, as in DESIGN.md:
+//! The dataset is JSON Lines, one episode per line, as in DESIGN.md (or a NumPy `.npz`, read by
+//! `crate::io::dataset`, which carries symbols and actions but no outputs):
 //! `{"id": "ep0", "steps": [{"input": "c0", "action": [0.0, 1.0], "output": "ok"}, ...]}`.
 //! Only the discrete symbols are learned from; `action` (optional here) is summarised per edge.
 //!
@@ -30,7 +31,7 @@ use crate::learn::alergia::{alergia_traces, io_alergia, AlergiaConfig, AlergiaEr
 /// Arguments of `enap learn alergia`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// The trajectory dataset (JSON Lines, one episode per line).
+    /// The trajectory dataset (JSON Lines, one episode per line; or NumPy `.npz`).
     #[arg(long, value_name = "FILE")]
     pub data: PathBuf,
     /// The compatibility test's parameter (Hoeffding eps; chi-squared significance level).
@@ -143,9 +144,32 @@ fn describe(v: &Value) -> String {
     }
 }
 
-/// Reads a JSON Lines dataset of discrete episodes for Alergia (see the module docs for the
-/// rules). Errors name the file and the line, episode and step.
+/// Reads a dataset of discrete episodes for Alergia: JSON Lines (see the module docs for the
+/// rules), or NumPy `.npz` through [`crate::io::dataset`] (symbols and actions; no outputs).
+/// Errors name the file and the line, episode and step.
 pub fn read_discrete_episodes(path: &Path) -> Result<Vec<DiscreteEpisode>, IoError> {
+    if path.extension().and_then(|e| e.to_str()).is_some_and(|e| e.eq_ignore_ascii_case("npz")) {
+        let data = crate::io::dataset::Dataset::read(path)?;
+        return data
+            .episodes()
+            .map(|ep| {
+                let symbols = ep.symbols().ok_or_else(|| {
+                    IoError::new(
+                        path,
+                        Location::Episode { episode: ep.id().to_string(), step: None },
+                        "the dataset has features but no `inputs`: Alergia learns from discrete symbols, \
+                         symbolize the features first",
+                    )
+                })?;
+                Ok(DiscreteEpisode {
+                    id: ep.id().to_string(),
+                    inputs: symbols.iter().map(|&c| data.inputs().symbol(c).clone()).collect(),
+                    outputs: None,
+                    actions: (0..ep.len()).map(|t| ep.action(t).to_vec()).collect(),
+                })
+            })
+            .collect();
+    }
     let text = std::fs::read_to_string(path)
         .map_err(|e| IoError::new(path, Location::File, format!("cannot read the dataset: {e}")))?;
     parse_discrete_episodes(&text, path)
