@@ -288,3 +288,43 @@ fn learned_pmm_edges_show_mean_action_probability_and_nis() {
     let expected = format!("a / [{}] / 1 / {{{}}}", mean.join(", "), nis.join(", "));
     assert!(dot.contains(&expected), "expected `{expected}` in\n{dot}");
 }
+
+#[test]
+fn learned_pmm_pictures_are_refused_with_a_pointer_to_json() {
+    use enap::automata::ops::{random_pmm, RandomPmmConfig};
+    let cfg = RandomPmmConfig {
+        states: 2,
+        inputs: 2,
+        outputs: 0,
+        branching: 1,
+        action_dim: 1,
+        seed: 1,
+        ..Default::default()
+    };
+    let dot = to_dot(&AnyModel::Pmm(random_pmm(&cfg).unwrap()), &DotOptions::default());
+    let err = read_dot(&dot, Path::new("learned.dot"), &DotReadOptions::default()).unwrap_err();
+    assert!(matches!(err.location(), Location::Line { line: 4, .. }), "{err}");
+    assert!(err.to_string().contains("load the model's JSON file instead"), "{err}");
+}
+
+#[test]
+fn stochastic_mealy_state_propositions_round_trip_as_xlabels() {
+    use enap::automata::{Alphabet, Pmm, PmmBranch, PmmState};
+    let b = |o: u32, to: u32, prob: f64| PmmBranch { output: Some(SymbolIdx(o)), to: StateId(to), prob, stats: None };
+    let pmm = Pmm::from_parts(
+        Alphabet::new(["go".to_string()]),
+        Alphabet::new(["fail".to_string(), "ok".to_string()]),
+        StateId(0),
+        vec![
+            PmmState { label: "start".into(), props: vec!["init".into(), "safe".into()] },
+            PmmState { label: "done".into(), props: vec!["goal".into()] },
+        ],
+        vec![vec![b(1, 1, 0.75), b(0, 0, 0.25)], vec![b(1, 1, 1.0)]],
+    )
+    .unwrap();
+    let m = AnyModel::Pmm(pmm);
+    let dot = to_dot(&m, &DotOptions::default());
+    assert!(dot.contains("start [label=\"start\", xlabel=\"{init,safe}\"];"), "{dot}");
+    assert!(dot.contains("start -> done [label=\"go/ok:0.75\"];"), "{dot}");
+    roundtrip(Path::new("smm.dot"), &m);
+}

@@ -167,10 +167,12 @@ fn parse_error(ctx: &Ctx, err: &str) -> IoError {
         .unwrap_or_else(|| "syntax error".to_string());
     let truncated = pos.is_some_and(|(l, c)| {
         let last_line = ctx.src.lines().count().max(1);
-        let tail = ctx.src.lines().nth(l - 1).map(|s| s.chars().count() + 1).unwrap_or(1);
+        let tail = ctx.src.lines().nth(l.saturating_sub(1)).map(|s| s.chars().count() + 1).unwrap_or(1);
         l >= last_line && c >= tail
     }) || ctx.src.trim_end().is_empty();
-    let what = if truncated {
+    let what = if ctx.src.trim().is_empty() {
+        "the file is empty: expected `digraph NAME { ... }`".to_string()
+    } else if truncated {
         format!("the file ends too early (is it truncated? a `}}` or `]` may be missing): {expected}")
     } else {
         format!("DOT syntax error: {expected}")
@@ -191,6 +193,8 @@ fn friendly_expectation(pest_text: &str) -> String {
             "attr_stmt" => "a `graph`/`node`/`edge` attribute statement",
             "node_id" | "vertex" => "a node id",
             "graph_ty" => "`digraph`",
+            "graph" => "`digraph NAME { ... }`",
+            "body" => "`{`",
             "string_qt" => "a quoted string",
             "plain" => "an identifier",
             "stmt" => "a statement",
@@ -269,10 +273,30 @@ fn split_record(label: &str) -> Option<(String, String)> {
     None
 }
 
+/// Whether `label` is the display label of a learned PMM edge,
+/// `input [/ output] / [mean action] / probability / {NIS}`.
+fn is_learned_label(label: &str) -> bool {
+    let parts: Vec<&str> = label.split(" / ").map(str::trim).collect();
+    let n = parts.len();
+    (n == 4 || n == 5)
+        && parts[n - 1].starts_with('{')
+        && parts[n - 1].ends_with('}')
+        && parts[n - 2].parse::<f64>().is_ok()
+        && parts[n - 3].starts_with('[')
+        && parts[n - 3].ends_with(']')
+}
+
 /// Picks the model type from the file's conventions (see [`DotModelType`]).
 fn detect(ctx: &Ctx, scan: &Scan) -> Result<DotModelType, IoError> {
     let labels: Vec<(&RawEdge, &str)> =
         scan.edges.iter().map(|e| (e, e.attrs.get("label").map(String::as_str).unwrap_or(""))).collect();
+    if let Some((e, _)) = labels.iter().find(|(_, l)| is_learned_label(l)) {
+        return Err(ctx.edge_err(
+            e,
+            "this edge has the label of a learned PMM (`input / mean action / probability / NIS`): such DOT \
+             files are pictures with rounded numbers; load the model's JSON file instead",
+        ));
+    }
     let nodes = || scan.states.iter().filter_map(|s| scan.node_attrs.get(s).map(|a| (s, a)));
     if !labels.is_empty() && labels.iter().all(|(_, l)| split_prob(l).is_some()) {
         let with_out = labels.iter().filter(|(_, l)| split_prob(l).is_some_and(|(h, _)| h.contains('/'))).count();
