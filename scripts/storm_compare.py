@@ -110,9 +110,11 @@ def differential(args):
             program = stormpy.parse_prism_program(os.path.join(d, case["file"]))
             model = stormpy.build_model(program)
             for r in case["results"]:
-                prop = stormpy.parse_properties_for_prism_program(r["query"], program)[0]
+                prop = stormpy.parse_properties(r["query"], program)[0]
                 env = stormpy.environments.sound()
-                env.solver.min_max.precision = stormpy.Rational(1e-9)
+                solver = env.solver() if callable(env.solver) else env.solver
+                minmax = solver.min_max() if callable(solver.min_max) else solver.min_max
+                minmax.precision = stormpy.Rational("1/1000000000")
                 res = stormpy.model_checking(model, prop, only_initial_states=True, environment=env)
                 v = res.get_value(model.initial_states[0])
                 mid = 0.5 * (r["lower"] + r["upper"])

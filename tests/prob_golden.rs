@@ -376,3 +376,32 @@ fn deterministic_machines_are_dirac_pmms() {
     // The minimiser presses reset at once, which breaks `in = inc` before any boom.
     assert_eq!(val("Pmin=? [ in = inc U out = boom ]"), "0");
 }
+
+/// The book's example: 1000 recorded steps from s0, 900 back to s0, 99 to `ok`, 1 to `crash`.
+/// Point estimate P(F unsafe) = 0.001 / (1 - 0.9) = 1/100. Clopper–Pearson (3 estimates, each at
+/// level 1 - 0.05/3) bounds it well below 0.1; Hoeffding's ±sqrt(ln(120)/2000) ≈ ±0.049 on each
+/// branch lets nature shrink the exit to `ok` a lot, so its upper bound is far looser.
+#[test]
+fn rare_events_need_clopper_pearson() {
+    let m = pmm(
+        &["a"],
+        &[],
+        &[("s0", &[]), ("ok", &["ok"]), ("crash", &["unsafe"])],
+        &[
+            (0, "a", "", 0, 0.9, 900),
+            (0, "a", "", 1, 0.099, 99),
+            (0, "a", "", 2, 0.001, 1),
+            (1, "a", "", 1, 1.0, 50),
+            (2, "a", "", 2, 1.0, 1),
+        ],
+    );
+    let exact_value = evaluate_str(&m, "P=? [ F \"unsafe\" ]", &exact()).unwrap();
+    assert_eq!(exact_value.exact.as_deref(), Some("1/100"));
+    let with = |method| ProbOptions { confidence: Some(Confidence { level: 0.95, method }), ..Default::default() };
+    let cp = evaluate_str(&m, "P<=0.1 [ F \"unsafe\" ]", &with(IntervalMethod::ClopperPearson)).unwrap();
+    assert_eq!(cp.verdict, Verdict::Holds, "{cp}");
+    assert!(cp.lower > 0.0 && cp.lower < 0.01 && cp.upper > 0.01 && cp.upper < 0.1, "{cp}");
+    let h = evaluate_str(&m, "P<=0.1 [ F \"unsafe\" ]", &with(IntervalMethod::Hoeffding)).unwrap();
+    assert_eq!(h.verdict, Verdict::Unknown, "{h}");
+    assert!(h.lower == 0.0 && h.upper > 0.4, "{h}");
+}
