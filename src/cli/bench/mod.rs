@@ -5,6 +5,7 @@ use std::process::ExitCode;
 use super::CliError;
 
 pub mod pmm;
+pub mod pmm_scale;
 pub mod prob;
 
 /// The benchmarks.
@@ -12,6 +13,8 @@ pub mod prob;
 pub enum BenchCommand {
     /// PMM recovery: learn random task PMMs back from sampled episodes (Alergia, extended L*).
     Pmm(pmm::Args),
+    /// Extended L* scaling: seconds and peak memory from 10k to 1M steps with 64-d embeddings.
+    PmmScale(pmm_scale::Args),
     /// Probabilistic engine: sound Pmax on a random MDP (scale), random PMMs for Storm (differential).
     Prob(prob::Args),
 }
@@ -20,6 +23,7 @@ pub enum BenchCommand {
 pub fn run(cmd: BenchCommand) -> Result<ExitCode, CliError> {
     match cmd {
         BenchCommand::Pmm(a) => pmm::run(a),
+        BenchCommand::PmmScale(a) => pmm_scale::run(a),
         BenchCommand::Prob(a) => prob::run(a),
     }
 }
