@@ -129,3 +129,24 @@ fn help_shows_examples() {
         assert!(out.contains("Examples:\n  enap "), "{cmd} --help: {out}");
     }
 }
+
+#[test]
+fn type_override_and_normalisation_flags() {
+    let (code, out, err) = enap(&["info", "--json", "--type", "dfa", "arithmetics.dot"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!((v["type"].as_str(), v["states"].as_u64(), v["inputs"].as_u64()), (Some("dfa"), Some(2), Some(4)));
+    let (code, _, err) = enap(&["info", "Bluetooth/CYW43455_stochastic.dot"]);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("CYW43455_stochastic.dot:91: the probabilities of state 0 on input `length_req` sum to 2"),
+        "{err}"
+    );
+    let (code, out, err) = enap(&["info", "--json", "--normalize", "Bluetooth/CYW43455_stochastic.dot"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["states"], 89);
+    let (code, _, err) = enap(&["info", "--type", "nfa", "Angluin_Mealy.dot"]);
+    assert_eq!(code, 2, "clap rejects an unknown type");
+    assert!(err.contains("unknown model type `nfa`"), "{err}");
+}
