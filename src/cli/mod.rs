@@ -18,6 +18,7 @@ pub mod minimize;
 pub mod model_args;
 pub mod random;
 pub mod run;
+pub mod run_pmm;
 
 /// enap: learn automata and prove things about them.
 #[derive(Debug, Parser)]
