@@ -51,7 +51,7 @@ pub fn walkthrough() -> Walkthrough {
     Walkthrough { tables, hypothesis: learner.hypothesis().clone() }
 }
 
-fn main() {
+pub fn main() {
     let w = walkthrough();
     for (_, table) in &w.tables {
         println!("{table}");

@@ -4,11 +4,14 @@ use std::process::ExitCode;
 
 use super::CliError;
 
+pub mod active;
 pub mod alergia;
 
 /// The learning commands.
 #[derive(Debug, clap::Subcommand)]
 pub enum LearnCommand {
+    /// Learn a DFA, Mealy or Moore machine from a model used as a black box (L*, KV, L#).
+    Active(active::Args),
     /// Alergia / IOAlergia: a passive state-merging baseline on discrete traces.
     Alergia(alergia::Args),
 }
@@ -16,6 +19,7 @@ pub enum LearnCommand {
 /// Runs `enap learn ...`.
 pub fn run(cmd: LearnCommand) -> Result<ExitCode, CliError> {
     match cmd {
+        LearnCommand::Active(a) => active::run(a),
         LearnCommand::Alergia(a) => alergia::run(a),
     }
 }

@@ -1,0 +1,144 @@
+//! `enap learn active`: learn a DFA, Mealy or Moore machine from a model used as a black box.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use crate::automata::{ops, Alphabet, MachineKind};
+use crate::cli::CliError;
+use crate::io::{load_model, save_model, to_dot_string, AnyModel};
+use crate::learn::algorithm::{DEFAULT_RANDOM_WP_TESTS_PER_STATE, DEFAULT_WP_BUDGET, DEFAULT_WP_MAX_EXTRA_STATES};
+use crate::learn::{
+    Algorithm, CexProcessing, Experiment, LearnedMachine, LearnerConfig, LearningStats, MachineSul, OracleSpec,
+    SulOracle,
+};
+
+/// Arguments of `enap learn active`.
+#[derive(Debug, clap::Args)]
+#[command(after_help = format!(
+    "Without --oracle, each hypothesis is checked by {DEFAULT_RANDOM_WP_TESTS_PER_STATE} random Wp tests per state, then by \
+     the Wp-method with as many extra states (1 to {DEFAULT_WP_MAX_EXTRA_STATES}) as fit in about {DEFAULT_WP_BUDGET} \
+     tests. This default learns every deterministic model of the AALpy benchmark suite exactly; `perfect` compares \
+     with the target directly (white box) and asks no test queries."
+))]
+pub struct Args {
+    /// The model to learn, used as a black box (DOT or JSON).
+    #[arg(long, value_name = "M.dot")]
+    pub target: PathBuf,
+    /// The kind of machine to learn: dfa, mealy or moore (must match the target).
+    #[arg(long = "type", value_name = "dfa|mealy|moore")]
+    pub kind: String,
+    /// The learning algorithm: lstar, kv or lsharp.
+    #[arg(long, value_name = "lstar|kv|lsharp")]
+    pub algorithm: String,
+    /// Counterexample processing (L*): rs (Rivest–Schapire), angluin, maler-pnueli or longest-prefix.
+    #[arg(long, value_name = "rs|angluin|maler-pnueli|longest-prefix", default_value = "rs")]
+    pub cex: String,
+    /// Equivalence oracle: perfect, w:K, wp:K (K extra states), random-wp:N, random-walk:N,
+    /// random-words:N or state-prefix:N. Default: random Wp, then Wp with a bound derived from
+    /// the hypothesis (see below).
+    #[arg(long, value_name = "ORACLE")]
+    pub oracle: Option<String>,
+    /// Seed of the random equivalence oracles.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Write the learned model here (.dot or .json); without it the model is printed as DOT.
+    #[arg(long, value_name = "FILE.json|FILE.dot")]
+    pub out: Option<PathBuf>,
+    /// Write the learning statistics here as JSON.
+    #[arg(long, value_name = "FILE.json")]
+    pub stats: Option<PathBuf>,
+    /// Print the learner's observation table (or tree) after each round.
+    #[arg(long)]
+    pub show_table: bool,
+}
+
+/// Everything a run needs besides the target.
+struct Plan {
+    target_name: String,
+    algorithm: Algorithm,
+    config: LearnerConfig,
+    oracle: OracleSpec,
+    seed: u64,
+    show_table: bool,
+}
+
+/// Runs `enap learn active`.
+pub fn run(args: Args) -> Result<ExitCode, CliError> {
+    let kind = match args.kind.as_str() {
+        "dfa" => MachineKind::Dfa,
+        "mealy" => MachineKind::Mealy,
+        "moore" => MachineKind::Moore,
+        other => return Err(CliError::bad_input(format!("unknown --type `{other}`: expected dfa, mealy or moore"))),
+    };
+    let algorithm: Algorithm = args.algorithm.parse().map_err(|e| CliError::bad_input(format!("--algorithm: {e}")))?;
+    let cex: CexProcessing = args.cex.parse().map_err(|e| CliError::bad_input(format!("--cex: {e}")))?;
+    let oracle = match &args.oracle {
+        None => OracleSpec::Default,
+        Some(s) => s.parse().map_err(|e| CliError::bad_input(format!("--oracle: {e}")))?,
+    };
+    let model = load_model(&args.target).map_err(CliError::bad_input)?;
+    if model.kind() != kind {
+        return Err(CliError::bad_input(format!(
+            "{}: the model is a {} machine, but --type {} was given",
+            args.target.display(),
+            model.kind(),
+            kind
+        )));
+    }
+    let plan = Plan {
+        target_name: args.target.display().to_string(),
+        algorithm,
+        config: LearnerConfig { cex, ..Default::default() },
+        oracle,
+        seed: args.seed,
+        show_table: args.show_table,
+    };
+    let (learned, stats) = match &model {
+        AnyModel::Dfa(m) => learn(m, &plan, AnyModel::Dfa)?,
+        AnyModel::Mealy(m) => learn(m, &plan, AnyModel::Mealy)?,
+        AnyModel::Moore(m) => learn(m, &plan, AnyModel::Moore)?,
+        AnyModel::Pmm(_) => unreachable!("the kind was checked above"),
+    };
+    println!(
+        "learned a {kind} machine with {} states in {} rounds ({} membership queries, {} equivalence queries, {} test \
+         queries); equivalent to the target: {}",
+        stats.states,
+        stats.learning_rounds,
+        stats.membership_queries,
+        stats.equivalence_queries,
+        stats.eq_oracle_queries,
+        stats.equivalent_to_target.map_or("unknown", |e| if e { "yes" } else { "no" })
+    );
+    if let Some(path) = &args.stats {
+        let text = serde_json::to_string_pretty(&stats).expect("statistics serialise");
+        std::fs::write(path, text + "\n")
+            .map_err(|e| CliError::failure(format!("{}: cannot write the statistics: {e}", path.display())))?;
+    }
+    match &args.out {
+        Some(path) => save_model(&learned, path).map_err(CliError::bad_input)?,
+        None => print!("{}", to_dot_string(&learned)),
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Learns `target` through its black-box interface and checks the result against it.
+fn learn<H>(target: &H, plan: &Plan, wrap: fn(H) -> AnyModel) -> Result<(AnyModel, LearningStats), CliError>
+where
+    H: LearnedMachine<Input = String> + ops::Quotient + Clone + 'static,
+{
+    let inputs: Alphabet<String> = target.inputs().clone();
+    let mut learner = plan.algorithm.learner::<H>(inputs.clone(), &plan.config);
+    let mut oracle = plan.oracle.build::<H, H>(target, plan.seed);
+    let system = SulOracle::new(MachineSul::new(target), inputs.clone());
+    let show = plan.show_table;
+    let outcome = Experiment::new(plan.algorithm.name(), plan.oracle.describe())
+        .run_observed(&mut *learner, &mut *oracle, system, &inputs, |l, round| {
+            if show {
+                println!("round {round}:\n{}", l.show_table());
+            }
+        })
+        .map_err(|e| CliError::bad_input(format!("{}: learning failed: {e}", plan.target_name)))?;
+    let mut stats = outcome.stats;
+    stats.equivalent_to_target = Some(ops::equivalent(&outcome.hypothesis, target).unwrap_or(false));
+    Ok((wrap(outcome.hypothesis), stats))
+}
