@@ -6,6 +6,7 @@ use super::CliError;
 
 pub mod active;
 pub mod alergia;
+pub mod pmm;
 
 /// The learning commands.
 #[derive(Debug, clap::Subcommand)]
@@ -14,6 +15,8 @@ pub enum LearnCommand {
     Active(active::Args),
     /// Alergia / IOAlergia: a passive state-merging baseline on discrete traces.
     Alergia(alergia::Args),
+    /// Learn a PMM from trajectories with the ENAP extended L*.
+    Pmm(pmm::Args),
 }
 
 /// Runs `enap learn ...`.
@@ -21,5 +24,6 @@ pub fn run(cmd: LearnCommand) -> Result<ExitCode, CliError> {
     match cmd {
         LearnCommand::Active(a) => active::run(a),
         LearnCommand::Alergia(a) => alergia::run(a),
+        LearnCommand::Pmm(a) => pmm::run(a),
     }
 }
