@@ -4,12 +4,15 @@ use std::process::ExitCode;
 
 use super::CliError;
 
+pub mod active;
 pub mod alergia;
 pub mod pmm;
 
 /// The learning commands.
 #[derive(Debug, clap::Subcommand)]
 pub enum LearnCommand {
+    /// Learn a DFA, Mealy or Moore machine from a model used as a black box (L*, KV, L#).
+    Active(active::Args),
     /// Alergia / IOAlergia: a passive state-merging baseline on discrete traces.
     Alergia(alergia::Args),
     /// Learn a PMM from trajectories with the ENAP extended L*.
@@ -19,6 +22,7 @@ pub enum LearnCommand {
 /// Runs `enap learn ...`.
 pub fn run(cmd: LearnCommand) -> Result<ExitCode, CliError> {
     match cmd {
+        LearnCommand::Active(a) => active::run(a),
         LearnCommand::Alergia(a) => alergia::run(a),
         LearnCommand::Pmm(a) => pmm::run(a),
     }
