@@ -21,6 +21,8 @@ mod nnf;
 pub mod prob;
 pub mod property_oracle;
 pub mod report;
+#[cfg(feature = "smt")]
+pub mod smt;
 pub mod spec;
 pub mod system;
 

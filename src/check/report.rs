@@ -235,6 +235,47 @@ impl<'a> Checker<'a> {
     }
 }
 
+#[cfg(feature = "smt")]
+impl Checker<'_> {
+    /// Checks an LTL or LTLf property by bounded model checking with Z3 up to `bound` steps:
+    /// violated with a counterexample, or unknown when none exists within the bound.
+    pub fn check_temporal_smt(
+        &self,
+        property: &Property,
+        options: &CheckOptions,
+        bound: usize,
+    ) -> Result<PropertyReport, CheckError> {
+        let PropertyBody::Temporal(f) = &property.body else {
+            return Err(CheckError::Other("not a temporal property".into()));
+        };
+        let place = |e: SpecError| CheckError::Spec(property.origin.place(e));
+        let out = match property.kind {
+            PropertyKind::Ltl => super::smt::bmc_ltl(&self.system, f, bound),
+            _ => super::smt::bmc_ltlf(&self.system, f, &options.ends, bound),
+        }
+        .map_err(place)?;
+        let mut report = PropertyReport {
+            name: property.name.clone(),
+            kind: property.kind,
+            property: f.text.clone(),
+            result: Verdict::Unknown,
+            value: None,
+            counterexample: None,
+            details: format!("no counterexample within {bound} steps (bounded model checking with Z3)"),
+        };
+        if let Some(run) = &out.counterexample {
+            let (json, mut text) = self.run_details(run);
+            if property.kind == PropertyKind::Ltl && !run.is_lasso() {
+                text.push_str("(a bad prefix: every infinite continuation violates the formula)\n");
+            }
+            report.result = Verdict::Violated;
+            report.counterexample = Some(json);
+            report.details = text;
+        }
+        Ok(report)
+    }
+}
+
 /// A probabilistic engine error as a [`SpecError`] at the same column.
 fn query_error(text: &str, e: &QueryError) -> SpecError {
     let start = text.char_indices().nth(e.column.saturating_sub(1)).map_or(text.len(), |(b, _)| b);

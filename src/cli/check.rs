@@ -118,7 +118,7 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
                     }
                     report
                 }
-                Engine::Smt => smt_report(&checker, p, &args)?,
+                Engine::Smt => smt_report(&checker, p, &args, &options)?,
             },
         };
         if args.json {
@@ -139,6 +139,20 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     Ok(if reports.iter().any(|r| r.result == Verdict::Violated) { ExitCode::from(1) } else { ExitCode::SUCCESS })
 }
 
-fn smt_report(_checker: &Checker<'_>, _p: &Property, _args: &Args) -> Result<PropertyReport, CliError> {
-    Err(CliError::bad_input("the SMT engine needs a build with `--features smt`"))
+#[cfg(feature = "smt")]
+fn smt_report(
+    checker: &Checker<'_>,
+    p: &Property,
+    args: &Args,
+    options: &CheckOptions,
+) -> Result<PropertyReport, CliError> {
+    if p.kind == PropertyKind::Ltlf && options.traces.is_some() {
+        return Err(CliError::bad_input("--traces monitors with the explicit engine; drop --engine smt"));
+    }
+    checker.check_temporal_smt(p, options, args.bound).map_err(CliError::bad_input)
+}
+
+#[cfg(not(feature = "smt"))]
+fn smt_report(_: &Checker<'_>, _: &Property, _: &Args, _: &CheckOptions) -> Result<PropertyReport, CliError> {
+    Err(CliError::bad_input("--engine smt needs enap built with `--features smt` (Z3)"))
 }
