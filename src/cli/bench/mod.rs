@@ -6,12 +6,18 @@ use super::CliError;
 
 pub mod ltl;
 pub mod pmm;
+pub mod pmm_scale;
+pub mod prob;
 
 /// The benchmarks.
 #[derive(Debug, clap::Subcommand)]
 pub enum BenchCommand {
     /// PMM recovery: learn random task PMMs back from sampled episodes (Alergia, extended L*).
     Pmm(pmm::Args),
+    /// Extended L* scaling: seconds and peak memory from 10k to 1M steps with 64-d embeddings.
+    PmmScale(pmm_scale::Args),
+    /// Probabilistic engine: sound Pmax on a random MDP (scale), random PMMs for Storm (differential).
+    Prob(prob::Args),
     /// LTL model checking on a large random Mealy machine (default 100,000 states).
     Ltl(ltl::Args),
 }
@@ -20,6 +26,8 @@ pub enum BenchCommand {
 pub fn run(cmd: BenchCommand) -> Result<ExitCode, CliError> {
     match cmd {
         BenchCommand::Pmm(a) => pmm::run(a),
+        BenchCommand::PmmScale(a) => pmm_scale::run(a),
+        BenchCommand::Prob(a) => prob::run(a),
         BenchCommand::Ltl(a) => ltl::run(a),
     }
 }
