@@ -16,3 +16,6 @@
 mod traits;
 
 pub use traits::{Counterexample, EquivalenceOracle, Learner, MembershipOracle, OracleError, Sul, SulError};
+pub mod kv;
+pub mod lsharp;
+pub use lsharp::LearnedMachine;

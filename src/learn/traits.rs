@@ -63,6 +63,26 @@ pub trait MembershipOracle {
     }
     /// The output of the empty word (Moore/DFA: the initial state's output; Mealy: `None`).
     fn initial_output(&mut self) -> Result<Option<Self::Output>, OracleError>;
+    /// An adaptive query: runs `prefix`, then asks `next` for each further input, given the
+    /// outputs observed so far (one per input sent), until it returns `None`. Returns the whole
+    /// input word and its outputs.
+    ///
+    /// Oracles backed by a live system should override this to run the whole session after a
+    /// single reset, so that it counts as one query (as AALpy's `adaptive_query` does); the
+    /// default asks one word query per adaptive step (correct, but more queries).
+    fn answer_adaptive(
+        &mut self,
+        prefix: &[SymbolIdx],
+        next: &mut dyn FnMut(&[Self::Output]) -> Option<SymbolIdx>,
+    ) -> Result<(Vec<SymbolIdx>, Vec<Self::Output>), OracleError> {
+        let mut word = prefix.to_vec();
+        let mut outputs = if word.is_empty() { Vec::new() } else { self.answer_one(&word)? };
+        while let Some(i) = next(&outputs) {
+            word.push(i);
+            outputs = self.answer_one(&word)?;
+        }
+        Ok((word, outputs))
+    }
 }
 
 impl<M: MembershipOracle + ?Sized> MembershipOracle for &mut M {
@@ -75,6 +95,13 @@ impl<M: MembershipOracle + ?Sized> MembershipOracle for &mut M {
     }
     fn initial_output(&mut self) -> Result<Option<Self::Output>, OracleError> {
         (**self).initial_output()
+    }
+    fn answer_adaptive(
+        &mut self,
+        prefix: &[SymbolIdx],
+        next: &mut dyn FnMut(&[Self::Output]) -> Option<SymbolIdx>,
+    ) -> Result<(Vec<SymbolIdx>, Vec<Self::Output>), OracleError> {
+        (**self).answer_adaptive(prefix, next)
     }
 }
 
