@@ -1,1 +1,405 @@
-//! placeholder
+//! Kearns–Vazirani: learning with a classification tree (Kearns & Vazirani 1994), with
+//! Rivest–Schapire counterexample analysis (Rivest & Schapire 1993).
+//!
+//! Use [`Kv`] to learn a DFA, Mealy or Moore machine from a [`MembershipOracle`] when you want
+//! few queries per counterexample: each counterexample adds exactly one state and one
+//! discriminator, found by binary search.
+//!
+//! The classification tree has the hypothesis states (their access words) at its leaves and
+//! *discriminators* (suffixes) at its inner nodes; an inner node's children are keyed by the
+//! outputs the system gives on the discriminator. To find where a word leads, it is *sifted*:
+//! starting at the root, each inner node asks `word · discriminator` and follows the child for
+//! the answer. A missing child means the word reaches a new state. For DFA and Moore machines
+//! the root discriminator is the empty word (states differ by their own output); a Mealy
+//! machine starts with a single leaf.
+
+use crate::automata::{Alphabet, SymbolIdx};
+use crate::learn::lsharp::{intern, LearnedMachine};
+use crate::learn::{Counterexample, Learner, MembershipOracle, OracleError};
+
+const NONE: u32 = u32::MAX;
+
+/// Configuration of [`Kv`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct KvConfig {
+    /// Keep refining with the same counterexample until the hypothesis agrees with it (saves
+    /// equivalence queries; default `true`).
+    pub reuse_counterexample: bool,
+}
+
+impl Default for KvConfig {
+    fn default() -> Self {
+        Self { reuse_counterexample: true }
+    }
+}
+
+#[derive(Clone, Debug)]
+enum Node {
+    Leaf { state: u32 },
+    Inner { discriminator: Vec<SymbolIdx>, children: Vec<(Vec<u32>, u32)> },
+}
+
+/// The Kearns–Vazirani learner for DFA, Mealy and Moore machines (see the [module docs](self)).
+#[derive(Clone, Debug)]
+pub struct Kv<H: LearnedMachine> {
+    config: KvConfig,
+    inputs: Alphabet<H::Input>,
+    outputs: Alphabet<H::Output>,
+    nodes: Vec<Node>,
+    /// Per tree node, the state output its subtree shares (DFA/Moore; `NONE` for Mealy).
+    node_output: Vec<u32>,
+    /// Per state: access word and leaf.
+    access: Vec<Vec<SymbolIdx>>,
+    leaf: Vec<u32>,
+    /// Per transition `s * k + i`: the leaf it sifts to (`NONE` while unsifted) and its output.
+    target: Vec<u32>,
+    trans_out: Vec<u32>,
+    hypothesis: Option<H>,
+}
+
+impl<H: LearnedMachine> Kv<H> {
+    /// A learner over `inputs` (the order fixes the order in which inputs are tried).
+    pub fn new(inputs: Alphabet<H::Input>, config: KvConfig) -> Self {
+        Self {
+            config,
+            inputs,
+            outputs: Alphabet::default(),
+            nodes: Vec::new(),
+            node_output: Vec::new(),
+            access: Vec::new(),
+            leaf: Vec::new(),
+            target: Vec::new(),
+            trans_out: Vec::new(),
+            hypothesis: None,
+        }
+    }
+
+    /// A readable picture of the classification tree (for teaching output such as
+    /// `--show-table`): one line per node, indented by depth.
+    pub fn describe(&self) -> String {
+        let show = |w: &[SymbolIdx]| {
+            if w.is_empty() {
+                "ε".to_string()
+            } else {
+                w.iter().map(|&i| format!("{:?}", self.inputs.symbol(i))).collect::<Vec<_>>().join(" ")
+            }
+        };
+        let mut s = String::new();
+        let mut stack = vec![(0u32, 0usize, String::new())];
+        while let Some((n, depth, key)) = stack.pop() {
+            let indent = "  ".repeat(depth);
+            match &self.nodes[n as usize] {
+                Node::Leaf { state } => {
+                    s.push_str(&format!("{indent}{key}q{state} (access {})\n", show(&self.access[*state as usize])))
+                }
+                Node::Inner { discriminator, children } => {
+                    s.push_str(&format!("{indent}{key}discriminator {}\n", show(discriminator)));
+                    for (k, c) in children.iter().rev() {
+                        let k: Vec<String> =
+                            k.iter().map(|&o| format!("{:?}", self.outputs.symbol(SymbolIdx(o)))).collect();
+                        stack.push((*c, depth + 1, format!("[{}] ", k.join(" "))));
+                    }
+                }
+            }
+        }
+        s
+    }
+
+    fn k(&self) -> usize {
+        self.inputs.len()
+    }
+
+    fn add_node(&mut self, node: Node, output: u32) -> u32 {
+        self.nodes.push(node);
+        self.node_output.push(output);
+        (self.nodes.len() - 1) as u32
+    }
+
+    fn add_state(&mut self, access: Vec<SymbolIdx>, leaf: u32, work: &mut Vec<(u32, u32)>) -> u32 {
+        let s = self.access.len() as u32;
+        self.access.push(access);
+        self.leaf.push(leaf);
+        self.target.extend(std::iter::repeat_n(NONE, self.k()));
+        self.trans_out.extend(std::iter::repeat_n(NONE, self.k()));
+        for i in 0..self.k() as u32 {
+            work.push((s * self.k() as u32 + i, 0));
+        }
+        s
+    }
+
+    /// The system's outputs on `suffix` after `prefix`; for an empty suffix (DFA/Moore), the
+    /// output of the state `prefix` reaches.
+    fn suffix_outputs(
+        &mut self,
+        oracle: &mut dyn MembershipOracle<Output = H::Output>,
+        prefix: &[SymbolIdx],
+        suffix: &[SymbolIdx],
+    ) -> Result<(Vec<u32>, Option<u32>), OracleError> {
+        if prefix.is_empty() && suffix.is_empty() {
+            let o = initial_output(oracle)?;
+            return Ok((intern(&mut self.outputs, std::slice::from_ref(&o)), None));
+        }
+        let word: Vec<SymbolIdx> = prefix.iter().chain(suffix).copied().collect();
+        let answer = oracle.answer_one(&word)?;
+        check_len(&answer, word.len())?;
+        let outs = intern(&mut self.outputs, &answer);
+        let last_of_prefix = prefix.len().checked_sub(1).map(|p| outs[p]);
+        let key = if suffix.is_empty() { vec![outs[outs.len() - 1]] } else { outs[prefix.len()..].to_vec() };
+        Ok((key, last_of_prefix))
+    }
+
+    /// Sifts every pending transition `(index, from node)` to a leaf; new states found on the
+    /// way add their own transitions to the work list.
+    fn close(
+        &mut self,
+        oracle: &mut dyn MembershipOracle<Output = H::Output>,
+        mut work: Vec<(u32, u32)>,
+    ) -> Result<(), OracleError> {
+        let k = self.k();
+        // Process in order of discovery (the work list is used as a queue).
+        let mut head = 0;
+        while head < work.len() {
+            let (t, from) = work[head];
+            head += 1;
+            let (s, i) = (t as usize / k, t as usize % k);
+            let mut word = self.access[s].clone();
+            word.push(SymbolIdx(i as u32));
+            let mut n = from;
+            loop {
+                let discriminator = match &self.nodes[n as usize] {
+                    Node::Leaf { .. } => break,
+                    Node::Inner { discriminator, .. } => discriminator.clone(),
+                };
+                let (key, last) = self.suffix_outputs(oracle, &word, &discriminator)?;
+                if let Some(o) = last {
+                    if self.trans_out[t as usize] == NONE {
+                        self.trans_out[t as usize] = o;
+                    }
+                }
+                let Node::Inner { children, .. } = &self.nodes[n as usize] else { unreachable!() };
+                match children.iter().find(|(c, _)| *c == key) {
+                    Some(&(_, c)) => n = c,
+                    None => {
+                        let output = if self.node_output[n as usize] == NONE && H::STATE_OUTPUTS {
+                            key[0]
+                        } else {
+                            self.node_output[n as usize]
+                        };
+                        let leaf = self.add_node(Node::Leaf { state: self.access.len() as u32 }, output);
+                        let Node::Inner { children, .. } = &mut self.nodes[n as usize] else { unreachable!() };
+                        children.push((key, leaf));
+                        let mut tail = Vec::new();
+                        self.add_state(word.clone(), leaf, &mut tail);
+                        work.extend(tail);
+                        n = leaf;
+                        break;
+                    }
+                }
+            }
+            self.target[t as usize] = n;
+            if !H::STATE_OUTPUTS && self.trans_out[t as usize] == NONE {
+                let answer = oracle.answer_one(&word)?;
+                check_len(&answer, word.len())?;
+                self.trans_out[t as usize] = intern(&mut self.outputs, &answer)[word.len() - 1];
+            }
+        }
+        Ok(())
+    }
+
+    fn state_of_leaf(&self, leaf: u32) -> u32 {
+        match self.nodes[leaf as usize] {
+            Node::Leaf { state } => state,
+            Node::Inner { .. } => unreachable!("transitions point at leaves once closed"),
+        }
+    }
+
+    fn build(&mut self) {
+        let succ: Vec<u32> = self.target.iter().map(|&l| self.state_of_leaf(l)).collect();
+        let state_out: Vec<u32> = self.leaf.iter().map(|&l| self.node_output[l as usize]).collect();
+        let trans_out: Vec<u32> = if H::STATE_OUTPUTS {
+            succ.iter().map(|&t| state_out[t as usize]).collect()
+        } else {
+            self.trans_out.clone()
+        };
+        self.trans_out = trans_out.clone();
+        self.hypothesis = Some(H::from_learned(&self.inputs, &self.outputs, &succ, &trans_out, &state_out));
+    }
+
+    /// The hypothesis states along `word` (`word.len() + 1` of them).
+    fn run(&self, word: &[SymbolIdx]) -> Vec<u32> {
+        let k = self.k();
+        let mut states = vec![0u32];
+        for &i in word {
+            let s = *states.last().expect("non-empty") as usize;
+            states.push(self.state_of_leaf(self.target[s * k + i.index()]));
+        }
+        states
+    }
+
+    /// One Rivest–Schapire step; `false` when the hypothesis already agrees with the word.
+    fn refine_once(
+        &mut self,
+        oracle: &mut dyn MembershipOracle<Output = H::Output>,
+        input: &[SymbolIdx],
+        output: &[u32],
+    ) -> Result<bool, OracleError> {
+        let k = self.k();
+        let states = self.run(input);
+        let Some(m) =
+            (0..input.len()).find(|&p| self.trans_out[states[p] as usize * k + input[p].index()] != output[p])
+        else {
+            return Ok(false);
+        };
+        let w = &input[..=m];
+        let h = self.trans_out[states[m] as usize * k + w[m].index()];
+        // f(i): the last output of access(q_i) · w[i..]; f(0) is the system's (≠ h), f(m) = h.
+        let mut known: Vec<Option<Vec<u32>>> = vec![None; m + 1];
+        known[0] = Some(output[..=m].to_vec());
+        known[m] = Some(vec![h]);
+        let (mut lo, mut hi) = (0usize, m);
+        while hi - lo > 1 {
+            let mid = (lo + hi) / 2;
+            let prefix = self.access[states[mid] as usize].clone();
+            let (outs, _) = self.suffix_outputs(oracle, &prefix, &w[mid..])?;
+            let hit = *outs.last().expect("non-empty suffix") == h;
+            known[mid] = Some(outs);
+            if hit {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        // access(q_lo) · w[lo] reaches a new state; w[lo+1..] separates it from q_{lo+1}.
+        let v = w[lo + 1..].to_vec();
+        let old = states[lo + 1];
+        let key_new = known[lo].as_ref().expect("lo is evaluated")[1..].to_vec();
+        let key_old = match known[lo + 1].take() {
+            Some(o) if o.len() == v.len() => o,
+            _ => {
+                let prefix = self.access[old as usize].clone();
+                self.suffix_outputs(oracle, &prefix, &v)?.0
+            }
+        };
+        debug_assert_ne!(key_new, key_old);
+        let old_leaf = self.leaf[old as usize];
+        let out = self.node_output[old_leaf as usize];
+        let leaf_old = self.add_node(Node::Leaf { state: old }, out);
+        let new_state = self.access.len() as u32;
+        let leaf_new = self.add_node(Node::Leaf { state: new_state }, out);
+        self.nodes[old_leaf as usize] =
+            Node::Inner { discriminator: v, children: vec![(key_old, leaf_old), (key_new, leaf_new)] };
+        self.leaf[old as usize] = leaf_old;
+        let via = states[lo] as usize * k + w[lo].index();
+        let mut access = self.access[states[lo] as usize].clone();
+        access.push(w[lo]);
+        let mut work = Vec::new();
+        self.add_state(access, leaf_new, &mut work);
+        self.target[via] = leaf_new;
+        for t in 0..self.target.len() {
+            if self.target[t] == old_leaf && t != via {
+                work.push((t as u32, old_leaf));
+            }
+        }
+        self.close(oracle, work)?;
+        Ok(true)
+    }
+}
+
+fn initial_output<O: crate::automata::Symbol>(oracle: &mut dyn MembershipOracle<Output = O>) -> Result<O, OracleError> {
+    oracle.initial_output()?.ok_or_else(|| {
+        OracleError::Other("the system gave no initial output, which a DFA or Moore machine needs".into())
+    })
+}
+
+fn check_len<O>(answer: &[O], expected: usize) -> Result<(), OracleError> {
+    if answer.len() == expected {
+        Ok(())
+    } else {
+        Err(OracleError::Other(format!("the oracle gave {} outputs for a word of {expected} inputs", answer.len())))
+    }
+}
+
+impl<H: LearnedMachine> Learner for Kv<H> {
+    type Hypothesis = H;
+    type Output = H::Output;
+
+    fn start(&mut self, oracle: &mut dyn MembershipOracle<Output = H::Output>) -> Result<(), OracleError> {
+        let mut work = Vec::new();
+        if H::STATE_OUTPUTS {
+            let o = initial_output(oracle)?;
+            let o = intern(&mut self.outputs, std::slice::from_ref(&o))[0];
+            self.add_node(Node::Inner { discriminator: Vec::new(), children: vec![(vec![o], 1)] }, NONE);
+            let leaf = self.add_node(Node::Leaf { state: 0 }, o);
+            self.add_state(Vec::new(), leaf, &mut work);
+        } else {
+            let leaf = self.add_node(Node::Leaf { state: 0 }, NONE);
+            self.add_state(Vec::new(), leaf, &mut work);
+        }
+        self.close(oracle, work)?;
+        self.build();
+        Ok(())
+    }
+
+    fn refine(
+        &mut self,
+        counterexample: &Counterexample<H::Output>,
+        oracle: &mut dyn MembershipOracle<Output = H::Output>,
+    ) -> Result<bool, OracleError> {
+        check_len(&counterexample.output, counterexample.input.len())?;
+        let output = intern(&mut self.outputs, &counterexample.output);
+        let mut changed = false;
+        while self.refine_once(oracle, &counterexample.input, &output)? {
+            changed = true;
+            self.build();
+            if !self.config.reuse_counterexample {
+                break;
+            }
+        }
+        Ok(changed)
+    }
+
+    fn hypothesis(&self) -> &H {
+        self.hypothesis.as_ref().expect("start() builds the first hypothesis")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::automata::{DetMachine, Dfa, Mealy, Moore};
+    use crate::learn::lsharp::tests::{learn_exactly, random_dfa, random_mealy, random_moore, shortest_difference};
+
+    #[test]
+    fn learns_random_machines_of_every_kind() {
+        for seed in 0..30u64 {
+            let (n, k) = (2 + seed as usize * 2, 2 + seed as usize % 4);
+            for reuse in [true, false] {
+                let config = KvConfig { reuse_counterexample: reuse };
+                let mealy = random_mealy(n, k, 2 + seed as usize % 3, seed);
+                let (h, _) = learn_exactly(&mealy, Kv::<Mealy<u32, u32>>::new(mealy.inputs().clone(), config));
+                assert!(shortest_difference(&h, &mealy).is_none());
+                assert!(h.num_states() <= mealy.num_states());
+                let moore = random_moore(n, k, 3, seed);
+                let (h, _) = learn_exactly(&moore, Kv::<Moore<u32, u32>>::new(moore.inputs().clone(), config));
+                assert!(shortest_difference(&h, &moore).is_none());
+                let dfa = random_dfa(n, k, seed);
+                let (h, _) = learn_exactly(&dfa, Kv::<Dfa<u32>>::new(dfa.inputs().clone(), config));
+                assert!(shortest_difference(&h, &dfa).is_none());
+            }
+        }
+    }
+
+    #[test]
+    fn each_counterexample_step_adds_one_state() {
+        let target = random_mealy(12, 3, 2, 5);
+        let mut learner = Kv::<Mealy<u32, u32>>::new(target.inputs().clone(), KvConfig { reuse_counterexample: false });
+        let mut oracle = crate::learn::lsharp::tests::MachineAnswers::new(&target);
+        learner.start(&mut oracle).unwrap();
+        while let Some(cex) = shortest_difference(learner.hypothesis(), &target) {
+            let before = learner.hypothesis().num_states();
+            assert!(learner.refine(&cex, &mut oracle).unwrap());
+            assert!(learner.hypothesis().num_states() > before);
+        }
+        assert!(learner.describe().contains("discriminator"));
+    }
+}

@@ -625,4 +625,4 @@ impl<H: LearnedMachine> Learner for LSharp<H> {
 }
 
 #[cfg(test)]
-mod tests;
+pub(crate) mod tests;
