@@ -15,7 +15,7 @@ use super::machine::{default_names, DetMachine, Table, NONE};
 /// # Example
 /// ```
 /// use enap::automata::MealyBuilder;
-/// let mut b = MealyBuilder::new();
+/// let mut b = MealyBuilder::<&str, &str>::new();
 /// b.add_transition("s0", "a", "x", "s1").unwrap();
 /// b.add_transition("s1", "a", "y", "s0").unwrap();
 /// let m = b.build("s0").unwrap();
@@ -45,7 +45,7 @@ impl<I: Symbol, O: Symbol> Mealy<I, O> {
         names: Vec<String>,
     ) -> Result<Self, ModelError> {
         let k = inputs.len();
-        let n = if k == 0 { names.len().max(1) } else { transitions.len() / k };
+        let n = transitions.len().checked_div(k).unwrap_or(names.len().max(1));
         if k > 0 && transitions.len() != n * k {
             return Err(ModelError::new(ModelErrorKind::SizeMismatch {
                 expected: n * k,
