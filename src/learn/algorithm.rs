@@ -15,6 +15,8 @@ use super::eq::{
     WpMethodOracle,
 };
 use super::hypothesis::LearnedMachine;
+use super::kv::{Kv, KvConfig};
+use super::lsharp::{LSharp, LSharpConfig};
 use super::lstar::{LStar, LStarConfig};
 use super::oracles::OracleChain;
 use super::traits::{EquivalenceOracle, Learner};
@@ -87,6 +89,10 @@ pub struct LearnerConfig {
     pub cex: CexProcessing,
     /// L*-specific settings (closing strategy, initial suffixes); `cex` overrides its `cex`.
     pub lstar: LStarConfig,
+    /// Kearns–Vazirani settings.
+    pub kv: KvConfig,
+    /// L# settings (separation and extension rules).
+    pub lsharp: LSharpConfig,
 }
 
 /// A learning algorithm, by name.
@@ -95,16 +101,22 @@ pub struct LearnerConfig {
 pub enum Algorithm {
     /// Angluin's L* with an observation table (`lstar`).
     LStar,
+    /// Kearns–Vazirani with a classification tree (`kv`).
+    Kv,
+    /// L# with an observation tree and apartness (`lsharp`).
+    LSharp,
 }
 
 impl Algorithm {
     /// Every algorithm, in the order the help text lists them.
-    pub const ALL: &'static [Algorithm] = &[Algorithm::LStar];
+    pub const ALL: &'static [Algorithm] = &[Algorithm::LStar, Algorithm::Kv, Algorithm::LSharp];
 
     /// The command-line name.
     pub fn name(self) -> &'static str {
         match self {
             Algorithm::LStar => "lstar",
+            Algorithm::Kv => "kv",
+            Algorithm::LSharp => "lsharp",
         }
     }
 
@@ -123,6 +135,8 @@ impl Algorithm {
                 c.cex = config.cex;
                 Box::new(LStar::<H>::new(inputs, c))
             }
+            Algorithm::Kv => Box::new(Kv::<H>::new(inputs, config.kv)),
+            Algorithm::LSharp => Box::new(LSharp::<H>::new(inputs, config.lsharp)),
         }
     }
 }

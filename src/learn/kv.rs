@@ -14,7 +14,9 @@
 //! machine starts with a single leaf.
 
 use crate::automata::{Alphabet, SymbolIdx};
-use crate::learn::lsharp::{intern, LearnedMachine};
+use crate::learn::algorithm::ShowTable;
+use crate::learn::hypothesis::LearnedMachine;
+use crate::learn::lsharp::intern;
 use crate::learn::{Counterexample, Learner, MembershipOracle, OracleError};
 
 const NONE: u32 = u32::MAX;
@@ -180,7 +182,7 @@ impl<H: LearnedMachine> Kv<H> {
                 match children.iter().find(|(c, _)| *c == key) {
                     Some(&(_, c)) => n = c,
                     None => {
-                        let output = if self.node_output[n as usize] == NONE && H::STATE_OUTPUTS {
+                        let output = if self.node_output[n as usize] == NONE && H::outputs_on_states() {
                             key[0]
                         } else {
                             self.node_output[n as usize]
@@ -197,7 +199,7 @@ impl<H: LearnedMachine> Kv<H> {
                 }
             }
             self.target[t as usize] = n;
-            if !H::STATE_OUTPUTS && self.trans_out[t as usize] == NONE {
+            if !H::outputs_on_states() && self.trans_out[t as usize] == NONE {
                 let answer = oracle.answer_one(&word)?;
                 check_len(&answer, word.len())?;
                 self.trans_out[t as usize] = intern(&mut self.outputs, &answer)[word.len() - 1];
@@ -216,13 +218,19 @@ impl<H: LearnedMachine> Kv<H> {
     fn build(&mut self) {
         let succ: Vec<u32> = self.target.iter().map(|&l| self.state_of_leaf(l)).collect();
         let state_out: Vec<u32> = self.leaf.iter().map(|&l| self.node_output[l as usize]).collect();
-        let trans_out: Vec<u32> = if H::STATE_OUTPUTS {
+        let trans_out: Vec<u32> = if H::outputs_on_states() {
             succ.iter().map(|&t| state_out[t as usize]).collect()
         } else {
             self.trans_out.clone()
         };
-        self.trans_out = trans_out.clone();
-        self.hypothesis = Some(H::from_learned(&self.inputs, &self.outputs, &succ, &trans_out, &state_out));
+        let symbol = |o: &u32| self.outputs.symbol(SymbolIdx(*o)).clone();
+        let (states, transitions): (Vec<H::Output>, Vec<H::Output>) = if H::outputs_on_states() {
+            (state_out.iter().map(symbol).collect(), Vec::new())
+        } else {
+            (Vec::new(), trans_out.iter().map(symbol).collect())
+        };
+        self.hypothesis = Some(H::assemble(&self.inputs, &succ, &states, &transitions));
+        self.trans_out = trans_out;
     }
 
     /// The hypothesis states along `word` (`word.len() + 1` of them).
@@ -325,7 +333,7 @@ impl<H: LearnedMachine> Learner for Kv<H> {
 
     fn start(&mut self, oracle: &mut dyn MembershipOracle<Output = H::Output>) -> Result<(), OracleError> {
         let mut work = Vec::new();
-        if H::STATE_OUTPUTS {
+        if H::outputs_on_states() {
             let o = initial_output(oracle)?;
             let o = intern(&mut self.outputs, std::slice::from_ref(&o))[0];
             self.add_node(Node::Inner { discriminator: Vec::new(), children: vec![(vec![o], 1)] }, NONE);
@@ -360,6 +368,12 @@ impl<H: LearnedMachine> Learner for Kv<H> {
 
     fn hypothesis(&self) -> &H {
         self.hypothesis.as_ref().expect("start() builds the first hypothesis")
+    }
+}
+
+impl<H: LearnedMachine> ShowTable for Kv<H> {
+    fn show_table(&self) -> String {
+        self.describe()
     }
 }
 

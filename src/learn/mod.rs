@@ -38,4 +38,5 @@ pub use text::symbol_text;
 pub use traits::{Counterexample, EquivalenceOracle, Learner, MembershipOracle, OracleError, Sul, SulError};
 pub mod kv;
 pub mod lsharp;
-pub use lsharp::LearnedMachine;
+pub use kv::{Kv, KvConfig};
+pub use lsharp::{ExtensionRule, LSharp, LSharpConfig, SeparationRule};

@@ -139,6 +139,49 @@ impl<S: Sul> MembershipOracle for SulOracle<S> {
         self.sul.post();
         Ok(o?)
     }
+
+    /// Runs the whole adaptive session after one reset.
+    fn answer_adaptive(
+        &mut self,
+        prefix: &[SymbolIdx],
+        next: &mut dyn FnMut(&[S::Output]) -> Option<SymbolIdx>,
+    ) -> Result<(Vec<SymbolIdx>, Vec<S::Output>), OracleError> {
+        self.sul.pre();
+        let mut word = prefix.to_vec();
+        let mut out = Vec::with_capacity(word.len());
+        let mut pos = 0;
+        loop {
+            let i = if pos < word.len() {
+                word[pos]
+            } else {
+                match next(&out) {
+                    Some(i) => {
+                        word.push(i);
+                        i
+                    }
+                    None => break,
+                }
+            };
+            pos += 1;
+            let Some(symbol) = self.inputs.get(i) else {
+                self.sul.post();
+                return Err(OracleError::Other(format!(
+                    "input index {} is outside the alphabet of {}",
+                    i.0,
+                    self.inputs.len()
+                )));
+            };
+            match self.sul.step(symbol) {
+                Ok(o) => out.push(o),
+                Err(e) => {
+                    self.sul.post();
+                    return Err(e.into());
+                }
+            }
+        }
+        self.sul.post();
+        Ok((word, out))
+    }
 }
 
 /// A membership oracle that runs a [`DetMachine`]'s tables directly (no symbol lookups).
@@ -200,6 +243,39 @@ impl<M: DetMachine, O: Symbol> MembershipOracle for MachineOracle<'_, M, O> {
     fn initial_output(&mut self) -> Result<Option<O>, OracleError> {
         let m = self.machine;
         Ok(m.state_output(m.initial()).map(|o| self.outputs[o.index()].clone()))
+    }
+
+    /// Runs the whole adaptive session on the tables.
+    fn answer_adaptive(
+        &mut self,
+        prefix: &[SymbolIdx],
+        next: &mut dyn FnMut(&[O]) -> Option<SymbolIdx>,
+    ) -> Result<(Vec<SymbolIdx>, Vec<O>), OracleError> {
+        let m = self.machine;
+        let mut word = prefix.to_vec();
+        let mut out = Vec::with_capacity(word.len());
+        let mut s = m.initial();
+        let mut pos = 0;
+        loop {
+            let i = if pos < word.len() {
+                word[pos]
+            } else {
+                match next(&out) {
+                    Some(i) => {
+                        word.push(i);
+                        i
+                    }
+                    None => break,
+                }
+            };
+            pos += 1;
+            let (Some(o), Some(t)) = (m.step_output(s, i), m.successor(s, i)) else {
+                return Err(self.undefined(s, i));
+            };
+            out.push(self.outputs[o.index()].clone());
+            s = t;
+        }
+        Ok((word, out))
     }
 }
 

@@ -25,15 +25,13 @@
 //! path, so no word is ever hashed on the hot path.
 
 mod ads;
-mod build;
 pub(crate) mod tree;
 
 use std::collections::VecDeque;
 
-pub(crate) use build::intern;
-pub use build::LearnedMachine;
-
-use crate::automata::{Alphabet, SymbolIdx};
+use crate::automata::{Alphabet, Symbol, SymbolIdx};
+use crate::learn::algorithm::ShowTable;
+use crate::learn::hypothesis::LearnedMachine;
 use crate::learn::{Counterexample, Learner, MembershipOracle, OracleError};
 use tree::{ObservationTree, NONE};
 
@@ -71,11 +69,63 @@ pub struct LSharpConfig {
 
 const FRONTIER: u32 = 1 << 31;
 
+/// A set of basis indices as a bitset: O(1) membership, which the incremental apartness
+/// update asks for every related frontier node.
+#[derive(Clone, Debug, Default)]
+struct CandidateSet {
+    bits: Vec<u64>,
+    len: u32,
+}
+
+impl CandidateSet {
+    #[inline]
+    fn contains(&self, b: u32) -> bool {
+        self.bits.get(b as usize / 64).is_some_and(|w| w >> (b % 64) & 1 == 1)
+    }
+    fn insert(&mut self, b: u32) {
+        let w = b as usize / 64;
+        if self.bits.len() <= w {
+            self.bits.resize(w + 1, 0);
+        }
+        if self.bits[w] >> (b % 64) & 1 == 0 {
+            self.bits[w] |= 1 << (b % 64);
+            self.len += 1;
+        }
+    }
+    fn remove(&mut self, b: u32) {
+        if self.contains(b) {
+            self.bits[b as usize / 64] &= !(1 << (b % 64));
+            self.len -= 1;
+        }
+    }
+    #[inline]
+    fn len(&self) -> usize {
+        self.len as usize
+    }
+    #[inline]
+    fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+    /// The members in increasing order.
+    fn iter(&self) -> impl Iterator<Item = u32> + '_ {
+        self.bits.iter().enumerate().flat_map(|(w, &bits)| {
+            let mut rest = bits;
+            std::iter::from_fn(move || {
+                (rest != 0).then(|| {
+                    let t = rest.trailing_zeros();
+                    rest &= rest - 1;
+                    w as u32 * 64 + t
+                })
+            })
+        })
+    }
+}
+
 #[derive(Clone, Debug)]
 struct FrontierNode {
     node: u32,
     /// Basis indices this node is not apart from.
-    candidates: Vec<u32>,
+    candidates: CandidateSet,
     alive: bool,
 }
 
@@ -139,7 +189,7 @@ impl<H: LearnedMachine> LSharp<H> {
             config,
             inputs,
             outputs: Alphabet::default(),
-            tree: ObservationTree::new(k, NONE, H::STATE_OUTPUTS),
+            tree: ObservationTree::new(k, NONE, H::outputs_on_states()),
             basis: Vec::new(),
             role: Vec::new(),
             frontier: Vec::new(),
@@ -253,22 +303,24 @@ impl<H: LearnedMachine> LSharp<H> {
     /// Compares the new edges `word[first_new..]` with the nodes related to each basis or
     /// frontier node on the path.
     fn update_apartness(&mut self, word: &[SymbolIdx], first_new: usize) {
-        let mut path = Vec::with_capacity(first_new + 1);
+        // The nodes along the whole word (it is in the tree now).
+        let mut path = Vec::with_capacity(word.len() + 1);
         let mut n = 0u32;
         path.push(n);
-        for &i in &word[..first_new] {
+        for &i in word {
             n = self.tree.child(n, i.index());
             path.push(n);
         }
-        for (d, &a) in path.iter().enumerate() {
+        for d in 0..=first_new {
+            let a = path[d];
             if let Some(b) = self.basis_index(a) {
                 let mut slots = std::mem::take(&mut self.candidate_of[b as usize]);
                 slots.retain(|&slot| {
                     let f = &self.frontier[slot as usize];
-                    if !f.alive || !f.candidates.contains(&b) {
+                    if !f.alive || !f.candidates.contains(b) {
                         return false;
                     }
-                    if self.differs_along(a, f.node, word, d, first_new) {
+                    if self.differs_along(&path, f.node, word, d, first_new) {
                         self.drop_candidate(slot, b);
                         return false;
                     }
@@ -276,16 +328,16 @@ impl<H: LearnedMachine> LSharp<H> {
                 });
                 self.candidate_of[b as usize] = slots;
             } else if let Some(slot) = self.frontier_slot(a) {
-                let cands = self.frontier[slot as usize].candidates.clone();
+                let cands: Vec<u32> = self.frontier[slot as usize].candidates.iter().collect();
                 for b in cands {
-                    if self.differs_along(a, self.basis[b as usize], word, d, first_new) {
+                    if self.differs_along(&path, self.basis[b as usize], word, d, first_new) {
                         self.drop_candidate(slot, b);
                     }
                 }
             }
         }
         // A new child of a basis node is a new frontier node.
-        let last = *path.last().expect("the root is on every path");
+        let last = path[first_new];
         if self.basis_index(last).is_some() {
             let child = self.tree.child(last, word[first_new].index());
             self.add_frontier(child);
@@ -293,30 +345,27 @@ impl<H: LearnedMachine> LSharp<H> {
     }
 
     /// Whether `other`, followed along `word[depth..]`, shows an output different from the path
-    /// node at the same place, on one of the new edges (position `>= first_new`).
-    fn differs_along(&self, _on_path: u32, other: u32, word: &[SymbolIdx], depth: usize, first_new: usize) -> bool {
+    /// (`path[j]` is the node reached by `word[..j]`) on one of the new edges (`j >= first_new`).
+    #[inline]
+    fn differs_along(&self, path: &[u32], other: u32, word: &[SymbolIdx], depth: usize, first_new: usize) -> bool {
         let mut y = other;
-        let mut x = 0u32;
-        // `x` follows the path from the root; only its part from `depth` on is compared.
-        for (j, &i) in word.iter().enumerate() {
-            if j >= depth {
-                let c = self.tree.child(y, i.index());
-                if c == NONE {
-                    return false;
-                }
-                if j >= first_new && self.tree.output(y, i.index()) != self.tree.output(x, i.index()) {
-                    return true;
-                }
-                y = c;
+        for j in depth..word.len() {
+            let i = word[j].index();
+            let c = self.tree.child(y, i);
+            if c == NONE {
+                return false;
             }
-            x = self.tree.child(x, i.index());
+            if j >= first_new && self.tree.output(y, i) != self.tree.output(path[j], i) {
+                return true;
+            }
+            y = c;
         }
         false
     }
 
     fn drop_candidate(&mut self, slot: u32, b: u32) {
         let f = &mut self.frontier[slot as usize];
-        f.candidates.retain(|&c| c != b);
+        f.candidates.remove(b);
         if f.candidates.is_empty() {
             self.to_promote.push_back(slot);
         }
@@ -324,14 +373,12 @@ impl<H: LearnedMachine> LSharp<H> {
 
     fn add_frontier(&mut self, node: u32) {
         let slot = self.frontier.len() as u32;
-        let mut candidates = Vec::new();
+        let mut candidates = CandidateSet::default();
         for (b, &bn) in self.basis.iter().enumerate() {
             if !self.tree.apart(node, bn, &mut self.stack) {
-                candidates.push(b as u32);
+                candidates.insert(b as u32);
+                self.candidate_of[b].push(slot);
             }
-        }
-        for &b in &candidates {
-            self.candidate_of[b as usize].push(slot);
         }
         if candidates.is_empty() {
             self.to_promote.push_back(slot);
@@ -355,7 +402,7 @@ impl<H: LearnedMachine> LSharp<H> {
                 continue;
             }
             let f = &mut self.frontier[g];
-            f.candidates.push(b);
+            f.candidates.insert(b);
             if f.candidates.len() == 2 {
                 self.unidentified.push_back(g as u32);
             }
@@ -406,13 +453,17 @@ impl<H: LearnedMachine> LSharp<H> {
         let word = self.tree.access(node);
         match self.config.separation {
             SeparationRule::SeparatingSequence => {
-                let (b1, b2) = (self.basis[f.candidates[0] as usize], self.basis[f.candidates[1] as usize]);
+                let (b1, b2) = {
+                    let mut two = f.candidates.iter();
+                    (two.next().expect("two candidates"), two.next().expect("two candidates"))
+                };
+                let (b1, b2) = (self.basis[b1 as usize], self.basis[b2 as usize]);
                 let mut w = word;
                 w.extend(self.tree.witness(b1, b2).expect("basis nodes are apart"));
                 self.query(oracle, &w)
             }
             SeparationRule::Ads => {
-                let cands = f.candidates.clone();
+                let cands: Vec<u32> = f.candidates.iter().collect();
                 self.adaptive_query(oracle, &word, &cands)
             }
         }
@@ -469,13 +520,13 @@ impl<H: LearnedMachine> LSharp<H> {
             }
         }
         self.rounds += 1;
-        self.hypothesis = Some(H::from_learned(
-            &self.inputs,
-            &self.outputs,
-            &self.hyp_succ,
-            &self.hyp_out,
-            &self.basis.iter().map(|&n| self.tree.own_output(n)).collect::<Vec<_>>(),
-        ));
+        let symbol = |o: u32| self.outputs.symbol(SymbolIdx(o)).clone();
+        let (state_out, trans_out): (Vec<H::Output>, Vec<H::Output>) = if H::outputs_on_states() {
+            (self.basis.iter().map(|&n| symbol(self.tree.own_output(n))).collect(), Vec::new())
+        } else {
+            (Vec::new(), self.hyp_out.iter().map(|&o| symbol(o)).collect())
+        };
+        self.hypothesis = Some(H::assemble(&self.inputs, &self.hyp_succ, &state_out, &trans_out));
         Ok(())
     }
 
@@ -490,7 +541,7 @@ impl<H: LearnedMachine> LSharp<H> {
                     Some(b) => b,
                     None => {
                         let slot = self.frontier_slot(c).expect("children of basis nodes are basis or frontier");
-                        self.frontier[slot as usize].candidates[0]
+                        self.frontier[slot as usize].candidates.iter().next().expect("identified")
                     }
                 };
                 self.hyp_succ.push(target);
@@ -578,7 +629,7 @@ impl<H: LearnedMachine> Learner for LSharp<H> {
     type Output = H::Output;
 
     fn start(&mut self, oracle: &mut dyn MembershipOracle<Output = H::Output>) -> Result<(), OracleError> {
-        let root_output = if H::STATE_OUTPUTS {
+        let root_output = if H::outputs_on_states() {
             let o = oracle.initial_output()?.ok_or_else(|| {
                 OracleError::Other("the system gave no initial output, which a DFA or Moore machine needs".into())
             })?;
@@ -586,7 +637,7 @@ impl<H: LearnedMachine> Learner for LSharp<H> {
         } else {
             NONE
         };
-        self.tree = ObservationTree::new(self.k(), root_output, H::STATE_OUTPUTS);
+        self.tree = ObservationTree::new(self.k(), root_output, H::outputs_on_states());
         self.role = vec![0];
         self.basis = vec![0];
         self.candidate_of = vec![Vec::new()];
@@ -622,6 +673,17 @@ impl<H: LearnedMachine> Learner for LSharp<H> {
     fn hypothesis(&self) -> &H {
         self.hypothesis.as_ref().expect("start() builds the first hypothesis")
     }
+}
+
+impl<H: LearnedMachine> ShowTable for LSharp<H> {
+    fn show_table(&self) -> String {
+        self.describe()
+    }
+}
+
+/// Interns a system's outputs, turning an answer into output indices.
+pub(crate) fn intern<O: Symbol>(outputs: &mut Alphabet<O>, answer: &[O]) -> Vec<u32> {
+    answer.iter().map(|o| outputs.index_of(o).unwrap_or_else(|| outputs.insert(o.clone())).0).collect()
 }
 
 #[cfg(test)]

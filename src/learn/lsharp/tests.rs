@@ -97,8 +97,8 @@ where
                 let output = MachineAnswers::new(m).answer_one(&word).expect("machine answers");
                 return Some(Counterexample { input: word, output });
             }
-            if !seen.contains_key(&next) {
-                seen.insert(next, Some(((p, q), i)));
+            if let std::collections::hash_map::Entry::Vacant(e) = seen.entry(next) {
+                e.insert(Some(((p, q), i)));
                 queue.push_back(next);
             }
         }

@@ -220,6 +220,53 @@ impl<M: MembershipOracle> MembershipOracle for CachedOracle<M> {
         self.initial = Some(o.clone());
         Ok(o)
     }
+
+    /// Follows `next` through the cache as long as it knows the answers, and hands the rest of
+    /// the session to the system as one adaptive query.
+    fn answer_adaptive(
+        &mut self,
+        prefix: &[SymbolIdx],
+        next: &mut dyn FnMut(&[M::Output]) -> Option<SymbolIdx>,
+    ) -> Result<(Vec<SymbolIdx>, Vec<M::Output>), OracleError> {
+        if prefix.iter().any(|i| i.index() >= self.k) {
+            return Err(OracleError::Other(format!(
+                "query {:?} uses an input index outside the alphabet of {}",
+                prefix.iter().map(|i| i.0).collect::<Vec<_>>(),
+                self.k
+            )));
+        }
+        let mut ask = prefix.to_vec();
+        if let Some(mut outputs) = self.lookup(prefix) {
+            let mut node = 0usize;
+            for &i in prefix {
+                node = self.children[node * self.k + i.index()] as usize;
+            }
+            loop {
+                let Some(i) = next(&outputs) else {
+                    self.hits += 1;
+                    return Ok((ask, outputs));
+                };
+                ask.push(i);
+                let child = if i.index() < self.k { self.children[node * self.k + i.index()] } else { NONE };
+                match (child != NONE).then(|| self.outputs[child as usize].clone()).flatten() {
+                    Some(o) => {
+                        outputs.push(o);
+                        node = child as usize;
+                    }
+                    None => break,
+                }
+            }
+        }
+        let (word, answer) = self.inner.answer_adaptive(&ask, next)?;
+        let nodes_before = self.outputs.len();
+        let mut created = Vec::new();
+        self.add_path(&word, &mut created);
+        if let Err(e) = self.store(&word, &answer) {
+            self.roll_back(&created, nodes_before);
+            return Err(e);
+        }
+        Ok((word, answer))
+    }
 }
 
 #[cfg(test)]

@@ -71,4 +71,16 @@ impl<M: MembershipOracle> MembershipOracle for CountingOracle<M> {
         self.counts.queries += 1;
         self.inner.initial_output()
     }
+
+    fn answer_adaptive(
+        &mut self,
+        prefix: &[SymbolIdx],
+        next: &mut dyn FnMut(&[M::Output]) -> Option<SymbolIdx>,
+    ) -> Result<(Vec<SymbolIdx>, Vec<M::Output>), OracleError> {
+        // One adaptive session is one query, as in AALpy.
+        let (word, outputs) = self.inner.answer_adaptive(prefix, next)?;
+        self.counts.queries += 1;
+        self.counts.symbols += word.len() as u64;
+        Ok((word, outputs))
+    }
 }
