@@ -5,17 +5,21 @@ use std::process::ExitCode;
 use super::CliError;
 
 pub mod active;
+pub mod pmm;
 
 /// The benchmarks.
 #[derive(Debug, clap::Subcommand)]
 pub enum BenchCommand {
     /// Learn every deterministic model of a folder with L*, KV and L#; print the queries and time.
     Active(active::Args),
+    /// PMM recovery: learn random task PMMs back from sampled episodes (Alergia, extended L*).
+    Pmm(pmm::Args),
 }
 
 /// Runs `enap bench ...`.
 pub fn run(cmd: BenchCommand) -> Result<ExitCode, CliError> {
     match cmd {
         BenchCommand::Active(a) => active::run(a),
+        BenchCommand::Pmm(a) => pmm::run(a),
     }
 }
