@@ -156,6 +156,10 @@ struct FrontierNode {
 /// let mut oracle = Answer(target.clone());
 /// let mut learner: LSharp<Mealy> = LSharp::new(target.inputs().clone(), LSharpConfig::default());
 /// learner.start(&mut oracle).unwrap();
+/// assert_eq!(learner.hypothesis().num_states(), 1); // it has only seen `a / 0`
+/// // `a a` gives `0 1`, which one state cannot do.
+/// let cex = Counterexample { input: vec![SymbolIdx(0), SymbolIdx(0)], output: vec!["0".into(), "1".into()] };
+/// assert!(learner.refine(&cex, &mut oracle).unwrap());
 /// assert_eq!(learner.hypothesis().num_states(), 2);
 /// ```
 #[derive(Clone, Debug)]
