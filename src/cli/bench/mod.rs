@@ -6,6 +6,7 @@ use super::CliError;
 
 pub mod active;
 pub mod pmm;
+pub mod prob;
 
 /// The benchmarks.
 #[derive(Debug, clap::Subcommand)]
@@ -14,6 +15,8 @@ pub enum BenchCommand {
     Active(active::Args),
     /// PMM recovery: learn random task PMMs back from sampled episodes (Alergia, extended L*).
     Pmm(pmm::Args),
+    /// Probabilistic engine: sound Pmax on a random MDP (scale), random PMMs for Storm (differential).
+    Prob(prob::Args),
 }
 
 /// Runs `enap bench ...`.
@@ -21,5 +24,6 @@ pub fn run(cmd: BenchCommand) -> Result<ExitCode, CliError> {
     match cmd {
         BenchCommand::Active(a) => active::run(a),
         BenchCommand::Pmm(a) => pmm::run(a),
+        BenchCommand::Prob(a) => prob::run(a),
     }
 }
