@@ -83,6 +83,15 @@ pub trait MembershipOracle {
         }
         Ok((word, outputs))
     }
+    /// The output after the last symbol of each (non-empty) word: what observation tables
+    /// store. The default asks [`MembershipOracle::answer`]; caches answer it without
+    /// building whole output words.
+    fn answer_last(&mut self, words: &[&[SymbolIdx]]) -> Result<Vec<Self::Output>, OracleError> {
+        self.answer(words)?
+            .into_iter()
+            .map(|a| a.last().cloned().ok_or_else(|| OracleError::Other("answer_last needs non-empty words".into())))
+            .collect()
+    }
 }
 
 impl<M: MembershipOracle + ?Sized> MembershipOracle for &mut M {
@@ -102,6 +111,9 @@ impl<M: MembershipOracle + ?Sized> MembershipOracle for &mut M {
         next: &mut dyn FnMut(&[Self::Output]) -> Option<SymbolIdx>,
     ) -> Result<(Vec<SymbolIdx>, Vec<Self::Output>), OracleError> {
         (**self).answer_adaptive(prefix, next)
+    }
+    fn answer_last(&mut self, words: &[&[SymbolIdx]]) -> Result<Vec<Self::Output>, OracleError> {
+        (**self).answer_last(words)
     }
 }
 

@@ -263,3 +263,31 @@ fn scale_1000_states() {
         eprintln!("{config:?}: {} states, {q} queries, {:?}", h.num_states(), t.elapsed());
     }
 }
+
+#[test]
+fn an_adaptive_query_is_one_query_and_is_cached() {
+    use crate::learn::{CachedOracle, CountingOracle, MachineOracle};
+    let target = random_mealy(6, 2, 3, 11);
+    let mut cache = CachedOracle::new(CountingOracle::new(MachineOracle::symbols(&target)), target.inputs());
+    // Follow input 0 three times after the prefix [1], whatever the outputs.
+    let run = |cache: &mut CachedOracle<_>| {
+        let mut left = 3;
+        cache
+            .answer_adaptive(&[SymbolIdx(1)], &mut |outs: &[u32]| {
+                assert_eq!(outs.len(), 4 - left);
+                (left > 0).then(|| {
+                    left -= 1;
+                    SymbolIdx(0)
+                })
+            })
+            .unwrap()
+    };
+    let (word, outputs) = run(&mut cache);
+    assert_eq!(word, vec![SymbolIdx(1), SymbolIdx(0), SymbolIdx(0), SymbolIdx(0)]);
+    assert_eq!(outputs, MachineAnswers::new(&target).answer_one(&word).unwrap());
+    assert_eq!(cache.inner().counts().queries, 1);
+    assert_eq!(cache.inner().counts().symbols, 4);
+    assert_eq!(run(&mut cache), (word.clone(), outputs));
+    assert_eq!(cache.inner().counts().queries, 1, "the second run is answered by the cache");
+    assert_eq!(cache.lookup(&word[..2]), Some(MachineAnswers::new(&target).answer_one(&word[..2]).unwrap()));
+}
