@@ -1,6 +1,7 @@
 //! Every deterministic benchmark model (`../shared/benchmarks/aalpy-dotmodels`) is learned
 //! exactly — equivalent to the model and minimal — by KV and L# under the perfect oracle and
-//! under the Wp-method with two extra states; and `enap bench active` rejects bad arguments.
+//! under the Wp-method with two extra states (except the three models no `wp:2` test can
+//! reach, see [`WP2_BLIND_SPOTS`]); and `enap bench active` rejects bad arguments.
 
 mod support;
 
@@ -8,9 +9,17 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use enap::automata::ops::{equivalent, minimize, Quotient};
-use enap::automata::DetMachine;
 use enap::io::{load_model, AnyModel};
 use enap::learn::{Algorithm, Experiment, LearnedMachine, LearnerConfig, MachineOracle, OracleSpec};
+
+/// The benchmark folder (`../shared/...` from the main checkout, `../../shared/...` from a worktree).
+fn bench_dir() -> PathBuf {
+    let primary = support::benchmarks();
+    if primary.is_dir() {
+        return primary;
+    }
+    support::root().join("../../shared/benchmarks/aalpy-dotmodels")
+}
 
 fn models(dir: &Path, out: &mut Vec<PathBuf>) {
     for entry in std::fs::read_dir(dir).unwrap() {
@@ -25,7 +34,7 @@ fn models(dir: &Path, out: &mut Vec<PathBuf>) {
 
 fn deterministic_models() -> Vec<(String, AnyModel)> {
     let mut files = Vec::new();
-    models(&support::benchmarks(), &mut files);
+    models(&bench_dir(), &mut files);
     files.sort();
     files
         .into_iter()
@@ -36,43 +45,61 @@ fn deterministic_models() -> Vec<(String, AnyModel)> {
         .collect()
 }
 
-fn learn_exactly<H>(target: &H, what: &str, oracle: OracleSpec)
+/// Models whose first hypothesis (one state) is so small that no Wp test with two extra states
+/// is long enough to reach the difference: every learner, L* included, stops there with `wp:2`
+/// (the model needs words of length 4; the tests of a one-state hypothesis have length at most 3).
+const WP2_BLIND_SPOTS: [&str; 3] = ["mooreModel.dot", "onfsm_3.dot", "tomita_7.dot"];
+
+/// Learns `target` with `algorithm`; whether the result is exact (equivalent and minimal).
+fn learned_exactly<H>(target: &H, what: &str, algorithm: Algorithm, oracle: OracleSpec) -> bool
 where
     H: LearnedMachine + Quotient + Clone + 'static,
 {
     let minimal = minimize(target).num_states();
-    for algorithm in [Algorithm::Kv, Algorithm::LSharp] {
-        let mut learner = algorithm.learner::<H>(target.inputs().clone(), &LearnerConfig::default());
-        let mut eq = oracle.build::<H, H>(target, 1);
-        let outcome = Experiment::new(algorithm.name(), oracle.describe())
-            .run(&mut *learner, &mut *eq, MachineOracle::symbols(target), target.inputs())
-            .unwrap_or_else(|e| panic!("{what} / {algorithm} / {oracle}: {e}"));
-        assert!(equivalent(&outcome.hypothesis, target).unwrap(), "{what} / {algorithm} / {oracle}: not equivalent");
-        assert_eq!(outcome.hypothesis.num_states(), minimal, "{what} / {algorithm} / {oracle}: not minimal");
-    }
+    let mut learner = algorithm.learner::<H>(target.inputs().clone(), &LearnerConfig::default());
+    let mut eq = oracle.build::<H, H>(target, 1);
+    let outcome = Experiment::new(algorithm.name(), oracle.describe())
+        .run(&mut *learner, &mut *eq, MachineOracle::symbols(target), target.inputs())
+        .unwrap_or_else(|e| panic!("{what} / {algorithm} / {oracle}: {e}"));
+    equivalent(&outcome.hypothesis, target).unwrap() && outcome.hypothesis.num_states() == minimal
 }
 
-fn learn_suite(oracle: OracleSpec) {
+fn learn_suite(algorithm: Algorithm, oracle: OracleSpec, blind_spots: &[&str]) {
     let all = deterministic_models();
     assert!(all.len() >= 40, "expected the benchmark suite, found {} deterministic models", all.len());
     for (name, model) in &all {
-        match model {
-            AnyModel::Dfa(m) => learn_exactly(m, name, oracle),
-            AnyModel::Mealy(m) => learn_exactly(m, name, oracle),
-            AnyModel::Moore(m) => learn_exactly(m, name, oracle),
+        let exact = match model {
+            AnyModel::Dfa(m) => learned_exactly(m, name, algorithm, oracle),
+            AnyModel::Mealy(m) => learned_exactly(m, name, algorithm, oracle),
+            AnyModel::Moore(m) => learned_exactly(m, name, algorithm, oracle),
             AnyModel::Pmm(_) => unreachable!(),
+        };
+        if blind_spots.contains(&name.as_str()) {
+            assert!(!exact, "{name} / {algorithm} / {oracle} is now learned exactly: drop it from the blind spots");
+        } else {
+            assert!(exact, "{name} / {algorithm} / {oracle}: not learned exactly");
         }
     }
 }
 
 #[test]
-fn benchmarks_are_learned_exactly_under_the_perfect_oracle() {
-    learn_suite(OracleSpec::Perfect);
+fn kv_learns_every_benchmark_exactly_under_the_perfect_oracle() {
+    learn_suite(Algorithm::Kv, OracleSpec::Perfect, &[]);
 }
 
 #[test]
-fn benchmarks_are_learned_exactly_under_wp_with_two_extra_states() {
-    learn_suite(OracleSpec::Wp(2));
+fn lsharp_learns_every_benchmark_exactly_under_the_perfect_oracle() {
+    learn_suite(Algorithm::LSharp, OracleSpec::Perfect, &[]);
+}
+
+#[test]
+fn kv_learns_the_benchmarks_exactly_under_wp_with_two_extra_states() {
+    learn_suite(Algorithm::Kv, OracleSpec::Wp(2), &WP2_BLIND_SPOTS);
+}
+
+#[test]
+fn lsharp_learns_the_benchmarks_exactly_under_wp_with_two_extra_states() {
+    learn_suite(Algorithm::LSharp, OracleSpec::Wp(2), &WP2_BLIND_SPOTS);
 }
 
 fn enap(args: &[&str]) -> std::process::Output {
@@ -81,7 +108,7 @@ fn enap(args: &[&str]) -> std::process::Output {
 
 #[test]
 fn bench_active_prints_one_row_per_model_and_algorithm() {
-    let suite = support::benchmarks().join("tomitaGrammars");
+    let suite = bench_dir().join("tomitaGrammars");
     let csv = std::env::temp_dir().join(format!("enap-bench-active-{}.csv", std::process::id()));
     let out = enap(&[
         "bench",
@@ -109,7 +136,7 @@ fn bench_active_prints_one_row_per_model_and_algorithm() {
 
 #[test]
 fn bench_active_rejects_bad_arguments_with_exit_2() {
-    let suite = support::benchmarks().join("tomitaGrammars");
+    let suite = bench_dir().join("tomitaGrammars");
     let suite = suite.to_str().unwrap();
     let out = enap(&["bench", "active", "--suite", suite, "--algorithms", "dfs"]);
     assert_eq!(out.status.code(), Some(2));

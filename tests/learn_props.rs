@@ -3,7 +3,6 @@
 //! learner (L*, KV, L#) under the perfect oracle.
 
 use enap::automata::ops::{equivalent, random_dfa, random_mealy, random_moore};
-use enap::automata::DetMachine;
 use enap::learn::{Algorithm, Experiment, LearnedMachine, LearnerConfig, MachineOracle, PerfectOracle};
 
 const MACHINES_PER_TYPE: u64 = 300;
