@@ -6,6 +6,7 @@ use super::CliError;
 
 pub mod active;
 pub mod pmm;
+pub mod pmm_scale;
 pub mod prob;
 
 /// The benchmarks.
@@ -15,6 +16,8 @@ pub enum BenchCommand {
     Active(active::Args),
     /// PMM recovery: learn random task PMMs back from sampled episodes (Alergia, extended L*).
     Pmm(pmm::Args),
+    /// Extended L* scaling: seconds and peak memory from 10k to 1M steps with 64-d embeddings.
+    PmmScale(pmm_scale::Args),
     /// Probabilistic engine: sound Pmax on a random MDP (scale), random PMMs for Storm (differential).
     Prob(prob::Args),
 }
@@ -24,6 +27,7 @@ pub fn run(cmd: BenchCommand) -> Result<ExitCode, CliError> {
     match cmd {
         BenchCommand::Active(a) => active::run(a),
         BenchCommand::Pmm(a) => pmm::run(a),
+        BenchCommand::PmmScale(a) => pmm_scale::run(a),
         BenchCommand::Prob(a) => prob::run(a),
     }
 }
