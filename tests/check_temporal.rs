@@ -346,3 +346,46 @@ fn unknown_atoms_are_errors_pointing_at_them() {
     assert!(e.message().contains("this mealy has no state propositions"), "{e}");
     assert_eq!(err("state = s9").column(), 1);
 }
+
+#[test]
+fn pmm_counterexamples_list_the_demonstrations_behind_each_edge() {
+    use enap::automata::{EdgeStats, Provenance};
+    let inputs = Alphabet::new(["go".to_string()]);
+    let outputs = Alphabet::new(["ok".to_string(), "fail".to_string()]);
+    let prov = |v: &[(u32, u32)]| v.iter().map(|&(episode, step)| Provenance { episode, step }).collect::<Vec<_>>();
+    let stats = |count, p: Vec<Provenance>| Some(EdgeStats { count, provenance: p, ..Default::default() });
+    let st = |label: &str| PmmState { label: label.into(), props: vec![] };
+    let dist = vec![
+        vec![
+            PmmBranch {
+                output: Some(SymbolIdx(0)),
+                to: StateId(0),
+                prob: 0.75,
+                stats: stats(3, prov(&[(0, 0), (1, 0), (1, 1)])),
+            },
+            PmmBranch { output: Some(SymbolIdx(1)), to: StateId(1), prob: 0.25, stats: stats(1, prov(&[(2, 4)])) },
+        ],
+        vec![PmmBranch {
+            output: Some(SymbolIdx(1)),
+            to: StateId(1),
+            prob: 1.0,
+            stats: stats(2, prov(&[(2, 5), (3, 0)])),
+        }],
+    ];
+    let pmm = Pmm::from_parts(inputs, outputs, StateId(0), vec![st("q0"), st("q1")], dist).unwrap();
+    let sys = TransitionSystem::from_pmm(&pmm);
+    let (holds, cex) = ltl(&sys, "G F out = ok");
+    assert!(!holds);
+    let run = cex.unwrap();
+    let json = counterexample::to_json(&sys, Some(&pmm), &run);
+    let all: Vec<&serde_json::Value> =
+        json["steps"].as_array().unwrap().iter().chain(json["cycle"].as_array().unwrap()).collect();
+    // q0 -go/fail-> q1 (episode 2 step 4), then q1 -go/fail-> q1 forever (episode 2 step 5, episode 3 step 0).
+    assert_eq!(all[0]["evidence"], serde_json::json!([{"episode": 2, "step": 4}]));
+    assert_eq!(
+        all.last().unwrap()["evidence"],
+        serde_json::json!([{"episode": 2, "step": 5}, {"episode": 3, "step": 0}])
+    );
+    let table = counterexample::to_table(&sys, Some(&pmm), &run);
+    assert!(table.contains("p=0.2500  from ep2 step 4"), "{table}");
+}
