@@ -40,3 +40,7 @@ pub use oracles::{CachedOracle, CountingOracle, OracleChain, QueryCounts};
 pub use sul::{MachineOracle, MachineSul, SulOracle};
 pub use text::symbol_text;
 pub use traits::{Counterexample, EquivalenceOracle, Learner, MembershipOracle, OracleError, Sul, SulError};
+pub mod kv;
+pub mod lsharp;
+pub use kv::{Kv, KvConfig};
+pub use lsharp::{ExtensionRule, LSharp, LSharpConfig, SeparationRule};

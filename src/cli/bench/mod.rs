@@ -4,6 +4,7 @@ use std::process::ExitCode;
 
 use super::CliError;
 
+pub mod active;
 pub mod ltl;
 pub mod pmm;
 pub mod pmm_scale;
@@ -12,6 +13,8 @@ pub mod prob;
 /// The benchmarks.
 #[derive(Debug, clap::Subcommand)]
 pub enum BenchCommand {
+    /// Learn every deterministic model of a folder with L*, KV and L#; print the queries and time.
+    Active(active::Args),
     /// PMM recovery: learn random task PMMs back from sampled episodes (Alergia, extended L*).
     Pmm(pmm::Args),
     /// Extended L* scaling: seconds and peak memory from 10k to 1M steps with 64-d embeddings.
@@ -25,6 +28,7 @@ pub enum BenchCommand {
 /// Runs `enap bench ...`.
 pub fn run(cmd: BenchCommand) -> Result<ExitCode, CliError> {
     match cmd {
+        BenchCommand::Active(a) => active::run(a),
         BenchCommand::Pmm(a) => pmm::run(a),
         BenchCommand::PmmScale(a) => pmm_scale::run(a),
         BenchCommand::Prob(a) => prob::run(a),
