@@ -6,14 +6,16 @@
 //!    them are violated on purpose, and their counterexamples are printed as step tables.
 //! 3. Learn the FrozenLake PMM of the ENAP paper's appendix from two demonstrations
 //!    (`examples/data/frozenlake.jsonl`) with extended L*, run it as a reactive controller, and
-//!    compute the probability of reaching the goal cell.
+//!    check `specs/frozenlake.spec` on it (reachability of the goal, safety of
+//!    every demonstrated prefix, and one property violated on purpose, whose counterexample
+//!    names the demonstration steps behind each edge).
 //!
 //! Each step is one `enap` command (printed before it runs); the example asserts every exit
 //! code. Files go to `target/pipeline/`.
 //!
 //! Run: `cargo run --release --example pipeline`
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::Parser;
@@ -34,33 +36,45 @@ fn enap(args: &[&str], expected: u8) {
     assert_eq!(code, ExitCode::from(expected), "`enap {}` should exit with {expected}", args.join(" "));
 }
 
-fn path(root: &Path, rel: &str) -> String {
-    root.join(rel).display().to_string()
-}
-
 fn main() {
-    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
-    let out = root.join("target/pipeline");
-    std::fs::create_dir_all(&out).expect("create target/pipeline");
-    let target = path(&root, "examples/models/tcp_linux_client.dot");
-    let learned = path(&out, "tcp_learned.dot");
-    let stats = path(&out, "tcp_stats.json");
-    let spec = path(&root, "specs/tcp_linux_client.spec");
-    let data = path(&root, "examples/data/frozenlake.jsonl");
-    let pmm = path(&out, "frozenlake.json");
+    // Paths below are relative to the repository root, as in the README.
+    std::env::set_current_dir(PathBuf::from(env!("CARGO_MANIFEST_DIR"))).expect("enter the repository root");
+    std::fs::create_dir_all("target/pipeline").expect("create target/pipeline");
+    let target = "examples/models/tcp_linux_client.dot";
+    let learned = "target/pipeline/tcp_learned.dot";
+    let stats = "target/pipeline/tcp_stats.json";
+    let spec = "specs/tcp_linux_client.spec";
+    let data = "examples/data/frozenlake.jsonl";
+    let pmm = "target/pipeline/frozenlake.json";
 
     println!("== 1. Active learning: the TCP Linux client as a black box");
-    enap(&["info", &target], 0);
-    enap(&["learn", "active", "--target", &target, "--type", "mealy", "--algorithm", "lsharp", "--out", &learned, "--stats", &stats], 0);
-    enap(&["equiv", &learned, &target], 0);
+    enap(&["info", target], 0);
+    enap(
+        &[
+            "learn",
+            "active",
+            "--target",
+            target,
+            "--type",
+            "mealy",
+            "--algorithm",
+            "lsharp",
+            "--out",
+            learned,
+            "--stats",
+            stats,
+        ],
+        0,
+    );
+    enap(&["equiv", learned, target], 0);
 
     println!("\n== 2. Verification: LTL and LTLf properties of the learned model (two fail on purpose)");
-    enap(&["check", &learned, "--spec", &spec], 1);
+    enap(&["check", learned, "--spec", spec], 1);
 
     println!("\n== 3. Extended L*: a PMM from two FrozenLake demonstrations");
-    enap(&["learn", "pmm", "--data", &data, "--encoder", "window:1", "--out", &pmm], 0);
-    enap(&["run", "pmm", &pmm, "--inputs", "c0,c4,c8,c9,c13,c14,c15"], 0);
-    enap(&["check", &pmm, "--prob", "Pmax=? [ F in = c15 ]"], 0);
+    enap(&["learn", "pmm", "--data", data, "--encoder", "window:1", "--out", pmm], 0);
+    enap(&["run", "pmm", pmm, "--inputs", "c0,c4,c8,c9,c13,c14,c15"], 0);
+    enap(&["check", pmm, "--spec", "specs/frozenlake.spec"], 1);
 
-    println!("\nAll steps gave the expected results. Files are in {}.", out.display());
+    println!("\nAll steps gave the expected results. Files are in target/pipeline/.");
 }
