@@ -146,7 +146,7 @@ impl FromStr for Algorithm {
 /// Random Wp tests per hypothesis state in the default oracle.
 pub const DEFAULT_RANDOM_WP_TESTS_PER_STATE: usize = 100;
 /// Most extra states the default oracle's final Wp-method assumes.
-pub const DEFAULT_WP_MAX_EXTRA_STATES: usize = 3;
+pub const DEFAULT_WP_MAX_EXTRA_STATES: usize = 2;
 /// Test budget from which the default oracle's Wp-method derives its bound.
 pub const DEFAULT_WP_BUDGET: usize = 100_000;
 
