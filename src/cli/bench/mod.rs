@@ -4,6 +4,7 @@ use std::process::ExitCode;
 
 use super::CliError;
 
+pub mod ltl;
 pub mod pmm;
 pub mod pmm_scale;
 pub mod prob;
@@ -17,6 +18,8 @@ pub enum BenchCommand {
     PmmScale(pmm_scale::Args),
     /// Probabilistic engine: sound Pmax on a random MDP (scale), random PMMs for Storm (differential).
     Prob(prob::Args),
+    /// LTL model checking on a large random Mealy machine (default 100,000 states).
+    Ltl(ltl::Args),
 }
 
 /// Runs `enap bench ...`.
@@ -25,5 +28,6 @@ pub fn run(cmd: BenchCommand) -> Result<ExitCode, CliError> {
         BenchCommand::Pmm(a) => pmm::run(a),
         BenchCommand::PmmScale(a) => pmm_scale::run(a),
         BenchCommand::Prob(a) => prob::run(a),
+        BenchCommand::Ltl(a) => ltl::run(a),
     }
 }
