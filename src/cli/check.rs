@@ -25,6 +25,15 @@ pub enum Engine {
     Smt,
 }
 
+/// Per-transition confidence intervals for `--confidence`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Interval {
+    /// Hoeffding's inequality.
+    Hoeffding,
+    /// Clopper–Pearson exact binomial intervals.
+    ClopperPearson,
+}
+
 /// Arguments of `enap check`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -51,6 +60,16 @@ pub struct Args {
     /// Input distribution for probabilistic queries (the PMM becomes a Markov chain).
     #[arg(long, value_name = "FILE")]
     pub input_dist: Option<PathBuf>,
+    /// Probabilistic queries: solve exactly with rational arithmetic (models up to 200 states).
+    #[arg(long)]
+    pub exact: bool,
+    /// Probabilistic queries on a learned PMM: bound the answer with this simultaneous
+    /// confidence level (e.g. 0.95), from per-transition intervals around the learned counts.
+    #[arg(long, value_name = "LEVEL")]
+    pub confidence: Option<f64>,
+    /// The per-transition interval used with --confidence.
+    #[arg(long, value_enum, default_value = "clopper-pearson", requires = "confidence")]
+    pub interval: Interval,
     /// Monitor LTLf properties over these traces (JSON Lines episodes) instead of all runs.
     #[arg(long, value_name = "FILE")]
     pub traces: Option<PathBuf>,
@@ -99,6 +118,19 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     let mut prob = crate::check::prob::ProbOptions::default();
     if let Some(p) = &args.input_dist {
         prob.input_dist = Some(crate::check::prob::InputDist::load(p).map_err(CliError::bad_input)?);
+    }
+    prob.exact = args.exact;
+    if let Some(level) = args.confidence {
+        if !(level > 0.0 && level < 1.0) {
+            return Err(CliError::bad_input(format!(
+                "--confidence {level}: expected a confidence level strictly between 0 and 1, such as 0.95"
+            )));
+        }
+        let method = match args.interval {
+            Interval::Hoeffding => crate::check::prob::IntervalMethod::Hoeffding,
+            Interval::ClopperPearson => crate::check::prob::IntervalMethod::ClopperPearson,
+        };
+        prob.confidence = Some(crate::check::prob::Confidence { level, method });
     }
     let options = CheckOptions { prob, ends, traces };
     let checker = Checker::new(&model);
