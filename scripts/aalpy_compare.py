@@ -89,7 +89,11 @@ def main():
     for r in enap_rows:
         path = os.path.join(args.suite, r["model"])
         a = r["algorithm"]
-        theirs = run_aalpy(path, r["type"], a)
+        try:
+            theirs = run_aalpy(path, r["type"], a)
+        except Exception as e:  # AALpy's loader rejects a few files enap reads
+            print(f"AALpy cannot run {r['model']} ({a}): {e}", file=sys.stderr)
+            continue
         mine_mq, mine_s = int(r["membership_queries"]), float(r["total_seconds"])
         t = totals[a]
         t[0] += mine_mq
