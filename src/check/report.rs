@@ -17,31 +17,9 @@ use super::Run;
 use crate::automata::Pmm;
 use crate::io::{AnyModel, IoError};
 
-/// A property's verdict.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Verdict {
-    /// Every run (or the probability bound) satisfies the property.
-    Holds,
-    /// Some run violates it (or the probability bound is violated).
-    Violated,
-    /// Not decided (a probability interval straddling the bound, a bounded search that found
-    /// nothing).
-    Unknown,
-    /// A value query (`Pmax=? [...]`): read `value`.
-    Value,
-}
-
-impl Verdict {
-    /// `holds`, `violated` or `unknown`.
-    pub fn name(self) -> &'static str {
-        match self {
-            Verdict::Holds => "holds",
-            Verdict::Violated => "violated",
-            Verdict::Unknown => "unknown",
-            Verdict::Value => "value",
-        }
-    }
-}
+/// A property's verdict: the probabilistic engine's verdict serves temporal properties too
+/// (`Unknown` also for a bounded search that found nothing).
+pub use super::prob::Verdict;
 
 /// How properties are checked.
 #[derive(Clone, Debug, Default)]
@@ -312,12 +290,7 @@ impl Checker<'_> {
             ProbError::InputDist(io) => CheckError::Io(io),
             other => CheckError::Other(format!("{}: {other}", property.origin.source)),
         })?;
-        let result = match r.verdict {
-            super::prob::Verdict::Holds => Verdict::Holds,
-            super::prob::Verdict::Violated => Verdict::Violated,
-            super::prob::Verdict::Unknown => Verdict::Unknown,
-            super::prob::Verdict::Value => Verdict::Value,
-        };
+        let result = r.verdict;
         let mut details = format!("{} ({}, {})", r, r.semantics, r.method);
         if !r.converged {
             details.push_str("\n(iteration budget exhausted: the interval is sound but wider than requested)");
