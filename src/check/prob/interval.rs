@@ -120,6 +120,8 @@ struct Quotient {
     comp_start: Vec<u32>,
     /// Quotient node of the initial state.
     initial: u32,
+    /// Quotient node of every state of the MDP (`u32::MAX` for states outside the numeric region).
+    node_of_state: Vec<u32>,
 }
 
 fn build_quotient(mdp: &SparseMdp, q: &Qualitative, opt: Opt) -> Quotient {
@@ -229,6 +231,7 @@ fn build_quotient(mdp: &SparseMdp, q: &Qualitative, opt: Opt) -> Quotient {
         prob: Vec::with_capacity(prob.len()),
         comp_start,
         initial: new_id[node_of[mdp.initial as usize] as usize],
+        node_of_state: node_of.iter().map(|&v| if v == NONE { NONE } else { new_id[v as usize] }).collect(),
     };
     q2.node_start.push(0);
     q2.choice_start.push(0);
@@ -322,17 +325,61 @@ impl Quotient {
 ///
 /// Complexity: graph analysis O(branches · rounds); each sweep O(branches of the component).
 pub fn reach_interval(mdp: &SparseMdp, target: &[bool], opt: Opt, precision: f64, max_sweeps: u64) -> ReachBounds {
-    let q = qualitative(mdp, target, opt);
-    let s0 = mdp.initial as usize;
-    if !q.maybe[s0] {
-        let v = if q.one[s0] { 1.0 } else { 0.0 };
-        return ReachBounds { lower: v, upper: v, sweeps: 0, converged: true, numeric_states: 0 };
-    }
-    let quot = build_quotient(mdp, &q, opt);
-    iterate_quotient(&quot, opt, precision, max_sweeps)
+    reach_interval_values(mdp, target, opt, precision, max_sweeps).bounds
 }
 
-fn iterate_quotient(quot: &Quotient, opt: Opt, precision: f64, max_sweeps: u64) -> ReachBounds {
+/// Sound per-state bounds, as computed by [`reach_interval_values`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct ReachValues {
+    /// The bounds at the initial state, and how they were obtained.
+    pub bounds: ReachBounds,
+    /// Per state: a sound lower bound on its probability.
+    pub lower: Vec<f64>,
+    /// Per state: a sound upper bound on its probability.
+    pub upper: Vec<f64>,
+}
+
+/// Like [`reach_interval`], but also returns sound bounds for every state. Only the initial
+/// state's bounds are guaranteed `precision` wide: states the initial state cannot reach keep
+/// the trivial bounds `[0, 1]` unless graph analysis decided them, and other states are as tight
+/// as iteration left them. Use it to derive schedulers and witnesses.
+pub fn reach_interval_values(
+    mdp: &SparseMdp,
+    target: &[bool],
+    opt: Opt,
+    precision: f64,
+    max_sweeps: u64,
+) -> ReachValues {
+    let q = qualitative(mdp, target, opt);
+    let n = mdp.num_states();
+    let decided = |lo: &mut Vec<f64>, hi: &mut Vec<f64>| {
+        for s in 0..n {
+            if q.one[s] {
+                (lo[s], hi[s]) = (1.0, 1.0);
+            } else if !q.maybe[s] {
+                (lo[s], hi[s]) = (0.0, 0.0);
+            }
+        }
+    };
+    let (mut lower, mut upper) = (vec![0.0; n], vec![1.0; n]);
+    decided(&mut lower, &mut upper);
+    let s0 = mdp.initial as usize;
+    if !q.maybe[s0] {
+        let v = lower[s0];
+        let bounds = ReachBounds { lower: v, upper: v, sweeps: 0, converged: true, numeric_states: 0 };
+        return ReachValues { bounds, lower, upper };
+    }
+    let quot = build_quotient(mdp, &q, opt);
+    let (bounds, x) = iterate_quotient(&quot, opt, precision, max_sweeps);
+    for (s, &v) in quot.node_of_state.iter().enumerate() {
+        if v != u32::MAX {
+            [lower[s], upper[s]] = x[v as usize];
+        }
+    }
+    ReachValues { bounds, lower, upper }
+}
+
+fn iterate_quotient(quot: &Quotient, opt: Opt, precision: f64, max_sweeps: u64) -> (ReachBounds, Vec<[f64; 2]>) {
     let nodes = quot.node_start.len() - 1;
     let ncomp = quot.comp_start.len() - 1;
     let comp_of = |v: usize, comp_start: &[u32]| comp_start.partition_point(|&s| s as usize <= v) - 1;
@@ -408,7 +455,7 @@ fn iterate_quotient(quot: &Quotient, opt: Opt, precision: f64, max_sweeps: u64) 
         }
     }
     let r = x[quot.initial as usize];
-    ReachBounds { lower: r[0], upper: r[1], sweeps, converged, numeric_states: nodes }
+    (ReachBounds { lower: r[0], upper: r[1], sweeps, converged, numeric_states: nodes }, x)
 }
 
 /// `Pmax`/`Pmin` of reaching `target` within `steps` steps, by backward induction (exactly
@@ -553,5 +600,21 @@ mod tests {
         assert_eq!(r.numeric_states, 1, "the end component is one node");
         let r = reach_interval(&m, &target, Opt::Min, 1e-9, u64::MAX);
         assert_eq!((r.lower, r.upper), (0.0, 0.0), "looping forever avoids the goal");
+    }
+
+    #[test]
+    fn per_state_values_bracket_every_gambler_state() {
+        let m = gambler();
+        let mut target = vec![false; 11];
+        target[10] = true;
+        let v = reach_interval_values(&m, &target, Opt::Max, 1e-9, u64::MAX);
+        let r: f64 = 1.5;
+        for i in 0..=10 {
+            let exact = (1.0 - r.powi(i)) / (1.0 - r.powi(10));
+            assert!(v.lower[i as usize] <= exact + 1e-12 && exact <= v.upper[i as usize] + 1e-12, "state {i}: {v:?}");
+        }
+        assert_eq!((v.lower[0], v.upper[0], v.lower[10], v.upper[10]), (0.0, 0.0, 1.0, 1.0));
+        assert!(v.upper[5] - v.lower[5] <= 1e-9);
+        assert_eq!(v.bounds, reach_interval(&m, &target, Opt::Max, 1e-9, u64::MAX));
     }
 }

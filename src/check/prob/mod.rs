@@ -47,7 +47,7 @@ use crate::io::IoError;
 
 pub use confidence::{Confidence, IntervalMethod};
 pub use dist::InputDist;
-pub use interval::{Opt, ReachBounds};
+pub use interval::{Opt, ReachBounds, ReachValues};
 pub use query::{parse_query, PathFormula, ProbQuery, QueryError, StateFormula};
 pub use sparse::{SparseMdp, SparseMdpBuilder};
 
