@@ -102,6 +102,15 @@ pub fn prob1_min(mdp: &SparseMdp, pred: &Predecessors, target: &[bool], pmin_pos
 /// are completed, so every edge goes from a component to one with a smaller or equal number
 /// (successors first). Returns `(component of each node, number of components)`.
 pub fn scc(start: &[u32], adj: &[u32]) -> (Vec<u32>, u32) {
+    let (comp, ncomp, _) = scc_postorder(start, adj);
+    (comp, ncomp)
+}
+
+/// [`scc`], plus every node's rank in the depth-first finishing order (post-order). Sorting
+/// each component's nodes by that rank puts most edges from a node to one before it (all but
+/// the edges that close cycles), which is the order in which Gauss–Seidel sweeps propagate
+/// values fastest.
+pub fn scc_postorder(start: &[u32], adj: &[u32]) -> (Vec<u32>, u32, Vec<u32>) {
     const UNSEEN: u32 = u32::MAX;
     let n = start.len() - 1;
     let mut index = vec![UNSEEN; n];
@@ -111,6 +120,8 @@ pub fn scc(start: &[u32], adj: &[u32]) -> (Vec<u32>, u32) {
     let mut call: Vec<(u32, u32)> = Vec::new();
     let mut next_index = 0u32;
     let mut ncomp = 0u32;
+    let mut post = vec![0u32; n];
+    let mut finished = 0u32;
     for root in 0..n as u32 {
         if index[root as usize] != UNSEEN {
             continue;
@@ -136,6 +147,8 @@ pub fn scc(start: &[u32], adj: &[u32]) -> (Vec<u32>, u32) {
                 }
             } else {
                 call.pop();
+                post[v as usize] = finished;
+                finished += 1;
                 if let Some(&(parent, _)) = call.last() {
                     low[parent as usize] = low[parent as usize].min(low[v as usize]);
                 }
@@ -152,7 +165,7 @@ pub fn scc(start: &[u32], adj: &[u32]) -> (Vec<u32>, u32) {
             }
         }
     }
-    (comp, ncomp)
+    (comp, ncomp, post)
 }
 
 /// Maximal end components inside `within` (a set of states): returns, per state, the MEC it

@@ -4,19 +4,27 @@
 //! Plain value iteration stops when successive iterates differ by less than ε — which says
 //! nothing about the distance to the true value (see the golden test where it stops at 0.476
 //! on a model whose value is 1/2). Interval iteration (Haddad & Monmege 2014; Baier, Klein,
-//! Leuschner, Parker, Wunderlich, CAV 2017) iterates a lower bound from 0 and an upper bound
-//! from 1 at the same time; both are sound at every step, so stopping when they are close is
-//! safe. The upper bound only converges when the MDP has no end components outside the target
-//! and the probability-0 states, so we first
+//! Leuschner, Parker, Wunderlich, CAV 2017) keeps a lower and an upper bound that are sound at
+//! every step, so stopping when they are close is safe. The upper bound only converges when
+//! the MDP has no end components outside the target and the probability-0 states, so we first
 //!
 //! 1. fix the states with probability 0 and 1 by graph analysis ([`super::graph`]),
 //! 2. for `Pmax`, collapse every maximal end component of the remaining states into one state
 //!    whose choices are the component's exits (for `Pmin` no end component is left),
 //! 3. fold self-loops into the choice (`x = (c + Σ p x') / (1 - p_self)`, exact for one state),
-//! 4. order the quotient by strongly connected components, successors first, and iterate each
-//!    component Gauss–Seidel style until its bounds are as close as its exits allow plus a
+//! 4. order the quotient by strongly connected components, successors first, and inside each
+//!    component by depth-first post-order, so a Gauss–Seidel sweep mostly reads values it has
+//!    already updated;
+//! 5. solve each component in turn until its bounds are as close as its exits allow plus a
 //!    share `ε / D` of the precision (`D` = most non-trivial components on a path), so the
 //!    widths add up to at most `ε` at the initial state.
+//!
+//! Step 5 is *optimistic* (Hartmanns & Kaminski, CAV 2020): sweeps of the lower bounds alone —
+//! in single precision, rounded down, while the changes are large, since a sweep costs what its
+//! scattered reads cost — then a guess `upper = lower + w/2` that sweeps of both bounds try to
+//! prove inductive (`B(u) ≤ u` puts `u` above the least fixed point, the true values). Most
+//! guesses hold within a few sweeps; one that fails is dropped, and after a few failures plain
+//! interval iteration from `[lower, 1]` finishes. The reported interval is sound either way.
 //!
 //! Floating-point rounding (about 1e-16 per operation) is not accounted for, as in Storm's and
 //! PRISM's sound modes.
@@ -205,8 +213,9 @@ fn build_quotient(mdp: &SparseMdp, q: &Qualitative, opt: Opt) -> Quotient {
         let (c0, c1) = (node_start[v] as usize, node_start[v + 1] as usize);
         gstart[v + 1] = gstart[v] + (choice_start[c1] - choice_start[c0]);
     }
-    let (comp, ncomp) = graph::scc(&gstart, &succ);
-    // Relabel nodes so components are contiguous, in completion order.
+    let (comp, ncomp, post) = graph::scc_postorder(&gstart, &succ);
+    // Relabel nodes so components are contiguous, in completion order, and each component's
+    // nodes in depth-first post-order (successors mostly first).
     let mut comp_start = vec![0u32; ncomp as usize + 1];
     for &k in &comp {
         comp_start[k as usize + 1] += 1;
@@ -217,7 +226,12 @@ fn build_quotient(mdp: &SparseMdp, q: &Qualitative, opt: Opt) -> Quotient {
     let mut fill = comp_start.clone();
     let mut new_id = vec![0u32; nodes];
     let mut order = vec![0u32; nodes];
+    let mut by_post = vec![0u32; nodes];
     for v in 0..nodes {
+        by_post[post[v] as usize] = v as u32;
+    }
+    for &v in &by_post {
+        let v = v as usize;
         let k = comp[v] as usize;
         new_id[v] = fill[k];
         order[fill[k] as usize] = v as u32;
@@ -249,74 +263,156 @@ fn build_quotient(mdp: &SparseMdp, q: &Qualitative, opt: Opt) -> Quotient {
     q2
 }
 
+/// What one sweep over both bounds saw.
+struct BoundsSweep {
+    /// Largest `upper − lower` after the sweep.
+    width: f64,
+    /// Some node's guessed upper bound had to grow.
+    upper_violated: bool,
+    /// Some node's upper bound fell below its lower bound: the guess was wrong.
+    crossed: bool,
+}
+
 impl Quotient {
-    #[inline]
-    fn update(&self, v: usize, x: &[[f64; 2]], opt: Opt) -> [f64; 2] {
-        match opt {
-            Opt::Max => self.update_opt::<true>(v, x),
-            Opt::Min => self.update_opt::<false>(v, x),
-        }
-    }
-
+    /// The best (max or min) choice value of node `v` under `x`; `None` when `v` has no choice.
     #[inline(always)]
-    fn update_opt<const MAX: bool>(&self, v: usize, x: &[[f64; 2]]) -> [f64; 2] {
+    fn bellman<const MAX: bool>(&self, v: usize, x: &[f64]) -> Option<f64> {
         let (c0, c1) = (self.node_start[v] as usize, self.node_start[v + 1] as usize);
-        let old = x[v];
         if c0 == c1 {
-            // Graph analysis leaves no numeric state without an exit; keep the sound bounds.
-            return old;
+            return None;
         }
-        let mut best = if MAX { [0.0f64, 0.0f64] } else { [f64::INFINITY, f64::INFINITY] };
+        let mut best = if MAX { f64::NEG_INFINITY } else { f64::INFINITY };
         for c in c0..c1 {
+            let (b0, b1) = (self.choice_start[c] as usize, self.choice_start[c + 1] as usize);
+            let mut val = self.choice_const[c];
+            for (&t, &p) in self.succ[b0..b1].iter().zip(&self.prob[b0..b1]) {
+                val += p * x[t as usize];
+            }
+            best = if MAX { best.max(val) } else { best.min(val) };
+        }
+        Some(best)
+    }
+
+    /// [`Self::bellman`] of the lower and the upper bounds at once.
+    #[inline(always)]
+    fn bellman2<const MAX: bool>(&self, v: usize, x: &[[f64; 2]]) -> Option<[f64; 2]> {
+        let (c0, c1) = (self.node_start[v] as usize, self.node_start[v + 1] as usize);
+        if c0 == c1 {
+            return None;
+        }
+        let mut best = if MAX { [f64::NEG_INFINITY; 2] } else { [f64::INFINITY; 2] };
+        for c in c0..c1 {
+            let (b0, b1) = (self.choice_start[c] as usize, self.choice_start[c + 1] as usize);
             let k = self.choice_const[c];
-            let (mut lo, mut hi) = (k, k);
-            for b in self.choice_start[c] as usize..self.choice_start[c + 1] as usize {
-                let p = self.prob[b];
-                let t = x[self.succ[b] as usize];
-                lo += p * t[0];
-                hi += p * t[1];
+            let (mut l, mut h) = (k, k);
+            for (&t, &p) in self.succ[b0..b1].iter().zip(&self.prob[b0..b1]) {
+                let [tl, th] = x[t as usize];
+                l += p * tl;
+                h += p * th;
             }
-            if MAX {
-                best = [best[0].max(lo), best[1].max(hi)];
-            } else {
-                best = [best[0].min(lo), best[1].min(hi)];
-            }
+            best = if MAX { [best[0].max(l), best[1].max(h)] } else { [best[0].min(l), best[1].min(h)] };
         }
-        [old[0].max(best[0]).min(1.0), old[1].min(best[1]).max(0.0)]
+        Some(best)
     }
 
-    /// One Gauss–Seidel sweep over nodes `a..b`; returns the largest width. Successor values
-    /// are prefetched a few dozen branches ahead: the sweep is bound by the latency of those
-    /// scattered reads.
-    fn sweep(&self, a: usize, b: usize, x: &mut [[f64; 2]], opt: Opt) -> f64 {
-        match opt {
-            Opt::Max => self.sweep_opt::<true>(a, b, x),
-            Opt::Min => self.sweep_opt::<false>(a, b, x),
-        }
-    }
-
-    fn sweep_opt<const MAX: bool>(&self, a: usize, b: usize, x: &mut [[f64; 2]]) -> f64 {
-        const AHEAD: usize = 64;
-        let mut width = 0.0f64;
-        let nb = self.succ.len();
-        for v in a..b {
-            #[cfg(target_arch = "x86_64")]
-            {
-                let (c0, c1) = (self.node_start[v] as usize, self.node_start[v + 1] as usize);
-                let (b0, b1) = (self.choice_start[c0] as usize + AHEAD, self.choice_start[c1] as usize + AHEAD);
-                for j in b0.min(nb)..b1.min(nb) {
-                    let t = self.succ[j] as usize;
-                    // SAFETY: `t` is a node index (< x.len()); prefetching has no side effects.
-                    unsafe {
-                        std::arch::x86_64::_mm_prefetch(x.as_ptr().add(t) as *const i8, std::arch::x86_64::_MM_HINT_T0);
-                    }
+    /// Prefetches the values read a few dozen branches ahead of node `v`: sweeps are bound by
+    /// the latency of those scattered reads.
+    #[inline(always)]
+    fn prefetch<T>(&self, v: usize, x: &[T]) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            const AHEAD: usize = 48;
+            let nb = self.succ.len();
+            let (c0, c1) = (self.node_start[v] as usize, self.node_start[v + 1] as usize);
+            let (b0, b1) = (self.choice_start[c0] as usize + AHEAD, self.choice_start[c1] as usize + AHEAD);
+            for &t in &self.succ[b0.min(nb)..b1.min(nb)] {
+                // SAFETY: `t` is a node index (< x.len()); prefetching has no side effects.
+                unsafe {
+                    std::arch::x86_64::_mm_prefetch(
+                        x.as_ptr().add(t as usize) as *const i8,
+                        std::arch::x86_64::_MM_HINT_T0,
+                    );
                 }
             }
-            let nv = self.update_opt::<MAX>(v, x);
-            x[v] = nv;
-            width = width.max(nv[1] - nv[0]);
         }
-        width
+        #[cfg(not(target_arch = "x86_64"))]
+        let _ = (v, x);
+    }
+
+    /// One Gauss–Seidel sweep of the lower bounds alone over nodes `a..b`; returns the largest
+    /// increase. From 0 upwards every iterate is a sound lower bound.
+    fn sweep_lower<const MAX: bool>(&self, a: usize, b: usize, lower: &mut [f64]) -> f64 {
+        let mut delta = 0.0f64;
+        for v in a..b {
+            self.prefetch(v, lower);
+            if let Some(n) = self.bellman::<MAX>(v, lower) {
+                let n = n.min(1.0);
+                if n > lower[v] {
+                    delta = delta.max(n - lower[v]);
+                    lower[v] = n;
+                }
+            }
+        }
+        delta
+    }
+
+    /// [`Self::sweep_lower`] on single-precision values rounded towards zero, so they stay
+    /// sound lower bounds. Half the memory of `f64`, which is what a sweep's scattered reads
+    /// cost; it is only used while the changes are far above single precision.
+    fn sweep_lower_f32<const MAX: bool>(&self, a: usize, b: usize, lower: &mut [f32]) -> f64 {
+        let mut delta = 0.0f64;
+        for v in a..b {
+            self.prefetch(v, lower);
+            let (c0, c1) = (self.node_start[v] as usize, self.node_start[v + 1] as usize);
+            if c0 == c1 {
+                continue;
+            }
+            let mut best = if MAX { f64::NEG_INFINITY } else { f64::INFINITY };
+            for c in c0..c1 {
+                let (b0, b1) = (self.choice_start[c] as usize, self.choice_start[c + 1] as usize);
+                let mut val = self.choice_const[c];
+                for (&t, &p) in self.succ[b0..b1].iter().zip(&self.prob[b0..b1]) {
+                    val += p * f64::from(lower[t as usize]);
+                }
+                best = if MAX { best.max(val) } else { best.min(val) };
+            }
+            let n = round_down(best.min(1.0));
+            if n > lower[v] {
+                delta = delta.max(f64::from(n) - f64::from(lower[v]));
+                lower[v] = n;
+            }
+        }
+        delta
+    }
+
+    /// One Gauss–Seidel sweep of both bounds over nodes `a..b`. The lower bounds are sound and
+    /// only grow.
+    ///
+    /// With `upper_proven`, the upper bounds are sound too and only shrink. Without, they are a
+    /// guess: each takes its Bellman value as it is, and the sweep reports whether any of them
+    /// had to grow. A sweep in which none did proves the guess: every value read during the
+    /// sweep was at least its final value, so `u(v) = B(u_read)(v) ≥ B(u)(v)`; `u` is a
+    /// pre-fixed point of the Bellman operator `B`, hence above its least fixed point, which is
+    /// the vector of true values.
+    fn sweep_bounds<const MAX: bool>(&self, a: usize, b: usize, x: &mut [[f64; 2]], upper_proven: bool) -> BoundsSweep {
+        let mut r = BoundsSweep { width: 0.0, upper_violated: false, crossed: false };
+        for v in a..b {
+            self.prefetch(v, x);
+            if let Some([l, h]) = self.bellman2::<MAX>(v, x) {
+                let [ol, oh] = x[v];
+                let nh = if upper_proven {
+                    oh.min(h.max(0.0))
+                } else {
+                    r.upper_violated |= h > oh;
+                    h
+                };
+                x[v] = [ol.max(l.min(1.0)), nh];
+            }
+            let [l, h] = x[v];
+            r.crossed |= h < l;
+            r.width = r.width.max(h - l);
+        }
+        r
     }
 }
 
@@ -379,10 +475,45 @@ pub fn reach_interval_values(
     ReachValues { bounds, lower, upper }
 }
 
+/// The largest `f32` not above `x` (for `x` in `[0, 1]`).
+fn round_down(x: f64) -> f32 {
+    let f = x as f32;
+    if f64::from(f) > x {
+        f.next_down()
+    } else {
+        f
+    }
+}
+
+/// Largest change in a single-precision sweep of the lower bounds at which double precision
+/// takes over: far enough above `f32`'s resolution (6e-8 near 1) that rounding does not stall it.
+const SINGLE_PRECISION_UNTIL: f64 = 1e-6;
+
+/// Components smaller than this fit in cache either way and skip the single-precision sweeps.
+const SINGLE_PRECISION_MIN_NODES: u64 = 1 << 14;
+
+/// Largest change in a sweep of the lower bounds, relative to the component's width goal, at
+/// which an upper bound is first guessed.
+const GUESS_TOLERANCE: f64 = 0.05;
+/// Sweeps spent on proving one guess before the lower bounds are tightened further.
+const VERIFY_SWEEPS: u64 = 8;
+/// Guesses tried (each from tighter lower bounds) before plain interval iteration takes over.
+const GUESSES: u32 = 4;
+
 fn iterate_quotient(quot: &Quotient, opt: Opt, precision: f64, max_sweeps: u64) -> (ReachBounds, Vec<[f64; 2]>) {
+    match opt {
+        Opt::Max => iterate_quotient_opt::<true>(quot, precision, max_sweeps),
+        Opt::Min => iterate_quotient_opt::<false>(quot, precision, max_sweeps),
+    }
+}
+
+fn iterate_quotient_opt<const MAX: bool>(
+    quot: &Quotient,
+    precision: f64,
+    max_sweeps: u64,
+) -> (ReachBounds, Vec<[f64; 2]>) {
     let nodes = quot.node_start.len() - 1;
     let ncomp = quot.comp_start.len() - 1;
-    let comp_of = |v: usize, comp_start: &[u32]| comp_start.partition_point(|&s| s as usize <= v) - 1;
     // Depth in non-trivial components, successors first.
     let mut nontrivial = vec![false; ncomp];
     let mut depth = vec![0u32; ncomp];
@@ -408,18 +539,28 @@ fn iterate_quotient(quot: &Quotient, opt: Opt, precision: f64, max_sweeps: u64) 
         }
         depth[k] = d + nontrivial[k] as u32;
     }
-    debug_assert_eq!(comp_of(quot.initial as usize, &quot.comp_start), node_comp[quot.initial as usize] as usize);
     let max_depth = depth.iter().copied().max().unwrap_or(0).max(1);
     // Leave a little room for rounding in the final comparison against `precision`.
     let share = precision * 0.999 / max_depth as f64;
     let mut x = vec![[0.0f64, 1.0f64]; nodes];
+    // The lower bounds alone, in double and (for the first sweeps) single precision; both are
+    // kept equal to `x[..][0]` for finished components, which later components read.
+    let mut lower = vec![0.0f64; nodes];
+    let mut single = vec![0.0f32; nodes];
     let mut sweeps = 0u64;
     let mut converged = true;
-    let init_comp = node_comp[quot.initial as usize] as usize;
-    for k in 0..=init_comp {
+    let init = quot.initial as usize;
+    let init_comp = node_comp[init] as usize;
+    'components: for k in 0..=init_comp {
         let (a, b) = (quot.comp_start[k] as usize, quot.comp_start[k + 1] as usize);
+        let size = (b - a) as u64;
         if !nontrivial[k] {
-            x[a] = quot.update(a, &x, opt);
+            // No cycle: one Bellman step is exact given the successors' bounds.
+            if let Some([l, h]) = quot.bellman2::<MAX>(a, &x) {
+                x[a] = [l.clamp(0.0, 1.0), h.clamp(0.0, 1.0)];
+            }
+            lower[a] = x[a][0];
+            single[a] = round_down(lower[a]);
             sweeps += 1;
             continue;
         }
@@ -435,26 +576,85 @@ fn iterate_quotient(quot: &Quotient, opt: Opt, precision: f64, max_sweeps: u64) 
             }
         }
         let goal = exit_width + share;
-        let init = quot.initial as usize;
         let last = k == init_comp;
+        let done = |x: &[[f64; 2]], width: f64| {
+            // Upstream components need every node of this one tight; the initial node's own
+            // component only needs the initial node.
+            width <= goal || (last && x[init][1] - x[init][0] <= precision * 0.999)
+        };
+        // Optimistic value iteration (Hartmanns & Kaminski, CAV 2020): Gauss–Seidel on the lower
+        // bounds alone (sound from 0 upwards, and half the memory traffic of both bounds), then
+        // a guess `upper = lower + goal / 2` that a few sweeps of both bounds try to prove. A
+        // guess that fails is dropped and the lower bounds are tightened further.
+        if SINGLE_PRECISION_UNTIL > goal * GUESS_TOLERANCE && size >= SINGLE_PRECISION_MIN_NODES {
+            for v in a..b {
+                single[v] = round_down(lower[v]);
+            }
+            loop {
+                let delta = quot.sweep_lower_f32::<MAX>(a, b, &mut single);
+                sweeps += size;
+                if delta <= SINGLE_PRECISION_UNTIL || sweeps >= max_sweeps {
+                    break;
+                }
+            }
+            for v in a..b {
+                lower[v] = f64::from(single[v]);
+            }
+        }
+        let mut tolerance = goal * GUESS_TOLERANCE;
+        for _ in 0..GUESSES {
+            loop {
+                let delta = quot.sweep_lower::<MAX>(a, b, &mut lower);
+                sweeps += size;
+                if delta <= tolerance || sweeps >= max_sweeps {
+                    break;
+                }
+            }
+            for v in a..b {
+                x[v] = [lower[v], (lower[v] + goal * 0.5).min(1.0)];
+            }
+            let mut proven = false;
+            for _ in 0..VERIFY_SWEEPS {
+                let s = quot.sweep_bounds::<MAX>(a, b, &mut x, false);
+                sweeps += size;
+                if s.crossed {
+                    break;
+                }
+                if !s.upper_violated || sweeps >= max_sweeps {
+                    proven = !s.upper_violated;
+                    break;
+                }
+            }
+            for v in a..b {
+                lower[v] = x[v][0];
+                if !proven {
+                    x[v][1] = 1.0;
+                }
+            }
+            if proven || sweeps >= max_sweeps {
+                break;
+            }
+            tolerance *= 0.25;
+        }
+        // Interval iteration from sound bounds; it converges on the collapsed quotient.
         loop {
-            let width = quot.sweep(a, b, &mut x, opt);
-            sweeps += (b - a) as u64;
-            // Upstream components need every state of this one tight; the initial state's own
-            // component only needs the initial state (all bounds are sound at every sweep).
-            if width <= goal || (last && x[init][1] - x[init][0] <= precision * 0.999) {
+            let width = (a..b).map(|v| x[v][1] - x[v][0]).fold(0.0, f64::max);
+            if done(&x, width) {
                 break;
             }
             if sweeps >= max_sweeps {
                 converged = false;
-                break;
+                break 'components;
             }
+            quot.sweep_bounds::<MAX>(a, b, &mut x, true);
+            sweeps += size;
         }
-        if !converged {
-            break;
+        for v in a..b {
+            lower[v] = x[v][0];
+            single[v] = round_down(lower[v]);
         }
     }
-    let r = x[quot.initial as usize];
+    let r = x[init];
     (ReachBounds { lower: r[0], upper: r[1], sweeps, converged, numeric_states: nodes }, x)
 }
 
@@ -616,5 +816,96 @@ mod tests {
         assert_eq!((v.lower[0], v.upper[0], v.lower[10], v.upper[10]), (0.0, 0.0, 1.0, 1.0));
         assert!(v.upper[5] - v.lower[5] <= 1e-9);
         assert_eq!(v.bounds, reach_interval(&m, &target, Opt::Max, 1e-9, u64::MAX));
+    }
+
+    /// Plain Jacobi interval iteration on the MDP itself (no quotient, no guessing), for models
+    /// whose only end components are absorbing: the reference for the optimised engine.
+    fn reference(mdp: &SparseMdp, target: &[bool], opt: Opt, width: f64) -> (Vec<f64>, Vec<f64>) {
+        let q = qualitative(mdp, target, opt);
+        let n = mdp.num_states();
+        let mut lo: Vec<f64> = (0..n).map(|s| if q.one[s] { 1.0 } else { 0.0 }).collect();
+        let mut hi: Vec<f64> = (0..n).map(|s| if q.one[s] || q.maybe[s] { 1.0 } else { 0.0 }).collect();
+        loop {
+            let (mut nlo, mut nhi) = (lo.clone(), hi.clone());
+            for s in (0..n).filter(|&s| q.maybe[s]) {
+                let vals = mdp.choices(s as u32).map(|c| {
+                    mdp.branches(c).fold((0.0, 0.0), |(l, h), b| {
+                        let t = mdp.succ[b] as usize;
+                        (l + mdp.prob[b] * lo[t], h + mdp.prob[b] * hi[t])
+                    })
+                });
+                let (l, h) = match opt {
+                    Opt::Max => vals.fold((0.0f64, 0.0f64), |a, v| (a.0.max(v.0), a.1.max(v.1))),
+                    Opt::Min => vals.fold((1.0f64, 1.0f64), |a, v| (a.0.min(v.0), a.1.min(v.1))),
+                };
+                (nlo[s], nhi[s]) = (l, h);
+            }
+            (lo, hi) = (nlo, nhi);
+            if (0..n).all(|s| hi[s] - lo[s] <= width) {
+                return (lo, hi);
+            }
+        }
+    }
+
+    #[test]
+    fn single_precision_and_guessed_upper_bounds_agree_with_the_reference() {
+        use super::super::random::{random_mdp, RandomMdpSpec};
+        // Large enough for the single-precision sweeps; small exit probabilities make the
+        // first guesses fail now and then.
+        for (seed, exit) in [(3, 0.05), (4, 0.02)] {
+            let spec = RandomMdpSpec { states: 40_000, transitions: 240_000, actions: 2, exit, seed };
+            let r = random_mdp(&spec).unwrap();
+            let mut target = vec![false; r.mdp.num_states()];
+            target[r.goal as usize] = true;
+            for opt in [Opt::Max, Opt::Min] {
+                let (rlo, rhi) = reference(&r.mdp, &target, opt, 1e-9);
+                let v = reach_interval_values(&r.mdp, &target, opt, 1e-6, u64::MAX);
+                assert!(v.bounds.converged);
+                assert!(v.bounds.upper - v.bounds.lower <= 1e-6, "{:?}", v.bounds);
+                for s in 0..r.mdp.num_states() {
+                    assert!(
+                        v.lower[s] <= rhi[s] + 1e-12 && rlo[s] <= v.upper[s] + 1e-12,
+                        "seed {seed} {opt:?} state {s}: [{}, {}] vs reference [{}, {}]",
+                        v.lower[s],
+                        v.upper[s],
+                        rlo[s],
+                        rhi[s]
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn slowly_mixing_walk_matches_the_exact_value() {
+        // A random walk on a 60-state ring that leaves rarely: to the goal from state 0, to a
+        // sink from state 30, each w.p. 1e-3. Iteration converges slowly, the guessed upper
+        // bounds fail and plain interval iteration finishes the job.
+        let (n, e) = (60u32, 1e-3);
+        let mut b = SparseMdpBuilder::new(false);
+        for s in 0..n {
+            b.choice(0);
+            let stay = if s == 0 || s == 30 { 1.0 - e } else { 1.0 };
+            b.branch((s + 1) % n, stay / 2.0, 0);
+            b.branch((s + n - 1) % n, stay / 2.0, 0);
+            match s {
+                0 => b.branch(n, e, 0),
+                30 => b.branch(n + 1, e, 0),
+                _ => {}
+            }
+            b.end_state();
+        }
+        for s in [n, n + 1] {
+            b.choice(0);
+            b.branch(s, 1.0, 0);
+            b.end_state();
+        }
+        let m = b.finish(5);
+        let mut target = vec![false; n as usize + 2];
+        target[n as usize] = true;
+        let exact = crate::check::prob::rational_to_f64(&super::super::exact::reach_exact(&m, &target, Opt::Max));
+        let r = reach_interval(&m, &target, Opt::Max, 1e-9, u64::MAX);
+        assert!(r.converged && r.upper - r.lower <= 1e-9, "{r:?}");
+        assert!(r.lower <= exact + 1e-15 && exact <= r.upper + 1e-15, "{r:?} vs {exact}");
     }
 }
