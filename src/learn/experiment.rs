@@ -164,9 +164,14 @@ impl Experiment {
                 hypothesis_states: hypothesis.num_states(),
                 counterexample: cex.as_ref().map(|c| c.input.clone()),
             });
-            let Some(cex) = cex else { break };
+            let Some(mut cex) = cex else { break };
             let (c0, h0) = phase(&mut cache);
             let t = Instant::now();
+            // The learner takes the counterexample's outputs from the system, through the
+            // cache, as AALpy's learners do: free when the oracle found it by testing, one
+            // learning query when it did not ask the system (the perfect oracle).
+            cache.adopt_tested(&cex.input, &cex.output);
+            cex.output = if cex.input.is_empty() { Vec::new() } else { cache.answer_one(&cex.input)? };
             let changed = learner.refine(&cex, &mut cache)?;
             learning += t.elapsed();
             let (c1, h1) = phase(&mut cache);

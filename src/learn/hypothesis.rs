@@ -21,7 +21,8 @@ pub trait LearnedMachine: DetMachine + Sized {
     /// Builds the machine with states `0..n` (initial state 0) from dense tables:
     /// `successors[s * k + i]` (`k = inputs.len()`), and either `state_outputs[s]` (DFA,
     /// Moore) or `transition_outputs[s * k + i]` (Mealy); the other slice is ignored.
-    /// Output symbols are numbered in order of first appearance.
+    /// Output symbols are numbered in order of first appearance. A successor
+    /// [`NO_TRANSITION`] leaves the transition undefined (its output is ignored).
     fn assemble(
         inputs: &Alphabet<Self::Input>,
         successors: &[u32],
@@ -29,6 +30,9 @@ pub trait LearnedMachine: DetMachine + Sized {
         transition_outputs: &[Self::Output],
     ) -> Self;
 }
+
+/// The successor that marks a missing transition in [`LearnedMachine::assemble`].
+pub const NO_TRANSITION: u32 = u32::MAX;
 
 /// Numbers output symbols in order of first appearance: (alphabet, index of each value).
 fn intern<O: Symbol>(values: &[O]) -> (Alphabet<O>, Vec<SymbolIdx>) {
@@ -47,7 +51,7 @@ fn intern<O: Symbol>(values: &[O]) -> (Alphabet<O>, Vec<SymbolIdx>) {
 }
 
 fn targets(successors: &[u32]) -> impl Iterator<Item = Option<StateId>> + '_ {
-    successors.iter().map(|&t| Some(StateId(t)))
+    successors.iter().map(|&t| (t != NO_TRANSITION).then_some(StateId(t)))
 }
 
 impl<I: Symbol> LearnedMachine for Dfa<I> {
@@ -74,7 +78,7 @@ impl<I: Symbol, O: Symbol> LearnedMachine for Mealy<I, O> {
 
     fn assemble(inputs: &Alphabet<I>, successors: &[u32], _: &[O], transition_outputs: &[O]) -> Self {
         let (outputs, outs) = intern(transition_outputs);
-        let tr = successors.iter().zip(outs).map(|(&t, o)| Some((StateId(t), o))).collect();
+        let tr = successors.iter().zip(outs).map(|(&t, o)| (t != NO_TRANSITION).then_some((StateId(t), o))).collect();
         Mealy::from_parts(inputs.clone(), outputs, StateId(0), tr, Vec::new()).expect("learned tables are well formed")
     }
 }

@@ -16,7 +16,7 @@
 use crate::automata::{Alphabet, SymbolIdx};
 use crate::learn::algorithm::ShowTable;
 use crate::learn::hypothesis::LearnedMachine;
-use crate::learn::lsharp::intern;
+use crate::learn::interner::Interner;
 use crate::learn::{Counterexample, Learner, MembershipOracle, OracleError};
 
 const NONE: u32 = u32::MAX;
@@ -46,7 +46,7 @@ enum Node {
 pub struct Kv<H: LearnedMachine> {
     config: KvConfig,
     inputs: Alphabet<H::Input>,
-    outputs: Alphabet<H::Output>,
+    outputs: Interner<H::Output>,
     nodes: Vec<Node>,
     /// Per tree node, the state output its subtree shares (DFA/Moore; `NONE` for Mealy).
     node_output: Vec<u32>,
@@ -57,6 +57,49 @@ pub struct Kv<H: LearnedMachine> {
     target: Vec<u32>,
     trans_out: Vec<u32>,
     hypothesis: Option<H>,
+    /// Reused by every query: the word asked, the system's answer and its output numbers.
+    buf: QueryBuf<H::Output>,
+}
+
+/// The buffers one query fills (kept between queries so sifting allocates nothing).
+#[derive(Clone, Debug)]
+struct QueryBuf<O> {
+    word: Vec<SymbolIdx>,
+    answer: Vec<O>,
+    ids: Vec<u32>,
+}
+
+impl<O> Default for QueryBuf<O> {
+    fn default() -> Self {
+        Self { word: Vec::new(), answer: Vec::new(), ids: Vec::new() }
+    }
+}
+
+/// Asks `prefix · suffix` and leaves the numbers of its outputs in `buf.ids`; for an empty
+/// word (DFA/Moore), the number of the initial output. Returns where in `buf.ids` the key
+/// starts that a classification node files the answer under: the outputs on `suffix`, or for
+/// an empty suffix the output after `prefix`.
+fn ask<O: crate::automata::Symbol>(
+    oracle: &mut dyn MembershipOracle<Output = O>,
+    outputs: &mut Interner<O>,
+    buf: &mut QueryBuf<O>,
+    prefix: &[SymbolIdx],
+    suffix: &[SymbolIdx],
+) -> Result<usize, OracleError> {
+    buf.ids.clear();
+    if prefix.is_empty() && suffix.is_empty() {
+        let o = initial_output(oracle)?;
+        buf.ids.push(outputs.id(&o));
+        return Ok(0);
+    }
+    buf.word.clear();
+    buf.word.extend_from_slice(prefix);
+    buf.word.extend_from_slice(suffix);
+    buf.answer.clear();
+    oracle.answer_flat(&[&buf.word], &mut buf.answer)?;
+    check_len(&buf.answer, buf.word.len())?;
+    outputs.ids_into(&buf.answer, &mut buf.ids);
+    Ok(if suffix.is_empty() { buf.ids.len() - 1 } else { prefix.len() })
 }
 
 impl<H: LearnedMachine> Kv<H> {
@@ -65,7 +108,7 @@ impl<H: LearnedMachine> Kv<H> {
         Self {
             config,
             inputs,
-            outputs: Alphabet::default(),
+            outputs: Interner::default(),
             nodes: Vec::new(),
             node_output: Vec::new(),
             access: Vec::new(),
@@ -73,6 +116,7 @@ impl<H: LearnedMachine> Kv<H> {
             target: Vec::new(),
             trans_out: Vec::new(),
             hypothesis: None,
+            buf: QueryBuf::default(),
         }
     }
 
@@ -98,7 +142,7 @@ impl<H: LearnedMachine> Kv<H> {
                     s.push_str(&format!("{indent}{key}discriminator {}\n", show(discriminator)));
                     for (k, c) in children.iter().rev() {
                         let k: Vec<String> =
-                            k.iter().map(|&o| format!("{:?}", self.outputs.symbol(SymbolIdx(o)))).collect();
+                            k.iter().map(|&o| format!("{:?}", self.outputs.symbol(o))).collect();
                         stack.push((*c, depth + 1, format!("[{}] ", k.join(" "))));
                     }
                 }
@@ -129,24 +173,17 @@ impl<H: LearnedMachine> Kv<H> {
         s
     }
 
-    /// The system's outputs on `suffix` after `prefix`; for an empty suffix (DFA/Moore), the
-    /// output of the state `prefix` reaches.
+    /// The system's outputs on `suffix` after `prefix` (see [`ask`]), and the output after
+    /// the last symbol of `prefix` (`None` for an empty prefix).
     fn suffix_outputs(
         &mut self,
         oracle: &mut dyn MembershipOracle<Output = H::Output>,
         prefix: &[SymbolIdx],
         suffix: &[SymbolIdx],
     ) -> Result<(Vec<u32>, Option<u32>), OracleError> {
-        if prefix.is_empty() && suffix.is_empty() {
-            let o = initial_output(oracle)?;
-            return Ok((intern(&mut self.outputs, std::slice::from_ref(&o)), None));
-        }
-        let word: Vec<SymbolIdx> = prefix.iter().chain(suffix).copied().collect();
-        let answer = oracle.answer_one(&word)?;
-        check_len(&answer, word.len())?;
-        let outs = intern(&mut self.outputs, &answer);
-        let last_of_prefix = prefix.len().checked_sub(1).map(|p| outs[p]);
-        let key = if suffix.is_empty() { vec![outs[outs.len() - 1]] } else { outs[prefix.len()..].to_vec() };
+        let from = ask(oracle, &mut self.outputs, &mut self.buf, prefix, suffix)?;
+        let key = self.buf.ids[from..].to_vec();
+        let last_of_prefix = prefix.len().checked_sub(1).map(|p| self.buf.ids[p]);
         Ok((key, last_of_prefix))
     }
 
@@ -158,51 +195,44 @@ impl<H: LearnedMachine> Kv<H> {
         mut work: Vec<(u32, u32)>,
     ) -> Result<(), OracleError> {
         let k = self.k();
+        let mut word = Vec::new();
         // Process in order of discovery (the work list is used as a queue).
         let mut head = 0;
         while head < work.len() {
             let (t, from) = work[head];
             head += 1;
             let (s, i) = (t as usize / k, t as usize % k);
-            let mut word = self.access[s].clone();
+            word.clear();
+            word.extend_from_slice(&self.access[s]);
             word.push(SymbolIdx(i as u32));
             let mut n = from;
             loop {
-                let discriminator = match &self.nodes[n as usize] {
-                    Node::Leaf { .. } => break,
-                    Node::Inner { discriminator, .. } => discriminator.clone(),
-                };
-                let (key, last) = self.suffix_outputs(oracle, &word, &discriminator)?;
-                if let Some(o) = last {
-                    if self.trans_out[t as usize] == NONE {
-                        self.trans_out[t as usize] = o;
-                    }
+                let Node::Inner { discriminator, children } = &self.nodes[n as usize] else { break };
+                let from = ask(oracle, &mut self.outputs, &mut self.buf, &word, discriminator)?;
+                if self.trans_out[t as usize] == NONE && !H::outputs_on_states() {
+                    self.trans_out[t as usize] = self.buf.ids[word.len() - 1];
                 }
-                let Node::Inner { children, .. } = &self.nodes[n as usize] else { unreachable!() };
-                match children.iter().find(|(c, _)| *c == key) {
-                    Some(&(_, c)) => n = c,
-                    None => {
-                        let output = if self.node_output[n as usize] == NONE && H::outputs_on_states() {
-                            key[0]
-                        } else {
-                            self.node_output[n as usize]
-                        };
-                        let leaf = self.add_node(Node::Leaf { state: self.access.len() as u32 }, output);
-                        let Node::Inner { children, .. } = &mut self.nodes[n as usize] else { unreachable!() };
-                        children.push((key, leaf));
-                        let mut tail = Vec::new();
-                        self.add_state(word.clone(), leaf, &mut tail);
-                        work.extend(tail);
-                        n = leaf;
-                        break;
-                    }
+                let key = &self.buf.ids[from..];
+                if let Some(&(_, c)) = children.iter().find(|(c, _)| c[..] == *key) {
+                    n = c;
+                    continue;
                 }
+                let key = key.to_vec();
+                let output =
+                    if self.node_output[n as usize] == NONE && H::outputs_on_states() { key[0] } else { self.node_output[n as usize] };
+                let leaf = self.add_node(Node::Leaf { state: self.access.len() as u32 }, output);
+                let Node::Inner { children, .. } = &mut self.nodes[n as usize] else { unreachable!() };
+                children.push((key, leaf));
+                let mut tail = Vec::new();
+                self.add_state(word.clone(), leaf, &mut tail);
+                work.extend(tail);
+                n = leaf;
+                break;
             }
             self.target[t as usize] = n;
             if !H::outputs_on_states() && self.trans_out[t as usize] == NONE {
-                let answer = oracle.answer_one(&word)?;
-                check_len(&answer, word.len())?;
-                self.trans_out[t as usize] = intern(&mut self.outputs, &answer)[word.len() - 1];
+                ask(oracle, &mut self.outputs, &mut self.buf, &word, &[])?;
+                self.trans_out[t as usize] = self.buf.ids[word.len() - 1];
             }
         }
         Ok(())
@@ -215,22 +245,29 @@ impl<H: LearnedMachine> Kv<H> {
         }
     }
 
+    /// DFA/Moore: each transition's output is the output of the state it enters (what
+    /// [`Kv::refine_once`] compares counterexamples with). Mealy outputs are asked directly.
+    fn sync_outputs(&mut self) {
+        if H::outputs_on_states() {
+            for t in 0..self.target.len() {
+                let state = self.state_of_leaf(self.target[t]);
+                self.trans_out[t] = self.node_output[self.leaf[state as usize] as usize];
+            }
+        }
+    }
+
+    /// Builds the hypothesis from the tree (done once per equivalence query, not per
+    /// refinement step).
     fn build(&mut self) {
+        self.sync_outputs();
         let succ: Vec<u32> = self.target.iter().map(|&l| self.state_of_leaf(l)).collect();
-        let state_out: Vec<u32> = self.leaf.iter().map(|&l| self.node_output[l as usize]).collect();
-        let trans_out: Vec<u32> = if H::outputs_on_states() {
-            succ.iter().map(|&t| state_out[t as usize]).collect()
-        } else {
-            self.trans_out.clone()
-        };
-        let symbol = |o: &u32| self.outputs.symbol(SymbolIdx(*o)).clone();
+        let symbol = |o: &u32| self.outputs.symbol(*o).clone();
         let (states, transitions): (Vec<H::Output>, Vec<H::Output>) = if H::outputs_on_states() {
-            (state_out.iter().map(symbol).collect(), Vec::new())
+            (self.leaf.iter().map(|&l| symbol(&self.node_output[l as usize])).collect(), Vec::new())
         } else {
-            (Vec::new(), trans_out.iter().map(symbol).collect())
+            (Vec::new(), self.trans_out.iter().map(symbol).collect())
         };
         self.hypothesis = Some(H::assemble(&self.inputs, &succ, &states, &transitions));
-        self.trans_out = trans_out;
     }
 
     /// The hypothesis states along `word` (`word.len() + 1` of them).
@@ -288,6 +325,27 @@ impl<H: LearnedMachine> Kv<H> {
                 self.suffix_outputs(oracle, &prefix, &v)?.0
             }
         };
+        let via = states[lo] as usize * k + w[lo].index();
+        let mut access = self.access[states[lo] as usize].clone();
+        access.push(w[lo]);
+        self.split(oracle, old, v, key_old, key_new, access, via)?;
+        Ok(true)
+    }
+
+    /// Splits the leaf of state `old` by discriminator `v` into `old` (answering `key_old`)
+    /// and a new state with access word `access` (answering `key_new`), entered by transition
+    /// `via`; then re-sifts the other transitions that led to the old leaf.
+    #[allow(clippy::too_many_arguments)]
+    fn split(
+        &mut self,
+        oracle: &mut dyn MembershipOracle<Output = H::Output>,
+        old: u32,
+        v: Vec<SymbolIdx>,
+        key_old: Vec<u32>,
+        key_new: Vec<u32>,
+        access: Vec<SymbolIdx>,
+        via: usize,
+    ) -> Result<(), OracleError> {
         debug_assert_ne!(key_new, key_old);
         let old_leaf = self.leaf[old as usize];
         let out = self.node_output[old_leaf as usize];
@@ -297,9 +355,6 @@ impl<H: LearnedMachine> Kv<H> {
         self.nodes[old_leaf as usize] =
             Node::Inner { discriminator: v, children: vec![(key_old, leaf_old), (key_new, leaf_new)] };
         self.leaf[old as usize] = leaf_old;
-        let via = states[lo] as usize * k + w[lo].index();
-        let mut access = self.access[states[lo] as usize].clone();
-        access.push(w[lo]);
         let mut work = Vec::new();
         self.add_state(access, leaf_new, &mut work);
         self.target[via] = leaf_new;
@@ -308,8 +363,7 @@ impl<H: LearnedMachine> Kv<H> {
                 work.push((t as u32, old_leaf));
             }
         }
-        self.close(oracle, work)?;
-        Ok(true)
+        self.close(oracle, work)
     }
 }
 
@@ -335,7 +389,7 @@ impl<H: LearnedMachine> Learner for Kv<H> {
         let mut work = Vec::new();
         if H::outputs_on_states() {
             let o = initial_output(oracle)?;
-            let o = intern(&mut self.outputs, std::slice::from_ref(&o))[0];
+            let o = self.outputs.id(&o);
             self.add_node(Node::Inner { discriminator: Vec::new(), children: vec![(vec![o], 1)] }, NONE);
             let leaf = self.add_node(Node::Leaf { state: 0 }, o);
             self.add_state(Vec::new(), leaf, &mut work);
@@ -354,14 +408,18 @@ impl<H: LearnedMachine> Learner for Kv<H> {
         oracle: &mut dyn MembershipOracle<Output = H::Output>,
     ) -> Result<bool, OracleError> {
         check_len(&counterexample.output, counterexample.input.len())?;
-        let output = intern(&mut self.outputs, &counterexample.output);
+        let mut output = Vec::new();
+        self.outputs.ids_into(&counterexample.output, &mut output);
         let mut changed = false;
         while self.refine_once(oracle, &counterexample.input, &output)? {
             changed = true;
-            self.build();
+            self.sync_outputs();
             if !self.config.reuse_counterexample {
                 break;
             }
+        }
+        if changed {
+            self.build();
         }
         Ok(changed)
     }

@@ -22,6 +22,7 @@ pub mod algorithm;
 pub mod eq;
 pub mod experiment;
 mod fxhash;
+mod interner;
 pub mod hypothesis;
 pub mod lstar;
 pub mod oracles;

@@ -212,6 +212,20 @@ impl<'m, M: DetMachine> MachineOracle<'m, M, M::Output> {
 }
 
 impl<M: DetMachine, O: Symbol> MachineOracle<'_, M, O> {
+    /// Runs `word` from the initial state, appending its outputs to `out`.
+    fn run_into(&self, word: &[SymbolIdx], out: &mut Vec<O>) -> Result<(), OracleError> {
+        let m = self.machine;
+        let mut s = m.initial();
+        for &i in word {
+            let (Some(o), Some(t)) = (m.step_output(s, i), m.successor(s, i)) else {
+                return Err(self.undefined(s, i));
+            };
+            out.push(self.outputs[o.index()].clone());
+            s = t;
+        }
+        Ok(())
+    }
+
     fn undefined(&self, state: StateId, input: SymbolIdx) -> OracleError {
         let m = self.machine;
         let name = m.inputs().get(input).map_or_else(|| format!("#{}", input.0), |s| format!("{s:?}"));
@@ -223,21 +237,21 @@ impl<M: DetMachine, O: Symbol> MembershipOracle for MachineOracle<'_, M, O> {
     type Output = O;
 
     fn answer(&mut self, words: &[&[SymbolIdx]]) -> Result<Vec<Vec<O>>, OracleError> {
-        let m = self.machine;
         let mut answers = Vec::with_capacity(words.len());
         for word in words {
-            let mut s = m.initial();
             let mut out = Vec::with_capacity(word.len());
-            for &i in *word {
-                let (Some(o), Some(t)) = (m.step_output(s, i), m.successor(s, i)) else {
-                    return Err(self.undefined(s, i));
-                };
-                out.push(self.outputs[o.index()].clone());
-                s = t;
-            }
+            self.run_into(word, &mut out)?;
             answers.push(out);
         }
         Ok(answers)
+    }
+
+    fn answer_flat(&mut self, words: &[&[SymbolIdx]], out: &mut Vec<O>) -> Result<(), OracleError> {
+        out.reserve(words.iter().map(|w| w.len()).sum());
+        for word in words {
+            self.run_into(word, out)?;
+        }
+        Ok(())
     }
 
     fn initial_output(&mut self) -> Result<Option<O>, OracleError> {

@@ -63,6 +63,23 @@ pub trait MembershipOracle {
     }
     /// The output of the empty word (Moore/DFA: the initial state's output; Mealy: `None`).
     fn initial_output(&mut self) -> Result<Option<Self::Output>, OracleError>;
+    /// Like [`MembershipOracle::answer`], but appends the outputs of all words to `out`, one
+    /// word after the other (as many outputs as the words have symbols), so that nothing is
+    /// allocated per word. The default asks [`MembershipOracle::answer`]; oracles on the hot
+    /// path (caches, counters, simulated systems) override it.
+    fn answer_flat(&mut self, words: &[&[SymbolIdx]], out: &mut Vec<Self::Output>) -> Result<(), OracleError> {
+        for (w, a) in words.iter().zip(self.answer(words)?) {
+            if a.len() != w.len() {
+                return Err(OracleError::Other(format!(
+                    "the oracle gave {} outputs for a word of {} inputs",
+                    a.len(),
+                    w.len()
+                )));
+            }
+            out.extend(a);
+        }
+        Ok(())
+    }
     /// An adaptive query: runs `prefix`, then asks `next` for each further input, given the
     /// outputs observed so far (one per input sent), until it returns `None`. Returns the whole
     /// input word and its outputs.
@@ -104,6 +121,9 @@ impl<M: MembershipOracle + ?Sized> MembershipOracle for &mut M {
     }
     fn initial_output(&mut self) -> Result<Option<Self::Output>, OracleError> {
         (**self).initial_output()
+    }
+    fn answer_flat(&mut self, words: &[&[SymbolIdx]], out: &mut Vec<Self::Output>) -> Result<(), OracleError> {
+        (**self).answer_flat(words, out)
     }
     fn answer_adaptive(
         &mut self,

@@ -12,7 +12,7 @@ use std::process::ExitCode;
 
 use super::super::CliError;
 use crate::automata::ops::{equivalent, minimize, random_mealy};
-use crate::automata::{Dfa, Mealy, Moore, Symbol};
+use crate::automata::{DetMachine, Dfa, Mealy, Moore, Symbol, SymbolIdx};
 use crate::io::{load_model, AnyModel};
 use crate::learn::{
     ActiveLearner, Algorithm, Counterexample, EquivalenceOracle, Experiment, LearnedMachine, Learner, LearnerConfig,
@@ -58,6 +58,10 @@ pub struct Args {
     /// Also write every statistics field, one row per (model, algorithm), to this CSV file.
     #[arg(long)]
     pub csv: Option<PathBuf>,
+    /// Learn each (model, algorithm) this many times and report the fastest run's seconds
+    /// (query counts are the same every time), so that microsecond runs are not noise.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..))]
+    pub repeat: u32,
 }
 
 /// One measured run.
@@ -105,6 +109,20 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         }
     }
 
+    // Outputs are learned as output indices (the system answers with ids, not fresh strings),
+    // built here, before any clock starts.
+    let models: Vec<(String, Target)> = models
+        .into_iter()
+        .map(|(name, m)| {
+            let t = match m {
+                AnyModel::Dfa(m) => Target::Dfa(m),
+                AnyModel::Mealy(m) => Target::Mealy(index_outputs(&m)),
+                AnyModel::Moore(m) => Target::Moore(index_outputs(&m)),
+                AnyModel::Pmm(_) => unreachable!("probabilistic models were skipped"),
+            };
+            (name, t)
+        })
+        .collect();
     let total = models.len() * algorithms.len();
     let bar = if std::io::stderr().is_terminal() {
         let b = indicatif::ProgressBar::new(total as u64);
@@ -122,13 +140,18 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
             if let Some(b) = &bar {
                 b.set_message(format!("{name} / {algorithm}"));
             }
-            let row = match model {
-                AnyModel::Dfa(m) => measure::<Dfa>(name, "dfa", m, algorithm, oracle, args.seed),
-                AnyModel::Mealy(m) => measure::<Mealy>(name, "mealy", m, algorithm, oracle, args.seed),
-                AnyModel::Moore(m) => measure::<Moore>(name, "moore", m, algorithm, oracle, args.seed),
-                AnyModel::Pmm(_) => unreachable!("probabilistic models were skipped"),
+            let run = |model: &Target| match model {
+                Target::Dfa(m) => measure(name, "dfa", m, algorithm, oracle, args.seed),
+                Target::Mealy(m) => measure(name, "mealy", m, algorithm, oracle, args.seed),
+                Target::Moore(m) => measure(name, "moore", m, algorithm, oracle, args.seed),
+            };
+            let failed = |e: OracleError| CliError::failure(format!("{name} / {algorithm}: {e}"));
+            let mut row = run(model).map_err(failed)?;
+            for _ in 1..args.repeat {
+                let again = run(model).map_err(failed)?;
+                row.stats.learning_seconds = row.stats.learning_seconds.min(again.stats.learning_seconds);
+                row.stats.total_seconds = row.stats.total_seconds.min(again.stats.total_seconds);
             }
-            .map_err(|e| CliError::failure(format!("{name} / {algorithm}: {e}")))?;
             rows.push(row);
             if let Some(b) = &bar {
                 b.inc(1);
@@ -159,6 +182,44 @@ fn collect_models(dir: &Path, out: &mut Vec<PathBuf>) -> std::io::Result<()> {
         }
     }
     Ok(())
+}
+
+/// A model to learn, with Mealy and Moore outputs replaced by their indices.
+enum Target {
+    Dfa(Dfa),
+    Mealy(Mealy<String, SymbolIdx>),
+    Moore(Moore<String, SymbolIdx>),
+}
+
+/// `machine` with each output symbol replaced by its index in the machine's output alphabet,
+/// states renumbered so that the initial state is 0, and missing transitions kept missing.
+fn index_outputs<M, T>(machine: &M) -> T
+where
+    M: DetMachine,
+    T: LearnedMachine<Input = M::Input, Output = SymbolIdx>,
+{
+    let (n, k) = (machine.num_states(), machine.inputs().len());
+    let init = machine.initial().index();
+    // Swap the initial state with state 0.
+    let renumber = |s: usize| if s == init { 0 } else if s == 0 { init } else { s };
+    let mut successors = vec![crate::learn::hypothesis::NO_TRANSITION; n * k];
+    let mut transition_outputs = vec![SymbolIdx(0); n * k];
+    let mut state_outputs = vec![SymbolIdx(0); n];
+    for s in machine.states() {
+        let r = renumber(s.index());
+        if let Some(o) = machine.state_output(s) {
+            state_outputs[r] = o;
+        }
+        for i in machine.inputs().indices() {
+            if let Some(t) = machine.successor(s, i) {
+                successors[r * k + i.index()] = renumber(t.index()) as u32;
+            }
+            if let Some(o) = machine.step_output(s, i) {
+                transition_outputs[r * k + i.index()] = o;
+            }
+        }
+    }
+    T::assemble(machine.inputs(), &successors, &state_outputs, &transition_outputs)
 }
 
 /// A boxed learner, as a sized [`Learner`].

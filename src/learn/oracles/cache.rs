@@ -39,6 +39,18 @@ pub struct CachedOracle<M: MembershipOracle> {
     initial: Option<Option<M::Output>>,
     hits: u64,
     recording: bool,
+    scratch: Scratch<M::Output>,
+    /// The words (and answers) the system answered in the last batch asked while recording
+    /// was off (see [`CachedOracle::adopt_tested`]).
+    tested: Tested<M::Output>,
+}
+
+/// Flat copies of a batch of words and their answers: word `j` ends at `ends[j]`.
+#[derive(Debug)]
+struct Tested<O> {
+    words: Vec<SymbolIdx>,
+    outputs: Vec<O>,
+    ends: Vec<usize>,
 }
 
 impl<M: MembershipOracle> CachedOracle<M> {
@@ -56,6 +68,8 @@ impl<M: MembershipOracle> CachedOracle<M> {
             initial: None,
             hits: 0,
             recording: true,
+            scratch: Scratch::default(),
+            tested: Tested { words: Vec::new(), outputs: Vec::new(), ends: Vec::new() },
         }
     }
 
@@ -71,6 +85,11 @@ impl<M: MembershipOracle> CachedOracle<M> {
     /// while the equivalence oracle tests, so that millions of test words do not fill memory.
     pub fn set_recording(&mut self, recording: bool) {
         self.recording = recording;
+        if !recording {
+            self.tested.words.clear();
+            self.tested.outputs.clear();
+            self.tested.ends.clear();
+        }
     }
 
     /// Number of nodes in the prefix tree (one per distinct non-empty prefix seen, plus the root).
@@ -144,6 +163,58 @@ impl<M: MembershipOracle> CachedOracle<M> {
         self.children.truncate(nodes_before * self.k);
     }
 
+    /// Adds the path of `word` with the system's `answer` (checked against what the tree
+    /// knows), keeping it only when `keep`.
+    fn insert_trace(&mut self, word: &[SymbolIdx], answer: &[M::Output], keep: bool) -> Result<(), OracleError> {
+        let nodes_before = self.outputs.len();
+        let mut created = Vec::new();
+        let mut node = 0usize;
+        for &i in word {
+            let slot = node * self.k + i.index();
+            node = match self.children[slot] {
+                NONE => {
+                    let n = self.outputs.len();
+                    self.children[slot] = n as u32;
+                    self.children.extend(std::iter::repeat_n(NONE, self.k));
+                    self.outputs.push(None);
+                    created.push(slot);
+                    n
+                }
+                next => next as usize,
+            };
+        }
+        let stored = self.store(word, answer);
+        if stored.is_err() || !keep {
+            self.roll_back(&created, nodes_before);
+        }
+        stored
+    }
+
+    /// Keeps the trace of `word` if the system itself answered it (or a longer word it is a
+    /// prefix of) in the last batch asked while recording was off, with these `outputs`;
+    /// returns whether it did. The experiment loop calls this with the counterexample an
+    /// equivalence oracle found by testing, so that the learner's own query of it is
+    /// answered from the cache, as when the tests are cached (AALpy); a counterexample the
+    /// oracle did not get from the system (the perfect oracle's) is not adopted, and asking
+    /// it costs the learner a query.
+    pub fn adopt_tested(&mut self, word: &[SymbolIdx], outputs: &[M::Output]) -> bool {
+        if outputs.len() != word.len() || word.iter().any(|i| i.index() >= self.k) {
+            return false;
+        }
+        let tested = &self.tested;
+        let mut start = 0;
+        let mut seen = false;
+        for &end in &tested.ends {
+            let (w, o) = (&tested.words[start..end], &tested.outputs[start..end]);
+            start = end;
+            if w.len() >= word.len() && w[..word.len()] == *word && o[..word.len()] == *outputs {
+                seen = true;
+                break;
+            }
+        }
+        seen && self.insert_trace(word, outputs, true).is_ok()
+    }
+
     fn conflict(&self, word: &[SymbolIdx], answer: &[M::Output], pos: usize) -> OracleError {
         let mut node = 0usize;
         let mut first = Vec::with_capacity(pos + 1);
@@ -162,105 +233,205 @@ impl<M: MembershipOracle> CachedOracle<M> {
 impl<M: MembershipOracle> CachedOracle<M> {
     /// The outputs along the (stored) path of `word`.
     fn trace(&self, word: &[SymbolIdx]) -> Vec<M::Output> {
+        let mut out = Vec::with_capacity(word.len());
+        self.trace_into(word, &mut out);
+        out
+    }
+
+    /// Appends the outputs along the (stored) path of `word` to `out`.
+    fn trace_into(&self, word: &[SymbolIdx], out: &mut Vec<M::Output>) {
         let mut node = 0usize;
-        word.iter()
-            .map(|&i| {
-                node = self.children[node * self.k + i.index()] as usize;
-                self.outputs[node].clone().expect("stored paths carry outputs")
-            })
-            .collect()
+        out.extend(word.iter().map(|&i| {
+            node = self.children[node * self.k + i.index()] as usize;
+            self.outputs[node].clone().expect("stored paths carry outputs")
+        }));
     }
 
     /// Answers a batch: calls `take(cache, word index, end node, answer if the system just
     /// gave it)` for every word, in order, while the word's path is in the tree.
+    ///
+    /// Each word is walked once to find where it leaves the tree; missing words then get their
+    /// paths (outputs unknown for now), the system answers all of them in one flat batch, and
+    /// the answers are written along the recorded paths. Scratch space is kept between calls,
+    /// so a batch allocates nothing once the cache has warmed up.
     fn answer_with(
         &mut self,
         words: &[&[SymbolIdx]],
-        mut take: impl FnMut(&Self, usize, usize, Option<Vec<M::Output>>),
+        mut take: impl FnMut(&Self, usize, usize, Option<&[M::Output]>),
     ) -> Result<(), OracleError> {
-        if let Some(w) = words.iter().find(|w| w.iter().any(|i| i.index() >= self.k)) {
-            return Err(OracleError::Other(format!(
-                "query {:?} uses an input index outside the alphabet of {}",
-                w.iter().map(|i| i.0).collect::<Vec<_>>(),
-                self.k
-            )));
+        let k = self.k;
+        let mut scratch = std::mem::take(&mut self.scratch);
+        scratch.clear();
+        // Pass 1: the end node of every known word; for the others, where they leave the tree.
+        let mut missing = 0usize;
+        for w in words {
+            let mut node = 0usize;
+            let mut depth = 0usize;
+            while depth < w.len() {
+                let i = w[depth].index();
+                if i >= k {
+                    self.scratch = scratch;
+                    return Err(OracleError::Other(format!(
+                        "query {:?} uses an input index outside the alphabet of {k}",
+                        w.iter().map(|i| i.0).collect::<Vec<_>>()
+                    )));
+                }
+                let next = self.children[node * k + i];
+                if next == NONE {
+                    break;
+                }
+                node = next as usize;
+                depth += 1;
+            }
+            if depth == w.len() {
+                scratch.ends.push(node);
+            } else {
+                scratch.ends.push(usize::MAX);
+                scratch.leave.push((node, depth));
+                missing += 1;
+            }
         }
-        let known: Vec<usize> = words.iter().map(|w| self.node_of(w).map_or(usize::MAX, |n| n)).collect();
-        let missing = known.iter().filter(|&&n| n == usize::MAX).count();
         self.hits += (words.len() - missing) as u64;
         if missing == 0 {
-            for (j, &node) in known.iter().enumerate() {
+            for (j, &node) in scratch.ends.iter().enumerate() {
                 take(self, j, node, None);
             }
+            self.scratch = scratch;
             return Ok(());
         }
-        // Add the missing words' paths (outputs unknown for now); a word whose last node got
-        // a child in this batch is a prefix of a longer word of the batch and is not sent.
+        // Pass 2: add the missing words' paths, recording each path's nodes. A word whose
+        // last node got a child in this batch is a prefix of a longer word and is not sent.
         let nodes_before = self.outputs.len();
-        let new_symbols: usize = words.iter().zip(&known).filter(|(_, &n)| n == usize::MAX).map(|(w, _)| w.len()).sum();
-        self.children.reserve(new_symbols * self.k);
-        self.outputs.reserve(new_symbols);
-        let mut created = Vec::with_capacity(new_symbols);
-        let mut extended: Vec<bool> = Vec::with_capacity(new_symbols);
-        let mut ends = known.clone();
-        for (j, end) in ends.iter_mut().enumerate() {
-            if *end != usize::MAX {
+        let mut leave = scratch.leave.iter();
+        for (j, w) in words.iter().enumerate() {
+            if scratch.ends[j] != usize::MAX {
                 continue;
             }
-            let mut node = 0usize;
-            for &i in words[j] {
-                let slot = node * self.k + i.index();
+            let &(mut node, from) = leave.next().expect("one entry per missing word");
+            for &i in &w[from..] {
+                let slot = node * k + i.index();
                 let next = self.children[slot];
                 node = if next == NONE {
                     if node >= nodes_before {
-                        extended[node - nodes_before] = true;
+                        scratch.extended[node - nodes_before] = true;
                     }
                     let n = self.outputs.len();
                     self.children[slot] = n as u32;
-                    self.children.extend(std::iter::repeat_n(NONE, self.k));
+                    self.children.extend(std::iter::repeat_n(NONE, k));
                     self.outputs.push(None);
-                    extended.push(false);
-                    created.push(slot);
+                    scratch.extended.push(false);
+                    scratch.created.push(slot);
                     n
                 } else {
                     next as usize
                 };
             }
-            *end = node;
+            scratch.ends[j] = node;
+            scratch.missing.push(j);
         }
-        let mut ask: Vec<&[SymbolIdx]> = Vec::new();
-        let mut sent = vec![false; extended.len()];
-        for (j, &end) in ends.iter().enumerate() {
-            if known[j] == usize::MAX && !extended[end - nodes_before] && !sent[end - nodes_before] {
-                sent[end - nodes_before] = true;
-                ask.push(words[j]);
+        // `sent[new node]`: 1 + the position in the system's batch of the word ending there.
+        scratch.sent.resize(self.outputs.len() - nodes_before, 0);
+        for &j in &scratch.missing {
+            let end = scratch.ends[j] - nodes_before;
+            if !scratch.extended[end] && scratch.sent[end] == 0 {
+                scratch.ask.push(j);
+                scratch.sent[end] = scratch.ask.len() as u32;
             }
         }
-        self.hits += (missing - ask.len()) as u64;
-        let result = self.inner.answer(&ask).and_then(|got| {
-            if got.len() != ask.len() {
-                return Err(OracleError::Other("the system answered a different number of queries".into()));
+        self.hits += (missing - scratch.ask.len()) as u64;
+        let asked: Vec<&[SymbolIdx]> = scratch.ask.iter().map(|&j| words[j]).collect();
+        let expected: usize = asked.iter().map(|w| w.len()).sum();
+        let result = self.inner.answer_flat(&asked, &mut scratch.flat).and_then(|()| {
+            if scratch.flat.len() != expected {
+                return Err(OracleError::Other("the system answered a different number of outputs".into()));
             }
-            for (w, a) in ask.iter().zip(&got) {
-                self.store(w, a)?;
+            let mut at = 0;
+            for w in &asked {
+                self.store(w, &scratch.flat[at..at + w.len()])?;
+                at += w.len();
             }
-            Ok(got)
+            Ok(())
         });
-        let mut got = match result {
-            Ok(got) => got.into_iter(),
-            Err(e) => {
-                self.roll_back(&created, nodes_before);
-                return Err(e);
-            }
-        };
-        for (j, &end) in ends.iter().enumerate() {
-            let fresh = known[j] == usize::MAX && std::mem::take(&mut sent[end - nodes_before]);
-            take(self, j, end, if fresh { got.next() } else { None });
+        if let Err(e) = result {
+            self.roll_back(&scratch.created, nodes_before);
+            self.scratch = scratch;
+            return Err(e);
         }
         if !self.recording {
-            self.roll_back(&created, nodes_before);
+            let tested = &mut self.tested;
+            tested.words.clear();
+            tested.ends.clear();
+            tested.outputs.clear();
+            tested.outputs.extend_from_slice(&scratch.flat);
+            for w in &asked {
+                tested.words.extend_from_slice(w);
+                tested.ends.push(tested.words.len());
+            }
         }
+        // Where each asked word's answer starts in `flat`.
+        let mut offsets = Vec::with_capacity(asked.len());
+        let mut at = 0;
+        for w in &asked {
+            offsets.push(at);
+            at += w.len();
+        }
+        drop(asked);
+        for (j, &end) in scratch.ends.iter().enumerate() {
+            let fresh = match end.checked_sub(nodes_before).map(|e| std::mem::take(&mut scratch.sent[e])) {
+                Some(p) if p > 0 && scratch.ask[p as usize - 1] == j => {
+                    let from = offsets[p as usize - 1];
+                    Some(&scratch.flat[from..from + words[j].len()])
+                }
+                _ => None,
+            };
+            take(self, j, end, fresh);
+        }
+        if !self.recording {
+            self.roll_back(&scratch.created, nodes_before);
+        }
+        self.scratch = scratch;
         Ok(())
+    }
+}
+
+/// Reusable buffers of [`CachedOracle::answer_with`].
+#[derive(Debug)]
+struct Scratch<O> {
+    ends: Vec<usize>,
+    leave: Vec<(usize, usize)>,
+    missing: Vec<usize>,
+    created: Vec<usize>,
+    extended: Vec<bool>,
+    sent: Vec<u32>,
+    ask: Vec<usize>,
+    flat: Vec<O>,
+}
+
+impl<O> Default for Scratch<O> {
+    fn default() -> Self {
+        Self {
+            ends: Vec::new(),
+            leave: Vec::new(),
+            missing: Vec::new(),
+            created: Vec::new(),
+            extended: Vec::new(),
+            sent: Vec::new(),
+            ask: Vec::new(),
+            flat: Vec::new(),
+        }
+    }
+}
+
+impl<O> Scratch<O> {
+    fn clear(&mut self) {
+        self.ends.clear();
+        self.leave.clear();
+        self.missing.clear();
+        self.created.clear();
+        self.extended.clear();
+        self.sent.clear();
+        self.ask.clear();
+        self.flat.clear();
     }
 }
 
@@ -269,8 +440,15 @@ impl<M: MembershipOracle> MembershipOracle for CachedOracle<M> {
 
     fn answer(&mut self, words: &[&[SymbolIdx]]) -> Result<Vec<Vec<M::Output>>, OracleError> {
         let mut out = Vec::with_capacity(words.len());
-        self.answer_with(words, |cache, j, _, fresh| out.push(fresh.unwrap_or_else(|| cache.trace(words[j]))))?;
+        self.answer_with(words, |cache, j, _, fresh| out.push(fresh.map_or_else(|| cache.trace(words[j]), <[_]>::to_vec)))?;
         Ok(out)
+    }
+
+    fn answer_flat(&mut self, words: &[&[SymbolIdx]], out: &mut Vec<M::Output>) -> Result<(), OracleError> {
+        self.answer_with(words, |cache, j, _, fresh| match fresh {
+            Some(a) => out.extend_from_slice(a),
+            None => cache.trace_into(words[j], out),
+        })
     }
 
     fn answer_last(&mut self, words: &[&[SymbolIdx]]) -> Result<Vec<M::Output>, OracleError> {
@@ -278,12 +456,7 @@ impl<M: MembershipOracle> MembershipOracle for CachedOracle<M> {
             return Err(OracleError::Other("answer_last needs non-empty words".into()));
         }
         let mut out = Vec::with_capacity(words.len());
-        self.answer_with(words, |cache, _, node, fresh| {
-            out.push(match fresh {
-                Some(mut a) => a.pop().expect("non-empty"),
-                None => cache.outputs[node].clone().expect("stored"),
-            })
-        })?;
+        self.answer_with(words, |cache, _, node, _| out.push(cache.outputs[node].clone().expect("stored")))?;
         Ok(out)
     }
 
@@ -339,27 +512,7 @@ impl<M: MembershipOracle> MembershipOracle for CachedOracle<M> {
         if word.iter().any(|i| i.index() >= self.k) {
             return Err(OracleError::Other("an adaptive query chose an input outside the alphabet".into()));
         }
-        let nodes_before = self.outputs.len();
-        let mut created = Vec::new();
-        let mut node = 0usize;
-        for &i in &word {
-            let slot = node * self.k + i.index();
-            node = match self.children[slot] {
-                NONE => {
-                    let n = self.outputs.len();
-                    self.children[slot] = n as u32;
-                    self.children.extend(std::iter::repeat_n(NONE, self.k));
-                    self.outputs.push(None);
-                    created.push(slot);
-                    n
-                }
-                next => next as usize,
-            };
-        }
-        let stored = self.store(&word, &answer);
-        if stored.is_err() || !self.recording {
-            self.roll_back(&created, nodes_before);
-        }
+        let stored = self.insert_trace(&word, &answer, self.recording);
         stored.map(|()| (word, answer))
     }
 }

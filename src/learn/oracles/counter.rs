@@ -67,6 +67,12 @@ impl<M: MembershipOracle> MembershipOracle for CountingOracle<M> {
         self.inner.answer(words)
     }
 
+    fn answer_flat(&mut self, words: &[&[SymbolIdx]], out: &mut Vec<M::Output>) -> Result<(), OracleError> {
+        self.counts.queries += words.len() as u64;
+        self.counts.symbols += words.iter().map(|w| w.len() as u64).sum::<u64>();
+        self.inner.answer_flat(words, out)
+    }
+
     fn initial_output(&mut self) -> Result<Option<M::Output>, OracleError> {
         self.counts.queries += 1;
         self.inner.initial_output()
