@@ -5,44 +5,54 @@ Needs AALpy 2.0.0 (this script installs nothing):
 
     pip install aalpy==2.0.0
 
-and a release build of enap (`cargo build --release`). For every deterministic model of the
-suite it runs `enap bench active` (L*, KV, L#; perfect oracle; queries counted after the cache)
-and AALpy's `run_Lstar` (Rivest-Schapire), `run_KV` (Rivest-Schapire) and `run_Lsharp` (default
-rules: separating-sequence extension, ADS separation) with `PerfectKnowledgeEqOracle` and
-AALpy's cache, then prints one row per (model, algorithm) with both tools' membership queries
-and seconds, and their ratios. With --reference it also compares enap's membership queries with
-a CSV of AALpy figures (`mq_learning`, perfect oracle), e.g. ../shared/reference/aalpy_mealy_bench.csv.
+and a release build of enap (`cargo build --release`). Both sides measure the same thing: the
+learning run in-process, with the perfect oracle and the cache on, excluding model loading and
+process start.
+
+- enap: `enap bench active --suite DIR --algorithms lstar,kv,lsharp --oracle perfect --repeat N
+  --csv OUT`; its `total_seconds` is the experiment loop (learner, cache, counters and perfect
+  oracle), the fastest of N runs.
+- AALpy: `time.perf_counter()` around `run_Lstar` (Rivest-Schapire), `run_KV` (Rivest-Schapire)
+  and `run_Lsharp` (default rules) with `PerfectKnowledgeEqOracle` and AALpy's cache, the
+  fastest of up to N runs (fewer when the runs so far took more than --budget seconds).
+
+It prints one row per (model, algorithm) with both tools' membership queries and seconds and
+the speed-up, then the totals per algorithm, the largest models, and the load average before
+and after. With --reference it also compares enap's membership queries with a CSV of AALpy
+figures (`mq_learning`, perfect oracle), e.g. ../shared/reference/aalpy_mealy_bench.csv.
 
 Usage:
     python3 scripts/aalpy_compare.py --suite ../shared/benchmarks/aalpy-dotmodels \\
-        [--enap target/release/enap] [--reference ../shared/reference/aalpy_mealy_bench.csv] \\
-        [--markdown OUT.md]
+        [--enap target/release/enap] [--repeat 5] [--budget 1.0] \\
+        [--reference ../shared/reference/aalpy_mealy_bench.csv] [--markdown OUT.md]
 """
 
 import argparse
 import csv
-import io
 import os
+import statistics
 import subprocess
 import sys
 import tempfile
 import time
 
 ALGORITHMS = ["lstar", "kv", "lsharp"]
+NAMES = {"lstar": "L*", "kv": "KV", "lsharp": "L#"}
 REFERENCE_NAMES = {"lstar": "lstar_rs", "kv": "kv_rs", "lsharp": "lsharp"}
 
 
-def run_enap(enap, suite):
+def run_enap(enap, suite, repeat):
     with tempfile.TemporaryDirectory() as tmp:
         out = os.path.join(tmp, "enap.csv")
         cmd = [enap, "bench", "active", "--suite", suite, "--algorithms", ",".join(ALGORITHMS),
-               "--oracle", "perfect", "--csv", out]
+               "--oracle", "perfect", "--repeat", str(repeat), "--csv", out]
         subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         with open(out, newline="") as f:
             return list(csv.DictReader(f))
 
 
-def run_aalpy(path, kind, algorithm):
+def run_aalpy(path, kind, algorithm, repeat, budget):
+    """The fastest of up to `repeat` learning runs (stopping once `budget` seconds are spent)."""
     from aalpy.learning_algs import run_KV, run_Lsharp, run_Lstar
     from aalpy.oracles import PerfectKnowledgeEqOracle
     from aalpy.SULs import AutomatonSUL
@@ -50,28 +60,39 @@ def run_aalpy(path, kind, algorithm):
 
     model = load_automaton_from_file(path, kind)
     alphabet = model.get_input_alphabet()
-    sul = AutomatonSUL(model)
-    eq = PerfectKnowledgeEqOracle(alphabet, sul, model)
-    start = time.perf_counter()
-    if algorithm == "lstar":
-        learned, info = run_Lstar(alphabet, sul, eq, kind, cex_processing="rs", return_data=True, print_level=0)
-    elif algorithm == "kv":
-        learned, info = run_KV(alphabet, sul, eq, kind, cex_processing="rs", return_data=True, print_level=0)
-    else:
-        learned, info = run_Lsharp(alphabet, sul, eq, kind, return_data=True, print_level=0)
-    seconds = time.perf_counter() - start
-    return {"states": learned.size, "mq": info["queries_learning"], "steps": info["steps_learning"],
-            "seconds": seconds}
+    times, spent = [], 0.0
+    while len(times) < repeat and (not times or spent < budget):
+        sul = AutomatonSUL(model)
+        eq = PerfectKnowledgeEqOracle(alphabet, sul, model)
+        start = time.perf_counter()
+        if algorithm == "lstar":
+            learned, info = run_Lstar(alphabet, sul, eq, kind, cex_processing="rs", return_data=True, print_level=0)
+        elif algorithm == "kv":
+            learned, info = run_KV(alphabet, sul, eq, kind, cex_processing="rs", return_data=True, print_level=0)
+        else:
+            learned, info = run_Lsharp(alphabet, sul, eq, kind, return_data=True, print_level=0)
+        seconds = time.perf_counter() - start
+        times.append(seconds)
+        spent += seconds
+    return {"states": learned.size, "mq": info["queries_learning"], "seconds": min(times), "runs": len(times)}
 
 
 def ratio(a, b):
     return f"{a / b:.2f}" if b else "-"
 
 
+def speedup(aalpy_s, enap_s):
+    return f"{aalpy_s / enap_s:.0f}x" if enap_s > 0 else "-"
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--suite", required=True, help="folder of models (searched recursively)")
     ap.add_argument("--enap", default="target/release/enap", help="the enap binary")
+    ap.add_argument("--repeat", type=int, default=5, help="runs per (model, algorithm); the fastest counts")
+    ap.add_argument("--budget", type=float, default=1.0,
+                    help="stop repeating an AALpy run once its runs took this many seconds")
+    ap.add_argument("--largest", type=int, default=6, help="list this many largest models apart")
     ap.add_argument("--reference", help="CSV of AALpy figures to compare membership queries with")
     ap.add_argument("--markdown", help="also write the tables as Markdown to this file")
     args = ap.parse_args()
@@ -80,36 +101,67 @@ def main():
     except ImportError:
         sys.exit("AALpy is not installed: pip install aalpy==2.0.0")
 
-    enap_rows = run_enap(args.enap, args.suite)
-    lines = []
-    header = ("| model | algorithm | states | enap MQ | AALpy MQ | MQ ratio | enap s | AALpy s | speed-up |\n"
-              "|---|---|---:|---:|---:|---:|---:|---:|---:|")
-    lines.append(header)
-    totals = {a: [0, 0, 0.0, 0.0] for a in ALGORITHMS}
+    load_before = os.getloadavg()
+    enap_rows = run_enap(args.enap, args.suite, args.repeat)
+    measured = []
     for r in enap_rows:
         path = os.path.join(args.suite, r["model"])
-        a = r["algorithm"]
         try:
-            theirs = run_aalpy(path, r["type"], a)
+            theirs = run_aalpy(path, r["type"], r["algorithm"], args.repeat, args.budget)
         except Exception as e:  # AALpy's loader rejects a few files enap reads
-            print(f"AALpy cannot run {r['model']} ({a}): {e}", file=sys.stderr)
+            print(f"AALpy cannot run {r['model']} ({r['algorithm']}): {e}", file=sys.stderr)
             continue
+        measured.append((r, theirs))
+    load_after = os.getloadavg()
+
+    lines = ["| model | algorithm | states | enap MQ | AALpy MQ | MQ ratio | enap s | AALpy s | speed-up |",
+             "|---|---|---:|---:|---:|---:|---:|---:|---:|"]
+    totals = {a: [0, 0, 0.0, 0.0, []] for a in ALGORITHMS}
+    for r, theirs in measured:
+        a = r["algorithm"]
         mine_mq, mine_s = int(r["membership_queries"]), float(r["total_seconds"])
         t = totals[a]
         t[0] += mine_mq
         t[1] += theirs["mq"]
         t[2] += mine_s
         t[3] += theirs["seconds"]
+        if mine_s > 0:
+            t[4].append(theirs["seconds"] / mine_s)
         ok = "" if r["equivalent"] == "true" and int(r["states"]) == theirs["states"] else " (!)"
-        lines.append(f"| {r['model']} | {a} | {r['states']}{ok} | {mine_mq} | {theirs['mq']} | "
-                     f"{ratio(mine_mq, theirs['mq'])} | {mine_s:.4f} | {theirs['seconds']:.4f} | "
-                     f"{ratio(theirs['seconds'], mine_s)}x |")
+        lines.append(f"| {r['model']} | {NAMES[a]} | {r['states']}{ok} | {mine_mq} | {theirs['mq']} | "
+                     f"{ratio(mine_mq, theirs['mq'])} | {mine_s:.6f} | {theirs['seconds']:.6f} | "
+                     f"{speedup(theirs['seconds'], mine_s)} |")
     lines.append("")
-    lines.append("| algorithm | enap MQ | AALpy MQ | MQ ratio | enap s | AALpy s | speed-up |")
+    lines.append(f"Suite totals ({len(measured) // len(ALGORITHMS)} models; fastest of up to {args.repeat} runs each):")
+    lines.append("")
+    lines.append("| learner | enap MQ | AALpy MQ | enap s | AALpy s | speed-up (totals) | median per-model speed-up |")
     lines.append("|---|---:|---:|---:|---:|---:|---:|")
     for a in ALGORITHMS:
-        m, t, ms, ts = totals[a]
-        lines.append(f"| {a} | {m} | {t} | {ratio(m, t)} | {ms:.3f} | {ts:.3f} | {ratio(ts, ms)}x |")
+        m, t, ms, ts, per = totals[a]
+        med = f"{statistics.median(per):.0f}x" if per else "-"
+        lines.append(f"| {NAMES[a]} | {m:,} | {t:,} | {ms:.4f} | {ts:.3f} | {speedup(ts, ms)} | {med} |")
+
+    sizes = sorted({(int(r["states"]), r["model"]) for r, _ in measured}, reverse=True)[: args.largest]
+    lines.append("")
+    lines.append("Largest models:")
+    lines.append("")
+    lines.append("| model | states | " + " | ".join(f"{NAMES[a]} enap s | {NAMES[a]} AALpy s | {NAMES[a]} speed-up"
+                                                  for a in ALGORITHMS) + " |")
+    lines.append("|---|---:|" + "---:|---:|---:|" * len(ALGORITHMS))
+    for states, model in sizes:
+        cells = []
+        for a in ALGORITHMS:
+            hit = [(r, th) for r, th in measured if r["model"] == model and r["algorithm"] == a]
+            if hit:
+                r, th = hit[0]
+                mine = float(r["total_seconds"])
+                cells.append(f"{mine:.4f} | {th['seconds']:.4f} | {speedup(th['seconds'], mine)}")
+            else:
+                cells.append("- | - | -")
+        lines.append(f"| {model} | {states} | " + " | ".join(cells) + " |")
+    lines.append("")
+    lines.append("Load average (1, 5, 15 min) before: " + ", ".join(f"{x:.2f}" for x in load_before)
+                 + "; after: " + ", ".join(f"{x:.2f}" for x in load_after) + ".")
 
     if args.reference:
         lines.append("")
@@ -137,7 +189,7 @@ def compare_reference(enap_rows, reference):
             mine, theirs = int(r["membership_queries"]), ref[(r["model"], REFERENCE_NAMES[a])]
             if mine > theirs:
                 worse.append(f"{r['model']} ({mine} / {theirs})")
-        out.append(f"| {a} | {len(rows)} | {len(rows) - len(worse)} | {'; '.join(worse) or '-'} |")
+        out.append(f"| {NAMES[a]} | {len(rows)} | {len(rows) - len(worse)} | {'; '.join(worse) or '-'} |")
     models = sorted({r["model"] for r in enap_rows if any(k[0] == r["model"] for k in ref)})
     mine_totals = {a: sum(int(r["membership_queries"]) for r in enap_rows if r["algorithm"] == a and r["model"] in models)
                    for a in ALGORITHMS}
@@ -147,9 +199,10 @@ def compare_reference(enap_rows, reference):
     best_ref = min(ref_totals, key=ref_totals.get)
     out.append("")
     out.append(f"Suite totals over {len(models)} models: enap " +
-               ", ".join(f"{a} {v}" for a, v in mine_totals.items()) + "; AALpy reference " +
-               ", ".join(f"{a} {v}" for a, v in ref_totals.items()) + ".")
-    out.append(f"Best learner: enap {best_mine} {mine_totals[best_mine]} vs AALpy {best_ref} {ref_totals[best_ref]}.")
+               ", ".join(f"{NAMES[a]} {v:,}" for a, v in mine_totals.items()) + "; AALpy reference " +
+               ", ".join(f"{a} {v:,}" for a, v in ref_totals.items()) + ".")
+    out.append(f"Best learner: enap {NAMES[best_mine]} {mine_totals[best_mine]:,} vs AALpy {best_ref} "
+               f"{ref_totals[best_ref]:,}.")
     return out
 
 

@@ -6,7 +6,7 @@
 //! is how counterexamples are trimmed.
 
 use crate::automata::{Alphabet, DetMachine, Dfa, MachineKind, Mealy, Moore, StateId, Symbol, SymbolIdx};
-use crate::learn::fxhash::FxHashMap;
+use crate::learn::interner::Interner;
 
 /// A machine type a learner can produce: `Dfa<I>` (outputs `bool`), `Mealy<I, O>`, `Moore<I, O>`.
 pub trait LearnedMachine: DetMachine + Sized {
@@ -36,18 +36,9 @@ pub const NO_TRANSITION: u32 = u32::MAX;
 
 /// Numbers output symbols in order of first appearance: (alphabet, index of each value).
 fn intern<O: Symbol>(values: &[O]) -> (Alphabet<O>, Vec<SymbolIdx>) {
-    let mut seen: FxHashMap<&O, SymbolIdx> = FxHashMap::default();
-    let mut distinct = Vec::new();
-    let idx = values
-        .iter()
-        .map(|o| {
-            *seen.entry(o).or_insert_with(|| {
-                distinct.push(o.clone());
-                SymbolIdx(distinct.len() as u32 - 1)
-            })
-        })
-        .collect();
-    (Alphabet::new(distinct), idx)
+    let mut numbers = Interner::default();
+    let idx = values.iter().map(|o| SymbolIdx(numbers.id(o))).collect();
+    (Alphabet::new(numbers.into_symbols()), idx)
 }
 
 fn targets(successors: &[u32]) -> impl Iterator<Item = Option<StateId>> + '_ {
@@ -81,6 +72,53 @@ impl<I: Symbol, O: Symbol> LearnedMachine for Mealy<I, O> {
         let tr = successors.iter().zip(outs).map(|(&t, o)| (t != NO_TRANSITION).then_some((StateId(t), o))).collect();
         Mealy::from_parts(inputs.clone(), outputs, StateId(0), tr, Vec::new()).expect("learned tables are well formed")
     }
+}
+
+/// `machine` with each output symbol replaced by its index in the machine's output alphabet,
+/// states renumbered so that the initial state is 0, and missing transitions kept missing.
+///
+/// Learning this twin instead of `machine` measures a system that answers with output
+/// numbers (as a real adapter would intern them) rather than freshly cloned symbols; it is
+/// what `enap bench active` and `cargo bench --bench learn` learn.
+///
+/// # Example
+/// ```
+/// use enap::automata::{DetMachine, Mealy, MealyBuilder, SymbolIdx};
+/// use enap::learn::hypothesis::with_output_indices;
+/// let mut b = MealyBuilder::<String, String>::new();
+/// b.add_transition("s0", "a", "x", "s1").unwrap();
+/// b.add_transition("s1", "a", "y", "s0").unwrap();
+/// let m = b.build("s0").unwrap();
+/// let twin: Mealy<String, SymbolIdx> = with_output_indices(&m);
+/// assert_eq!(twin.run(&["a".to_string(), "a".to_string()]).unwrap(), vec![SymbolIdx(0), SymbolIdx(1)]);
+/// ```
+pub fn with_output_indices<M, T>(machine: &M) -> T
+where
+    M: DetMachine,
+    T: LearnedMachine<Input = M::Input, Output = SymbolIdx>,
+{
+    let (n, k) = (machine.num_states(), machine.inputs().len());
+    let init = machine.initial().index();
+    // Swap the initial state with state 0.
+    let renumber = |s: usize| if s == init { 0 } else if s == 0 { init } else { s };
+    let mut successors = vec![NO_TRANSITION; n * k];
+    let mut transition_outputs = vec![SymbolIdx(0); n * k];
+    let mut state_outputs = vec![SymbolIdx(0); n];
+    for s in machine.states() {
+        let r = renumber(s.index());
+        if let Some(o) = machine.state_output(s) {
+            state_outputs[r] = o;
+        }
+        for i in machine.inputs().indices() {
+            if let Some(t) = machine.successor(s, i) {
+                successors[r * k + i.index()] = renumber(t.index()) as u32;
+            }
+            if let Some(o) = machine.step_output(s, i) {
+                transition_outputs[r * k + i.index()] = o;
+            }
+        }
+    }
+    T::assemble(machine.inputs(), &successors, &state_outputs, &transition_outputs)
 }
 
 /// The first position where `machine`'s outputs on `word` differ from `observed` (the

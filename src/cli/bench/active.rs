@@ -12,8 +12,9 @@ use std::process::ExitCode;
 
 use super::super::CliError;
 use crate::automata::ops::{equivalent, minimize, random_mealy};
-use crate::automata::{DetMachine, Dfa, Mealy, Moore, Symbol, SymbolIdx};
+use crate::automata::{Dfa, Mealy, Moore, Symbol, SymbolIdx};
 use crate::io::{load_model, AnyModel};
+use crate::learn::hypothesis::with_output_indices;
 use crate::learn::{
     ActiveLearner, Algorithm, Counterexample, EquivalenceOracle, Experiment, LearnedMachine, Learner, LearnerConfig,
     LearningStats, MachineOracle, MembershipOracle, OracleError, OracleSpec,
@@ -116,8 +117,8 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         .map(|(name, m)| {
             let t = match m {
                 AnyModel::Dfa(m) => Target::Dfa(m),
-                AnyModel::Mealy(m) => Target::Mealy(index_outputs(&m)),
-                AnyModel::Moore(m) => Target::Moore(index_outputs(&m)),
+                AnyModel::Mealy(m) => Target::Mealy(with_output_indices(&m)),
+                AnyModel::Moore(m) => Target::Moore(with_output_indices(&m)),
                 AnyModel::Pmm(_) => unreachable!("probabilistic models were skipped"),
             };
             (name, t)
@@ -189,37 +190,6 @@ enum Target {
     Dfa(Dfa),
     Mealy(Mealy<String, SymbolIdx>),
     Moore(Moore<String, SymbolIdx>),
-}
-
-/// `machine` with each output symbol replaced by its index in the machine's output alphabet,
-/// states renumbered so that the initial state is 0, and missing transitions kept missing.
-fn index_outputs<M, T>(machine: &M) -> T
-where
-    M: DetMachine,
-    T: LearnedMachine<Input = M::Input, Output = SymbolIdx>,
-{
-    let (n, k) = (machine.num_states(), machine.inputs().len());
-    let init = machine.initial().index();
-    // Swap the initial state with state 0.
-    let renumber = |s: usize| if s == init { 0 } else if s == 0 { init } else { s };
-    let mut successors = vec![crate::learn::hypothesis::NO_TRANSITION; n * k];
-    let mut transition_outputs = vec![SymbolIdx(0); n * k];
-    let mut state_outputs = vec![SymbolIdx(0); n];
-    for s in machine.states() {
-        let r = renumber(s.index());
-        if let Some(o) = machine.state_output(s) {
-            state_outputs[r] = o;
-        }
-        for i in machine.inputs().indices() {
-            if let Some(t) = machine.successor(s, i) {
-                successors[r * k + i.index()] = renumber(t.index()) as u32;
-            }
-            if let Some(o) = machine.step_output(s, i) {
-                transition_outputs[r * k + i.index()] = o;
-            }
-        }
-    }
-    T::assemble(machine.inputs(), &successors, &state_outputs, &transition_outputs)
 }
 
 /// A boxed learner, as a sized [`Learner`].

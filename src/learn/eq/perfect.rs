@@ -1,7 +1,5 @@
 //! The perfect (white-box) equivalence oracle.
 
-use std::collections::VecDeque;
-
 use crate::automata::{DetMachine, StateId, Symbol, SymbolIdx};
 use crate::learn::traits::{Counterexample, EquivalenceOracle, MembershipOracle, OracleError};
 
@@ -17,25 +15,43 @@ use crate::learn::traits::{Counterexample, EquivalenceOracle, MembershipOracle, 
 pub struct PerfectOracle<'m, M: DetMachine, O> {
     target: &'m M,
     outputs: Vec<O>,
+    /// The search's tables, kept between equivalence queries.
+    search: Search,
+}
+
+/// Breadth-first search tables over (hypothesis, target) state pairs. A pair's entry is valid
+/// only when its stamp is the current epoch, so a new search clears nothing.
+#[derive(Debug, Default)]
+struct Search {
+    epoch: u32,
+    stamp: Vec<u32>,
+    /// (previous pair, input) per pair; the start pair has input `u32::MAX`.
+    parent: Vec<(u32, u32)>,
+    queue: Vec<(StateId, StateId)>,
 }
 
 impl<'m, M: DetMachine> PerfectOracle<'m, M, SymbolIdx> {
     /// Compares hypotheses whose outputs are `target`'s output indices.
     pub fn indices(target: &'m M) -> Self {
-        Self { target, outputs: target.outputs().indices().collect() }
+        Self { target, outputs: target.outputs().indices().collect(), search: Search::default() }
     }
 }
 
 impl<'m, M: DetMachine> PerfectOracle<'m, M, M::Output> {
     /// Compares hypotheses whose outputs are `target`'s output symbols.
     pub fn symbols(target: &'m M) -> Self {
-        Self { target, outputs: target.outputs().symbols().to_vec() }
+        Self { target, outputs: target.outputs().symbols().to_vec(), search: Search::default() }
     }
 }
 
 impl<M: DetMachine, O: Symbol> PerfectOracle<'_, M, O> {
     /// A shortest word on which `hypothesis` and the target differ, with the target's outputs.
     pub fn shortest_counterexample<H: DetMachine<Output = O>>(&self, hypothesis: &H) -> Option<Counterexample<O>> {
+        self.search(hypothesis, &mut Search::default())
+    }
+
+    /// [`PerfectOracle::shortest_counterexample`] with the tables `search`.
+    fn search<H: DetMachine<Output = O>>(&self, hypothesis: &H, search: &mut Search) -> Option<Counterexample<O>> {
         let target = self.target;
         // Hypothesis output index -> target output index (None: the target never emits it).
         let to_target: Vec<Option<SymbolIdx>> = hypothesis
@@ -50,33 +66,47 @@ impl<M: DetMachine, O: Symbol> PerfectOracle<'_, M, O> {
         }
         let nt = target.num_states();
         let idx = |h: StateId, t: StateId| h.index() * nt + t.index();
-        // parent[pair] = (previous pair, input); the start pair points to itself.
-        let mut parent: Vec<(u32, u32)> = vec![(u32::MAX, u32::MAX); hypothesis.num_states() * nt];
+        let pairs = hypothesis.num_states() * nt;
+        if search.stamp.len() < pairs {
+            search.stamp.resize(pairs, 0);
+            search.parent.resize(pairs, (u32::MAX, u32::MAX));
+        }
+        search.epoch = search.epoch.wrapping_add(1);
+        if search.epoch == 0 {
+            search.stamp.fill(0);
+            search.epoch = 1;
+        }
+        let epoch = search.epoch;
         let start = (hypothesis.initial(), target.initial());
-        parent[idx(start.0, start.1)] = (idx(start.0, start.1) as u32, u32::MAX);
-        let mut queue = VecDeque::from([start]);
-        while let Some((h, t)) = queue.pop_front() {
+        let s0 = idx(start.0, start.1);
+        search.stamp[s0] = epoch;
+        search.parent[s0] = (s0 as u32, u32::MAX);
+        search.queue.clear();
+        search.queue.push(start);
+        let mut head = 0;
+        while head < search.queue.len() {
+            let (h, t) = search.queue[head];
+            head += 1;
             for i in target.inputs().indices() {
                 let Some(t2) = target.successor(t, i) else { continue };
-                let differs = match hypothesis.successor(h, i) {
-                    None => true,
-                    Some(_) => h_out(hypothesis.step_output(h, i)) != target.step_output(t, i).map(Some),
-                };
-                if differs {
-                    let mut word = vec![i];
-                    let mut at = idx(h, t);
-                    while parent[at].1 != u32::MAX {
-                        word.push(SymbolIdx(parent[at].1));
-                        at = parent[at].0 as usize;
+                let h2 = match hypothesis.successor(h, i) {
+                    Some(h2) if h_out(hypothesis.step_output(h, i)) == target.step_output(t, i).map(Some) => h2,
+                    _ => {
+                        let mut word = vec![i];
+                        let mut at = idx(h, t);
+                        while search.parent[at].1 != u32::MAX {
+                            word.push(SymbolIdx(search.parent[at].1));
+                            at = search.parent[at].0 as usize;
+                        }
+                        word.reverse();
+                        return Some(Counterexample { output: self.run(&word), input: word });
                     }
-                    word.reverse();
-                    return Some(Counterexample { output: self.run(&word), input: word });
-                }
-                let h2 = hypothesis.successor(h, i).expect("checked above");
+                };
                 let at = idx(h2, t2);
-                if parent[at].0 == u32::MAX {
-                    parent[at] = (idx(h, t) as u32, i.0);
-                    queue.push_back((h2, t2));
+                if search.stamp[at] != epoch {
+                    search.stamp[at] = epoch;
+                    search.parent[at] = (idx(h, t) as u32, i.0);
+                    search.queue.push((h2, t2));
                 }
             }
         }
@@ -103,7 +133,10 @@ impl<M: DetMachine, H: DetMachine> EquivalenceOracle<H> for PerfectOracle<'_, M,
         hypothesis: &H,
         _system: &mut dyn MembershipOracle<Output = H::Output>,
     ) -> Result<Option<Counterexample<H::Output>>, OracleError> {
-        Ok(self.shortest_counterexample(hypothesis))
+        let mut search = std::mem::take(&mut self.search);
+        let cex = self.search(hypothesis, &mut search);
+        self.search = search;
+        Ok(cex)
     }
 }
 

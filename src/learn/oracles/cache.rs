@@ -339,16 +339,27 @@ impl<M: MembershipOracle> CachedOracle<M> {
             }
         }
         self.hits += (missing - scratch.ask.len()) as u64;
-        let asked: Vec<&[SymbolIdx]> = scratch.ask.iter().map(|&j| words[j]).collect();
-        let expected: usize = asked.iter().map(|w| w.len()).sum();
-        let result = self.inner.answer_flat(&asked, &mut scratch.flat).and_then(|()| {
+        // Where each asked word's answer starts in `flat`.
+        let mut at = 0;
+        for &j in &scratch.ask {
+            scratch.offsets.push(at);
+            at += words[j].len();
+        }
+        let expected = at;
+        // One word (the common case for sifting learners) needs no list of slices.
+        let many: Vec<&[SymbolIdx]>;
+        let asked: &[&[SymbolIdx]] = if let [j] = scratch.ask[..] {
+            std::slice::from_ref(&words[j])
+        } else {
+            many = scratch.ask.iter().map(|&j| words[j]).collect();
+            &many
+        };
+        let result = self.inner.answer_flat(asked, &mut scratch.flat).and_then(|()| {
             if scratch.flat.len() != expected {
                 return Err(OracleError::Other("the system answered a different number of outputs".into()));
             }
-            let mut at = 0;
-            for w in &asked {
+            for (w, &at) in asked.iter().zip(&scratch.offsets) {
                 self.store(w, &scratch.flat[at..at + w.len()])?;
-                at += w.len();
             }
             Ok(())
         });
@@ -363,19 +374,12 @@ impl<M: MembershipOracle> CachedOracle<M> {
             tested.ends.clear();
             tested.outputs.clear();
             tested.outputs.extend_from_slice(&scratch.flat);
-            for w in &asked {
+            for w in asked {
                 tested.words.extend_from_slice(w);
                 tested.ends.push(tested.words.len());
             }
         }
-        // Where each asked word's answer starts in `flat`.
-        let mut offsets = Vec::with_capacity(asked.len());
-        let mut at = 0;
-        for w in &asked {
-            offsets.push(at);
-            at += w.len();
-        }
-        drop(asked);
+        let offsets = &scratch.offsets;
         for (j, &end) in scratch.ends.iter().enumerate() {
             let fresh = match end.checked_sub(nodes_before).map(|e| std::mem::take(&mut scratch.sent[e])) {
                 Some(p) if p > 0 && scratch.ask[p as usize - 1] == j => {
@@ -404,6 +408,7 @@ struct Scratch<O> {
     extended: Vec<bool>,
     sent: Vec<u32>,
     ask: Vec<usize>,
+    offsets: Vec<usize>,
     flat: Vec<O>,
 }
 
@@ -417,6 +422,7 @@ impl<O> Default for Scratch<O> {
             extended: Vec::new(),
             sent: Vec::new(),
             ask: Vec::new(),
+            offsets: Vec::new(),
             flat: Vec::new(),
         }
     }
@@ -431,6 +437,7 @@ impl<O> Scratch<O> {
         self.extended.clear();
         self.sent.clear();
         self.ask.clear();
+        self.offsets.clear();
         self.flat.clear();
     }
 }
