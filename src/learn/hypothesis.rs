@@ -29,6 +29,41 @@ pub trait LearnedMachine: DetMachine + Sized {
         state_outputs: &[Self::Output],
         transition_outputs: &[Self::Output],
     ) -> Self;
+
+    /// [`LearnedMachine::assemble`] with outputs given as numbers into `symbols` (as learners
+    /// that number outputs keep them), so that no output has to be hashed or cloned per
+    /// transition. The result is the same machine `assemble` builds from the symbols.
+    fn assemble_numbered(
+        inputs: &Alphabet<Self::Input>,
+        successors: &[u32],
+        symbols: &[Self::Output],
+        state_outputs: &[u32],
+        transition_outputs: &[u32],
+    ) -> Self {
+        let symbol = |o: &u32| symbols[*o as usize].clone();
+        let states: Vec<Self::Output> = state_outputs.iter().map(symbol).collect();
+        let transitions: Vec<Self::Output> = transition_outputs.iter().map(symbol).collect();
+        Self::assemble(inputs, successors, &states, &transitions)
+    }
+}
+
+/// Renumbers `numbers` (into `symbols`) densely in order of first appearance: the output
+/// alphabet and indices [`LearnedMachine::assemble`] would give.
+fn renumber<O: Symbol>(symbols: &[O], numbers: &[u32]) -> (Alphabet<O>, Vec<SymbolIdx>) {
+    let mut dense = vec![u32::MAX; symbols.len()];
+    let mut used = Vec::new();
+    let idx = numbers
+        .iter()
+        .map(|&o| {
+            let d = &mut dense[o as usize];
+            if *d == u32::MAX {
+                *d = used.len() as u32;
+                used.push(symbols[o as usize].clone());
+            }
+            SymbolIdx(*d)
+        })
+        .collect();
+    (Alphabet::new(used), idx)
 }
 
 /// The successor that marks a missing transition in [`LearnedMachine::assemble`].
@@ -41,6 +76,28 @@ fn intern<O: Symbol>(values: &[O]) -> (Alphabet<O>, Vec<SymbolIdx>) {
     (Alphabet::new(numbers.into_symbols()), idx)
 }
 
+/// The default state names `s0, s1, …` of `n` states (written digit by
+/// digit: hypotheses are built every round, and formatting was a visible share of it).
+fn state_names(n: usize) -> Vec<String> {
+    let mut digits = Vec::with_capacity(10);
+    (0..n)
+        .map(|mut i| {
+            digits.clear();
+            loop {
+                digits.push(b'0' + (i % 10) as u8);
+                i /= 10;
+                if i == 0 {
+                    break;
+                }
+            }
+            let mut name = String::with_capacity(1 + digits.len());
+            name.push('s');
+            name.extend(digits.iter().rev().map(|&d| d as char));
+            name
+        })
+        .collect()
+}
+
 fn targets(successors: &[u32]) -> impl Iterator<Item = Option<StateId>> + '_ {
     successors.iter().map(|&t| (t != NO_TRANSITION).then_some(StateId(t)))
 }
@@ -49,8 +106,14 @@ impl<I: Symbol> LearnedMachine for Dfa<I> {
     const KIND: MachineKind = MachineKind::Dfa;
 
     fn assemble(inputs: &Alphabet<I>, successors: &[u32], state_outputs: &[bool], _: &[bool]) -> Self {
-        Dfa::from_parts(inputs.clone(), StateId(0), state_outputs.to_vec(), targets(successors).collect(), Vec::new())
-            .expect("learned tables are well formed")
+        Dfa::from_parts(
+            inputs.clone(),
+            StateId(0),
+            state_outputs.to_vec(),
+            targets(successors).collect(),
+            state_names(state_outputs.len()),
+        )
+        .expect("learned tables are well formed")
     }
 }
 
@@ -58,8 +121,22 @@ impl<I: Symbol, O: Symbol> LearnedMachine for Moore<I, O> {
     const KIND: MachineKind = MachineKind::Moore;
 
     fn assemble(inputs: &Alphabet<I>, successors: &[u32], state_outputs: &[O], _: &[O]) -> Self {
+        let n = state_outputs.len();
         let (outputs, outs) = intern(state_outputs);
-        Moore::from_parts(inputs.clone(), outputs, StateId(0), outs, targets(successors).collect(), Vec::new())
+        Moore::from_parts(inputs.clone(), outputs, StateId(0), outs, targets(successors).collect(), state_names(n))
+            .expect("learned tables are well formed")
+    }
+
+    fn assemble_numbered(
+        inputs: &Alphabet<I>,
+        successors: &[u32],
+        symbols: &[O],
+        state_outputs: &[u32],
+        _: &[u32],
+    ) -> Self {
+        let n = state_outputs.len();
+        let (outputs, outs) = renumber(symbols, state_outputs);
+        Moore::from_parts(inputs.clone(), outputs, StateId(0), outs, targets(successors).collect(), state_names(n))
             .expect("learned tables are well formed")
     }
 }
@@ -68,9 +145,25 @@ impl<I: Symbol, O: Symbol> LearnedMachine for Mealy<I, O> {
     const KIND: MachineKind = MachineKind::Mealy;
 
     fn assemble(inputs: &Alphabet<I>, successors: &[u32], _: &[O], transition_outputs: &[O]) -> Self {
+        let n = successors.len().checked_div(inputs.len()).unwrap_or(1);
         let (outputs, outs) = intern(transition_outputs);
         let tr = successors.iter().zip(outs).map(|(&t, o)| (t != NO_TRANSITION).then_some((StateId(t), o))).collect();
-        Mealy::from_parts(inputs.clone(), outputs, StateId(0), tr, Vec::new()).expect("learned tables are well formed")
+        Mealy::from_parts(inputs.clone(), outputs, StateId(0), tr, state_names(n))
+            .expect("learned tables are well formed")
+    }
+
+    fn assemble_numbered(
+        inputs: &Alphabet<I>,
+        successors: &[u32],
+        symbols: &[O],
+        _: &[u32],
+        transition_outputs: &[u32],
+    ) -> Self {
+        let n = successors.len().checked_div(inputs.len()).unwrap_or(1);
+        let (outputs, outs) = renumber(symbols, transition_outputs);
+        let tr = successors.iter().zip(outs).map(|(&t, o)| (t != NO_TRANSITION).then_some((StateId(t), o))).collect();
+        Mealy::from_parts(inputs.clone(), outputs, StateId(0), tr, state_names(n))
+            .expect("learned tables are well formed")
     }
 }
 
@@ -100,7 +193,15 @@ where
     let (n, k) = (machine.num_states(), machine.inputs().len());
     let init = machine.initial().index();
     // Swap the initial state with state 0.
-    let renumber = |s: usize| if s == init { 0 } else if s == 0 { init } else { s };
+    let renumber = |s: usize| {
+        if s == init {
+            0
+        } else if s == 0 {
+            init
+        } else {
+            s
+        }
+    };
     let mut successors = vec![NO_TRANSITION; n * k];
     let mut transition_outputs = vec![SymbolIdx(0); n * k];
     let mut state_outputs = vec![SymbolIdx(0); n];
@@ -148,6 +249,12 @@ mod tests {
     use super::*;
 
     #[test]
+    fn state_names_are_the_default_names() {
+        assert_eq!(state_names(12), (0..12).map(|i| format!("s{i}")).collect::<Vec<_>>());
+        assert_eq!(state_names(1001)[1000], "s1000");
+    }
+
+    #[test]
     fn assembled_machines_run_as_tabled() {
         let ab = Alphabet::new(['a', 'b']);
         // Two states; a toggles, b stays.
@@ -162,5 +269,15 @@ mod tests {
         assert_eq!(first_difference(&m, &[SymbolIdx(0), SymbolIdx(0)], &["x", "x"]), Some(1));
         assert_eq!(first_difference(&m, &[SymbolIdx(0)], &["x"]), None);
         assert_eq!(initial_output_of(&mo), Some(&7));
+        // Numbered outputs give the same machines, output alphabets included.
+        let symbols = ["unused", "y", "x"];
+        let m2: Mealy<char, &str> = Mealy::assemble_numbered(&ab, &succ, &symbols, &[], &[2, 1, 1, 2]);
+        assert_eq!(m2.outputs(), m.outputs());
+        assert_eq!(m2.run(&['a', 'a', 'b']).unwrap(), vec!["x", "y", "y"]);
+        let mo2: Moore<char, u8> = Moore::assemble_numbered(&ab, &succ, &[9, 7], &[1, 0], &[]);
+        assert_eq!(mo2.outputs(), mo.outputs());
+        assert_eq!(mo2.run(&['a']).unwrap(), vec![7, 9]);
+        let d2 = Dfa::assemble_numbered(&ab, &succ, &[false, true], &[1, 0], &[]);
+        assert!(d2.accepts(&['a', 'a', 'b']).unwrap());
     }
 }

@@ -54,6 +54,11 @@ impl<O: Symbol> Interner<O> {
         }
     }
 
+    /// The symbols, by number.
+    pub(crate) fn symbols(&self) -> &[O] {
+        &self.symbols
+    }
+
     /// The symbols, in the order of their numbers.
     pub(crate) fn into_symbols(self) -> Vec<O> {
         self.symbols

@@ -98,7 +98,10 @@ fn ask<O: crate::automata::Symbol>(
     buf.answer.clear();
     oracle.answer_flat(&[&buf.word], &mut buf.answer)?;
     check_len(&buf.answer, buf.word.len())?;
-    outputs.ids_into(&buf.answer, &mut buf.ids);
+    // Only the outputs from the last symbol of `prefix` on are needed; the rest is left 0.
+    let from = prefix.len().saturating_sub(1);
+    buf.ids.resize(from, 0);
+    outputs.ids_into(&buf.answer[from..], &mut buf.ids);
     Ok(if suffix.is_empty() { buf.ids.len() - 1 } else { prefix.len() })
 }
 
@@ -141,8 +144,7 @@ impl<H: LearnedMachine> Kv<H> {
                 Node::Inner { discriminator, children } => {
                     s.push_str(&format!("{indent}{key}discriminator {}\n", show(discriminator)));
                     for (k, c) in children.iter().rev() {
-                        let k: Vec<String> =
-                            k.iter().map(|&o| format!("{:?}", self.outputs.symbol(o))).collect();
+                        let k: Vec<String> = k.iter().map(|&o| format!("{:?}", self.outputs.symbol(o))).collect();
                         stack.push((*c, depth + 1, format!("[{}] ", k.join(" "))));
                     }
                 }
@@ -218,8 +220,11 @@ impl<H: LearnedMachine> Kv<H> {
                     continue;
                 }
                 let key = key.to_vec();
-                let output =
-                    if self.node_output[n as usize] == NONE && H::outputs_on_states() { key[0] } else { self.node_output[n as usize] };
+                let output = if self.node_output[n as usize] == NONE && H::outputs_on_states() {
+                    key[0]
+                } else {
+                    self.node_output[n as usize]
+                };
                 let leaf = self.add_node(Node::Leaf { state: self.access.len() as u32 }, output);
                 let Node::Inner { children, .. } = &mut self.nodes[n as usize] else { unreachable!() };
                 children.push((key, leaf));
@@ -261,13 +266,13 @@ impl<H: LearnedMachine> Kv<H> {
     fn build(&mut self) {
         self.sync_outputs();
         let succ: Vec<u32> = self.target.iter().map(|&l| self.state_of_leaf(l)).collect();
-        let symbol = |o: &u32| self.outputs.symbol(*o).clone();
-        let (states, transitions): (Vec<H::Output>, Vec<H::Output>) = if H::outputs_on_states() {
-            (self.leaf.iter().map(|&l| symbol(&self.node_output[l as usize])).collect(), Vec::new())
+        let state_out: Vec<u32> = if H::outputs_on_states() {
+            self.leaf.iter().map(|&l| self.node_output[l as usize]).collect()
         } else {
-            (Vec::new(), self.trans_out.iter().map(symbol).collect())
+            Vec::new()
         };
-        self.hypothesis = Some(H::assemble(&self.inputs, &succ, &states, &transitions));
+        let symbols = self.outputs.symbols();
+        self.hypothesis = Some(H::assemble_numbered(&self.inputs, &succ, symbols, &state_out, &self.trans_out));
     }
 
     /// The hypothesis states along `word` (`word.len() + 1` of them).

@@ -1,6 +1,6 @@
 //! The perfect (white-box) equivalence oracle.
 
-use crate::automata::{DetMachine, StateId, Symbol, SymbolIdx};
+use crate::automata::{DetMachine, Symbol, SymbolIdx};
 use crate::learn::traits::{Counterexample, EquivalenceOracle, MembershipOracle, OracleError};
 
 /// Knows the true model and returns a shortest counterexample (breadth-first search over
@@ -15,6 +15,9 @@ use crate::learn::traits::{Counterexample, EquivalenceOracle, MembershipOracle, 
 pub struct PerfectOracle<'m, M: DetMachine, O> {
     target: &'m M,
     outputs: Vec<O>,
+    /// The target's successor and output tables.
+    target_succ: Vec<u32>,
+    target_out: Vec<u32>,
     /// The search's tables, kept between equivalence queries.
     search: Search,
 }
@@ -27,20 +30,46 @@ struct Search {
     stamp: Vec<u32>,
     /// (previous pair, input) per pair; the start pair has input `u32::MAX`.
     parent: Vec<(u32, u32)>,
-    queue: Vec<(StateId, StateId)>,
+    queue: Vec<(u32, u32)>,
 }
 
 impl<'m, M: DetMachine> PerfectOracle<'m, M, SymbolIdx> {
     /// Compares hypotheses whose outputs are `target`'s output indices.
     pub fn indices(target: &'m M) -> Self {
-        Self { target, outputs: target.outputs().indices().collect(), search: Search::default() }
+        Self::with_outputs(target, target.outputs().indices().collect())
     }
 }
 
 impl<'m, M: DetMachine> PerfectOracle<'m, M, M::Output> {
     /// Compares hypotheses whose outputs are `target`'s output symbols.
     pub fn symbols(target: &'m M) -> Self {
-        Self { target, outputs: target.outputs().symbols().to_vec(), search: Search::default() }
+        Self::with_outputs(target, target.outputs().symbols().to_vec())
+    }
+}
+
+/// Dense successor and output tables (`NONE` where undefined), indexed `state * k + input`.
+fn tables<M: DetMachine>(m: &M, output_of: impl Fn(SymbolIdx) -> u32) -> (Vec<u32>, Vec<u32>) {
+    let k = m.inputs().len();
+    let mut succ = vec![NONE; m.num_states() * k];
+    let mut out = vec![NONE; m.num_states() * k];
+    for s in m.states() {
+        for i in m.inputs().indices() {
+            let at = s.index() * k + i.index();
+            if let Some(t) = m.successor(s, i) {
+                succ[at] = t.0;
+                out[at] = m.step_output(s, i).map_or(NONE, &output_of);
+            }
+        }
+    }
+    (succ, out)
+}
+
+const NONE: u32 = u32::MAX;
+
+impl<'m, M: DetMachine, O: Symbol> PerfectOracle<'m, M, O> {
+    fn with_outputs(target: &'m M, outputs: Vec<O>) -> Self {
+        let (target_succ, target_out) = tables(target, |o| o.0);
+        Self { target, outputs, target_succ, target_out, search: Search::default() }
     }
 }
 
@@ -53,19 +82,20 @@ impl<M: DetMachine, O: Symbol> PerfectOracle<'_, M, O> {
     /// [`PerfectOracle::shortest_counterexample`] with the tables `search`.
     fn search<H: DetMachine<Output = O>>(&self, hypothesis: &H, search: &mut Search) -> Option<Counterexample<O>> {
         let target = self.target;
-        // Hypothesis output index -> target output index (None: the target never emits it).
-        let to_target: Vec<Option<SymbolIdx>> = hypothesis
+        // Hypothesis output index -> target output index (NONE: the target never emits it).
+        let to_target: Vec<u32> = hypothesis
             .outputs()
             .symbols()
             .iter()
-            .map(|o| self.outputs.iter().position(|t| t == o).map(|p| SymbolIdx(p as u32)))
+            .map(|o| self.outputs.iter().position(|t| t == o).map_or(NONE - 1, |p| p as u32))
             .collect();
-        let h_out = |o: Option<SymbolIdx>| o.map(|o| to_target[o.index()]);
-        if h_out(hypothesis.state_output(hypothesis.initial())) != target.state_output(target.initial()).map(Some) {
+        let h_initial = hypothesis.state_output(hypothesis.initial()).map(|o| to_target[o.index()]);
+        if h_initial != target.state_output(target.initial()).map(|o| o.0) {
             return Some(Counterexample { input: Vec::new(), output: Vec::new() });
         }
+        let k = target.inputs().len();
+        let (h_succ, h_out) = tables(hypothesis, |o| to_target[o.index()]);
         let nt = target.num_states();
-        let idx = |h: StateId, t: StateId| h.index() * nt + t.index();
         let pairs = hypothesis.num_states() * nt;
         if search.stamp.len() < pairs {
             search.stamp.resize(pairs, 0);
@@ -77,8 +107,8 @@ impl<M: DetMachine, O: Symbol> PerfectOracle<'_, M, O> {
             search.epoch = 1;
         }
         let epoch = search.epoch;
-        let start = (hypothesis.initial(), target.initial());
-        let s0 = idx(start.0, start.1);
+        let start = (hypothesis.initial().0, target.initial().0);
+        let s0 = start.0 as usize * nt + start.1 as usize;
         search.stamp[s0] = epoch;
         search.parent[s0] = (s0 as u32, u32::MAX);
         search.queue.clear();
@@ -87,25 +117,28 @@ impl<M: DetMachine, O: Symbol> PerfectOracle<'_, M, O> {
         while head < search.queue.len() {
             let (h, t) = search.queue[head];
             head += 1;
-            for i in target.inputs().indices() {
-                let Some(t2) = target.successor(t, i) else { continue };
-                let h2 = match hypothesis.successor(h, i) {
-                    Some(h2) if h_out(hypothesis.step_output(h, i)) == target.step_output(t, i).map(Some) => h2,
-                    _ => {
-                        let mut word = vec![i];
-                        let mut at = idx(h, t);
-                        while search.parent[at].1 != u32::MAX {
-                            word.push(SymbolIdx(search.parent[at].1));
-                            at = search.parent[at].0 as usize;
-                        }
-                        word.reverse();
-                        return Some(Counterexample { output: self.run(&word), input: word });
+            let here = h as usize * nt + t as usize;
+            for i in 0..k {
+                let (te, he) = (t as usize * k + i, h as usize * k + i);
+                let t2 = self.target_succ[te];
+                if t2 == NONE {
+                    continue;
+                }
+                let h2 = h_succ[he];
+                if h2 == NONE || h_out[he] != self.target_out[te] {
+                    let mut word = vec![SymbolIdx(i as u32)];
+                    let mut at = here;
+                    while search.parent[at].1 != u32::MAX {
+                        word.push(SymbolIdx(search.parent[at].1));
+                        at = search.parent[at].0 as usize;
                     }
-                };
-                let at = idx(h2, t2);
+                    word.reverse();
+                    return Some(Counterexample { output: self.run(&word), input: word });
+                }
+                let at = h2 as usize * nt + t2 as usize;
                 if search.stamp[at] != epoch {
                     search.stamp[at] = epoch;
-                    search.parent[at] = (idx(h, t) as u32, i.0);
+                    search.parent[at] = (here as u32, i as u32);
                     search.queue.push((h2, t2));
                 }
             }

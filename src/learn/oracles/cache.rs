@@ -447,7 +447,9 @@ impl<M: MembershipOracle> MembershipOracle for CachedOracle<M> {
 
     fn answer(&mut self, words: &[&[SymbolIdx]]) -> Result<Vec<Vec<M::Output>>, OracleError> {
         let mut out = Vec::with_capacity(words.len());
-        self.answer_with(words, |cache, j, _, fresh| out.push(fresh.map_or_else(|| cache.trace(words[j]), <[_]>::to_vec)))?;
+        self.answer_with(words, |cache, j, _, fresh| {
+            out.push(fresh.map_or_else(|| cache.trace(words[j]), <[_]>::to_vec))
+        })?;
         Ok(out)
     }
 
