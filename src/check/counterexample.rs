@@ -74,29 +74,76 @@ pub fn to_json(system: &TransitionSystem, pmm: Option<&Pmm>, run: &Run) -> Value
 /// ```
 /// (`↻` marks the cycle; a finite run ends with its last state.)
 pub fn to_table(system: &TransitionSystem, pmm: Option<&Pmm>, run: &Run) -> String {
-    let mut rows: Vec<[String; 6]> =
-        vec![[String::new(), "step".into(), "state".into(), "input".into(), "output".into(), "next".into()]];
+    let mut out = table(system, pmm, run, None);
+    if run.is_lasso() {
+        let _ = writeln!(out, "(the ↻ steps repeat forever from state {})", system.state_name(run.end));
+    } else {
+        let _ = writeln!(out, "(the run ends in state {})", system.state_name(run.end));
+    }
+    out
+}
+
+/// A finite run as a step table with two more columns: each step's probability `p` and the
+/// `cumulative` probability of the run up to it (`probs[i]` for step `i`), e.g. for a witness
+/// path of a probabilistic query. No closing line: the caller says how the run ends.
+/// ```text
+///   step  state  input  output  next  p       cumulative
+///   0     q3     c9     -       q5    0.5000  0.5000      from ep1 step 3
+/// ```
+pub fn to_table_with_probabilities(
+    system: &TransitionSystem,
+    pmm: Option<&Pmm>,
+    run: &Run,
+    probs: &[(f64, f64)],
+) -> String {
+    table(system, pmm, run, Some(probs))
+}
+
+/// A probability for a table: four decimals, or scientific notation when that would show 0.
+pub fn format_probability(p: f64) -> String {
+    if p == 0.0 || p >= 1e-3 {
+        format!("{p:.4}")
+    } else {
+        format!("{p:.3e}")
+    }
+}
+
+fn table(system: &TransitionSystem, pmm: Option<&Pmm>, run: &Run, probs: Option<&[(f64, f64)]>) -> String {
+    let mut header: Vec<String> =
+        ["", "step", "state", "input", "output", "next"].iter().map(|s| s.to_string()).collect();
+    if probs.is_some() {
+        header.extend(["p".to_string(), "cumulative".to_string()]);
+    }
+    let mut rows: Vec<Vec<String>> = vec![header];
     let mut evid: Vec<String> = vec![String::new()];
     for (i, s) in run.prefix.iter().chain(&run.cycle).enumerate() {
         let st = system.step(s.step);
         let out = system.output_name(st.output).or_else(|| system.state_output(st.to)).unwrap_or("-");
         let mark = if i >= run.prefix.len() { "↻" } else { " " };
-        rows.push([
+        let mut row = vec![
             mark.into(),
             i.to_string(),
             system.state_name(s.from).into(),
             system.input_name(st.input).into(),
             out.into(),
             system.state_name(st.to).into(),
-        ]);
+        ];
+        if let Some(probs) = probs {
+            let (p, cumulative) = probs.get(i).copied().unwrap_or((st.prob, f64::NAN));
+            row.extend([format_probability(p), format_probability(cumulative)]);
+        }
+        rows.push(row);
         let ev = evidence(system, pmm, s);
         let mut e = String::new();
         if pmm.is_some() {
-            let _ = write!(e, "p={:.4}", st.prob);
+            if probs.is_none() {
+                let _ = write!(e, "p={:.4}", st.prob);
+            }
             if !ev.is_empty() {
                 let shown: Vec<String> =
                     ev.iter().take(EVIDENCE_SHOWN).map(|p| format!("ep{} step {}", p.episode, p.step)).collect();
-                let _ = write!(e, "  from {}", shown.join(", "));
+                let sep = if e.is_empty() { "" } else { "  " };
+                let _ = write!(e, "{sep}from {}", shown.join(", "));
                 if ev.len() > EVIDENCE_SHOWN {
                     let _ = write!(e, " (+{} more)", ev.len() - EVIDENCE_SHOWN);
                 }
@@ -104,7 +151,9 @@ pub fn to_table(system: &TransitionSystem, pmm: Option<&Pmm>, run: &Run) -> Stri
         }
         evid.push(e);
     }
-    let widths: Vec<usize> = (0..6).map(|c| rows.iter().map(|r| r[c].chars().count()).max().unwrap_or(0)).collect();
+    let columns = rows[0].len();
+    let widths: Vec<usize> =
+        (0..columns).map(|c| rows.iter().map(|r| r[c].chars().count()).max().unwrap_or(0)).collect();
     let mut out = String::new();
     for (r, e) in rows.iter().zip(&evid) {
         let mut line = String::new();
@@ -115,11 +164,6 @@ pub fn to_table(system: &TransitionSystem, pmm: Option<&Pmm>, run: &Run) -> Stri
         line.push_str(e);
         out.push_str(line.trim_end());
         out.push('\n');
-    }
-    if run.is_lasso() {
-        let _ = writeln!(out, "(the ↻ steps repeat forever from state {})", system.state_name(run.end));
-    } else {
-        let _ = writeln!(out, "(the run ends in state {})", system.state_name(run.end));
     }
     out
 }

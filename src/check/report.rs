@@ -10,11 +10,14 @@ use super::counterexample;
 use super::ltl::check_ltl;
 use super::ltlf::traces::{monitor, MonitorError, Trace};
 use super::ltlf::{check_ltlf, RunEnd};
-use super::prob::{evaluate, parse_query, pmm_from_det, ProbError, ProbOptions, QueryError};
+use super::prob::{
+    evaluate, parse_query, pmm_from_det, validate, Opt, PathEnd, ProbError, ProbOptions, QueryError, SchedulerKind,
+    Witness,
+};
 use super::spec::{Property, PropertyBody, PropertyKind, SpecError};
 use super::system::{Labeller, TransitionSystem};
-use super::Run;
-use crate::automata::Pmm;
+use super::{Run, RunStep};
+use crate::automata::{Pmm, StateId};
 use crate::io::{AnyModel, IoError};
 
 /// A property's verdict: the probabilistic engine's verdict serves temporal properties too
@@ -47,21 +50,29 @@ pub struct PropertyReport {
     pub value: Option<[f64; 2]>,
     /// The counterexample as JSON (`null` when none).
     pub counterexample: Option<Value>,
+    /// For probabilistic queries: the scheduler and most probable path as JSON, when computed
+    /// (violated thresholds, or `--witness`).
+    pub witness: Option<Value>,
     /// Human-readable details (counterexample table, probability, traces).
     pub details: String,
 }
 
 impl PropertyReport {
-    /// The `check --json` object: `property`, `name`, `kind`, `result`, `value`, `counterexample`.
+    /// The `check --json` object: `property`, `name`, `kind`, `result`, `value`, `counterexample`,
+    /// and `witness` when there is one.
     pub fn to_json(&self) -> Value {
-        json!({
+        let mut v = json!({
             "property": self.property,
             "name": self.name,
             "kind": self.kind.keyword(),
             "result": self.result.name(),
             "value": self.value,
             "counterexample": self.counterexample,
-        })
+        });
+        if let Some(w) = &self.witness {
+            v["witness"] = w.clone();
+        }
+        v
     }
 }
 
@@ -122,10 +133,13 @@ impl<'a> Checker<'a> {
     }
 
     /// Parses and resolves a property without checking it, so that input errors are reported
-    /// before any verdict (probabilistic queries are only parsed here).
+    /// before any verdict: formulas are parsed and their propositions, inputs and outputs
+    /// resolved against the model; probabilistic queries also against the input distribution
+    /// and the options (`P=?` needs one on a model with choices).
     pub fn validate(&self, property: &Property, options: &CheckOptions) -> Result<(), CheckError> {
         if let PropertyBody::Prob(q) = &property.body {
-            parse_query(q).map_err(|e| CheckError::Spec(property.origin.place(query_error(q, &e))))?;
+            let query = parse_query(q).map_err(|e| CheckError::Spec(property.origin.place(query_error(q, &e))))?;
+            validate(&self.prob_model(), &query, &options.prob).map_err(|e| prob_error(property, e))?;
         }
         if let PropertyBody::Temporal(f) = &property.body {
             if property.kind == PropertyKind::Ltlf && options.traces.is_some() {
@@ -164,6 +178,7 @@ impl<'a> Checker<'a> {
             result: Verdict::Holds,
             value: None,
             counterexample: None,
+            witness: None,
             details: String::new(),
         };
         let run = match (property.kind, &options.traces) {
@@ -239,6 +254,7 @@ impl Checker<'_> {
             result: Verdict::Unknown,
             value: None,
             counterexample: None,
+            witness: None,
             details: format!("no counterexample within {bound} steps (bounded model checking with Z3)"),
         };
         if let Some(run) = &out.counterexample {
@@ -269,32 +285,19 @@ impl Checker<'_> {
             return Err(CheckError::Other("not a probabilistic query".into()));
         };
         let query = parse_query(text).map_err(|e| CheckError::Spec(property.origin.place(query_error(text, &e))))?;
-        let converted;
-        let pmm = match self.model {
-            AnyModel::Pmm(p) => p,
-            AnyModel::Dfa(m) => {
-                converted = pmm_from_det(m);
-                &converted
-            }
-            AnyModel::Mealy(m) => {
-                converted = pmm_from_det(m);
-                &converted
-            }
-            AnyModel::Moore(m) => {
-                converted = pmm_from_det(m);
-                &converted
-            }
-        };
-        let r = evaluate(pmm, &query, &options.prob).map_err(|e| match e {
-            ProbError::Query(q) => CheckError::Spec(property.origin.place(query_error(&q.text, &q))),
-            ProbError::InputDist(io) => CheckError::Io(io),
-            other => CheckError::Other(format!("{}: {other}", property.origin.source)),
-        })?;
+        let pmm = self.prob_model();
+        let r = evaluate(&pmm, &query, &options.prob).map_err(|e| prob_error(property, e))?;
         let result = r.verdict;
         let mut details = format!("{} ({}, {})", r, r.semantics, r.method);
         if !r.converged {
             details.push_str("\n(iteration budget exhausted: the interval is sound but wider than requested)");
         }
+        let witness = r.witness.as_ref().map(|w| {
+            let (json, text) = self.witness_details(&pmm, w, r.confidence.is_some());
+            details.push('\n');
+            details.push_str(&text);
+            json
+        });
         Ok(PropertyReport {
             name: property.name.clone(),
             kind: property.kind,
@@ -302,8 +305,199 @@ impl Checker<'_> {
             result,
             value: Some([r.lower, r.upper]),
             counterexample: None,
+            witness,
             details,
         })
+    }
+
+    /// The model as a PMM for the probabilistic engine (deterministic machines as Dirac PMMs).
+    fn prob_model(&self) -> std::borrow::Cow<'_, Pmm> {
+        use std::borrow::Cow;
+        match self.model {
+            AnyModel::Pmm(p) => Cow::Borrowed(p),
+            AnyModel::Dfa(m) => Cow::Owned(pmm_from_det(m)),
+            AnyModel::Mealy(m) => Cow::Owned(pmm_from_det(m)),
+            AnyModel::Moore(m) => Cow::Owned(pmm_from_det(m)),
+        }
+    }
+
+    /// A witness as JSON and as text: the scheduler's value check, its choices, and the most
+    /// probable path as a step table (with the demonstrations behind each edge of a learned PMM).
+    fn witness_details(&self, pmm: &Pmm, w: &Witness, robust: bool) -> (Value, String) {
+        let sys = &self.system;
+        let name = |s: StateId| sys.state_name(s.0).to_string();
+        let mut text = String::new();
+        let mut json = serde_json::Map::new();
+        let goal = &w.formula;
+        let single_choice = pmm.state_ids().all(|s| pmm.enabled(s).nth(1).is_none());
+        let quantity = match (w.kind, w.optimizes) {
+            (SchedulerKind::InputDistribution, _) => format!("P({goal})"),
+            _ if single_choice => format!("P({goal})"),
+            (_, Opt::Max) => format!("Pmax({goal})"),
+            (_, Opt::Min) => format!("Pmin({goal})"),
+        };
+        json.insert("scheduler_kind".into(), json!(w.kind.name()));
+        json.insert(
+            "optimizes".into(),
+            json!(match w.optimizes {
+                Opt::Max => "max",
+                Opt::Min => "min",
+            }),
+        );
+        let mut scheduler = serde_json::Map::new();
+        for &(s, i) in &w.scheduler {
+            scheduler.insert(name(s), json!(pmm.inputs().symbol(i)));
+        }
+        json.insert(
+            "scheduler".into(),
+            if w.kind == SchedulerKind::Memoryless { Value::Object(scheduler) } else { Value::Null },
+        );
+        let which = match w.optimizes {
+            Opt::Max => "maximising",
+            Opt::Min => "minimising",
+        };
+        let robust_note = if robust { " (on the learned probabilities, without confidence intervals)" } else { "" };
+        match w.kind {
+            SchedulerKind::Memoryless => {
+                let choices: Vec<String> = w
+                    .scheduler
+                    .iter()
+                    .filter(|(s, _)| pmm.enabled(*s).nth(1).is_some())
+                    .map(|&(s, i)| format!("{} → {}", name(s), pmm.inputs().symbol(i)))
+                    .collect();
+                const SHOWN: usize = 12;
+                if choices.is_empty() {
+                    text.push_str(&format!("witness: no state on the way has a choice of input{robust_note}\n"));
+                } else {
+                    let more = if choices.len() > SHOWN {
+                        format!(" (+{} more)", choices.len() - SHOWN)
+                    } else {
+                        String::new()
+                    };
+                    let shown: Vec<&str> = choices.iter().take(SHOWN).map(String::as_str).collect();
+                    text.push_str(&format!(
+                        "witness: memoryless scheduler {which} {quantity}{robust_note}: {}{more}\n",
+                        shown.join(", ")
+                    ));
+                }
+            }
+            SchedulerKind::StepDependent => {
+                text.push_str(&format!(
+                    "witness: step-dependent scheduler {which} {quantity}{robust_note} (bounded query: its choices \
+                     are the inputs along the path)\n"
+                ));
+            }
+            SchedulerKind::InputDistribution => {
+                text.push_str("witness: inputs drawn from the input distribution (Markov chain)\n");
+            }
+        }
+        match &w.value_check {
+            Some(c) => {
+                let show = |b: [f64; 2], exact: Option<&String>| match exact {
+                    Some(e) => format!("= {e}"),
+                    None if b[0] == b[1] => format!("= {}", b[0]),
+                    None => format!("∈ [{:.9}, {:.9}]", b[0], b[1]),
+                };
+                let verdict = if c.agrees {
+                    if c.scheduler_exact.is_some() {
+                        "matches the optimum exactly".to_string()
+                    } else {
+                        format!("matches the optimum {} within {:e}", show(c.optimum, None), c.tolerance)
+                    }
+                } else {
+                    format!("DOES NOT match the optimum {} within {:e}", show(c.optimum, None), c.tolerance)
+                };
+                text.push_str(&format!(
+                    "value check: on the chain it induces, P({goal}) {} ({}), which {verdict}\n",
+                    show(c.scheduler, c.scheduler_exact.as_ref()),
+                    c.method
+                ));
+                json.insert(
+                    "value_check".into(),
+                    json!({
+                        "scheduler": c.scheduler,
+                        "scheduler_exact": c.scheduler_exact,
+                        "optimum": c.optimum,
+                        "method": c.method,
+                        "tolerance": c.tolerance,
+                        "agrees": c.agrees,
+                    }),
+                );
+            }
+            None => {
+                json.insert("value_check".into(), Value::Null);
+            }
+        }
+        json.insert("path_kind".into(), json!(w.path_kind.name()));
+        let formula = &w.formula;
+        let path_json = match &w.path {
+            None => {
+                text.push_str(&format!("({})\n", w.end_note(&name)));
+                Value::Null
+            }
+            Some(path) => {
+                let steps: Vec<RunStep> = path
+                    .steps
+                    .iter()
+                    .map(|st| {
+                        let step = sys
+                            .step_range(st.from.0)
+                            .find(|&id| {
+                                let x = sys.step(id);
+                                x.input == st.input.0 && x.branch as usize == st.branch
+                            })
+                            .expect("every PMM branch is a step of the support graph");
+                        RunStep { from: st.from.0, step }
+                    })
+                    .collect();
+                let run = Run::finite(sys, steps);
+                let probs: Vec<(f64, f64)> = path.steps.iter().map(|s| (s.prob, s.cumulative)).collect();
+                let holds = match w.path_kind {
+                    crate::check::prob::PathKind::Satisfies => "holds",
+                    crate::check::prob::PathKind::Violates => "fails",
+                };
+                text.push_str(&format!(
+                    "most probable path on which {formula} {holds} (probability {}):\n",
+                    counterexample::format_probability(path.probability)
+                ));
+                if !path.steps.is_empty() {
+                    text.push_str(&counterexample::to_table_with_probabilities(sys, self.pmm(), &run, &probs));
+                }
+                text.push_str(&format!("({})\n", w.end_note(&name)));
+                let mut v = counterexample::to_json(sys, self.pmm(), &run);
+                if let Some(arr) = v["steps"].as_array_mut() {
+                    for (o, s) in arr.iter_mut().zip(&path.steps) {
+                        o["prob"] = json!(s.prob);
+                        o["cumulative"] = json!(s.cumulative);
+                    }
+                }
+                v["probability"] = json!(path.probability);
+                v["ends"] = json!(match path.end {
+                    PathEnd::GoalState(_) => "goal-state",
+                    PathEnd::GoalStep => "goal-step",
+                    PathEnd::NoReturn(_) => "no-return",
+                    PathEnd::HoldFailsStep => "hold-fails",
+                    PathEnd::BoundPassed => "bound",
+                });
+                v["explanation"] = json!(w.end_note(&name));
+                v
+            }
+        };
+        json.insert("path".into(), path_json);
+        if let Some(note) = &w.note {
+            text.push_str(&format!("({note})\n"));
+        }
+        json.insert("note".into(), json!(w.note));
+        (Value::Object(json), text.trim_end().to_string())
+    }
+}
+
+/// A probabilistic engine error as a [`CheckError`] placed at the property's origin.
+fn prob_error(property: &Property, e: ProbError) -> CheckError {
+    match e {
+        ProbError::Query(q) => CheckError::Spec(property.origin.place(query_error(&q.text, &q))),
+        ProbError::InputDist(io) => CheckError::Io(io),
+        other => CheckError::Other(format!("{}: {other}", property.origin.source)),
     }
 }
 

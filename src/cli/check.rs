@@ -67,6 +67,13 @@ pub struct Args {
     /// confidence level (e.g. 0.95), from per-transition intervals around the learned counts.
     #[arg(long, value_name = "LEVEL")]
     pub confidence: Option<f64>,
+    /// Probabilistic queries: explain every answer with a witness, not only violated thresholds —
+    /// the optimal scheduler (the input the adversary picks in each state it visits), its own
+    /// probability solved on the Markov chain it induces (must match the optimum), and the most
+    /// probable path as a step table with each step's probability and the demonstrations behind
+    /// its edge. With --json: a `witness` object with `scheduler` (state → input) and `path`.
+    #[arg(long)]
+    pub witness: bool,
     /// The per-transition interval used with --confidence.
     #[arg(long, value_enum, default_value = "clopper-pearson", requires = "confidence")]
     pub interval: Interval,
@@ -120,6 +127,9 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         prob.input_dist = Some(crate::check::prob::InputDist::load(p).map_err(CliError::bad_input)?);
     }
     prob.exact = args.exact;
+    if args.witness {
+        prob.witness = crate::check::prob::WitnessWhen::Always;
+    }
     if let Some(level) = args.confidence {
         if !(level > 0.0 && level < 1.0) {
             return Err(CliError::bad_input(format!(

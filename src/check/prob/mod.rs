@@ -36,6 +36,7 @@ pub mod interval;
 pub mod query;
 pub mod random;
 pub mod sparse;
+pub mod witness;
 
 use std::fmt;
 
@@ -50,6 +51,7 @@ pub use dist::InputDist;
 pub use interval::{Opt, ReachBounds, ReachValues};
 pub use query::{parse_query, PathFormula, ProbQuery, QueryError, StateFormula};
 pub use sparse::{SparseMdp, SparseMdpBuilder};
+pub use witness::{PathEnd, PathKind, SchedulerKind, ValueCheck, Witness, WitnessPath, WitnessStep, WitnessWhen};
 
 /// How to evaluate a probabilistic query.
 #[derive(Clone, Debug)]
@@ -68,6 +70,9 @@ pub struct ProbOptions {
     pub max_sweeps: u64,
     /// Check the interval MDP of confidence intervals around the learned probabilities.
     pub confidence: Option<Confidence>,
+    /// When to attach a [`Witness`] (scheduler and most probable path) to the result: by
+    /// default to violated threshold queries only.
+    pub witness: WitnessWhen,
 }
 
 impl Default for ProbOptions {
@@ -79,6 +84,7 @@ impl Default for ProbOptions {
             exact_max_states: 200,
             max_sweeps: 20_000_000_000,
             confidence: None,
+            witness: WitnessWhen::Violated,
         }
     }
 }
@@ -133,6 +139,9 @@ pub struct ProbResult {
     pub sweeps: u64,
     /// Whether iteration reached the requested precision.
     pub converged: bool,
+    /// The optimal scheduler and the most probable path that explain the answer (see
+    /// [`witness`]), when [`ProbOptions::witness`] asked for one.
+    pub witness: Option<Witness>,
 }
 
 impl fmt::Display for ProbResult {
@@ -275,19 +284,33 @@ pub(crate) struct Reduced {
     pub(crate) chain_weights: Option<Vec<Vec<(SymbolIdx, f64)>>>,
 }
 
+/// Where the position (`s`, input `i`, output `o`) of a run leads in the reduced problem of
+/// `hold U goal` on a PMM with `n` states: `HIT` (= `n`) when the goal holds there, `DEAD`
+/// (= `n + 1`) when the hold formula fails first, otherwise on to `to`.
+fn classify(
+    hold: &Compiled,
+    goal: &Compiled,
+    n: u32,
+    s: StateId,
+    i: Option<SymbolIdx>,
+    o: Option<SymbolIdx>,
+    to: u32,
+) -> u32 {
+    if goal.eval(s, i, o) {
+        n
+    } else if !hold.eval(s, i, o) {
+        n + 1
+    } else {
+        to
+    }
+}
+
 /// Builds the MDP (inputs as choices) in which reaching `HIT` means `hold U goal` holds.
 fn reduce(pmm: &Pmm, hold: &Compiled, goal: &Compiled, with_counts: bool) -> SparseMdp {
     let n = pmm.num_states() as u32;
     let (hit, dead) = (n, n + 1);
-    let classify = |s: StateId, i: Option<SymbolIdx>, o: Option<SymbolIdx>, to: u32| {
-        if goal.eval(s, i, o) {
-            hit
-        } else if !hold.eval(s, i, o) {
-            dead
-        } else {
-            to
-        }
-    };
+    let classify =
+        |s: StateId, i: Option<SymbolIdx>, o: Option<SymbolIdx>, to: u32| classify(hold, goal, n, s, i, o, to);
     let mut b = SparseMdpBuilder::new(with_counts);
     for s in pmm.state_ids() {
         let mut any = false;
@@ -403,6 +426,140 @@ pub(crate) fn rational_to_f64(r: &BigRational) -> f64 {
 /// assert_eq!((r.lower, r.upper), (1.0, 1.0));
 /// ```
 pub fn evaluate(pmm: &Pmm, query: &ProbQuery, options: &ProbOptions) -> Result<ProbResult, ProbError> {
+    let p = prepare(pmm, query, options)?;
+    let (text, steps, negate, opt, reach_opt) = (p.text.clone(), p.steps, p.negate, p.opt, p.reach_opt);
+    let mdp = reduce(pmm, &p.hold, &p.goal, options.confidence.is_some());
+    let mut target = vec![false; mdp.num_states()];
+    target[pmm.num_states()] = true;
+    let semantics = if p.chain { "markov-chain" } else { "mdp" };
+    let q_name = match (p.chain || p.single_choice, opt) {
+        (true, _) => "P",
+        (false, Opt::Max) => "Pmax",
+        (false, Opt::Min) => "Pmin",
+    };
+    let quantity = format!("{q_name}({})", query.path);
+    // Position i <= k of the goal means reaching HIT within k + 1 steps.
+    let bounded_steps = steps.map(|k| k + 1);
+    let wants_witness = options.witness != WitnessWhen::Never;
+    // Per-state bounds of the reduced MDP, kept for the witness when they were computed anyway.
+    let mut state_values: Option<ReachValues> = None;
+
+    let reduced = Reduced { mdp, target, chain_weights: p.weights.clone() };
+    let (mut lower, mut upper, mut exact, method, sweeps, converged, conf) = if let Some(c) = &options.confidence {
+        let r = confidence::check(&reduced, pmm, c, reach_opt, bounded_steps, options.precision, options.max_sweeps)?;
+        (r.lower, r.upper, None, "interval-mdp", r.sweeps, r.converged, Some(c.level))
+    } else {
+        let flat;
+        let model = match &reduced.chain_weights {
+            Some(w) => {
+                flat = flatten_chain(&reduced.mdp, w);
+                &flat
+            }
+            None => &reduced.mdp,
+        };
+        if options.exact {
+            let v = match bounded_steps {
+                Some(k) => exact::reach_bounded_exact(model, &reduced.target, reach_opt, k),
+                None => exact::reach_exact(model, &reduced.target, reach_opt),
+            };
+            let f = rational_to_f64(&v);
+            (f, f, Some(v), "exact", 0, true, None)
+        } else if let Some(k) = bounded_steps {
+            let v = interval::reach_bounded(model, &reduced.target, reach_opt, k);
+            (v, v, None, "backward-induction", k * model.num_states() as u64, true, None)
+        } else if wants_witness && !p.chain {
+            let r = interval::reach_interval_values(
+                model,
+                &reduced.target,
+                reach_opt,
+                options.precision,
+                options.max_sweeps,
+            );
+            let b = r.bounds.clone();
+            state_values = Some(r);
+            let method = if b.sweeps == 0 { "graph" } else { "interval-iteration" };
+            (b.lower, b.upper, None, method, b.sweeps, b.converged, None)
+        } else {
+            let r = interval::reach_interval(model, &reduced.target, reach_opt, options.precision, options.max_sweeps);
+            let method = if r.sweeps == 0 { "graph" } else { "interval-iteration" };
+            (r.lower, r.upper, None, method, r.sweeps, r.converged, None)
+        }
+    };
+    // The reachability answer (before negating a `G` query), for the witness's value check.
+    let reach_answer = ([lower, upper], exact.clone());
+    if negate {
+        (lower, upper) = (1.0 - upper, 1.0 - lower);
+        exact = exact.map(|v| BigRational::one() - v);
+    }
+    let verdict = match &query.kind {
+        query::QueryKind::Value => Verdict::Value,
+        query::QueryKind::Threshold { cmp, bound } => match &exact {
+            Some(v) => exact_verdict(*cmp, bound, v),
+            None => threshold_verdict(*cmp, bound, lower, upper),
+        },
+    };
+    let witness = match options.witness {
+        WitnessWhen::Always => true,
+        WitnessWhen::Violated => verdict == Verdict::Violated,
+        WitnessWhen::Never => false,
+    }
+    .then(|| {
+        let problem = witness::Problem {
+            pmm,
+            hold: &p.hold,
+            goal: &p.goal,
+            mdp: &reduced.mdp,
+            target: &reduced.target,
+            weights: reduced.chain_weights.as_deref(),
+            reach_opt,
+            negate,
+            steps: bounded_steps,
+            kind: witness::path_kind(query),
+            formula: query.path.to_string(),
+        };
+        // With confidence intervals the answer is robust; the witness lives on the learned
+        // probabilities, so its optimum is recomputed there.
+        let optimum = if options.confidence.is_some() { None } else { Some(reach_answer) };
+        witness::derive(&problem, options, state_values, optimum)
+    });
+    let exact = exact.map(|v| if v.is_zero() { "0".to_string() } else { v.to_string() });
+    Ok(ProbResult {
+        query: text,
+        quantity,
+        verdict,
+        lower,
+        upper,
+        exact,
+        semantics,
+        method,
+        confidence: conf,
+        sweeps,
+        converged,
+        witness,
+    })
+}
+
+/// A query compiled against a model, with every input error already reported.
+struct Prepared {
+    text: String,
+    hold: Compiled,
+    goal: Compiled,
+    /// `F<=k`: the bound `k`.
+    steps: Option<u64>,
+    /// A `G` query, checked as `1 - P(F !inv)`.
+    negate: bool,
+    /// The adversary of the query as written, and of the reachability problem it reduces to.
+    opt: Opt,
+    reach_opt: Opt,
+    chain: bool,
+    single_choice: bool,
+    weights: Option<Vec<Vec<(SymbolIdx, f64)>>>,
+}
+
+/// Compiles `query` against `pmm` and checks everything that can be checked without
+/// computing: propositions and symbols, `P=?` on a model with choices, the input
+/// distribution, the size limit of exact solving.
+fn prepare(pmm: &Pmm, query: &ProbQuery, options: &ProbOptions) -> Result<Prepared, ProbError> {
     let text = query.to_string();
     let (hold_f, goal_f, steps, negate) = match &query.path {
         PathFormula::Until { hold, goal, steps } => (hold.clone(), goal.clone(), *steps, false),
@@ -441,76 +598,27 @@ pub fn evaluate(pmm: &Pmm, query: &ProbQuery, options: &ProbOptions) -> Result<P
         Some(d) => Some(d.resolve(pmm)?),
         None => None,
     };
-    let mdp = reduce(pmm, &hold, &goal, options.confidence.is_some());
-    let mut target = vec![false; mdp.num_states()];
-    target[pmm.num_states()] = true;
-    let semantics = if chain { "markov-chain" } else { "mdp" };
-    let q_name = match (chain || single_choice, opt) {
-        (true, _) => "P",
-        (false, Opt::Max) => "Pmax",
-        (false, Opt::Min) => "Pmin",
-    };
-    let quantity = format!("{q_name}({})", query.path);
-    // Position i <= k of the goal means reaching HIT within k + 1 steps.
-    let bounded_steps = steps.map(|k| k + 1);
-
-    let reduced = Reduced { mdp, target, chain_weights: weights };
-    let (mut lower, mut upper, mut exact, method, sweeps, converged, conf) = if let Some(c) = &options.confidence {
-        let r = confidence::check(&reduced, pmm, c, reach_opt, bounded_steps, options.precision, options.max_sweeps)?;
-        (r.lower, r.upper, None, "interval-mdp", r.sweeps, r.converged, Some(c.level))
-    } else {
-        let model = match &reduced.chain_weights {
-            Some(w) => flatten_chain(&reduced.mdp, w),
-            None => reduced.mdp,
-        };
-        if options.exact {
-            if model.num_states() > options.exact_max_states {
-                return Err(ProbError::Unsupported(format!(
-                    "exact solving is limited to {} states and this model has {} (raise the limit or drop --exact)",
-                    options.exact_max_states,
-                    model.num_states()
-                )));
-            }
-            let v = match bounded_steps {
-                Some(k) => exact::reach_bounded_exact(&model, &reduced.target, reach_opt, k),
-                None => exact::reach_exact(&model, &reduced.target, reach_opt),
-            };
-            let f = rational_to_f64(&v);
-            (f, f, Some(v), "exact", 0, true, None)
-        } else if let Some(k) = bounded_steps {
-            let v = interval::reach_bounded(&model, &reduced.target, reach_opt, k);
-            (v, v, None, "backward-induction", k * model.num_states() as u64, true, None)
-        } else {
-            let r = interval::reach_interval(&model, &reduced.target, reach_opt, options.precision, options.max_sweeps);
-            let method = if r.sweeps == 0 { "graph" } else { "interval-iteration" };
-            (r.lower, r.upper, None, method, r.sweeps, r.converged, None)
-        }
-    };
-    if negate {
-        (lower, upper) = (1.0 - upper, 1.0 - lower);
-        exact = exact.map(|v| BigRational::one() - v);
+    // The reduced model has the PMM's states plus HIT and DEAD.
+    let model_states = pmm.num_states() + 2;
+    if options.exact && options.confidence.is_none() && model_states > options.exact_max_states {
+        return Err(ProbError::Unsupported(format!(
+            "exact solving is limited to {} states and this model has {} (raise the limit or drop --exact)",
+            options.exact_max_states, model_states
+        )));
     }
-    let verdict = match &query.kind {
-        query::QueryKind::Value => Verdict::Value,
-        query::QueryKind::Threshold { cmp, bound } => match &exact {
-            Some(v) => exact_verdict(*cmp, bound, v),
-            None => threshold_verdict(*cmp, bound, lower, upper),
-        },
-    };
-    let exact = exact.map(|v| if v.is_zero() { "0".to_string() } else { v.to_string() });
-    Ok(ProbResult {
-        query: text,
-        quantity,
-        verdict,
-        lower,
-        upper,
-        exact,
-        semantics,
-        method,
-        confidence: conf,
-        sweeps,
-        converged,
-    })
+    Ok(Prepared { text, hold, goal, steps, negate, opt, reach_opt, chain, single_choice, weights })
+}
+
+/// Checks that `query` can be evaluated on `pmm` with `options` — every proposition and symbol
+/// exists, the query makes sense with these semantics, the input distribution fits — without
+/// computing anything. Callers checking several queries validate them all first, so bad input
+/// is reported before any answer.
+///
+/// # Errors
+/// As [`evaluate`], except [`ProbError::Model`] (missing counts for confidence intervals),
+/// which is only found while checking.
+pub fn validate(pmm: &Pmm, query: &ProbQuery, options: &ProbOptions) -> Result<(), ProbError> {
+    prepare(pmm, query, options).map(|_| ())
 }
 
 /// Parses `query` and evaluates it (convenience for callers holding text).
