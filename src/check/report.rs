@@ -345,7 +345,8 @@ impl Checker<'_> {
             }),
         );
         let mut scheduler = serde_json::Map::new();
-        for &(s, i) in &w.scheduler {
+        // Only the states where the scheduler has a choice (one enabled input decides itself).
+        for &(s, i) in w.scheduler.iter().filter(|(s, _)| pmm.enabled(*s).nth(1).is_some()) {
             scheduler.insert(name(s), json!(pmm.inputs().symbol(i)));
         }
         json.insert(

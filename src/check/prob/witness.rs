@@ -248,12 +248,16 @@ impl Witness {
             (PathEnd::GoalState(s), true) => format!("the path reaches {}, where {} fails", name(s), inv()),
             (PathEnd::GoalStep, false) => format!("{} holds at the last step", self.goal),
             (PathEnd::GoalStep, true) => format!("{} fails at the last step", inv()),
-            (PathEnd::NoReturn(s), false) => {
-                format!("from {} on, {} has probability 0 {under}", name(s), self.goal)
-            }
-            (PathEnd::NoReturn(s), true) => {
-                format!("from {} on, {} holds forever with probability 1 {under}", name(s), inv())
-            }
+            (PathEnd::NoReturn(s), false) => match self.bound {
+                Some(k) => {
+                    format!("from {} on, {} cannot hold within the bound of {k} steps {under}", name(s), self.goal)
+                }
+                None => format!("from {} on, {} has probability 0 {under}", name(s), self.goal),
+            },
+            (PathEnd::NoReturn(s), true) => match self.bound {
+                Some(k) => format!("from {} on, {} holds up to the bound of {k} steps {under}", name(s), inv()),
+                None => format!("from {} on, {} holds forever with probability 1 {under}", name(s), inv()),
+            },
             (PathEnd::HoldFailsStep, _) => format!("{} fails at the last step, before {}", self.hold, self.goal),
             (PathEnd::BoundPassed, false) => {
                 format!("no {} within the bound of {} steps", self.goal, self.bound.unwrap_or(0))
@@ -650,7 +654,7 @@ pub fn max_scheduler(mdp: &SparseMdp, target: &[bool], lower: &[f64], precision:
             // The best-valued eligible choice of each newly attracted predecessor.
             for &c in pred.of(t) {
                 let s = pred.owner[c as usize] as usize;
-                if chosen[s] != UNSET || !tier(s, c as usize).is_some_and(|x| x <= level) {
+                if chosen[s] != UNSET || tier(s, c as usize).is_none_or(|x| x > level) {
                     continue;
                 }
                 let pick = mdp
