@@ -347,7 +347,8 @@ fn help_texts_carry_an_example() {
         assert_eq!(o.status.code(), Some(0));
         let text = stdout(&o);
         assert!(
-            text.contains("Example:\n  enap ".to_string().as_str()) && text.contains(&format!("enap {cmd} ")),
+            (text.contains("Example:\n  enap ") || text.contains("Examples:\n  enap "))
+                && text.contains(&format!("enap {cmd} ")),
             "{cmd}: {text}"
         );
     }

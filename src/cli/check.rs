@@ -36,10 +36,27 @@ pub enum Interval {
 
 /// Arguments of `enap check`.
 #[derive(Debug, clap::Args)]
+#[command(after_help = "\
+Give at least one property; all of them are checked, in the order given (--spec files first).
+Propositions: `in = SYMBOL`, `out = SYMBOL`, `state = NAME` and the model's state propositions
+(`\"goal\"`; `accepting` for a DFA); the book's Specifications chapter has the grammar.
+
+Exit status: 0 every property holds, 1 at least one is violated, 2 bad input (unreadable model,
+syntax error, unknown proposition). A property whose result is `unknown` does not change the exit
+status; a note goes to standard error.
+
+Examples:
+  enap check examples/models/tcp_linux_client.dot --spec specs/tcp_linux_client.spec
+  enap check examples/models/tcp_linux_client.dot --dot cex.dot \\
+             --ltl 'G (in = CONNECT -> F out = \"SYN(FRESH,ZERO,0)\")'   # violated: exit 1
+  enap check examples/models/frozenlake.json --prob 'Pmax=? [ F in = c15 ]' --json
+  enap check examples/models/req_ack_chain.json --spec specs/req_ack_chain.spec --exact")]
 pub struct Args {
-    /// The model (DOT or JSON).
+    /// The model (.dot or .json).
+    #[arg(value_name = "MODEL")]
     pub model: PathBuf,
-    /// A specification file (`ltl: ...`, `ltlf: ...`, `prob: ...` lines; repeatable).
+    /// A specification file: one property a line, `[NAME:] ltl|ltlf|prob: ...`, `#` comments
+    /// (repeatable).
     #[arg(long, value_name = "FILE")]
     pub spec: Vec<PathBuf>,
     /// An LTL formula over infinite runs (repeatable).
@@ -48,16 +65,20 @@ pub struct Args {
     /// An LTLf formula over finite runs (repeatable).
     #[arg(long, value_name = "FORMULA")]
     pub ltlf: Vec<String>,
-    /// A probabilistic query such as 'P<=0.01 [ F "unsafe" ]' (repeatable).
+    /// A probabilistic query such as 'P<=0.01 [ F "unsafe" ]' or 'Pmax=? [ F<=10 "goal" ]'
+    /// (repeatable).
     #[arg(long, value_name = "QUERY")]
     pub prob: Vec<String>,
-    /// The engine for LTL/LTLf properties.
+    /// The engine for LTL/LTLf properties (probabilistic queries always use the probabilistic
+    /// engine).
     #[arg(long, value_enum, default_value = "explicit")]
     pub engine: Engine,
-    /// Unrolling depth of the SMT engine.
+    /// With --engine smt: the unrolling depth (runs of up to K steps are searched).
     #[arg(long, default_value_t = 20, value_name = "K")]
     pub bound: usize,
-    /// Input distribution for probabilistic queries (the PMM becomes a Markov chain).
+    /// Probabilistic queries: a JSON input distribution ({"format": "enap.input-dist", ...}),
+    /// so the PMM becomes a Markov chain (`P=?`). Without it inputs are chosen by an adversary
+    /// (`Pmax`/`Pmin`).
     #[arg(long, value_name = "FILE")]
     pub input_dist: Option<PathBuf>,
     /// Probabilistic queries: solve exactly with rational arithmetic (models up to 200 states).
@@ -76,10 +97,11 @@ pub struct Args {
     /// LTLf: only finite runs that end in a state with this proposition.
     #[arg(long, value_name = "PROP", conflicts_with = "maximal")]
     pub ends_in: Option<String>,
-    /// LTLf: only maximal finite runs (ending where no input is enabled).
+    /// LTLf: only maximal finite runs (ending where no input is enabled). Without --ends-in or
+    /// --maximal every finite run counts.
     #[arg(long)]
     pub maximal: bool,
-    /// Write the first counterexample as DOT with its path highlighted.
+    /// Write the model as DOT with the first counterexample's path highlighted.
     #[arg(long, value_name = "FILE")]
     pub dot: Option<PathBuf>,
     /// Print one JSON object per property.

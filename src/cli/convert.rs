@@ -8,11 +8,13 @@ use super::CliError;
 use crate::io::{to_format_string, ModelFormat};
 
 const EXAMPLES: &str = "\
+Exit status: 0 written, 2 bad input (unreadable model), 3 the output file cannot be written.
+
 Examples:
-  enap convert Angluin_Mealy.dot --to json -o angluin.json
-  enap convert angluin.json --to dot | dot -Tsvg > angluin.svg
-  enap convert MDPs/first_grid.dot --to prism -o grid.prism
-  storm --prism grid.prism --prop 'Pmax=? [F<12 \"goal\"]'";
+  enap convert examples/models/tcp_linux_client.dot --to json -o tcp.json
+  enap convert tcp.json --to dot | dot -Tsvg > tcp.svg
+  enap convert examples/models/frozenlake.json --to prism -o frozenlake.prism
+  storm --prism frozenlake.prism --prop 'Pmax=? [F s=9]'   # s=9: after the goal cell c15";
 
 /// Output formats of `enap convert`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -33,7 +35,7 @@ pub struct Args {
     #[command(flatten)]
     pub input: ModelInput,
     /// The format to write.
-    #[arg(long, value_enum)]
+    #[arg(long, value_enum, value_name = "FORMAT")]
     pub to: Target,
     /// Write to this file instead of standard output.
     #[arg(short, long, value_name = "FILE")]

@@ -20,15 +20,17 @@ as `-`), so a partial model differs from its completion.
 
 Exit status: 0 equivalent, 1 they differ, 2 bad input (unreadable file, different kinds or inputs).
 
-Example:
-  enap equiv TCP/tcp_server_bsd_trans.dot minimal.dot
-  enap equiv --json a.json b.dot")]
+Examples:
+  enap minimize examples/models/tcp_linux_client.dot -o tcp_min.dot
+  enap equiv examples/models/tcp_linux_client.dot tcp_min.dot
+  enap equiv --json learned.json examples/models/tcp_linux_client.dot")]
 pub struct Args {
     /// The first model (.dot or .json).
     pub a: PathBuf,
     /// The second model (.dot or .json).
     pub b: PathBuf,
-    /// Print one JSON object: `equivalent`, and if they differ `word`, `output_a`, `output_b`.
+    /// Print one JSON object: `equivalent` (true/false) and, if they differ, the separating
+    /// `word` with the outputs of each model on it, `output_a` and `output_b`.
     #[arg(long)]
     pub json: bool,
 }

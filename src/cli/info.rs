@@ -12,10 +12,12 @@ use crate::automata::{DetMachine, Pmm};
 use crate::io::AnyModel;
 
 const EXAMPLES: &str = "\
+Exit status: 0 described, 2 bad input (unreadable file, syntax error).
+
 Examples:
-  enap info models/coffee_mealy.dot
-  enap info TCP/tcp_server_bsd_trans.dot --json
-  enap info MDPs/first_grid.dot          # an MDP, read as a probabilistic Mealy machine";
+  enap info examples/models/tcp_linux_client.dot
+  enap info examples/models/frozenlake.json --json   # a learned PMM
+  enap info first_grid.dot --type mdp   # an AALpy MDP, read as a probabilistic Mealy machine";
 
 /// Arguments of `enap info`.
 #[derive(Debug, clap::Args)]
@@ -24,7 +26,7 @@ pub struct Args {
     /// The model to describe.
     #[command(flatten)]
     pub input: ModelInput,
-    /// Print one JSON object instead of text.
+    /// Print one JSON object instead of text (the same facts, plus both alphabets in full).
     #[arg(long)]
     pub json: bool,
 }

@@ -16,15 +16,18 @@ Removes unreachable states and merges equivalent ones (Hopcroft's partition refi
 result's states are numbered and named s0, s1, ... in breadth-first order from the initial
 state, so equivalent models minimise to identical files. A missing transition stays missing.
 
-Example:
-  enap minimize TCP/tcp_server_bsd_trans.dot -o tcp_min.dot
-  enap minimize model.json -o model_min.json")]
+Exit status: 0 minimised, 2 bad input (unreadable file, a probabilistic model, unknown output
+extension), 3 the output file cannot be written.
+
+Examples:
+  enap minimize examples/models/tcp_linux_client.dot -o tcp_min.dot
+  enap minimize examples/models/tcp_linux_client.dot | dot -Tsvg > tcp_min.svg")]
 pub struct Args {
     /// The model to minimise (.dot or .json; DFA, Mealy or Moore).
     pub model: PathBuf,
     /// Where to write the result; the format follows the extension (.dot or .json).
     /// Without it, DOT goes to standard output.
-    #[arg(short, long)]
+    #[arg(short, long, value_name = "FILE")]
     pub output: Option<PathBuf>,
 }
 

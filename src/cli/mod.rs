@@ -21,13 +21,23 @@ pub mod run;
 pub mod run_pmm;
 
 /// enap: learn automata and prove things about them.
+// Help wraps to the terminal, at most `HELP_WIDTH` columns: in a wide terminal or a pipe,
+// `--help` prints exactly the text of the book's CLI reference (`book/src/cli.md`).
 #[derive(Debug, Parser)]
 #[command(name = "enap", version, about, long_about = None, propagate_version = true)]
+#[command(max_term_width = HELP_WIDTH)]
+#[command(after_help = "\
+Exit status: 0 success (every property holds, the models are equivalent), 1 a property is violated
+or the models differ, 2 bad input (the message names the file and the place), 3 an output file
+cannot be written. `enap COMMAND --help` shows a command's options and examples.")]
 pub struct Cli {
     /// The command to run.
     #[command(subcommand)]
     pub command: Command,
 }
+
+/// The widest `--help` text, in columns (`book/src/cli.md` is rendered at this width).
+pub const HELP_WIDTH: usize = 100;
 
 /// The top-level commands.
 #[derive(Debug, Subcommand)]
@@ -43,14 +53,14 @@ pub enum Command {
     Info(info::Args),
     /// Decide whether two models are equivalent; print a shortest separating word if not.
     Equiv(equiv::Args),
-    /// Minimise a deterministic model.
+    /// Minimise a DFA, Mealy or Moore model, with canonical state numbering.
     Minimize(minimize::Args),
     /// Generate a seeded random model.
     Random(random::Args),
     /// Run a model on an input word (e.g. a PMM as a reactive controller).
     #[command(subcommand)]
     Run(run::RunCommand),
-    /// Benchmarks: learning suites, PMM recovery, probabilistic engines.
+    /// Benchmarks: learning suites, PMM recovery and scaling, probabilistic and LTL engines.
     #[command(subcommand)]
     Bench(bench::BenchCommand),
 }

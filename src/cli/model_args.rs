@@ -12,7 +12,8 @@ pub struct ModelInput {
     /// The model file: .dot/.gv (AALpy DOT) or .json (enap JSON).
     #[arg(value_name = "MODEL")]
     pub model: PathBuf,
-    /// DOT only: read the file as this type instead of detecting it (dfa, mealy, moore, mdp, smm).
+    /// DOT only: read the file as this type instead of detecting it from its labels: dfa, mealy,
+    /// moore, mdp or smm (stochastic Mealy).
     #[arg(long = "type", value_name = "TYPE", value_parser = clap::value_parser!(DotModelTypeArg))]
     pub dot_type: Option<DotModelTypeArg>,
     /// DOT only: divide each (state, input) distribution by its sum instead of rejecting sums

@@ -28,37 +28,43 @@ DFA, Mealy and Moore models are minimal, complete, and every state is reachable.
 a, b, c, ... (i0, i1, ... beyond 26), outputs o0, o1, ...; states s0, s1, ... (q0, ... for a PMM),
 state 0 initial. The same arguments and seed give the same bytes.
 
-Example:
+Exit status: 0 written, 2 bad input (impossible sizes, unknown output extension), 3 the output file
+cannot be written.
+
+Examples:
   enap random --type mealy --states 1000 --inputs 5 --outputs 3 --seed 7 -o m1000.dot
-  enap random --type pmm --states 5 --inputs 2 --outputs 2 --branching 2 --self-loop 0.8 --seed 1 -o p.json")]
+  enap random --type pmm --states 5 --inputs 2 --outputs 2 --branching 2 --self-loop 0.8 \\
+              --seed 1 -o p.json")]
 pub struct Args {
     /// Kind of model.
-    #[arg(long = "type", value_enum)]
+    #[arg(long = "type", value_enum, value_name = "TYPE")]
     pub kind: RandomKind,
     /// Number of states.
-    #[arg(long)]
+    #[arg(long, value_name = "N")]
     pub states: usize,
-    /// Number of inputs.
-    #[arg(long, default_value_t = 2)]
+    /// Number of input symbols.
+    #[arg(long, default_value_t = 2, value_name = "K")]
     pub inputs: usize,
-    /// Number of outputs (DFA: always accept/reject; PMM: 0 for no discrete outputs).
-    #[arg(long, default_value_t = 2)]
+    /// Number of output symbols (ignored for a DFA, whose outputs are accept/reject; PMM: 0 for
+    /// no discrete outputs).
+    #[arg(long, default_value_t = 2, value_name = "M")]
     pub outputs: usize,
     /// Seed of the random generator.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
-    /// PMM only: outcomes per (state, input), besides the self-loop.
-    #[arg(long, default_value_t = 2)]
+    /// PMM only: outcomes (output, next state) per (state, input), besides the self-loop.
+    #[arg(long, default_value_t = 2, value_name = "B")]
     pub branching: usize,
-    /// PMM only: probability of a self-loop on every (state, input) (geometric dwell times).
-    #[arg(long)]
+    /// PMM only: probability, in [0, 1), of an extra self-loop on every (state, input), so the
+    /// time spent in a state is geometric with mean 1/(1-P). Without it: no self-loops.
+    #[arg(long, value_name = "P")]
     pub self_loop: Option<f64>,
     /// PMM only: dimension of the Gaussian per-edge action statistics (0: none).
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, value_name = "D")]
     pub action_dim: usize,
     /// Where to write the model; the format follows the extension (.dot or .json). Without
     /// it, DOT goes to standard output.
-    #[arg(short, long)]
+    #[arg(short, long, value_name = "FILE")]
     pub output: Option<PathBuf>,
 }
 

@@ -18,13 +18,15 @@ the successor whose edge was followed by the next input in the data (ties: the m
 An input not enabled in the current state re-localises to the state with the most demonstration
 steps on that input (marked `fallback`).
 
+Exit status: 0 run, 2 bad input (not a PMM, an unknown input symbol).
+
 Example:
-  enap run pmm fl.json --inputs c0,c4,c8,c9,c10,c14,c15")]
+  enap run pmm examples/models/frozenlake.json --inputs c0,c4,c8,c9,c10,c14,c15")]
 pub struct Args {
     /// The PMM (.json or .dot).
     pub model: PathBuf,
-    /// Comma-separated input symbols.
-    #[arg(long, value_delimiter = ',', required = true)]
+    /// The input symbols to feed, comma-separated (the model's input alphabet, e.g. c0,c4).
+    #[arg(long, value_delimiter = ',', required = true, value_name = "SYMBOLS")]
     pub inputs: Vec<String>,
     /// Print one JSON object per step instead of a table.
     #[arg(long)]

@@ -39,17 +39,18 @@ pub struct Args {
     /// Learn one random minimal Mealy machine with this many states instead of a suite.
     #[arg(long)]
     pub random_mealy: Option<usize>,
-    /// Inputs of the random machine.
+    /// With --random-mealy: number of inputs of the random machine.
     #[arg(long, default_value_t = 5, requires = "random_mealy")]
     pub inputs: usize,
-    /// Outputs of the random machine.
+    /// With --random-mealy: number of outputs of the random machine.
     #[arg(long, default_value_t = 5, requires = "random_mealy")]
     pub outputs: usize,
     /// Comma-separated learners: lstar, kv, lsharp.
     #[arg(long, default_value = "lstar,kv,lsharp", value_delimiter = ',')]
     pub algorithms: Vec<String>,
-    /// Equivalence oracle: perfect, w:K, wp:K, random-wp:N, random-walk:N, random-words:N,
-    /// state-prefix:N.
+    /// Equivalence oracle: perfect, w:K, wp:K (K: extra states), random-wp:N, random-walk:N,
+    /// random-words:N or state-prefix:N (N: tests, or steps, per query), as in `enap learn
+    /// active`.
     #[arg(long, default_value = "perfect")]
     pub oracle: String,
     /// Seed of the random machine and of random equivalence oracles.

@@ -19,15 +19,23 @@ use crate::cli::CliError;
 
 /// Arguments of `enap bench ltl`.
 #[derive(Debug, clap::Args)]
+#[command(after_help = "\
+Checks five fixed LTL formulas over `in = a, b, ...` and `out = o0, o1, ...` on a seeded random
+minimal Mealy machine; prints one JSON line for the machine, one per formula (verdict, seconds,
+Büchi and product states) and the total seconds.
+
+Examples:
+  enap bench ltl --states 10000
+  /usr/bin/time -v target/release/enap bench ltl   # peak memory: Maximum resident set size")]
 pub struct Args {
-    /// Number of states.
-    #[arg(long, default_value_t = 100_000)]
+    /// Number of states of the random machine.
+    #[arg(long, default_value_t = 100_000, value_name = "N")]
     pub states: usize,
-    /// Number of inputs.
-    #[arg(long, default_value_t = 5)]
+    /// Number of inputs (at least 2).
+    #[arg(long, default_value_t = 5, value_name = "K")]
     pub inputs: usize,
-    /// Number of outputs.
-    #[arg(long, default_value_t = 3)]
+    /// Number of outputs (at least 3).
+    #[arg(long, default_value_t = 3, value_name = "M")]
     pub outputs: usize,
     /// Seed of the random machine.
     #[arg(long, default_value_t = 1)]

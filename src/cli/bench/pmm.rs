@@ -33,39 +33,48 @@ use crate::learn::extended::{learn_pmm, EncoderSpec, ExtendedConfig};
 
 /// Arguments of `enap bench pmm`.
 #[derive(Debug, clap::Args)]
+#[command(after_help = "\
+Prints a Markdown table, one row per (class, setting, learner): how many learned PMMs are
+isomorphic to the truth, the state-count error, and the total-variation error of δ and of the
+next-symbol frequencies on matched states. Settings vary one axis at a time around the base
+(--base-episodes, no noise, no flips). The same arguments print the same bytes (without --timing).
+
+Examples:
+  enap bench pmm --seed 0 --csv pmm.csv
+  enap bench pmm --models 2 --classes last-two --learners alergia,ext-window:1")]
 pub struct Args {
     /// Seed of everything (task PMMs, episodes, learners).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
     /// Random task PMMs per class and setting.
-    #[arg(long, default_value_t = 20)]
+    #[arg(long, default_value_t = 20, value_name = "N")]
     pub models: usize,
-    /// Task classes to run.
+    /// Task classes to run, comma-separated.
     #[arg(long, value_enum, value_delimiter = ',', default_values_t = [ClassArg::LastTwo, ClassArg::General])]
     pub classes: Vec<ClassArg>,
-    /// Learners to run.
+    /// Learners to run, comma-separated.
     #[arg(long, value_enum, value_delimiter = ',', default_values_t = LearnerArg::ALL)]
     pub learners: Vec<LearnerArg>,
     /// Episode count of the base setting.
-    #[arg(long, default_value_t = 200)]
+    #[arg(long, default_value_t = 200, value_name = "N")]
     pub base_episodes: usize,
-    /// Episode counts to sweep (noise-free).
-    #[arg(long, value_delimiter = ',', default_values_t = [50usize, 1000])]
+    /// Episode counts to sweep (noise-free), comma-separated.
+    #[arg(long, value_delimiter = ',', default_values_t = [50usize, 1000], value_name = "N,...")]
     pub episodes: Vec<usize>,
-    /// Action-noise standard deviations to sweep (with the base episode count).
-    #[arg(long, value_delimiter = ',', default_values_t = [0.05f64, 0.2])]
+    /// Action-noise standard deviations to sweep (with the base episode count), comma-separated.
+    #[arg(long, value_delimiter = ',', default_values_t = [0.05f64, 0.2], value_name = "SD,...")]
     pub noise: Vec<f64>,
-    /// Symbol-flip rates to sweep (with the base episode count).
-    #[arg(long, value_delimiter = ',', default_values_t = [0.01f64, 0.05])]
+    /// Symbol-flip rates to sweep (with the base episode count), comma-separated.
+    #[arg(long, value_delimiter = ',', default_values_t = [0.01f64, 0.05], value_name = "RATE,...")]
     pub flip: Vec<f64>,
-    /// Alergia's Hoeffding eps.
-    #[arg(long, default_value_t = 0.005)]
+    /// Alergia's Hoeffding eps (as `enap learn alergia --eps`).
+    #[arg(long, default_value_t = 0.005, value_name = "F")]
     pub eps: f64,
     /// Add the mean seconds per learning run (not byte-reproducible).
     #[arg(long)]
     pub timing: bool,
-    /// Also write the table as CSV.
-    #[arg(long, value_name = "OUT")]
+    /// Also write the table to this CSV file.
+    #[arg(long, value_name = "FILE")]
     pub csv: Option<PathBuf>,
 }
 

@@ -31,22 +31,22 @@ Example (release build; peak memory with /usr/bin/time -v):
   /usr/bin/time -v target/release/enap bench pmm-scale --steps 10000,100000,1000000")]
 pub struct Args {
     /// Dataset sizes (total steps), comma-separated.
-    #[arg(long, value_delimiter = ',', default_value = "10000,30000,100000,300000,1000000")]
+    #[arg(long, value_delimiter = ',', default_value = "10000,30000,100000,300000,1000000", value_name = "N,...")]
     pub steps: Vec<usize>,
     /// Embedding dimension.
-    #[arg(long, default_value_t = 64)]
+    #[arg(long, default_value_t = 64, value_name = "D")]
     pub dim: usize,
     /// Latent phases of the generating process.
-    #[arg(long, default_value_t = 12)]
+    #[arg(long, default_value_t = 12, value_name = "N")]
     pub states: usize,
     /// Steps per episode.
-    #[arg(long, default_value_t = 500)]
+    #[arg(long, default_value_t = 500, value_name = "N")]
     pub episode_len: usize,
     /// Embedding noise (standard deviation per coordinate, relative to a unit direction).
-    #[arg(long, default_value_t = 0.05)]
+    #[arg(long, default_value_t = 0.05, value_name = "SD")]
     pub noise: f32,
     /// Also time the naive closedness loop on sizes up to this many steps (0: never).
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, value_name = "N")]
     pub naive_max: usize,
     /// Seed of the generator.
     #[arg(long, default_value_t = 0)]

@@ -34,22 +34,22 @@ Examples:
   enap bench prob --differential /tmp/diff --count 50 --seed 1")]
 pub struct Args {
     /// Number of states of the random MDP (including goal and fail).
-    #[arg(long, default_value_t = 1_000_000)]
+    #[arg(long, default_value_t = 1_000_000, value_name = "N")]
     pub states: usize,
     /// Number of transitions (branches) of the random MDP.
-    #[arg(long, default_value_t = 6_000_000)]
+    #[arg(long, default_value_t = 6_000_000, value_name = "N")]
     pub transitions: usize,
-    /// Choices per state.
-    #[arg(long, default_value_t = 2)]
+    /// Choices (actions) per state.
+    #[arg(long, default_value_t = 2, value_name = "N")]
     pub actions: usize,
     /// Mean probability with which a choice exits to goal or fail.
-    #[arg(long, default_value_t = 0.05)]
+    #[arg(long, default_value_t = 0.05, value_name = "P")]
     pub exit: f64,
     /// Seed of the generator.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
-    /// Width of the reported interval.
-    #[arg(long, default_value_t = 1e-6)]
+    /// Width of the reported interval: iteration stops once the bounds are this close.
+    #[arg(long, default_value_t = 1e-6, value_name = "EPS")]
     pub precision: f64,
     /// Compute Pmin instead of Pmax.
     #[arg(long)]
@@ -61,10 +61,10 @@ pub struct Args {
     #[arg(long, value_name = "DIR")]
     pub differential: Option<PathBuf>,
     /// Number of random PMMs in differential mode.
-    #[arg(long, default_value_t = 50)]
+    #[arg(long, default_value_t = 50, value_name = "N")]
     pub count: usize,
     /// Step bound of the bounded queries in differential mode.
-    #[arg(long, default_value_t = 5)]
+    #[arg(long, default_value_t = 5, value_name = "K")]
     pub steps: u64,
     /// Print one JSON object.
     #[arg(long)]

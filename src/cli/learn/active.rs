@@ -33,18 +33,19 @@ pub struct Args {
     /// Counterexample processing (L*): rs (Rivest–Schapire), angluin, maler-pnueli or longest-prefix.
     #[arg(long, value_name = "rs|angluin|maler-pnueli|longest-prefix", default_value = "rs")]
     pub cex: String,
-    /// Equivalence oracle: perfect, w:K, wp:K (K extra states), random-wp:N, random-walk:N,
-    /// random-words:N or state-prefix:N. Default: random Wp, then Wp with a bound derived from
-    /// the hypothesis (see below).
+    /// Equivalence oracle: perfect, w:K, wp:K (K: extra states), random-wp:N, random-walk:N,
+    /// random-words:N or state-prefix:N (N: tests, or steps, per query). Default: random Wp,
+    /// then Wp with a bound derived from the hypothesis (see below).
     #[arg(long, value_name = "ORACLE")]
     pub oracle: Option<String>,
-    /// Seed of the random equivalence oracles.
+    /// Seed of the random equivalence oracles (random-*, state-prefix and the default).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
     /// Write the learned model here (.dot or .json); without it the model is printed as DOT.
     #[arg(long, value_name = "FILE.json|FILE.dot")]
     pub out: Option<PathBuf>,
-    /// Write the learning statistics here as JSON.
+    /// Write the learning statistics here as one JSON object (queries, symbols, rounds, seconds,
+    /// equivalent_to_target).
     #[arg(long, value_name = "FILE.json")]
     pub stats: Option<PathBuf>,
     /// Print the learner's observation table (or tree) after each round.

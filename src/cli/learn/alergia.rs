@@ -30,18 +30,30 @@ use crate::learn::alergia::{alergia_traces, io_alergia, AlergiaConfig, AlergiaEr
 
 /// Arguments of `enap learn alergia`.
 #[derive(Debug, clap::Args)]
+#[command(after_help = "\
+Learns from the discrete symbols only (each step's `action` is summarised per edge). When every
+step has an `output`, IOAlergia learns a stochastic Mealy machine over (input, output); when none
+has, Alergia learns a chain over the observed symbols, written in the ENAP form of `learn pmm`.
+With --out, a one-line summary (states, edges, merges) is printed instead of the model.
+
+Exit status: 0 learned, 2 bad input (unreadable dataset, with the episode and step; some steps
+with an output and some without).
+
+Example:
+  enap learn alergia --data examples/data/frozenlake.jsonl --eps 0.05 --out fl-alergia.json")]
 pub struct Args {
     /// The trajectory dataset (JSON Lines, one episode per line; or NumPy `.npz`).
     #[arg(long, value_name = "FILE")]
     pub data: PathBuf,
-    /// The compatibility test's parameter (Hoeffding eps; chi-squared significance level).
+    /// The compatibility test's parameter: Hoeffding's eps, or the chi-squared significance
+    /// level. Larger values keep more states apart.
     #[arg(long, default_value_t = 0.005, value_name = "F")]
     pub eps: f64,
     /// The compatibility test.
     #[arg(long, value_enum, default_value_t = TestArg::Hoeffding)]
     pub test: TestArg,
-    /// Whether the episode-end frequency is compared (default: yes for symbol traces, no for
-    /// input/output traces).
+    /// Whether the frequency of episodes ending in a state is compared (default: compare for
+    /// symbol traces, ignore for input/output traces).
     #[arg(long, value_enum)]
     pub ends: Option<EndsArg>,
     /// Where to write the learned PMM (`.json` or `.dot`); JSON on stdout when absent.

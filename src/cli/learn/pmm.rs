@@ -22,44 +22,52 @@ The dataset is JSON Lines (one episode per line: {\"id\": ..., \"steps\": [{\"in
 Encoders (how histories are compared): exact (identical histories only), window:K (the last K
 symbols must agree; the last K actions are compared by cosine), random-rnn (a seeded untrained
 tanh RNN, hidden 64, the paper's FrozenLake setting), embeddings (the dataset's own `embedding`
-column). Default: embeddings when the dataset has them, window:1 otherwise.
+column).
 
 Without --out the PMM is printed as JSON on stdout. --out FILE.dot writes DOT with edge labels
 `input / mean action / probability / NIS`.
 
-Example:
-  enap learn pmm --data examples/data/frozenlake.jsonl --encoder random-rnn --action-check mean --out fl.dot")]
+Exit status: 0 learned (a warning on standard error if the final hypothesis still fails the
+equivalence check), 2 bad input (unreadable dataset, with the episode and step).
+
+Examples:
+  enap learn pmm --data examples/data/frozenlake.jsonl --encoder window:1 --out frozenlake.json
+  enap learn pmm --data examples/data/frozenlake.jsonl --encoder random-rnn --action-check mean \\
+                 --out fl.dot --stats fl-stats.json")]
 pub struct Args {
     /// Trajectory dataset (.jsonl or .npz).
-    #[arg(long)]
+    #[arg(long, value_name = "FILE")]
     pub data: PathBuf,
-    /// Cosine threshold τ_sim for two histories to be the same state.
-    #[arg(long, default_value_t = 0.6)]
+    /// Cosine similarity at or above which two histories are the same state (τ_sim).
+    #[arg(long, default_value_t = 0.6, value_name = "F")]
     pub tau_sim: f32,
-    /// EQ action tolerance (L2, raw action space).
-    #[arg(long, default_value_t = 0.3)]
+    /// Equivalence check: the largest L2 distance (raw action space) at which an edge still
+    /// explains a step's action.
+    #[arg(long, default_value_t = 0.3, value_name = "F")]
     pub action_tol: f64,
-    /// What the EQ compares a step's action with: `nearest` action stored on the edge (authors'
-    /// code) or the edge `mean` (paper text).
-    #[arg(long, default_value = "nearest", value_parser = parse_check)]
+    /// Equivalence check: compare a step's action with the `nearest` action stored on the edge
+    /// (the authors' code) or with the edge's `mean` action (the paper's text).
+    #[arg(long, default_value = "nearest", value_parser = parse_check, value_name = "nearest|mean")]
     pub action_check: ActionCheck,
-    /// History encoder: exact | window:K | random-rnn | embeddings.
-    #[arg(long, value_parser = parse_encoder)]
+    /// History encoder: exact, window:K, random-rnn or embeddings (see below). Default:
+    /// embeddings when the dataset has them, window:1 otherwise.
+    #[arg(long, value_parser = parse_encoder, value_name = "ENCODER")]
     pub encoder: Option<EncoderSpec>,
-    /// Seed of the random RNN.
+    /// Seed of the random-rnn encoder.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
-    /// Upper bound on EQ rounds.
-    #[arg(long, default_value_t = 100)]
+    /// The most rounds of hypothesis and equivalence check (each failed check adds histories).
+    #[arg(long, default_value_t = 100, value_name = "N")]
     pub max_rounds: usize,
-    /// Skip stable-phase pruning.
+    /// Skip stable-phase pruning, which merges q' into q when q loops on an input c, q -c-> q',
+    /// and only c is ever seen after either edge.
     #[arg(long)]
     pub no_prune: bool,
-    /// Write the PMM here (.json or .dot); default: JSON on stdout.
-    #[arg(long)]
+    /// Write the PMM here (.json or .dot); without it, JSON goes to standard output.
+    #[arg(long, value_name = "FILE")]
     pub out: Option<PathBuf>,
-    /// Write learning statistics (one JSON object) here.
-    #[arg(long)]
+    /// Write the learning statistics here as one JSON object.
+    #[arg(long, value_name = "FILE")]
     pub stats: Option<PathBuf>,
 }
 
