@@ -88,6 +88,9 @@ pub struct Args {
     /// confidence level (e.g. 0.95), from per-transition intervals around the learned counts.
     #[arg(long, value_name = "LEVEL")]
     pub confidence: Option<f64>,
+    /// The per-transition interval used with --confidence.
+    #[arg(long, value_enum, default_value = "clopper-pearson", requires = "confidence")]
+    pub interval: Interval,
     /// Probabilistic queries: explain every answer with a witness, not only violated thresholds —
     /// the optimal scheduler (the input the adversary picks in each state it visits), its own
     /// probability solved on the Markov chain it induces (must match the optimum), and the most
@@ -95,9 +98,6 @@ pub struct Args {
     /// its edge. With --json: a `witness` object with `scheduler` (state → input) and `path`.
     #[arg(long)]
     pub witness: bool,
-    /// The per-transition interval used with --confidence.
-    #[arg(long, value_enum, default_value = "clopper-pearson", requires = "confidence")]
-    pub interval: Interval,
     /// Monitor LTLf properties over these traces (JSON Lines episodes) instead of all runs.
     #[arg(long, value_name = "FILE")]
     pub traces: Option<PathBuf>,
