@@ -395,24 +395,26 @@ impl Checker<'_> {
         match &w.value_check {
             Some(c) => {
                 let show = |b: [f64; 2], exact: Option<&String>| match exact {
-                    Some(e) => format!("= {e}"),
-                    None if b[0] == b[1] => format!("= {}", b[0]),
+                    Some(e) => e.clone(),
+                    None if b[0] == b[1] && b[0].to_string().len() <= 11 => b[0].to_string(),
+                    None if b[0] == b[1] => format!("{:.9}", b[0]),
                     None => format!("∈ [{:.9}, {:.9}]", b[0], b[1]),
                 };
-                let verdict = if c.agrees {
-                    if c.scheduler_exact.is_some() {
-                        "matches the optimum exactly".to_string()
-                    } else {
-                        format!("matches the optimum {} within {:e}", show(c.optimum, None), c.tolerance)
-                    }
-                } else {
-                    format!("DOES NOT match the optimum {} within {:e}", show(c.optimum, None), c.tolerance)
+                let how = match c.method {
+                    "exact" => "its chain solved exactly".to_string(),
+                    "forward-propagation" => "its steps pushed forward".to_string(),
+                    m => format!("its chain solved by {m}"),
                 };
-                text.push_str(&format!(
-                    "value check: on the chain it induces, P({goal}) {} ({}), which {verdict}\n",
-                    show(c.scheduler, c.scheduler_exact.as_ref()),
-                    c.method
-                ));
+                let sched = show(c.scheduler, c.scheduler_exact.as_ref());
+                let sched = if sched.starts_with('∈') { sched } else { format!("= {sched}") };
+                let verdict = match (c.agrees, c.scheduler_exact.is_some()) {
+                    (true, true) => "= the optimum, exactly".to_string(),
+                    (true, false) => format!("= the optimum within {:e}", c.tolerance),
+                    (false, _) => {
+                        format!("≠ the optimum {} (off by more than {:e})", show(c.optimum, None), c.tolerance)
+                    }
+                };
+                text.push_str(&format!("value check: P({goal}) {sched} under this scheduler ({how}) {verdict}\n"));
                 json.insert(
                     "value_check".into(),
                     json!({
