@@ -17,8 +17,8 @@ use serde_json::{json, Map, Value};
 
 use super::{AnyModel, IoError, Location};
 use crate::automata::{
-    Alphabet, DetMachine, Dfa, EdgeStats, Mealy, Moore, Pmm, PmmBranch, PmmState, Provenance, StateId, Symbol,
-    SymbolIdx, PROB_SUM_TOLERANCE,
+    Alphabet, DetMachine, Dfa, EdgeStats, MachineKind, Mealy, Moore, Pmm, PmmBranch, PmmState, Provenance, StateId,
+    Symbol, SymbolIdx, PROB_SUM_TOLERANCE,
 };
 
 /// The version written in the `"version"` field, and the only one the reader accepts.
@@ -38,57 +38,56 @@ fn strings<S: Display>(a: &[S]) -> Value {
 
 /// A DFA as JSON: states carry `accepting`.
 pub fn dfa_to_json<I: Symbol + Display>(m: &Dfa<I>) -> Value {
-    let mut doc = header("enap.dfa", m.initial());
-    doc.insert("inputs".into(), strings(m.inputs().symbols()));
-    let states = m.states().map(|s| json!({"id": s.0, "label": m.state_name(s), "accepting": m.is_accepting(s)}));
-    doc.insert("states".into(), Value::Array(states.collect()));
-    let mut tr = Vec::new();
-    for s in m.states() {
-        for (i, sym) in m.inputs().iter() {
-            if let Some(t) = m.successor(s, i) {
-                tr.push(json!({"from": s.0, "input": sym.to_string(), "to": t.0}));
-            }
-        }
-    }
-    doc.insert("transitions".into(), Value::Array(tr));
-    Value::Object(doc)
+    det_to_json(m, "enap.dfa", Some(("accepting", &|s| json!(m.is_accepting(s)))))
 }
 
 /// A Mealy machine as JSON: transitions carry `output`.
 pub fn mealy_to_json<I: Symbol + Display, O: Symbol + Display>(m: &Mealy<I, O>) -> Value {
-    let mut doc = header("enap.mealy", m.initial());
-    doc.insert("inputs".into(), strings(m.inputs().symbols()));
-    doc.insert("outputs".into(), strings(m.outputs().symbols()));
-    let states = m.states().map(|s| json!({"id": s.0, "label": m.state_name(s)}));
-    doc.insert("states".into(), Value::Array(states.collect()));
-    let mut tr = Vec::new();
-    for s in m.states() {
-        for (i, sym) in m.inputs().iter() {
-            if let Some((t, o)) = m.transition(s, i) {
-                let out = m.outputs().symbol(o).to_string();
-                tr.push(json!({"from": s.0, "input": sym.to_string(), "output": out, "to": t.0}));
-            }
-        }
-    }
-    doc.insert("transitions".into(), Value::Array(tr));
-    Value::Object(doc)
+    det_to_json(m, "enap.mealy", None)
 }
 
 /// A Moore machine as JSON: states carry `output`.
 pub fn moore_to_json<I: Symbol + Display, O: Symbol + Display>(m: &Moore<I, O>) -> Value {
-    let mut doc = header("enap.moore", m.initial());
+    det_to_json(m, "enap.moore", Some(("output", &|s| json!(m.outputs().symbol(m.output_of(s)).to_string()))))
+}
+
+/// The document of a deterministic machine, written once for the three types: each state gets
+/// `id`, `label` and the optional `state_field` (its key and value); each transition gets
+/// `from`, `input`, its `output` when the machine has transition outputs (Mealy), and `to`.
+/// A DFA has no `outputs` alphabet.
+fn det_to_json<M>(m: &M, format: &str, state_field: Option<(&str, &dyn Fn(StateId) -> Value)>) -> Value
+where
+    M: DetMachine,
+    M::Input: Display,
+    M::Output: Display,
+{
+    let mut doc = header(format, m.initial());
     doc.insert("inputs".into(), strings(m.inputs().symbols()));
-    doc.insert("outputs".into(), strings(m.outputs().symbols()));
-    let states = m.states().map(
-        |s| json!({"id": s.0, "label": m.state_name(s), "output": m.outputs().symbol(m.output_of(s)).to_string()}),
-    );
+    if m.kind() != MachineKind::Dfa {
+        doc.insert("outputs".into(), strings(m.outputs().symbols()));
+    }
+    let states = m.states().map(|s| {
+        let mut st = Map::new();
+        st.insert("id".into(), json!(s.0));
+        st.insert("label".into(), json!(m.state_name(s)));
+        if let Some((key, value)) = state_field {
+            st.insert(key.into(), value(s));
+        }
+        Value::Object(st)
+    });
     doc.insert("states".into(), Value::Array(states.collect()));
     let mut tr = Vec::new();
     for s in m.states() {
         for (i, sym) in m.inputs().iter() {
-            if let Some(t) = m.successor(s, i) {
-                tr.push(json!({"from": s.0, "input": sym.to_string(), "to": t.0}));
+            let Some(t) = m.successor(s, i) else { continue };
+            let mut e = Map::new();
+            e.insert("from".into(), json!(s.0));
+            e.insert("input".into(), json!(sym.to_string()));
+            if let Some(o) = m.transition_output(s, i) {
+                e.insert("output".into(), json!(m.outputs().symbol(o).to_string()));
             }
+            e.insert("to".into(), json!(t.0));
+            tr.push(Value::Object(e));
         }
     }
     doc.insert("transitions".into(), Value::Array(tr));
@@ -175,11 +174,33 @@ impl Reader<'_> {
     fn uint(&self, v: &Value, at: &str) -> Result<u64, IoError> {
         v.as_u64().ok_or_else(|| self.err(at, format!("expected a non-negative integer, found {}", kind_of(v))))
     }
+    fn boolean(&self, v: &Value, at: &str) -> Result<bool, IoError> {
+        v.as_bool().ok_or_else(|| self.err(at, format!("expected a boolean, found {}", kind_of(v))))
+    }
     fn number(&self, v: &Value, at: &str) -> Result<f64, IoError> {
         v.as_f64().ok_or_else(|| self.err(at, format!("expected a number, found {}", kind_of(v))))
     }
     fn numbers(&self, v: &Value, at: &str) -> Result<Vec<f64>, IoError> {
-        self.array(v, at)?.iter().enumerate().map(|(i, x)| self.number(x, &format!("{at}[{i}]"))).collect()
+        self.list(v, at, |x, p| self.number(x, p))
+    }
+    /// An array read item by item; `item` gets each element and its path (`{at}[i]`).
+    fn list<T>(
+        &self,
+        v: &Value,
+        at: &str,
+        mut item: impl FnMut(&Value, &str) -> Result<T, IoError>,
+    ) -> Result<Vec<T>, IoError> {
+        self.array(v, at)?.iter().enumerate().map(|(i, x)| item(x, &format!("{at}[{i}]"))).collect()
+    }
+    /// An optional field of `o` read with `read` (given the value and its path), or `None`.
+    fn optional<T>(
+        &self,
+        o: &Map<String, Value>,
+        key: &str,
+        at: &str,
+        read: impl FnOnce(&Value, &str) -> Result<T, IoError>,
+    ) -> Result<Option<T>, IoError> {
+        o.get(key).map(|v| read(v, &format!("{at}.{key}"))).transpose()
     }
     fn alphabet(&self, o: &Map<String, Value>, key: &str) -> Result<Alphabet<String>, IoError> {
         let (v, at) = self.field(o, key, "$")?;
@@ -193,6 +214,17 @@ impl Reader<'_> {
             a.insert(s.to_string());
         }
         Ok(a)
+    }
+    /// The symbol in field `key` (`input` or `output`) of `o`, which must be listed in `a`.
+    fn symbol_field(
+        &self,
+        a: &Alphabet<String>,
+        o: &Map<String, Value>,
+        key: &str,
+        at: &str,
+    ) -> Result<SymbolIdx, IoError> {
+        let (v, p) = self.field(o, key, at)?;
+        self.symbol(a, v, &p, key)
     }
     fn symbol(&self, a: &Alphabet<String>, v: &Value, at: &str, which: &str) -> Result<SymbolIdx, IoError> {
         let s = self.string(v, at)?;
@@ -244,6 +276,36 @@ fn read_states<'v>(r: &Reader, doc: &'v Map<String, Value>) -> Result<States<'v>
     Ok(st)
 }
 
+/// The required field `key` of every state (`accepting`, a Moore state's `output`), in state order.
+fn state_fields<T>(
+    r: &Reader,
+    states: &States,
+    key: &str,
+    read: impl Fn(&Value, &str) -> Result<T, IoError>,
+) -> Result<Vec<T>, IoError> {
+    states.items.iter().map(|(o, p)| r.field(o, key, p).and_then(|(v, at)| read(v, &at))).collect()
+}
+
+/// One `[episode, step]` pair of an edge's `provenance`.
+fn provenance(r: &Reader, v: &Value, at: &str) -> Result<Provenance, IoError> {
+    let pair = r.array(v, at)?;
+    if pair.len() != 2 {
+        return Err(r.err(at, "expected a pair [episode, step]"));
+    }
+    let episode = r.uint(&pair[0], &format!("{at}[0]"))?;
+    let step = r.uint(&pair[1], &format!("{at}[1]"))?;
+    let (Ok(episode), Ok(step)) = (u32::try_from(episode), u32::try_from(step)) else {
+        return Err(r.err(at, "episode and step must fit in 32 bits"));
+    };
+    Ok(Provenance { episode, step })
+}
+
+/// The state that field `key` of `o` (at path `at`) refers to by id.
+fn referenced_state(r: &Reader, st: &States, o: &Map<String, Value>, key: &str, at: &str) -> Result<StateId, IoError> {
+    let (v, p) = r.field(o, key, at)?;
+    state_ref(r, st, v, &p)
+}
+
 fn state_ref(r: &Reader, st: &States, v: &Value, at: &str) -> Result<StateId, IoError> {
     let id = r.uint(v, at)?;
     st.index.get(&id).copied().ok_or_else(|| r.err(at, format!("unknown state id {id}: no state in `$.states` has it")))
@@ -275,8 +337,7 @@ pub fn read_json(src: &str, path: &Path) -> Result<AnyModel, IoError> {
     let inputs = r.alphabet(doc, "inputs")?;
     let outputs = if kind == "enap.dfa" { Alphabet::default() } else { r.alphabet(doc, "outputs")? };
     let states = read_states(&r, doc)?;
-    let (iv, ip) = r.field(doc, "initial", "$")?;
-    let initial = state_ref(&r, &states, iv, &ip)?;
+    let initial = referenced_state(&r, &states, doc, "initial", "$")?;
     let (tv, tp) = r.field(doc, "transitions", "$")?;
     let trans = r.array(tv, &tp)?;
     let (n, k) = (states.labels.len(), inputs.len());
@@ -287,14 +348,7 @@ pub fn read_json(src: &str, path: &Path) -> Result<AnyModel, IoError> {
         for (o, p) in &states.items {
             let props = match o.get("props") {
                 None | Some(Value::Null) => Vec::new(),
-                Some(v) => {
-                    let pp = format!("{p}.props");
-                    r.array(v, &pp)?
-                        .iter()
-                        .enumerate()
-                        .map(|(i, x)| r.string(x, &format!("{pp}[{i}]")).map(str::to_string))
-                        .collect::<Result<_, _>>()?
-                }
+                Some(v) => r.list(v, &format!("{p}.props"), |x, xp| r.string(x, xp).map(str::to_string))?,
             };
             pstates.push(PmmState { label: states.labels[pstates.len()].clone(), props });
         }
@@ -303,16 +357,13 @@ pub fn read_json(src: &str, path: &Path) -> Result<AnyModel, IoError> {
         for (ti, t) in trans.iter().enumerate() {
             let p = format!("{tp}[{ti}]");
             let o = r.obj(t, &p)?;
-            let (v, at) = r.field(o, "from", &p)?;
-            let from = state_ref(&r, &states, v, &at)?;
-            let (v, at) = r.field(o, "input", &p)?;
-            let input = r.symbol(&inputs, v, &at, "input")?;
+            let from = referenced_state(&r, &states, o, "from", &p)?;
+            let input = r.symbol_field(&inputs, o, "input", &p)?;
             let output = match o.get("output") {
                 None | Some(Value::Null) => None,
                 Some(v) => Some(r.symbol(&outputs, v, &format!("{p}.output"), "output")?),
             };
-            let (v, at) = r.field(o, "to", &p)?;
-            let to = state_ref(&r, &states, v, &at)?;
+            let to = referenced_state(&r, &states, o, "to", &p)?;
             let (v, at) = r.field(o, "prob", &p)?;
             let prob = r.number(v, &at)?;
             if !(prob > 0.0 && prob <= 1.0 + PROB_SUM_TOLERANCE) {
@@ -321,56 +372,21 @@ pub fn read_json(src: &str, path: &Path) -> Result<AnyModel, IoError> {
             let learned =
                 ["count", "action_mean", "action_var", "nis", "provenance"].iter().any(|f| o.contains_key(*f));
             let stats = if learned {
-                let count = match o.get("count") {
-                    Some(v) => r.uint(v, &format!("{p}.count"))?,
-                    None => 0,
-                };
-                let action_mean = match o.get("action_mean") {
-                    Some(v) => r.numbers(v, &format!("{p}.action_mean"))?,
-                    None => Vec::new(),
-                };
-                let action_var = match o.get("action_var") {
-                    Some(v) => r.numbers(v, &format!("{p}.action_var"))?,
-                    None => Vec::new(),
-                };
+                let count = r.optional(o, "count", &p, |v, at| r.uint(v, at))?.unwrap_or(0);
+                let action_mean = r.optional(o, "action_mean", &p, |v, at| r.numbers(v, at))?.unwrap_or_default();
+                let action_var = r.optional(o, "action_var", &p, |v, at| r.numbers(v, at))?.unwrap_or_default();
                 if !action_var.is_empty() && action_var.len() != action_mean.len() {
                     return Err(r.err(
                         &format!("{p}.action_var"),
                         format!("has {} entries but action_mean has {}", action_var.len(), action_mean.len()),
                     ));
                 }
-                let nis = match o.get("nis") {
-                    Some(v) => {
-                        let np = format!("{p}.nis");
-                        r.array(v, &np)?
-                            .iter()
-                            .enumerate()
-                            .map(|(i, x)| r.symbol(&inputs, x, &format!("{np}[{i}]"), "input"))
-                            .collect::<Result<_, _>>()?
-                    }
-                    None => Vec::new(),
-                };
-                let provenance = match o.get("provenance") {
-                    Some(v) => {
-                        let pp = format!("{p}.provenance");
-                        let mut out = Vec::new();
-                        for (i, x) in r.array(v, &pp)?.iter().enumerate() {
-                            let xp = format!("{pp}[{i}]");
-                            let pair = r.array(x, &xp)?;
-                            if pair.len() != 2 {
-                                return Err(r.err(&xp, "expected a pair [episode, step]"));
-                            }
-                            let ep = r.uint(&pair[0], &format!("{xp}[0]"))?;
-                            let step = r.uint(&pair[1], &format!("{xp}[1]"))?;
-                            let (Ok(episode), Ok(step)) = (u32::try_from(ep), u32::try_from(step)) else {
-                                return Err(r.err(&xp, "episode and step must fit in 32 bits"));
-                            };
-                            out.push(Provenance { episode, step });
-                        }
-                        out
-                    }
-                    None => Vec::new(),
-                };
+                let nis = r
+                    .optional(o, "nis", &p, |v, at| r.list(v, at, |x, xp| r.symbol(&inputs, x, xp, "input")))?
+                    .unwrap_or_default();
+                let provenance = r
+                    .optional(o, "provenance", &p, |v, at| r.list(v, at, |x, xp| provenance(&r, x, xp)))?
+                    .unwrap_or_default();
                 Some(EdgeStats { count, action_mean, action_var, nis, provenance })
             } else {
                 None
@@ -402,18 +418,10 @@ pub fn read_json(src: &str, path: &Path) -> Result<AnyModel, IoError> {
     for (ti, t) in trans.iter().enumerate() {
         let p = format!("{tp}[{ti}]");
         let o = r.obj(t, &p)?;
-        let (v, at) = r.field(o, "from", &p)?;
-        let from = state_ref(&r, &states, v, &at)?;
-        let (v, at) = r.field(o, "input", &p)?;
-        let input = r.symbol(&inputs, v, &at, "input")?;
-        let (v, at) = r.field(o, "to", &p)?;
-        let to = state_ref(&r, &states, v, &at)?;
-        let output = if kind == "enap.mealy" {
-            let (v, at) = r.field(o, "output", &p)?;
-            r.symbol(&outputs, v, &at, "output")?
-        } else {
-            SymbolIdx(0)
-        };
+        let from = referenced_state(&r, &states, o, "from", &p)?;
+        let input = r.symbol_field(&inputs, o, "input", &p)?;
+        let to = referenced_state(&r, &states, o, "to", &p)?;
+        let output = if kind == "enap.mealy" { r.symbol_field(&outputs, o, "output", &p)? } else { SymbolIdx(0) };
         let slot = &mut table[from.index() * k + input.index()];
         if let Some(prev) = slot {
             if *prev != (to, output) {
@@ -431,25 +439,17 @@ pub fn read_json(src: &str, path: &Path) -> Result<AnyModel, IoError> {
         *slot = Some((to, output));
     }
     let names = states.labels.clone();
+    let successors = |table: Vec<Option<(StateId, SymbolIdx)>>| table.into_iter().map(|t| t.map(|(t, _)| t)).collect();
     match kind {
         "enap.dfa" => {
-            let mut accepting = Vec::with_capacity(n);
-            for (o, p) in &states.items {
-                let (v, at) = r.field(o, "accepting", p)?;
-                accepting
-                    .push(v.as_bool().ok_or_else(|| r.err(&at, format!("expected a boolean, found {}", kind_of(v))))?);
-            }
-            let tr = table.into_iter().map(|t| t.map(|(t, _)| t)).collect();
-            Dfa::from_parts(inputs, initial, accepting, tr, names).map(AnyModel::Dfa).map_err(model_err)
+            let accepting = state_fields(&r, &states, "accepting", |v, at| r.boolean(v, at))?;
+            Dfa::from_parts(inputs, initial, accepting, successors(table), names).map(AnyModel::Dfa).map_err(model_err)
         }
         "enap.moore" => {
-            let mut outs = Vec::with_capacity(n);
-            for (o, p) in &states.items {
-                let (v, at) = r.field(o, "output", p)?;
-                outs.push(r.symbol(&outputs, v, &at, "output")?);
-            }
-            let tr = table.into_iter().map(|t| t.map(|(t, _)| t)).collect();
-            Moore::from_parts(inputs, outputs, initial, outs, tr, names).map(AnyModel::Moore).map_err(model_err)
+            let outs = state_fields(&r, &states, "output", |v, at| r.symbol(&outputs, v, at, "output"))?;
+            Moore::from_parts(inputs, outputs, initial, outs, successors(table), names)
+                .map(AnyModel::Moore)
+                .map_err(model_err)
         }
         _ => Mealy::from_parts(inputs, outputs, initial, table, names).map(AnyModel::Mealy).map_err(model_err),
     }

@@ -122,7 +122,7 @@ pub fn equivalence_classes<M: DetMachine>(m: &M) -> Vec<u32> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::automata::{DfaBuilder, Mealy, MealyBuilder, MooreBuilder, SymbolIdx};
+    use crate::automata::{DfaBuilder, Mealy, MealyBuilder, Moore, MooreBuilder, SymbolIdx};
 
     fn mealy(edges: &[(&str, &str, &str, &str)], init: &str) -> Mealy<String, String> {
         let mut b = MealyBuilder::new();
@@ -130,6 +130,19 @@ mod tests {
             b.add_transition(f, i, o, t).unwrap();
         }
         b.build(init).unwrap()
+    }
+
+    /// A Moore machine from (state, output) pairs and (from, input, to) edges; the first state
+    /// is initial.
+    fn moore(outputs: &[(&str, u8)], edges: &[(&str, char, &str)]) -> Moore<char, u8> {
+        let mut b = MooreBuilder::new();
+        for &(s, o) in outputs {
+            b.set_output(s, o);
+        }
+        for &(f, i, t) in edges {
+            b.add_transition(f, i, t).unwrap();
+        }
+        b.build(outputs[0].0).unwrap()
     }
 
     #[test]
@@ -203,26 +216,12 @@ mod tests {
 
     #[test]
     fn moore_partial_states_differ_from_complete_ones() {
-        let mut b = MooreBuilder::<char, u8>::new();
-        b.set_output("p", 0);
-        b.set_output("q", 1);
-        b.set_output("r", 1);
-        b.add_transition("p", 'a', "q").unwrap();
-        b.add_transition("p", 'b', "r").unwrap();
-        b.add_transition("q", 'a', "q").unwrap();
-        b.add_transition("q", 'b', "q").unwrap();
-        b.add_transition("r", 'a', "r").unwrap();
-        let m = b.build("p").unwrap();
+        let outputs = [("p", 0), ("q", 1), ("r", 1)];
+        // q is complete, r has no transition on b: they differ.
+        let m = moore(&outputs, &[("p", 'a', "q"), ("p", 'b', "r"), ("q", 'a', "q"), ("q", 'b', "q"), ("r", 'a', "r")]);
         assert!(is_minimal(&m));
-        b = MooreBuilder::new();
-        b.set_output("p", 0);
-        b.set_output("q", 1);
-        b.set_output("r", 1);
-        b.add_transition("p", 'a', "q").unwrap();
-        b.add_transition("p", 'b', "r").unwrap();
-        b.add_transition("q", 'a', "r").unwrap();
-        b.add_transition("r", 'a', "q").unwrap();
-        let m = b.build("p").unwrap();
+        // Both q and r lack b and show 1 forever on a: they merge.
+        let m = moore(&outputs, &[("p", 'a', "q"), ("p", 'b', "r"), ("q", 'a', "r"), ("r", 'a', "q")]);
         assert_eq!(minimize(&m).num_states(), 2);
     }
 }
