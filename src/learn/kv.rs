@@ -208,8 +208,7 @@ impl<H: LearnedMachine> Kv<H> {
             word.extend_from_slice(&self.access[s]);
             word.push(SymbolIdx(i as u32));
             let mut n = from;
-            loop {
-                let Node::Inner { discriminator, children } = &self.nodes[n as usize] else { break };
+            while let Node::Inner { discriminator, children } = &self.nodes[n as usize] {
                 let from = ask(oracle, &mut self.outputs, &mut self.buf, &word, discriminator)?;
                 if self.trans_out[t as usize] == NONE && !H::outputs_on_states() {
                     self.trans_out[t as usize] = self.buf.ids[word.len() - 1];
