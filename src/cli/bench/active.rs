@@ -3,7 +3,9 @@
 //!
 //! One row per (model, algorithm): the states learned, whether the result is equivalent to the
 //! model, the membership queries and symbols that reached the system (after the cache), the
-//! equivalence queries, and the wall-clock seconds. `--csv` writes every statistics field.
+//! equivalence queries, and the seconds of the learning run in-process (the fastest of
+//! `--repeat` runs; model loading and the final equivalence check are outside the clock).
+//! `--csv` writes every statistics field.
 
 use std::fmt::Write as _;
 use std::io::IsTerminal;
@@ -27,11 +29,14 @@ Every .dot/.json model under --suite (recursively, in path order) that is a DFA,
 machine is learned by each algorithm; other models (MDPs, stochastic or non-deterministic
 machines) are skipped and counted on standard error. --random-mealy N instead learns one seeded
 random minimal Mealy machine with N states. Queries are counted after the cache, as in
-`enap learn active --stats`.
+`enap learn active --stats`. The system answers with output numbers (Mealy and Moore outputs
+are replaced by their indices before learning); seconds are the learning run in-process
+(learner, cache and equivalence oracle; no model loading), the fastest of --repeat runs.
 
 Examples:
   enap bench active --suite ../shared/benchmarks/aalpy-dotmodels --algorithms lstar,kv,lsharp --oracle perfect
   enap bench active --suite models/ --oracle wp:2 --csv results.csv
+  enap bench active --suite models/ --repeat 10 --csv times.csv
   enap bench active --random-mealy 1000 --inputs 5 --outputs 5 --seed 1 --algorithms lsharp")]
 pub struct Args {
     /// Folder of models to learn (searched recursively).
