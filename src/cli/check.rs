@@ -91,6 +91,13 @@ pub struct Args {
     /// The per-transition interval used with --confidence.
     #[arg(long, value_enum, default_value = "clopper-pearson", requires = "confidence")]
     pub interval: Interval,
+    /// Probabilistic queries: explain every answer with a witness, not only violated thresholds —
+    /// the optimal scheduler (the input the adversary picks in each state it visits), its own
+    /// probability solved on the Markov chain it induces (must match the optimum), and the most
+    /// probable path as a step table with each step's probability and the demonstrations behind
+    /// its edge. With --json: a `witness` object with `scheduler` (state → input) and `path`.
+    #[arg(long)]
+    pub witness: bool,
     /// Monitor LTLf properties over these traces (JSON Lines episodes) instead of all runs.
     #[arg(long, value_name = "FILE")]
     pub traces: Option<PathBuf>,
@@ -142,6 +149,9 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         prob.input_dist = Some(crate::check::prob::InputDist::load(p).map_err(CliError::bad_input)?);
     }
     prob.exact = args.exact;
+    if args.witness {
+        prob.witness = crate::check::prob::WitnessWhen::Always;
+    }
     if let Some(level) = args.confidence {
         if !(level > 0.0 && level < 1.0) {
             return Err(CliError::bad_input(format!(
