@@ -50,22 +50,22 @@ pub struct Args {
     #[arg(long, default_value_t = 20, value_name = "N")]
     pub models: usize,
     /// Task classes to run, comma-separated.
-    #[arg(long, value_enum, value_delimiter = ',', default_values_t = [ClassArg::LastTwo, ClassArg::General])]
+    #[arg(long, value_enum, value_delimiter = ',', default_value = "last-two,general")]
     pub classes: Vec<ClassArg>,
     /// Learners to run, comma-separated.
-    #[arg(long, value_enum, value_delimiter = ',', default_values_t = LearnerArg::ALL)]
+    #[arg(long, value_enum, value_delimiter = ',', default_value = LearnerArg::ALL_NAMES)]
     pub learners: Vec<LearnerArg>,
     /// Episode count of the base setting.
     #[arg(long, default_value_t = 200, value_name = "N")]
     pub base_episodes: usize,
     /// Episode counts to sweep (noise-free), comma-separated.
-    #[arg(long, value_delimiter = ',', default_values_t = [50usize, 1000], value_name = "N,...")]
+    #[arg(long, value_delimiter = ',', default_value = "50,1000", value_name = "N,...")]
     pub episodes: Vec<usize>,
     /// Action-noise standard deviations to sweep (with the base episode count), comma-separated.
-    #[arg(long, value_delimiter = ',', default_values_t = [0.05f64, 0.2], value_name = "SD,...")]
+    #[arg(long, value_delimiter = ',', default_value = "0.05,0.2", value_name = "SD,...")]
     pub noise: Vec<f64>,
     /// Symbol-flip rates to sweep (with the base episode count), comma-separated.
-    #[arg(long, value_delimiter = ',', default_values_t = [0.01f64, 0.05], value_name = "RATE,...")]
+    #[arg(long, value_delimiter = ',', default_value = "0.01,0.05", value_name = "RATE,...")]
     pub flip: Vec<f64>,
     /// Alergia's Hoeffding eps (as `enap learn alergia --eps`).
     #[arg(long, default_value_t = 0.005, value_name = "F")]
@@ -111,6 +111,9 @@ pub enum LearnerArg {
 }
 
 impl LearnerArg {
+    /// [`LearnerArg::ALL`] as `--learners` takes it (the default, shown comma-separated in `--help`).
+    pub const ALL_NAMES: &'static str = "alergia,ext-exact,ext-window:1,ext-window:2,ext-random-rnn,ext-oracle";
+
     /// Every learner, in table order.
     pub const ALL: [LearnerArg; 6] = [
         LearnerArg::Alergia,
@@ -464,5 +467,28 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     match stdout.write_all(markdown(&rows, args.timing).as_bytes()) {
         Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(CliError::failure(format!("cannot write: {e}"))),
         _ => Ok(ExitCode::SUCCESS),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::Parser;
+
+    #[derive(Parser)]
+    struct Cmd {
+        #[command(flatten)]
+        args: Args,
+    }
+
+    #[test]
+    fn list_defaults_are_the_documented_ones() {
+        assert_eq!(LearnerArg::ALL.map(LearnerArg::name).join(","), LearnerArg::ALL_NAMES);
+        let a = Cmd::parse_from(["bench-pmm"]).args;
+        assert_eq!(a.learners, LearnerArg::ALL);
+        assert_eq!(a.classes, [ClassArg::LastTwo, ClassArg::General]);
+        assert_eq!(a.episodes, [50, 1000]);
+        assert_eq!(a.noise, [0.05, 0.2]);
+        assert_eq!(a.flip, [0.01, 0.05]);
     }
 }
