@@ -302,3 +302,175 @@ fn bad_input_in_a_later_property_comes_before_any_output() {
     assert_eq!((code, out.as_str()), (2, ""));
     assert!(err.contains("unknown input `z` (inputs: a, b)"), "{err}");
 }
+
+/// On seeded random PMMs with self-loops (end components for the maximiser), the witness's
+/// scheduler attains the optimum — exactly when solved exactly — and its path is a real run of
+/// the model whose probability is the product of its steps.
+#[test]
+fn random_pmm_witnesses_attain_the_optimum() {
+    use enap::automata::ops::{random_pmm, RandomPmmConfig};
+    use enap::automata::PmmState;
+    use enap::check::prob::{evaluate_str, PathKind, ProbOptions, WitnessWhen};
+    for seed in 0..24u64 {
+        let cfg = RandomPmmConfig {
+            states: 5 + (seed as usize % 8),
+            inputs: 1 + seed as usize % 3,
+            branching: 1 + seed as usize % 3,
+            self_loop: (seed % 2 == 0).then_some(0.7),
+            seed,
+            ..Default::default()
+        };
+        let (ins, outs, init, states, dist) = random_pmm(&cfg).unwrap().into_parts();
+        let n = states.len();
+        let states: Vec<PmmState> = states
+            .into_iter()
+            .enumerate()
+            .map(|(s, mut st)| {
+                if s != init.index() && (n - 1 - s) % 3 == 0 {
+                    st.props.push("goal".into());
+                }
+                st
+            })
+            .collect();
+        let pmm = enap::automata::Pmm::from_parts(ins, outs, init, states, dist).unwrap();
+        for q in [
+            "Pmax=? [ F \"goal\" ]",
+            "Pmin=? [ F \"goal\" ]",
+            "Pmax=? [ G !\"goal\" ]",
+            "Pmin=? [ G !\"goal\" ]",
+            "Pmax=? [ F<=4 \"goal\" ]",
+            "Pmin=? [ F<=3 \"goal\" ]",
+        ] {
+            for exact in [false, true] {
+                let o = ProbOptions { exact, witness: WitnessWhen::Always, ..Default::default() };
+                let r = evaluate_str(&pmm, q, &o).unwrap();
+                let w = r.witness.as_ref().expect("asked for");
+                let c = w.value_check.as_ref().expect("MDP semantics");
+                assert!(c.agrees, "seed {seed} {q} exact={exact}: {c:?} vs {r}");
+                if exact && !q.contains("<=") {
+                    assert_eq!(c.scheduler_exact, r.exact, "seed {seed} {q}");
+                }
+                let Some(path) = &w.path else {
+                    // No path of that kind: the formula has probability 0 (or 1) under the scheduler.
+                    let p = c.scheduler[0];
+                    assert!(if w.path_kind == PathKind::Satisfies { p == 0.0 } else { p == 1.0 }, "seed {seed} {q}");
+                    continue;
+                };
+                let mut at = pmm.initial();
+                let mut product = 1.0;
+                for st in &path.steps {
+                    assert_eq!(st.from, at, "seed {seed} {q}: the path chains up");
+                    let br = &pmm.distribution(st.from, st.input)[st.branch];
+                    assert_eq!(br.to, st.to);
+                    if st.outcomes == 1 {
+                        assert_eq!(st.prob, br.prob);
+                    }
+                    product *= st.prob;
+                    assert!((st.cumulative - product).abs() < 1e-15);
+                    at = st.to;
+                }
+                assert_eq!(path.last_state(pmm.initial()), at);
+                // A path of the kind shown is at most as likely as that kind of outcome.
+                let event = if w.path_kind == PathKind::Satisfies { c.scheduler[1] } else { 1.0 - c.scheduler[0] };
+                assert!(path.probability <= event + 1e-9, "seed {seed} {q}: {} > {event}", path.probability);
+            }
+        }
+    }
+}
+
+/// The scheduler functions on flat random MDPs where every state also has a pure self-loop
+/// choice, listed first: it always ties with the best choice on the values (a state's value is
+/// its best choice's), so every state is a trap for a scheduler that takes the first maximum.
+/// The chain the max (or min) scheduler induces reaches the goal with the optimal probability.
+#[test]
+fn schedulers_of_random_mdps_attain_the_optimum() {
+    use enap::check::prob::interval::{reach_interval, reach_interval_values, Opt};
+    use enap::check::prob::random::{random_mdp, RandomMdpSpec};
+    use enap::check::prob::witness::{induced_chain, max_scheduler, min_scheduler};
+    use enap::check::prob::SparseMdpBuilder;
+    for seed in 0..6 {
+        let spec = RandomMdpSpec { states: 3000, transitions: 3000 * 6, actions: 2, exit: 0.05, seed };
+        let r = random_mdp(&spec).unwrap();
+        let m = &r.mdp;
+        let mut b = SparseMdpBuilder::new(false);
+        for s in 0..m.num_states() as u32 {
+            if s != r.goal && s != r.fail {
+                b.choice(7);
+                b.branch(s, 1.0, 0);
+            }
+            for c in m.choices(s) {
+                b.choice(m.choice_label[c]);
+                for br in m.branches(c) {
+                    b.branch(m.succ[br], m.prob[br], 0);
+                }
+            }
+            b.end_state();
+        }
+        let mdp = b.finish(m.initial);
+        let mut target = vec![false; mdp.num_states()];
+        target[r.goal as usize] = true;
+        for opt in [Opt::Max, Opt::Min] {
+            let v = reach_interval_values(&mdp, &target, opt, 1e-8, u64::MAX);
+            // (Pmin is 0: staying forever avoids the goal.)
+            assert!(opt == Opt::Min || v.bounds.lower > 0.1, "seed {seed}: a model worth checking");
+            let chosen = match opt {
+                Opt::Max => max_scheduler(&mdp, &target, &v.lower, 1e-8),
+                Opt::Min => min_scheduler(&mdp, &v.upper),
+            };
+            let chain = induced_chain(&mdp, &chosen);
+            let c = reach_interval(&chain, &target, Opt::Max, 1e-8, u64::MAX);
+            let expected =
+                if opt == Opt::Max { v.bounds } else { reach_interval(&mdp, &target, Opt::Min, 1e-8, u64::MAX) };
+            assert!(
+                c.upper >= expected.lower - 1e-8 && c.lower <= expected.upper + 1e-8,
+                "seed {seed} {opt:?}: scheduler {c:?} vs optimum {expected:?}"
+            );
+        }
+        // The first maximum of the lower bounds is the self-loop everywhere: it reaches nothing.
+        let v = reach_interval_values(&mdp, &target, Opt::Max, 1e-8, u64::MAX);
+        let naive: Vec<usize> = (0..mdp.num_states() as u32)
+            .map(|s| {
+                let value =
+                    |c: usize| -> f64 { mdp.branches(c).map(|x| mdp.prob[x] * v.lower[mdp.succ[x] as usize]).sum() };
+                mdp.choices(s).fold(mdp.choices(s).start, |a, c| if value(c) > value(a) + 1e-12 { c } else { a })
+            })
+            .collect();
+        let c = reach_interval(&induced_chain(&mdp, &naive), &target, Opt::Max, 1e-8, u64::MAX);
+        assert!(c.upper < v.bounds.lower - 0.05, "seed {seed}: the trap is real ({c:?})");
+    }
+}
+
+#[test]
+fn dot_highlights_the_witness_path() {
+    let dir = std::env::temp_dir().join(format!("enap-witness-dot-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let dot = dir.join("w.dot");
+    let (code, _, _) = enap(&["check", TRAP, "--prob", "P<=0.5 [ F \"goal\" ]", "--dot", dot.to_str().unwrap()]);
+    assert_eq!(code, 1);
+    let text = std::fs::read_to_string(&dot).unwrap();
+    std::fs::remove_dir_all(&dir).unwrap();
+    let red: Vec<&str> = text.lines().filter(|l| l.contains("color=red, fontcolor=red")).collect();
+    assert_eq!(
+        red,
+        [
+            "  \"s0\" -> \"s1\" [label=\"a:1 [0]\", color=red, fontcolor=red, penwidth=2.5];",
+            "  \"s1\" -> \"goal\" [label=\"b:0.6 [1]\", color=red, fontcolor=red, penwidth=2.5];"
+        ]
+    );
+}
+
+#[test]
+fn with_confidence_the_witness_uses_the_learned_probabilities() {
+    // Two demonstrations: the 95% interval of P(F in = c13) starts above 0.006 > 0.001.
+    let (code, out, _) = enap(&[
+        "check",
+        "examples/models/frozenlake.json",
+        "--prob",
+        "P<=0.001 [ F in = c13 ]",
+        "--confidence",
+        "0.95",
+    ]);
+    assert_eq!(code, 1, "{out}");
+    assert!(out.contains("witness: no state on the way has a choice of input (on the learned probabilities"), "{out}");
+    assert!(out.contains("P(F in = c13) = 0.5 under this scheduler"), "{out}");
+}

@@ -281,6 +281,16 @@ impl Checker<'_> {
     /// Evaluates a probabilistic query with [`crate::check::prob`]; deterministic machines are
     /// read as Dirac PMMs.
     pub fn check_prob(&self, property: &Property, options: &CheckOptions) -> Result<PropertyReport, CheckError> {
+        self.check_prob_run(property, options).map(|(report, _)| report)
+    }
+
+    /// Like [`Checker::check_prob`], and also returns the witness path of a violated query as a
+    /// run (for `--dot`).
+    pub fn check_prob_run(
+        &self,
+        property: &Property,
+        options: &CheckOptions,
+    ) -> Result<(PropertyReport, Option<Run>), CheckError> {
         let PropertyBody::Prob(text) = &property.body else {
             return Err(CheckError::Other("not a probabilistic query".into()));
         };
@@ -292,13 +302,17 @@ impl Checker<'_> {
         if !r.converged {
             details.push_str("\n(iteration budget exhausted: the interval is sound but wider than requested)");
         }
+        let mut run = None;
         let witness = r.witness.as_ref().map(|w| {
-            let (json, text) = self.witness_details(&pmm, w, r.confidence.is_some());
+            let (json, text, path) = self.witness_details(&pmm, w, r.confidence.is_some());
             details.push('\n');
             details.push_str(&text);
+            if result == Verdict::Violated {
+                run = path;
+            }
             json
         });
-        Ok(PropertyReport {
+        let report = PropertyReport {
             name: property.name.clone(),
             kind: property.kind,
             property: text.clone(),
@@ -307,7 +321,8 @@ impl Checker<'_> {
             counterexample: None,
             witness,
             details,
-        })
+        };
+        Ok((report, run))
     }
 
     /// The model as a PMM for the probabilistic engine (deterministic machines as Dirac PMMs).
@@ -323,7 +338,7 @@ impl Checker<'_> {
 
     /// A witness as JSON and as text: the scheduler's value check, its choices, and the most
     /// probable path as a step table (with the demonstrations behind each edge of a learned PMM).
-    fn witness_details(&self, pmm: &Pmm, w: &Witness, robust: bool) -> (Value, String) {
+    fn witness_details(&self, pmm: &Pmm, w: &Witness, robust: bool) -> (Value, String, Option<Run>) {
         let sys = &self.system;
         let name = |s: StateId| sys.state_name(s.0).to_string();
         let mut text = String::new();
@@ -433,6 +448,7 @@ impl Checker<'_> {
         }
         json.insert("path_kind".into(), json!(w.path_kind.name()));
         let formula = &w.formula;
+        let mut path_run = None;
         let path_json = match &w.path {
             None => {
                 text.push_str(&format!("({})\n", w.end_note(&name)));
@@ -483,6 +499,7 @@ impl Checker<'_> {
                     PathEnd::BoundPassed => "bound",
                 });
                 v["explanation"] = json!(w.end_note(&name));
+                path_run = Some(run);
                 v
             }
         };
@@ -491,7 +508,7 @@ impl Checker<'_> {
             text.push_str(&format!("({note})\n"));
         }
         json.insert("note".into(), json!(w.note));
-        (Value::Object(json), text.trim_end().to_string())
+        (Value::Object(json), text.trim_end().to_string(), path_run)
     }
 }
 

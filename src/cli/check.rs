@@ -108,7 +108,8 @@ pub struct Args {
     /// --maximal every finite run counts.
     #[arg(long)]
     pub maximal: bool,
-    /// Write the model as DOT with the first counterexample's path highlighted.
+    /// Write the model as DOT with the first counterexample's path highlighted (an LTL/LTLf
+    /// counterexample, or the witness path of a violated probabilistic query).
     #[arg(long, value_name = "FILE")]
     pub dot: Option<PathBuf>,
     /// Print one JSON object per property.
@@ -173,7 +174,13 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     let mut first_cex = None;
     for p in &properties {
         let report = match p.kind {
-            PropertyKind::Prob => checker.check_prob(p, &options).map_err(CliError::bad_input)?,
+            PropertyKind::Prob => {
+                let (report, run) = checker.check_prob_run(p, &options).map_err(CliError::bad_input)?;
+                if first_cex.is_none() {
+                    first_cex = run;
+                }
+                report
+            }
             _ => match args.engine {
                 Engine::Explicit => {
                     let (report, run) = checker.check_temporal(p, &options).map_err(CliError::bad_input)?;
