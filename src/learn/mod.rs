@@ -23,6 +23,7 @@ pub mod eq;
 pub mod experiment;
 mod fxhash;
 pub mod hypothesis;
+mod interner;
 pub mod lstar;
 pub mod oracles;
 pub mod sul;
