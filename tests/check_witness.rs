@@ -474,3 +474,26 @@ fn with_confidence_the_witness_uses_the_learned_probabilities() {
     assert!(out.contains("witness: no state on the way has a choice of input (on the learned probabilities"), "{out}");
     assert!(out.contains("P(F in = c13) = 0.5 under this scheduler"), "{out}");
 }
+
+#[test]
+fn witnesses_that_cannot_be_given_say_why() {
+    // (k + 2) · 6 step-states above the limit: the answer stands, the witness is declined.
+    let (code, out, _) = enap(&["check", TRAP, "--prob", "P<=0.1 [ F<=1000000 \"goal\" ]"]);
+    assert_eq!(code, 1);
+    assert!(
+        out.ends_with(
+            "    witness: none, the step-dependent scheduler of 1000000 steps on 6 states is too large to keep \
+             (at most 4000000 step-states)\n"
+        ),
+        "{out}"
+    );
+    // No state is both goal and fail: no path satisfies the formula.
+    let (_, v) = json_of(&["check", TRAP, "--prob", "Pmax=? [ F \"goal\" & \"fail\" ]", "--witness"]);
+    assert_eq!(v["witness"]["path"], Value::Null);
+    assert_eq!(v["witness"]["value_check"]["agrees"], true);
+    let (_, out, _) = enap(&["check", TRAP, "--prob", "Pmax=? [ F \"goal\" & \"fail\" ]", "--witness"]);
+    assert!(
+        out.ends_with("(no path satisfies F \"goal\" & \"fail\": its probability is 0 under this scheduler)\n"),
+        "{out}"
+    );
+}

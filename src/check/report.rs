@@ -11,8 +11,8 @@ use super::ltl::check_ltl;
 use super::ltlf::traces::{monitor, MonitorError, Trace};
 use super::ltlf::{check_ltlf, RunEnd};
 use super::prob::{
-    evaluate, parse_query, pmm_from_det, validate, Opt, PathEnd, ProbError, ProbOptions, QueryError, SchedulerKind,
-    Witness,
+    evaluate, parse_query, pmm_from_det, validate, Opt, PathKind, ProbError, ProbOptions, QueryError, SchedulerKind,
+    ValueCheck, Witness,
 };
 use super::spec::{Property, PropertyBody, PropertyKind, SpecError};
 use super::system::{Labeller, TransitionSystem};
@@ -397,6 +397,7 @@ impl Checker<'_> {
                     ));
                 }
             }
+            SchedulerKind::StepDependent if w.note.is_some() => {}
             SchedulerKind::StepDependent => {
                 text.push_str(&format!(
                     "witness: step-dependent scheduler {which} {quantity}{robust_note} (bounded query: its choices \
@@ -409,38 +410,9 @@ impl Checker<'_> {
         }
         match &w.value_check {
             Some(c) => {
-                let show = |b: [f64; 2], exact: Option<&String>| match exact {
-                    Some(e) => e.clone(),
-                    None if b[0] == b[1] && b[0].to_string().len() <= 11 => b[0].to_string(),
-                    None if b[0] == b[1] => format!("{:.9}", b[0]),
-                    None => format!("∈ [{:.9}, {:.9}]", b[0], b[1]),
-                };
-                let how = match c.method {
-                    "exact" => "its chain solved exactly".to_string(),
-                    "forward-propagation" => "its steps pushed forward".to_string(),
-                    m => format!("its chain solved by {m}"),
-                };
-                let sched = show(c.scheduler, c.scheduler_exact.as_ref());
-                let sched = if sched.starts_with('∈') { sched } else { format!("= {sched}") };
-                let verdict = match (c.agrees, c.scheduler_exact.is_some()) {
-                    (true, true) => "= the optimum, exactly".to_string(),
-                    (true, false) => format!("= the optimum within {:e}", c.tolerance),
-                    (false, _) => {
-                        format!("≠ the optimum {} (off by more than {:e})", show(c.optimum, None), c.tolerance)
-                    }
-                };
-                text.push_str(&format!("value check: P({goal}) {sched} under this scheduler ({how}) {verdict}\n"));
-                json.insert(
-                    "value_check".into(),
-                    json!({
-                        "scheduler": c.scheduler,
-                        "scheduler_exact": c.scheduler_exact,
-                        "optimum": c.optimum,
-                        "method": c.method,
-                        "tolerance": c.tolerance,
-                        "agrees": c.agrees,
-                    }),
-                );
+                let (v, line) = value_check_details(c, goal);
+                text.push_str(&line);
+                json.insert("value_check".into(), v);
             }
             None => {
                 json.insert("value_check".into(), Value::Null);
@@ -451,7 +423,10 @@ impl Checker<'_> {
         let mut path_run = None;
         let path_json = match &w.path {
             None => {
-                text.push_str(&format!("({})\n", w.end_note(&name)));
+                match &w.note {
+                    Some(note) => text.push_str(&format!("{note}\n")),
+                    None => text.push_str(&format!("({})\n", w.end_note(&name))),
+                }
                 Value::Null
             }
             Some(path) => {
@@ -472,8 +447,8 @@ impl Checker<'_> {
                 let run = Run::finite(sys, steps);
                 let probs: Vec<(f64, f64)> = path.steps.iter().map(|s| (s.prob, s.cumulative)).collect();
                 let holds = match w.path_kind {
-                    crate::check::prob::PathKind::Satisfies => "holds",
-                    crate::check::prob::PathKind::Violates => "fails",
+                    PathKind::Satisfies => "holds",
+                    PathKind::Violates => "fails",
                 };
                 text.push_str(&format!(
                     "most probable path on which {formula} {holds} (probability {}):\n",
@@ -491,25 +466,47 @@ impl Checker<'_> {
                     }
                 }
                 v["probability"] = json!(path.probability);
-                v["ends"] = json!(match path.end {
-                    PathEnd::GoalState(_) => "goal-state",
-                    PathEnd::GoalStep => "goal-step",
-                    PathEnd::NoReturn(_) => "no-return",
-                    PathEnd::HoldFailsStep => "hold-fails",
-                    PathEnd::BoundPassed => "bound",
-                });
+                v["ends"] = json!(path.end.name());
                 v["explanation"] = json!(w.end_note(&name));
                 path_run = Some(run);
                 v
             }
         };
         json.insert("path".into(), path_json);
-        if let Some(note) = &w.note {
-            text.push_str(&format!("({note})\n"));
-        }
         json.insert("note".into(), json!(w.note));
         (Value::Object(json), text.trim_end().to_string(), path_run)
     }
+}
+
+/// The value check of a witness as JSON and as one line of text.
+fn value_check_details(c: &ValueCheck, formula: &str) -> (Value, String) {
+    let show = |b: [f64; 2], exact: Option<&String>| match exact {
+        Some(e) => e.clone(),
+        None if b[0] == b[1] && b[0].to_string().len() <= 11 => b[0].to_string(),
+        None if b[0] == b[1] => format!("{:.9}", b[0]),
+        None => format!("∈ [{:.9}, {:.9}]", b[0], b[1]),
+    };
+    let how = match c.method {
+        "exact" => "its chain solved exactly".to_string(),
+        "forward-propagation" => "its steps pushed forward".to_string(),
+        m => format!("its chain solved by {m}"),
+    };
+    let sched = show(c.scheduler, c.scheduler_exact.as_ref());
+    let sched = if sched.starts_with('∈') { sched } else { format!("= {sched}") };
+    let verdict = match (c.agrees, c.scheduler_exact.is_some()) {
+        (true, true) => "= the optimum, exactly".to_string(),
+        (true, false) => format!("= the optimum within {:e}", c.tolerance),
+        (false, _) => format!("≠ the optimum {} (off by more than {:e})", show(c.optimum, None), c.tolerance),
+    };
+    let json = json!({
+        "scheduler": c.scheduler,
+        "scheduler_exact": c.scheduler_exact,
+        "optimum": c.optimum,
+        "method": c.method,
+        "tolerance": c.tolerance,
+        "agrees": c.agrees,
+    });
+    (json, format!("value check: P({formula}) {sched} under this scheduler ({how}) {verdict}\n"))
 }
 
 /// A probabilistic engine error as a [`CheckError`] placed at the property's origin.

@@ -148,6 +148,19 @@ pub enum PathEnd {
     BoundPassed,
 }
 
+impl PathEnd {
+    /// `goal-state`, `goal-step`, `no-return`, `hold-fails` or `bound` (as in `check --json`).
+    pub fn name(self) -> &'static str {
+        match self {
+            PathEnd::GoalState(_) => "goal-state",
+            PathEnd::GoalStep => "goal-step",
+            PathEnd::NoReturn(_) => "no-return",
+            PathEnd::HoldFailsStep => "hold-fails",
+            PathEnd::BoundPassed => "bound",
+        }
+    }
+}
+
 /// The most probable path of a witness.
 #[derive(Clone, Debug, PartialEq)]
 pub struct WitnessPath {
@@ -219,18 +232,21 @@ pub struct Witness {
 impl Witness {
     /// A sentence saying where the path ends, with state names from `name`.
     pub fn end_note(&self, name: &dyn Fn(StateId) -> String) -> String {
+        let under =
+            if self.kind == SchedulerKind::InputDistribution { "in this chain" } else { "under this scheduler" };
         let Some(path) = &self.path else {
+            if let Some(note) = &self.note {
+                return note.clone();
+            }
             return match self.path_kind {
-                PathKind::Satisfies => "no path satisfies the formula: its probability is 0".into(),
-                PathKind::Violates => "no path violates the formula: its probability is 1".into(),
+                PathKind::Satisfies => format!("no path satisfies {}: its probability is 0 {under}", self.formula),
+                PathKind::Violates => format!("no path violates {}: its probability is 1 {under}", self.formula),
             };
         };
         let inv = || match self.goal.strip_prefix('!') {
             Some(rest) => rest.to_string(),
             None => format!("!({})", self.goal),
         };
-        let under =
-            if self.kind == SchedulerKind::InputDistribution { "in this chain" } else { "under this scheduler" };
         let outcomes = match path.steps.last() {
             Some(last) if last.outcomes > 1 && matches!(path.end, PathEnd::GoalStep | PathEnd::HoldFailsStep) => {
                 format!(", whatever its outcome ({} outcomes; the most probable is shown)", last.outcomes)
@@ -508,7 +524,8 @@ pub(super) fn derive(
             let n = p.mdp.num_states() as u64;
             if (k + 1).saturating_mul(n) > BOUNDED_WITNESS_LIMIT {
                 w.note = Some(format!(
-                    "no witness: a step-dependent scheduler for {} steps on {n} states is too large to keep",
+                    "witness: none, the step-dependent scheduler of {} steps on {n} states is too large to keep \
+                     (at most {BOUNDED_WITNESS_LIMIT} step-states)",
                     k - 1
                 ));
                 return w;
