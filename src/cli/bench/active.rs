@@ -3,7 +3,9 @@
 //!
 //! One row per (model, algorithm): the states learned, whether the result is equivalent to the
 //! model, the membership queries and symbols that reached the system (after the cache), the
-//! equivalence queries, and the wall-clock seconds. `--csv` writes every statistics field.
+//! equivalence queries, and the seconds of the learning run in-process (the fastest of
+//! `--repeat` runs; model loading and the final equivalence check are outside the clock).
+//! `--csv` writes every statistics field.
 
 use std::fmt::Write as _;
 use std::io::IsTerminal;
@@ -12,8 +14,9 @@ use std::process::ExitCode;
 
 use super::super::CliError;
 use crate::automata::ops::{equivalent, minimize, random_mealy};
-use crate::automata::{Dfa, Mealy, Moore, Symbol};
+use crate::automata::{Dfa, Mealy, Moore, Symbol, SymbolIdx};
 use crate::io::{load_model, AnyModel};
+use crate::learn::hypothesis::with_output_indices;
 use crate::learn::{
     ActiveLearner, Algorithm, Counterexample, EquivalenceOracle, Experiment, LearnedMachine, Learner, LearnerConfig,
     LearningStats, MachineOracle, MembershipOracle, OracleError, OracleSpec,
@@ -26,11 +29,14 @@ Every .dot/.json model under --suite (recursively, in path order) that is a DFA,
 machine is learned by each algorithm; other models (MDPs, stochastic or non-deterministic
 machines) are skipped and counted on standard error. --random-mealy N instead learns one seeded
 random minimal Mealy machine with N states. Queries are counted after the cache, as in
-`enap learn active --stats`.
+`enap learn active --stats`. The system answers with output numbers (Mealy and Moore outputs
+are replaced by their indices before learning); seconds are the learning run in-process
+(learner, cache and equivalence oracle; no model loading), the fastest of --repeat runs.
 
 Examples:
   enap bench active --suite ../shared/benchmarks/aalpy-dotmodels --algorithms lstar,kv,lsharp --oracle perfect
   enap bench active --suite models/ --oracle wp:2 --csv results.csv
+  enap bench active --suite models/ --repeat 10 --csv times.csv
   enap bench active --random-mealy 1000 --inputs 5 --outputs 5 --seed 1 --algorithms lsharp")]
 pub struct Args {
     /// Folder of models to learn (searched recursively).
@@ -59,6 +65,10 @@ pub struct Args {
     /// Also write every statistics field, one row per (model, algorithm), to this CSV file.
     #[arg(long)]
     pub csv: Option<PathBuf>,
+    /// Learn each (model, algorithm) this many times and report the fastest run's seconds
+    /// (query counts are the same every time), so that microsecond runs are not noise.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..))]
+    pub repeat: u32,
 }
 
 /// One measured run.
@@ -106,6 +116,20 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         }
     }
 
+    // Outputs are learned as output indices (the system answers with ids, not fresh strings),
+    // built here, before any clock starts.
+    let models: Vec<(String, Target)> = models
+        .into_iter()
+        .map(|(name, m)| {
+            let t = match m {
+                AnyModel::Dfa(m) => Target::Dfa(m),
+                AnyModel::Mealy(m) => Target::Mealy(with_output_indices(&m)),
+                AnyModel::Moore(m) => Target::Moore(with_output_indices(&m)),
+                AnyModel::Pmm(_) => unreachable!("probabilistic models were skipped"),
+            };
+            (name, t)
+        })
+        .collect();
     let total = models.len() * algorithms.len();
     let bar = if std::io::stderr().is_terminal() {
         let b = indicatif::ProgressBar::new(total as u64);
@@ -123,13 +147,18 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
             if let Some(b) = &bar {
                 b.set_message(format!("{name} / {algorithm}"));
             }
-            let row = match model {
-                AnyModel::Dfa(m) => measure::<Dfa>(name, "dfa", m, algorithm, oracle, args.seed),
-                AnyModel::Mealy(m) => measure::<Mealy>(name, "mealy", m, algorithm, oracle, args.seed),
-                AnyModel::Moore(m) => measure::<Moore>(name, "moore", m, algorithm, oracle, args.seed),
-                AnyModel::Pmm(_) => unreachable!("probabilistic models were skipped"),
+            let run = |model: &Target| match model {
+                Target::Dfa(m) => measure(name, "dfa", m, algorithm, oracle, args.seed),
+                Target::Mealy(m) => measure(name, "mealy", m, algorithm, oracle, args.seed),
+                Target::Moore(m) => measure(name, "moore", m, algorithm, oracle, args.seed),
+            };
+            let failed = |e: OracleError| CliError::failure(format!("{name} / {algorithm}: {e}"));
+            let mut row = run(model).map_err(failed)?;
+            for _ in 1..args.repeat {
+                let again = run(model).map_err(failed)?;
+                row.stats.learning_seconds = row.stats.learning_seconds.min(again.stats.learning_seconds);
+                row.stats.total_seconds = row.stats.total_seconds.min(again.stats.total_seconds);
             }
-            .map_err(|e| CliError::failure(format!("{name} / {algorithm}: {e}")))?;
             rows.push(row);
             if let Some(b) = &bar {
                 b.inc(1);
@@ -160,6 +189,13 @@ fn collect_models(dir: &Path, out: &mut Vec<PathBuf>) -> std::io::Result<()> {
         }
     }
     Ok(())
+}
+
+/// A model to learn, with Mealy and Moore outputs replaced by their indices.
+enum Target {
+    Dfa(Dfa),
+    Mealy(Mealy<String, SymbolIdx>),
+    Moore(Moore<String, SymbolIdx>),
 }
 
 /// A boxed learner, as a sized [`Learner`].

@@ -1,8 +1,6 @@
 //! The perfect (white-box) equivalence oracle.
 
-use std::collections::VecDeque;
-
-use crate::automata::{DetMachine, StateId, Symbol, SymbolIdx};
+use crate::automata::{DetMachine, Symbol, SymbolIdx};
 use crate::learn::traits::{Counterexample, EquivalenceOracle, MembershipOracle, OracleError};
 
 /// Knows the true model and returns a shortest counterexample (breadth-first search over
@@ -17,66 +15,131 @@ use crate::learn::traits::{Counterexample, EquivalenceOracle, MembershipOracle, 
 pub struct PerfectOracle<'m, M: DetMachine, O> {
     target: &'m M,
     outputs: Vec<O>,
+    /// The target's successor and output tables.
+    target_succ: Vec<u32>,
+    target_out: Vec<u32>,
+    /// The search's tables, kept between equivalence queries.
+    search: Search,
+}
+
+/// Breadth-first search tables over (hypothesis, target) state pairs. A pair's entry is valid
+/// only when its stamp is the current epoch, so a new search clears nothing.
+#[derive(Debug, Default)]
+struct Search {
+    epoch: u32,
+    stamp: Vec<u32>,
+    /// (previous pair, input) per pair; the start pair has input `u32::MAX`.
+    parent: Vec<(u32, u32)>,
+    queue: Vec<(u32, u32)>,
 }
 
 impl<'m, M: DetMachine> PerfectOracle<'m, M, SymbolIdx> {
     /// Compares hypotheses whose outputs are `target`'s output indices.
     pub fn indices(target: &'m M) -> Self {
-        Self { target, outputs: target.outputs().indices().collect() }
+        Self::with_outputs(target, target.outputs().indices().collect())
     }
 }
 
 impl<'m, M: DetMachine> PerfectOracle<'m, M, M::Output> {
     /// Compares hypotheses whose outputs are `target`'s output symbols.
     pub fn symbols(target: &'m M) -> Self {
-        Self { target, outputs: target.outputs().symbols().to_vec() }
+        Self::with_outputs(target, target.outputs().symbols().to_vec())
+    }
+}
+
+/// Dense successor and output tables (`NONE` where undefined), indexed `state * k + input`.
+fn tables<M: DetMachine>(m: &M, output_of: impl Fn(SymbolIdx) -> u32) -> (Vec<u32>, Vec<u32>) {
+    let k = m.inputs().len();
+    let mut succ = vec![NONE; m.num_states() * k];
+    let mut out = vec![NONE; m.num_states() * k];
+    for s in m.states() {
+        for i in m.inputs().indices() {
+            let at = s.index() * k + i.index();
+            if let Some(t) = m.successor(s, i) {
+                succ[at] = t.0;
+                out[at] = m.step_output(s, i).map_or(NONE, &output_of);
+            }
+        }
+    }
+    (succ, out)
+}
+
+const NONE: u32 = u32::MAX;
+
+impl<'m, M: DetMachine, O: Symbol> PerfectOracle<'m, M, O> {
+    fn with_outputs(target: &'m M, outputs: Vec<O>) -> Self {
+        let (target_succ, target_out) = tables(target, |o| o.0);
+        Self { target, outputs, target_succ, target_out, search: Search::default() }
     }
 }
 
 impl<M: DetMachine, O: Symbol> PerfectOracle<'_, M, O> {
     /// A shortest word on which `hypothesis` and the target differ, with the target's outputs.
     pub fn shortest_counterexample<H: DetMachine<Output = O>>(&self, hypothesis: &H) -> Option<Counterexample<O>> {
+        self.search(hypothesis, &mut Search::default())
+    }
+
+    /// [`PerfectOracle::shortest_counterexample`] with the tables `search`.
+    fn search<H: DetMachine<Output = O>>(&self, hypothesis: &H, search: &mut Search) -> Option<Counterexample<O>> {
         let target = self.target;
-        // Hypothesis output index -> target output index (None: the target never emits it).
-        let to_target: Vec<Option<SymbolIdx>> = hypothesis
+        // Hypothesis output index -> target output index (NONE: the target never emits it).
+        let to_target: Vec<u32> = hypothesis
             .outputs()
             .symbols()
             .iter()
-            .map(|o| self.outputs.iter().position(|t| t == o).map(|p| SymbolIdx(p as u32)))
+            .map(|o| self.outputs.iter().position(|t| t == o).map_or(NONE - 1, |p| p as u32))
             .collect();
-        let h_out = |o: Option<SymbolIdx>| o.map(|o| to_target[o.index()]);
-        if h_out(hypothesis.state_output(hypothesis.initial())) != target.state_output(target.initial()).map(Some) {
+        let h_initial = hypothesis.state_output(hypothesis.initial()).map(|o| to_target[o.index()]);
+        if h_initial != target.state_output(target.initial()).map(|o| o.0) {
             return Some(Counterexample { input: Vec::new(), output: Vec::new() });
         }
+        let k = target.inputs().len();
+        let (h_succ, h_out) = tables(hypothesis, |o| to_target[o.index()]);
         let nt = target.num_states();
-        let idx = |h: StateId, t: StateId| h.index() * nt + t.index();
-        // parent[pair] = (previous pair, input); the start pair points to itself.
-        let mut parent: Vec<(u32, u32)> = vec![(u32::MAX, u32::MAX); hypothesis.num_states() * nt];
-        let start = (hypothesis.initial(), target.initial());
-        parent[idx(start.0, start.1)] = (idx(start.0, start.1) as u32, u32::MAX);
-        let mut queue = VecDeque::from([start]);
-        while let Some((h, t)) = queue.pop_front() {
-            for i in target.inputs().indices() {
-                let Some(t2) = target.successor(t, i) else { continue };
-                let differs = match hypothesis.successor(h, i) {
-                    None => true,
-                    Some(_) => h_out(hypothesis.step_output(h, i)) != target.step_output(t, i).map(Some),
-                };
-                if differs {
-                    let mut word = vec![i];
-                    let mut at = idx(h, t);
-                    while parent[at].1 != u32::MAX {
-                        word.push(SymbolIdx(parent[at].1));
-                        at = parent[at].0 as usize;
+        let pairs = hypothesis.num_states() * nt;
+        if search.stamp.len() < pairs {
+            search.stamp.resize(pairs, 0);
+            search.parent.resize(pairs, (u32::MAX, u32::MAX));
+        }
+        search.epoch = search.epoch.wrapping_add(1);
+        if search.epoch == 0 {
+            search.stamp.fill(0);
+            search.epoch = 1;
+        }
+        let epoch = search.epoch;
+        let start = (hypothesis.initial().0, target.initial().0);
+        let s0 = start.0 as usize * nt + start.1 as usize;
+        search.stamp[s0] = epoch;
+        search.parent[s0] = (s0 as u32, u32::MAX);
+        search.queue.clear();
+        search.queue.push(start);
+        let mut head = 0;
+        while head < search.queue.len() {
+            let (h, t) = search.queue[head];
+            head += 1;
+            let here = h as usize * nt + t as usize;
+            for i in 0..k {
+                let (te, he) = (t as usize * k + i, h as usize * k + i);
+                let t2 = self.target_succ[te];
+                if t2 == NONE {
+                    continue;
+                }
+                let h2 = h_succ[he];
+                if h2 == NONE || h_out[he] != self.target_out[te] {
+                    let mut word = vec![SymbolIdx(i as u32)];
+                    let mut at = here;
+                    while search.parent[at].1 != u32::MAX {
+                        word.push(SymbolIdx(search.parent[at].1));
+                        at = search.parent[at].0 as usize;
                     }
                     word.reverse();
                     return Some(Counterexample { output: self.run(&word), input: word });
                 }
-                let h2 = hypothesis.successor(h, i).expect("checked above");
-                let at = idx(h2, t2);
-                if parent[at].0 == u32::MAX {
-                    parent[at] = (idx(h, t) as u32, i.0);
-                    queue.push_back((h2, t2));
+                let at = h2 as usize * nt + t2 as usize;
+                if search.stamp[at] != epoch {
+                    search.stamp[at] = epoch;
+                    search.parent[at] = (here as u32, i as u32);
+                    search.queue.push((h2, t2));
                 }
             }
         }
@@ -103,7 +166,10 @@ impl<M: DetMachine, H: DetMachine> EquivalenceOracle<H> for PerfectOracle<'_, M,
         hypothesis: &H,
         _system: &mut dyn MembershipOracle<Output = H::Output>,
     ) -> Result<Option<Counterexample<H::Output>>, OracleError> {
-        Ok(self.shortest_counterexample(hypothesis))
+        let mut search = std::mem::take(&mut self.search);
+        let cex = self.search(hypothesis, &mut search);
+        self.search = search;
+        Ok(cex)
     }
 }
 
