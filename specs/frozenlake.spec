@@ -9,7 +9,8 @@
 no_crossing: ltlf: G (in = c10 -> G !(in = c13))
 # The goal is never reached without passing c14, where both paths meet.
 goal_after_c14: ltlf: !(!(in = c14) U in = c15)
-# The controller can always reach the goal cell.
+# The controller can always reach the goal cell (`--witness` adds the scheduler, its value check
+# and the most probable path, with the demonstration steps behind each edge).
 reach_goal: prob: Pmax=? [ F in = c15 ]
 # Violated on purpose: not every demonstration goes down at the decision point (τ2 goes right).
 never_right: ltlf: G !(in = c10)

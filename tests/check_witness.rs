@@ -497,3 +497,25 @@ fn witnesses_that_cannot_be_given_say_why() {
         "{out}"
     );
 }
+
+/// The console examples of the book's "Witnesses and schedulers" section are real output.
+#[test]
+fn book_examples_are_real_output() {
+    let book = std::fs::read_to_string(root().join("book/src/probabilistic.md")).unwrap();
+    for (command, args) in [
+        (
+            "$ enap check tests/data/witness/tie_trap.json --prob 'P<=0.5 [ F \"goal\" ]'",
+            vec!["check", TRAP, "--prob", "P<=0.5 [ F \"goal\" ]"],
+        ),
+        (
+            "$ enap check examples/models/frozenlake.json --prob 'P>=0.7 [ F in = c13 ]'",
+            vec!["check", "examples/models/frozenlake.json", "--prob", "P>=0.7 [ F in = c13 ]"],
+        ),
+    ] {
+        let (_, out, _) = enap(&args);
+        assert!(
+            book.contains(&format!("{command}\n{out}```")),
+            "book/src/probabilistic.md: update the output of {command}:\n{out}"
+        );
+    }
+}
