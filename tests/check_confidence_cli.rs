@@ -46,3 +46,19 @@ fn a_confidence_level_outside_zero_one_is_bad_input() {
     assert_eq!(code, 2);
     assert!(err.contains("--confidence 1.5"), "{err}");
 }
+
+#[test]
+fn confidence_on_a_model_without_counts_fails_before_any_verdict() {
+    // The spec starts with LTL properties; the missing counts are still reported first and alone.
+    let (code, out, err) = enap(&[
+        "check",
+        "examples/models/req_ack_chain.json",
+        "--spec",
+        "specs/req_ack_chain.spec",
+        "--confidence",
+        "0.95",
+    ]);
+    assert_eq!(code, 2);
+    assert!(out.is_empty(), "{out}");
+    assert!(err.contains("state s0 on input step has a transition without one"), "{err}");
+}

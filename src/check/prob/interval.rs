@@ -137,39 +137,47 @@ fn build_quotient(mdp: &SparseMdp, q: &Qualitative, opt: Opt) -> Quotient {
     let n = mdp.num_states();
     let region = forward_region(mdp, mdp.initial, &q.maybe);
     // Nodes: one per MEC (max) or per state.
-    let (mec, _, internal) = match opt {
+    let (mec, mec_count, internal) = match opt {
         Opt::Max => graph::mecs(mdp, &region),
         Opt::Min => (vec![NONE; n], 0, vec![false; mdp.num_choices()]),
     };
     let mut node_of = vec![NONE; n];
-    let mut members: Vec<Vec<u32>> = Vec::new();
-    let mut mec_node: std::collections::HashMap<u32, u32> = Default::default();
-    for s in 0..n as u32 {
-        if !region[s as usize] {
+    let mut mec_node = vec![NONE; mec_count as usize];
+    let mut nodes = 0usize;
+    for s in 0..n {
+        if !region[s] {
             continue;
         }
-        let m = mec[s as usize];
-        let node = if m == NONE {
-            members.push(Vec::new());
-            members.len() as u32 - 1
-        } else {
-            *mec_node.entry(m).or_insert_with(|| {
-                members.push(Vec::new());
-                members.len() as u32 - 1
-            })
-        };
-        node_of[s as usize] = node;
-        members[node as usize].push(s);
+        let m = mec[s];
+        let slot = if m == NONE { &mut node_of[s] } else { &mut mec_node[m as usize] };
+        if *slot == NONE {
+            *slot = nodes as u32;
+            nodes += 1;
+        }
+        node_of[s] = *slot;
     }
-    let nodes = members.len();
+    // Members of each node, grouped by a counting sort (states ascending within a node).
+    let mut member_start = vec![0u32; nodes + 1];
+    for &v in node_of.iter().filter(|&&v| v != NONE) {
+        member_start[v as usize + 1] += 1;
+    }
+    for v in 0..nodes {
+        member_start[v + 1] += member_start[v];
+    }
+    let mut members = vec![0u32; member_start[nodes] as usize];
+    let mut fill = member_start.clone();
+    for (s, &v) in node_of.iter().enumerate().filter(|(_, &v)| v != NONE) {
+        members[fill[v as usize] as usize] = s as u32;
+        fill[v as usize] += 1;
+    }
     // Unordered quotient.
     let mut node_start = vec![0u32];
     let mut choice_const = Vec::new();
     let mut choice_start = vec![0u32];
     let mut succ = Vec::new();
     let mut prob = Vec::new();
-    for (v, mem) in members.iter().enumerate() {
-        for &s in mem {
+    for v in 0..nodes {
+        for &s in &members[member_start[v] as usize..member_start[v + 1] as usize] {
             for c in mdp.choices(s) {
                 if internal[c] {
                     continue;

@@ -569,6 +569,9 @@ fn prepare(pmm: &Pmm, query: &ProbQuery, options: &ProbOptions) -> Result<Prepar
     };
     let hold = Compiled::new(&hold_f, pmm, &text)?;
     let goal = Compiled::new(&goal_f, pmm, &text)?;
+    if options.confidence.is_some() {
+        confidence::require_counts(pmm)?;
+    }
     let chain = options.input_dist.is_some();
     let single_choice = pmm.state_ids().all(|s| pmm.enabled(s).count() <= 1);
     // The adversary the query is about (for the path formula as written).

@@ -169,7 +169,9 @@ impl StateFormula {
             }
             StateFormula::Not(a) => {
                 f.write_str("!")?;
-                a.fmt_prec(f, 3)?;
+                // `!out = x` parses the same, but reads as `(!out) = x`.
+                let min = if matches!(**a, StateFormula::Input { .. } | StateFormula::Output { .. }) { 4 } else { 3 };
+                a.fmt_prec(f, min)?;
             }
             StateFormula::And(a, b) => {
                 a.fmt_prec(f, 2)?;
@@ -714,6 +716,7 @@ mod tests {
             ("P=? [ (a | b) & !c U<=3 out = fail ]", "P=? [ ((\"a\" | \"b\") & !\"c\") U<=3 out = fail ]"),
             ("Pmax=?[F<5 in=grasp&&\"x\"]", "Pmax=? [ F<=4 in = grasp & \"x\" ]"),
             ("P>0.5 [ F a => b | c ]", "P>0.5 [ F \"a\" => \"b\" | \"c\" ]"),
+            ("Pmax=? [ !out = o1 U out = o0 ]", "Pmax=? [ !(out = o1) U out = o0 ]"),
         ] {
             let q = ok(src);
             assert_eq!(q.to_string(), back);
