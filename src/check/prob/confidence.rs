@@ -448,6 +448,32 @@ pub(crate) fn check(
     Ok(RobustBounds { lower, upper, sweeps, converged, estimates: m })
 }
 
+fn missing_counts(pmm: &Pmm, state: crate::automata::StateId, input: crate::automata::SymbolIdx) -> ProbError {
+    ProbError::Model(format!(
+        "confidence intervals need observation counts, but state {} on input {} has a transition without one \
+         (learn the PMM from data, or drop the confidence option)",
+        pmm.state(state).label,
+        pmm.inputs().symbol(input)
+    ))
+}
+
+/// Checks, before any query is evaluated, that every random choice of `pmm` (a state and input
+/// with more than one outcome) carries an observation count on each outcome.
+///
+/// # Errors
+/// [`ProbError::Model`] naming the first state and input without counts.
+pub fn require_counts(pmm: &Pmm) -> Result<(), ProbError> {
+    for s in pmm.state_ids() {
+        for i in pmm.enabled(s) {
+            let d = pmm.distribution(s, i);
+            if d.len() > 1 && d.iter().any(|b| b.stats.as_ref().is_none_or(|st| st.count == 0)) {
+                return Err(missing_counts(pmm, s, i));
+            }
+        }
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -505,30 +531,4 @@ mod tests {
         // Min: +0.4 to successor 1 (value 0) -> 0.1*1 + 0.6*0 + 0.3*0.5.
         assert!((robust_choice(&lo, &hi, &mut v, false) - 0.25).abs() < 1e-15);
     }
-}
-
-fn missing_counts(pmm: &Pmm, state: crate::automata::StateId, input: crate::automata::SymbolIdx) -> ProbError {
-    ProbError::Model(format!(
-        "confidence intervals need observation counts, but state {} on input {} has a transition without one \
-         (learn the PMM from data, or drop the confidence option)",
-        pmm.state(state).label,
-        pmm.inputs().symbol(input)
-    ))
-}
-
-/// Checks, before any query is evaluated, that every random choice of `pmm` (a state and input
-/// with more than one outcome) carries an observation count on each outcome.
-///
-/// # Errors
-/// [`ProbError::Model`] naming the first state and input without counts.
-pub fn require_counts(pmm: &Pmm) -> Result<(), ProbError> {
-    for s in pmm.state_ids() {
-        for i in pmm.enabled(s) {
-            let d = pmm.distribution(s, i);
-            if d.len() > 1 && d.iter().any(|b| b.stats.as_ref().is_none_or(|st| st.count == 0)) {
-                return Err(missing_counts(pmm, s, i));
-            }
-        }
-    }
-    Ok(())
 }
