@@ -7,7 +7,7 @@ use std::process::ExitCode;
 use super::CliError;
 use crate::automata::ops::minimize;
 use crate::automata::DetMachine;
-use crate::io::{load_model, save_model, to_dot_string, AnyModel};
+use crate::io::{load_model, to_dot_string, AnyModel};
 
 /// Arguments of `enap minimize`.
 #[derive(Debug, clap::Args)]
@@ -54,7 +54,7 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     match &args.output {
         Some(path) => {
             crate::io::ModelFormat::from_path(path).map_err(CliError::bad_input)?;
-            save_model(&min, path).map_err(CliError::failure)?;
+            crate::cli::write_model(&min, path)?;
             eprintln!(
                 "{}: {before} states; minimal: {after} states, written to {}",
                 args.model.display(),

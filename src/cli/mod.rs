@@ -104,6 +104,13 @@ impl CliError {
     }
 }
 
+/// Writes `model` to `path` in the format its extension names. An extension enap does not know
+/// is bad input (exit 2); a write that fails is a failure (exit 3).
+pub(crate) fn write_model(model: &crate::io::AnyModel, path: &std::path::Path) -> Result<(), CliError> {
+    crate::io::ModelFormat::from_path(path).map_err(CliError::bad_input)?;
+    crate::io::save_model(model, path).map_err(CliError::failure)
+}
+
 impl fmt::Display for CliError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(&self.message)

@@ -6,7 +6,7 @@ use std::process::ExitCode;
 
 use super::CliError;
 use crate::automata::ops::{random_dfa, random_mealy, random_moore, random_pmm, RandomPmmConfig};
-use crate::io::{save_model, to_dot_string, AnyModel, ModelFormat};
+use crate::io::{to_dot_string, AnyModel, ModelFormat};
 
 /// Which kind of model `enap random` draws.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -92,7 +92,7 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     }
     .map_err(CliError::bad_input)?;
     match &args.output {
-        Some(path) => save_model(&model, path).map_err(CliError::failure)?,
+        Some(path) => crate::cli::write_model(&model, path)?,
         None => std::io::stdout()
             .write_all(to_dot_string(&model).as_bytes())
             .map_err(|e| CliError::failure(format!("cannot write to standard output: {e}")))?,

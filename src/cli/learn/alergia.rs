@@ -441,7 +441,7 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         learn(&episodes, &args).map_err(|e| CliError::bad_input(format!("{}: {e}", args.data.display())))?;
     let text = match &args.out {
         Some(out) => {
-            crate::io::save_model(&model, out).map_err(CliError::bad_input)?;
+            crate::cli::write_model(&model, out)?;
             format!("{summary}; written to {}", out.display())
         }
         None => crate::io::to_json_string(&model),

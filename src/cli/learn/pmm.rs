@@ -8,7 +8,7 @@ use serde_json::json;
 
 use crate::cli::CliError;
 use crate::io::dataset::Dataset;
-use crate::io::{save_model, to_json_string, AnyModel};
+use crate::io::{to_json_string, AnyModel};
 use crate::learn::extended::{
     learn_from_embeddings, learn_pmm, ActionCheck, EncoderSpec, ExtendedConfig, HistoryEmbeddings, LearnedPmm,
 };
@@ -153,7 +153,7 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     let learned = learned?;
     let model = AnyModel::Pmm(learned.pmm.clone());
     match &args.out {
-        Some(p) => save_model(&model, p).map_err(CliError::bad_input)?,
+        Some(p) => crate::cli::write_model(&model, p)?,
         None => println!("{}", to_json_string(&model)),
     }
     if let Some(p) = &args.stats {
