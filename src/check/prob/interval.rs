@@ -19,9 +19,8 @@
 //!    share `ε / D` of the precision (`D` = most non-trivial components on a path), so the
 //!    widths add up to at most `ε` at the initial state.
 //!
-//! Step 5 is *optimistic* (Hartmanns & Kaminski, CAV 2020): sweeps of the lower bounds alone —
-//! in single precision, rounded down, while the changes are large, since a sweep costs what its
-//! scattered reads cost — then a guess `upper = lower + w/2` that sweeps of both bounds try to
+//! Step 5 is *optimistic* (Hartmanns & Kaminski, CAV 2020): sweeps of the lower bounds alone,
+//! then a guess `upper = lower + w/2` that sweeps of both bounds try to
 //! prove inductive (`B(u) ≤ u` puts `u` above the least fixed point, the true values). Most
 //! guesses hold within a few sweeps; one that fails is dropped, and after a few failures plain
 //! interval iteration from `[lower, 1]` finishes. The reported interval is sound either way.
@@ -364,35 +363,6 @@ impl Quotient {
         delta
     }
 
-    /// [`Self::sweep_lower`] on single-precision values rounded towards zero, so they stay
-    /// sound lower bounds. Half the memory of `f64`, which is what a sweep's scattered reads
-    /// cost; it is only used while the changes are far above single precision.
-    fn sweep_lower_f32<const MAX: bool>(&self, a: usize, b: usize, lower: &mut [f32]) -> f64 {
-        let mut delta = 0.0f64;
-        for v in a..b {
-            self.prefetch(v, lower);
-            let (c0, c1) = (self.node_start[v] as usize, self.node_start[v + 1] as usize);
-            if c0 == c1 {
-                continue;
-            }
-            let mut best = if MAX { f64::NEG_INFINITY } else { f64::INFINITY };
-            for c in c0..c1 {
-                let (b0, b1) = (self.choice_start[c] as usize, self.choice_start[c + 1] as usize);
-                let mut val = self.choice_const[c];
-                for (&t, &p) in self.succ[b0..b1].iter().zip(&self.prob[b0..b1]) {
-                    val += p * f64::from(lower[t as usize]);
-                }
-                best = if MAX { best.max(val) } else { best.min(val) };
-            }
-            let n = round_down(best.min(1.0));
-            if n > lower[v] {
-                delta = delta.max(f64::from(n) - f64::from(lower[v]));
-                lower[v] = n;
-            }
-        }
-        delta
-    }
-
     /// One Gauss–Seidel sweep of both bounds over nodes `a..b`. The lower bounds are sound and
     /// only grow.
     ///
@@ -483,23 +453,6 @@ pub fn reach_interval_values(
     ReachValues { bounds, lower, upper }
 }
 
-/// The largest `f32` not above `x` (for `x` in `[0, 1]`).
-fn round_down(x: f64) -> f32 {
-    let f = x as f32;
-    if f64::from(f) > x {
-        f.next_down()
-    } else {
-        f
-    }
-}
-
-/// Largest change in a single-precision sweep of the lower bounds at which double precision
-/// takes over: far enough above `f32`'s resolution (6e-8 near 1) that rounding does not stall it.
-const SINGLE_PRECISION_UNTIL: f64 = 1e-6;
-
-/// Components smaller than this fit in cache either way and skip the single-precision sweeps.
-const SINGLE_PRECISION_MIN_NODES: u64 = 1 << 14;
-
 /// Largest change in a sweep of the lower bounds, relative to the component's width goal, at
 /// which an upper bound is first guessed.
 const GUESS_TOLERANCE: f64 = 0.05;
@@ -551,10 +504,9 @@ fn iterate_quotient_opt<const MAX: bool>(
     // Leave a little room for rounding in the final comparison against `precision`.
     let share = precision * 0.999 / max_depth as f64;
     let mut x = vec![[0.0f64, 1.0f64]; nodes];
-    // The lower bounds alone, in double and (for the first sweeps) single precision; both are
-    // kept equal to `x[..][0]` for finished components, which later components read.
+    // The lower bounds alone, kept equal to `x[..][0]` for finished components, which later
+    // components read.
     let mut lower = vec![0.0f64; nodes];
-    let mut single = vec![0.0f32; nodes];
     let mut sweeps = 0u64;
     let mut converged = true;
     let init = quot.initial as usize;
@@ -568,7 +520,6 @@ fn iterate_quotient_opt<const MAX: bool>(
                 x[a] = [l.clamp(0.0, 1.0), h.clamp(0.0, 1.0)];
             }
             lower[a] = x[a][0];
-            single[a] = round_down(lower[a]);
             sweeps += 1;
             continue;
         }
@@ -594,21 +545,6 @@ fn iterate_quotient_opt<const MAX: bool>(
         // bounds alone (sound from 0 upwards, and half the memory traffic of both bounds), then
         // a guess `upper = lower + goal / 2` that a few sweeps of both bounds try to prove. A
         // guess that fails is dropped and the lower bounds are tightened further.
-        if SINGLE_PRECISION_UNTIL > goal * GUESS_TOLERANCE && size >= SINGLE_PRECISION_MIN_NODES {
-            for v in a..b {
-                single[v] = round_down(lower[v]);
-            }
-            loop {
-                let delta = quot.sweep_lower_f32::<MAX>(a, b, &mut single);
-                sweeps += size;
-                if delta <= SINGLE_PRECISION_UNTIL || sweeps >= max_sweeps {
-                    break;
-                }
-            }
-            for v in a..b {
-                lower[v] = f64::from(single[v]);
-            }
-        }
         let mut tolerance = goal * GUESS_TOLERANCE;
         for _ in 0..GUESSES {
             loop {
@@ -659,7 +595,6 @@ fn iterate_quotient_opt<const MAX: bool>(
         }
         for v in a..b {
             lower[v] = x[v][0];
-            single[v] = round_down(lower[v]);
         }
     }
     let r = x[init];
@@ -856,10 +791,9 @@ mod tests {
     }
 
     #[test]
-    fn single_precision_and_guessed_upper_bounds_agree_with_the_reference() {
+    fn guessed_upper_bounds_agree_with_the_reference() {
         use super::super::random::{random_mdp, RandomMdpSpec};
-        // Large enough for the single-precision sweeps; small exit probabilities make the
-        // first guesses fail now and then.
+        // Small exit probabilities make some first guesses fail.
         for (seed, exit) in [(3, 0.05), (4, 0.02)] {
             let spec = RandomMdpSpec { states: 40_000, transitions: 240_000, actions: 2, exit, seed };
             let r = random_mdp(&spec).unwrap();
