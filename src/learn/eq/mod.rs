@@ -157,6 +157,46 @@ pub(crate) fn for_each_word_up_to(
     Ok(false)
 }
 
+/// Test fixtures shared by the oracles' tests.
+#[cfg(test)]
+pub(crate) mod fixtures {
+    use crate::automata::{Alphabet, Mealy};
+    use crate::learn::hypothesis::LearnedMachine;
+
+    /// States 0..=n: `b` climbs (capped at n), `a` resets; only `a` in state n outputs 1. A
+    /// hypothesis with one state misses the difference until a test climbs n times.
+    pub(crate) fn ladder(n: u32) -> Mealy<char, u8> {
+        let ab = Alphabet::new(['a', 'b']);
+        let mut succ = Vec::new();
+        let mut out = Vec::new();
+        for s in 0..=n {
+            succ.extend([0, (s + 1).min(n)]);
+            out.extend([u8::from(s == n), 0]);
+        }
+        Mealy::assemble(&ab, &succ, &[], &out)
+    }
+}
+
+/// Runs the tests `next` generates (until it returns `None`) through a [`Tester`] and returns
+/// the first counterexample: the loop every testing oracle shares. Nothing is generated when
+/// the hypothesis has no inputs or its initial output is already wrong.
+pub(crate) fn run_tests<H: DetMachine>(
+    hypothesis: &H,
+    system: &mut dyn MembershipOracle<Output = H::Output>,
+    mut next: impl FnMut() -> Option<Vec<SymbolIdx>>,
+) -> Result<Option<Counterexample<H::Output>>, OracleError> {
+    let mut tester = Tester::new(hypothesis, system)?;
+    if hypothesis.inputs().is_empty() || tester.done() {
+        return tester.finish();
+    }
+    while let Some(word) = next() {
+        if tester.push(word)? {
+            break;
+        }
+    }
+    tester.finish()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

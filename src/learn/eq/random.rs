@@ -6,7 +6,7 @@ use rand_chacha::ChaCha8Rng;
 use crate::automata::{ops, DetMachine, SymbolIdx};
 use crate::learn::traits::{Counterexample, EquivalenceOracle, MembershipOracle, OracleError};
 
-use super::{TestStructure, Tester};
+use super::{run_tests, TestStructure};
 
 fn random_word(rng: &mut ChaCha8Rng, k: usize, len: usize) -> impl Iterator<Item = SymbolIdx> + '_ {
     (0..len).map(move |_| SymbolIdx(rng.random_range(0..k as u32)))
@@ -64,29 +64,27 @@ impl<H: DetMachine> EquivalenceOracle<H> for RandomWpOracle {
     ) -> Result<Option<Counterexample<H::Output>>, OracleError> {
         let k = hypothesis.inputs().len();
         let TestStructure { access, family, characterisation: global, .. } = TestStructure::of(hypothesis);
-        let mut tester = Tester::new(hypothesis, system)?;
-        if k == 0 || tester.done() {
-            return tester.finish();
-        }
         let stop = 1.0 / (self.expected_length as f64 + 1.0);
-        let tests = if self.per_state { self.tests * hypothesis.num_states() } else { self.tests };
-        for _ in 0..tests {
-            let rng = &mut self.rng;
-            let mut word = access[rng.random_range(0..access.len())].clone();
-            let mut len = self.min_length;
-            while !rng.random_bool(stop) {
-                len += 1;
+        let mut left = if self.per_state { self.tests * hypothesis.num_states() } else { self.tests };
+        let (rng, min_length) = (&mut self.rng, self.min_length);
+        run_tests(hypothesis, system, || {
+            while left > 0 {
+                left -= 1;
+                let mut word = access[rng.random_range(0..access.len())].clone();
+                let mut len = min_length;
+                while !rng.random_bool(stop) {
+                    len += 1;
+                }
+                word.extend(random_word(rng, k, len));
+                // A middle part the hypothesis cannot run is a test skipped.
+                let Some(state) = hypothesis.walk(hypothesis.initial(), &word) else { continue };
+                let local = &family[state.index()];
+                let suffixes = if local.is_empty() || rng.random_bool(0.5) { &global } else { local };
+                word.extend_from_slice(&suffixes[rng.random_range(0..suffixes.len())]);
+                return Some(word);
             }
-            word.extend(random_word(rng, k, len));
-            let Some(state) = hypothesis.walk(hypothesis.initial(), &word) else { continue };
-            let local = &family[state.index()];
-            let suffixes = if local.is_empty() || rng.random_bool(0.5) { &global } else { local };
-            word.extend_from_slice(&suffixes[rng.random_range(0..suffixes.len())]);
-            if tester.push(word)? {
-                break;
-            }
-        }
-        tester.finish()
+            None
+        })
     }
 }
 
@@ -121,26 +119,23 @@ impl<H: DetMachine> EquivalenceOracle<H> for RandomWalkOracle {
         hypothesis: &H,
         system: &mut dyn MembershipOracle<Output = H::Output>,
     ) -> Result<Option<Counterexample<H::Output>>, OracleError> {
-        let k = hypothesis.inputs().len();
-        let mut tester = Tester::new(hypothesis, system)?;
-        if k == 0 || tester.done() {
-            return tester.finish();
-        }
+        let k = hypothesis.inputs().len() as u32;
         let mut left = self.steps;
-        while left > 0 {
+        let (rng, reset) = (&mut self.rng, self.reset_probability);
+        run_tests(hypothesis, system, || {
+            if left == 0 {
+                return None;
+            }
             let mut word = Vec::new();
             while left > 0 {
-                word.push(SymbolIdx(self.rng.random_range(0..k as u32)));
+                word.push(SymbolIdx(rng.random_range(0..k)));
                 left -= 1;
-                if self.rng.random_bool(self.reset_probability) {
+                if rng.random_bool(reset) {
                     break;
                 }
             }
-            if tester.push(word)? {
-                break;
-            }
-        }
-        tester.finish()
+            Some(word)
+        })
     }
 }
 
@@ -175,18 +170,13 @@ impl<H: DetMachine> EquivalenceOracle<H> for RandomWordsOracle {
         system: &mut dyn MembershipOracle<Output = H::Output>,
     ) -> Result<Option<Counterexample<H::Output>>, OracleError> {
         let k = hypothesis.inputs().len();
-        let mut tester = Tester::new(hypothesis, system)?;
-        if k == 0 || tester.done() {
-            return tester.finish();
-        }
-        for _ in 0..self.words {
-            let len = self.rng.random_range(self.min_length..=self.max_length);
-            let word = random_word(&mut self.rng, k, len).collect();
-            if tester.push(word)? {
-                break;
-            }
-        }
-        tester.finish()
+        let mut left = self.words;
+        let (rng, lengths) = (&mut self.rng, self.min_length..=self.max_length);
+        run_tests(hypothesis, system, || {
+            left = left.checked_sub(1)?;
+            let len = rng.random_range(lengths.clone());
+            Some(random_word(rng, k, len).collect())
+        })
     }
 }
 
@@ -216,46 +206,36 @@ impl<H: DetMachine> EquivalenceOracle<H> for StatePrefixOracle {
     ) -> Result<Option<Counterexample<H::Output>>, OracleError> {
         let k = hypothesis.inputs().len();
         let mut access: Vec<Vec<SymbolIdx>> = ops::access_sequences(hypothesis).into_iter().flatten().collect();
-        let mut tester = Tester::new(hypothesis, system)?;
-        if k == 0 || tester.done() {
-            return tester.finish();
-        }
-        // Fisher–Yates shuffle of the states, then the walks.
-        for i in (1..access.len()).rev() {
-            let j = self.rng.random_range(0..=i);
-            access.swap(i, j);
-        }
-        for prefix in &access {
-            for _ in 0..self.walks_per_state {
-                let mut word = prefix.clone();
-                word.extend(random_word(&mut self.rng, k, self.walk_length));
-                if tester.push(word)? {
-                    return tester.finish();
+        let (rng, walks, walk_length) = (&mut self.rng, self.walks_per_state, self.walk_length);
+        let (mut state, mut walk, mut shuffled) = (0usize, 0usize, false);
+        run_tests(hypothesis, system, || {
+            if !shuffled {
+                // Fisher–Yates shuffle of the states, then the walks.
+                for i in (1..access.len()).rev() {
+                    let j = rng.random_range(0..=i);
+                    access.swap(i, j);
                 }
+                shuffled = true;
             }
-        }
-        tester.finish()
+            if walk == walks {
+                (state, walk) = (state + 1, 0);
+            }
+            let prefix = access.get(state).filter(|_| walks > 0)?;
+            walk += 1;
+            let mut word = prefix.clone();
+            word.extend(random_word(rng, k, walk_length));
+            Some(word)
+        })
     }
 }
 
 #[cfg(test)]
 mod tests {
+    use super::super::fixtures::ladder;
     use super::*;
-    use crate::automata::{Alphabet, Mealy};
+    use crate::automata::Mealy;
     use crate::learn::hypothesis::LearnedMachine;
     use crate::learn::MachineOracle;
-
-    /// `b`^depth then `a` outputs 1, everything else 0 (`a` resets).
-    fn ladder(n: u32) -> Mealy<char, u8> {
-        let ab = Alphabet::new(['a', 'b']);
-        let mut succ = Vec::new();
-        let mut out = Vec::new();
-        for s in 0..=n {
-            succ.extend([0, (s + 1).min(n)]);
-            out.extend([u8::from(s == n), 0]);
-        }
-        Mealy::assemble(&ab, &succ, &[], &out)
-    }
 
     fn check_finds_and_is_seeded<E: EquivalenceOracle<Mealy<char, u8>, Output = u8>>(make: impl Fn(u64) -> E) {
         let target = ladder(3);

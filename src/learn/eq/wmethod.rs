@@ -171,22 +171,11 @@ impl<H: DetMachine> EquivalenceOracle<H> for WpMethodOracle {
 
 #[cfg(test)]
 mod tests {
+    use super::super::fixtures::ladder;
     use super::*;
-    use crate::automata::{Alphabet, Mealy};
+    use crate::automata::Mealy;
     use crate::learn::hypothesis::LearnedMachine;
     use crate::learn::{CachedOracle, CountingOracle, MachineOracle};
-
-    /// States 0..=n: `b` climbs (capped at n), `a` resets; only `a` in state n outputs 1.
-    fn ladder(n: u32) -> Mealy<char, u8> {
-        let ab = Alphabet::new(['a', 'b']);
-        let mut succ = Vec::new();
-        let mut out = Vec::new();
-        for s in 0..=n {
-            succ.extend([0, (s + 1).min(n)]);
-            out.extend([u8::from(s == n), 0]);
-        }
-        Mealy::assemble(&ab, &succ, &[], &out)
-    }
 
     #[test]
     fn w_and_wp_find_a_deep_difference_within_their_bound_only() {
