@@ -32,14 +32,17 @@ pub trait LearnedMachine: DetMachine + Sized {
 
     /// [`LearnedMachine::assemble`] with outputs given as numbers into `symbols` (as learners
     /// that number outputs keep them), so that no output has to be hashed or cloned per
-    /// transition. The result is the same machine `assemble` builds from the symbols.
+    /// transition; `order` carries the output alphabet from one round's hypothesis to the
+    /// next. The result is the same machine `assemble` builds from the symbols.
     fn assemble_numbered(
         inputs: &Alphabet<Self::Input>,
         successors: &[u32],
+        order: &mut OutputOrder<Self::Output>,
         symbols: &[Self::Output],
         state_outputs: &[u32],
         transition_outputs: &[u32],
     ) -> Self {
+        let _ = order;
         let symbol = |o: &u32| symbols[*o as usize].clone();
         let states: Vec<Self::Output> = state_outputs.iter().map(symbol).collect();
         let transitions: Vec<Self::Output> = transition_outputs.iter().map(symbol).collect();
@@ -47,23 +50,58 @@ pub trait LearnedMachine: DetMachine + Sized {
     }
 }
 
-/// Renumbers `numbers` (into `symbols`) densely in order of first appearance: the output
-/// alphabet and indices [`LearnedMachine::assemble`] would give.
-fn renumber<O: Symbol>(symbols: &[O], numbers: &[u32]) -> (Alphabet<O>, Vec<SymbolIdx>) {
-    let mut dense = vec![u32::MAX; symbols.len()];
-    let mut used = Vec::new();
-    let idx = numbers
-        .iter()
-        .map(|&o| {
-            let d = &mut dense[o as usize];
-            if *d == u32::MAX {
-                *d = used.len() as u32;
-                used.push(symbols[o as usize].clone());
+/// The output alphabet of a learner's successive hypotheses: outputs in order of first
+/// appearance in the hypothesis tables (the order [`LearnedMachine::assemble`] gives), kept
+/// between rounds so that a round whose tables only grow extends it instead of rebuilding it.
+#[derive(Clone, Debug)]
+pub struct OutputOrder<O: Symbol> {
+    /// Output numbers (the learner's) in alphabet order.
+    order: Vec<u32>,
+    alphabet: Alphabet<O>,
+    /// Per output number, its position in `order` (`u32::MAX`: not used).
+    position: Vec<u32>,
+}
+
+impl<O: Symbol> Default for OutputOrder<O> {
+    fn default() -> Self {
+        Self { order: Vec::new(), alphabet: Alphabet::default(), position: Vec::new() }
+    }
+}
+
+impl<O: Symbol> OutputOrder<O> {
+    /// Numbers `numbers` (into `symbols`) densely in order of first appearance; returns the
+    /// indices into [`OutputOrder::alphabet`].
+    fn number(&mut self, symbols: &[O], numbers: &[u32]) -> Vec<SymbolIdx> {
+        for &o in &self.order {
+            self.position[o as usize] = u32::MAX;
+        }
+        self.position.resize(symbols.len(), u32::MAX);
+        let before = std::mem::take(&mut self.order);
+        let idx = numbers
+            .iter()
+            .map(|&o| {
+                let p = &mut self.position[o as usize];
+                if *p == u32::MAX {
+                    *p = self.order.len() as u32;
+                    self.order.push(o);
+                }
+                SymbolIdx(*p)
+            })
+            .collect();
+        if self.order.starts_with(&before) && self.alphabet.len() == before.len() {
+            for &o in &self.order[before.len()..] {
+                self.alphabet.insert(symbols[o as usize].clone());
             }
-            SymbolIdx(*d)
-        })
-        .collect();
-    (Alphabet::new(used), idx)
+        } else {
+            self.alphabet = Alphabet::new(self.order.iter().map(|&o| symbols[o as usize].clone()));
+        }
+        idx
+    }
+
+    /// The output alphabet of the last hypothesis numbered.
+    pub fn alphabet(&self) -> &Alphabet<O> {
+        &self.alphabet
+    }
 }
 
 /// The successor that marks a missing transition in [`LearnedMachine::assemble`].
@@ -130,12 +168,14 @@ impl<I: Symbol, O: Symbol> LearnedMachine for Moore<I, O> {
     fn assemble_numbered(
         inputs: &Alphabet<I>,
         successors: &[u32],
+        order: &mut OutputOrder<O>,
         symbols: &[O],
         state_outputs: &[u32],
         _: &[u32],
     ) -> Self {
         let n = state_outputs.len();
-        let (outputs, outs) = renumber(symbols, state_outputs);
+        let outs = order.number(symbols, state_outputs);
+        let outputs = order.alphabet().clone();
         Moore::from_parts(inputs.clone(), outputs, StateId(0), outs, targets(successors).collect(), state_names(n))
             .expect("learned tables are well formed")
     }
@@ -155,12 +195,14 @@ impl<I: Symbol, O: Symbol> LearnedMachine for Mealy<I, O> {
     fn assemble_numbered(
         inputs: &Alphabet<I>,
         successors: &[u32],
+        order: &mut OutputOrder<O>,
         symbols: &[O],
         _: &[u32],
         transition_outputs: &[u32],
     ) -> Self {
         let n = successors.len().checked_div(inputs.len()).unwrap_or(1);
-        let (outputs, outs) = renumber(symbols, transition_outputs);
+        let outs = order.number(symbols, transition_outputs);
+        let outputs = order.alphabet().clone();
         let tr = successors.iter().zip(outs).map(|(&t, o)| (t != NO_TRANSITION).then_some((StateId(t), o))).collect();
         Mealy::from_parts(inputs.clone(), outputs, StateId(0), tr, state_names(n))
             .expect("learned tables are well formed")
@@ -271,13 +313,23 @@ mod tests {
         assert_eq!(initial_output_of(&mo), Some(&7));
         // Numbered outputs give the same machines, output alphabets included.
         let symbols = ["unused", "y", "x"];
-        let m2: Mealy<char, &str> = Mealy::assemble_numbered(&ab, &succ, &symbols, &[], &[2, 1, 1, 2]);
+        let mut order = OutputOrder::default();
+        let m2: Mealy<char, &str> = Mealy::assemble_numbered(&ab, &succ, &mut order, &symbols, &[], &[2, 1, 1, 2]);
         assert_eq!(m2.outputs(), m.outputs());
         assert_eq!(m2.run(&['a', 'a', 'b']).unwrap(), vec!["x", "y", "y"]);
-        let mo2: Moore<char, u8> = Moore::assemble_numbered(&ab, &succ, &[9, 7], &[1, 0], &[]);
+        // A grown table extends the order; a reordered one rebuilds it.
+        let grown: Mealy<char, &str> =
+            Mealy::assemble_numbered(&ab, &[1, 0, 0, 1, 2, 2], &mut order, &symbols, &[], &[2, 1, 1, 2, 0, 2]);
+        let fresh: Mealy<char, &str> =
+            Mealy::assemble(&ab, &[1, 0, 0, 1, 2, 2], &[], &["x", "y", "y", "x", "unused", "x"]);
+        assert_eq!(grown.outputs(), fresh.outputs());
+        let back: Mealy<char, &str> = Mealy::assemble_numbered(&ab, &succ, &mut order, &symbols, &[], &[1, 2, 2, 1]);
+        assert_eq!(back.outputs().symbols(), &["y", "x"]);
+        let mo2: Moore<char, u8> =
+            Moore::assemble_numbered(&ab, &succ, &mut OutputOrder::default(), &[9, 7], &[1, 0], &[]);
         assert_eq!(mo2.outputs(), mo.outputs());
         assert_eq!(mo2.run(&['a']).unwrap(), vec![7, 9]);
-        let d2 = Dfa::assemble_numbered(&ab, &succ, &[false, true], &[1, 0], &[]);
+        let d2 = Dfa::assemble_numbered(&ab, &succ, &mut OutputOrder::default(), &[false, true], &[1, 0], &[]);
         assert!(d2.accepts(&['a', 'a', 'b']).unwrap());
     }
 }

@@ -15,7 +15,7 @@
 
 use crate::automata::{Alphabet, SymbolIdx};
 use crate::learn::algorithm::ShowTable;
-use crate::learn::hypothesis::LearnedMachine;
+use crate::learn::hypothesis::{LearnedMachine, OutputOrder};
 use crate::learn::interner::Interner;
 use crate::learn::{Counterexample, Learner, MembershipOracle, OracleError};
 
@@ -59,6 +59,8 @@ pub struct Kv<H: LearnedMachine> {
     hypothesis: Option<H>,
     /// Reused by every query: the word asked, the system's answer and its output numbers.
     buf: QueryBuf<H::Output>,
+    /// The hypotheses' output alphabet, carried from round to round.
+    order: OutputOrder<H::Output>,
 }
 
 /// The buffers one query fills (kept between queries so sifting allocates nothing).
@@ -120,6 +122,7 @@ impl<H: LearnedMachine> Kv<H> {
             trans_out: Vec::new(),
             hypothesis: None,
             buf: QueryBuf::default(),
+            order: OutputOrder::default(),
         }
     }
 
@@ -271,7 +274,8 @@ impl<H: LearnedMachine> Kv<H> {
             Vec::new()
         };
         let symbols = self.outputs.symbols();
-        self.hypothesis = Some(H::assemble_numbered(&self.inputs, &succ, symbols, &state_out, &self.trans_out));
+        self.hypothesis =
+            Some(H::assemble_numbered(&self.inputs, &succ, &mut self.order, symbols, &state_out, &self.trans_out));
     }
 
     /// The hypothesis states along `word` (`word.len() + 1` of them).

@@ -16,8 +16,7 @@ pub struct PerfectOracle<'m, M: DetMachine, O> {
     target: &'m M,
     outputs: Vec<O>,
     /// The target's successor and output tables.
-    target_succ: Vec<u32>,
-    target_out: Vec<u32>,
+    target_table: Vec<(u32, u32)>,
     /// The search's tables, kept between equivalence queries.
     search: Search,
 }
@@ -27,9 +26,8 @@ pub struct PerfectOracle<'m, M: DetMachine, O> {
 #[derive(Debug, Default)]
 struct Search {
     epoch: u32,
-    stamp: Vec<u32>,
-    /// (previous pair, input) per pair; the start pair has input `u32::MAX`.
-    parent: Vec<(u32, u32)>,
+    /// Per pair: (stamp, previous pair, input); the start pair has input `u32::MAX`.
+    seen: Vec<(u32, u32, u32)>,
     queue: Vec<(u32, u32)>,
 }
 
@@ -47,29 +45,26 @@ impl<'m, M: DetMachine> PerfectOracle<'m, M, M::Output> {
     }
 }
 
-/// Dense successor and output tables (`NONE` where undefined), indexed `state * k + input`.
-fn tables<M: DetMachine>(m: &M, output_of: impl Fn(SymbolIdx) -> u32) -> (Vec<u32>, Vec<u32>) {
+/// A dense (successor, output) table (`NONE` where undefined), indexed `state * k + input`.
+fn tables<M: DetMachine>(m: &M, output_of: impl Fn(SymbolIdx) -> u32) -> Vec<(u32, u32)> {
     let k = m.inputs().len();
-    let mut succ = vec![NONE; m.num_states() * k];
-    let mut out = vec![NONE; m.num_states() * k];
+    let mut table = vec![(NONE, NONE); m.num_states() * k];
     for s in m.states() {
         for i in m.inputs().indices() {
-            let at = s.index() * k + i.index();
             if let Some(t) = m.successor(s, i) {
-                succ[at] = t.0;
-                out[at] = m.step_output(s, i).map_or(NONE, &output_of);
+                table[s.index() * k + i.index()] = (t.0, m.step_output(s, i).map_or(NONE, &output_of));
             }
         }
     }
-    (succ, out)
+    table
 }
 
 const NONE: u32 = u32::MAX;
 
 impl<'m, M: DetMachine, O: Symbol> PerfectOracle<'m, M, O> {
     fn with_outputs(target: &'m M, outputs: Vec<O>) -> Self {
-        let (target_succ, target_out) = tables(target, |o| o.0);
-        Self { target, outputs, target_succ, target_out, search: Search::default() }
+        let target_table = tables(target, |o| o.0);
+        Self { target, outputs, target_table, search: Search::default() }
     }
 }
 
@@ -94,23 +89,21 @@ impl<M: DetMachine, O: Symbol> PerfectOracle<'_, M, O> {
             return Some(Counterexample { input: Vec::new(), output: Vec::new() });
         }
         let k = target.inputs().len();
-        let (h_succ, h_out) = tables(hypothesis, |o| to_target[o.index()]);
+        let h_table = tables(hypothesis, |o| to_target[o.index()]);
         let nt = target.num_states();
         let pairs = hypothesis.num_states() * nt;
-        if search.stamp.len() < pairs {
-            search.stamp.resize(pairs, 0);
-            search.parent.resize(pairs, (u32::MAX, u32::MAX));
+        if search.seen.len() < pairs {
+            search.seen.resize(pairs, (0, u32::MAX, u32::MAX));
         }
         search.epoch = search.epoch.wrapping_add(1);
         if search.epoch == 0 {
-            search.stamp.fill(0);
+            search.seen.fill((0, u32::MAX, u32::MAX));
             search.epoch = 1;
         }
         let epoch = search.epoch;
         let start = (hypothesis.initial().0, target.initial().0);
         let s0 = start.0 as usize * nt + start.1 as usize;
-        search.stamp[s0] = epoch;
-        search.parent[s0] = (s0 as u32, u32::MAX);
+        search.seen[s0] = (epoch, s0 as u32, u32::MAX);
         search.queue.clear();
         search.queue.push(start);
         let mut head = 0;
@@ -120,25 +113,24 @@ impl<M: DetMachine, O: Symbol> PerfectOracle<'_, M, O> {
             let here = h as usize * nt + t as usize;
             for i in 0..k {
                 let (te, he) = (t as usize * k + i, h as usize * k + i);
-                let t2 = self.target_succ[te];
+                let (t2, t_out) = self.target_table[te];
                 if t2 == NONE {
                     continue;
                 }
-                let h2 = h_succ[he];
-                if h2 == NONE || h_out[he] != self.target_out[te] {
+                let (h2, h_out) = h_table[he];
+                if h2 == NONE || h_out != t_out {
                     let mut word = vec![SymbolIdx(i as u32)];
                     let mut at = here;
-                    while search.parent[at].1 != u32::MAX {
-                        word.push(SymbolIdx(search.parent[at].1));
-                        at = search.parent[at].0 as usize;
+                    while search.seen[at].2 != u32::MAX {
+                        word.push(SymbolIdx(search.seen[at].2));
+                        at = search.seen[at].1 as usize;
                     }
                     word.reverse();
                     return Some(Counterexample { output: self.run(&word), input: word });
                 }
                 let at = h2 as usize * nt + t2 as usize;
-                if search.stamp[at] != epoch {
-                    search.stamp[at] = epoch;
-                    search.parent[at] = (here as u32, i as u32);
+                if search.seen[at].0 != epoch {
+                    search.seen[at] = (epoch, here as u32, i as u32);
                     search.queue.push((h2, t2));
                 }
             }

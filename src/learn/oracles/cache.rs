@@ -4,6 +4,8 @@ use crate::automata::{Alphabet, Symbol, SymbolIdx};
 use crate::learn::traits::{MembershipOracle, OracleError};
 
 const NONE: u32 = u32::MAX;
+/// Tree nodes room is made for up front.
+const RESERVED_NODES: usize = 1 << 15;
 
 /// Answers a word from memory when it (or a longer word it is a prefix of) was asked before.
 ///
@@ -63,14 +65,21 @@ impl<M: MembershipOracle> CachedOracle<M> {
             inner,
             k,
             input_names,
-            children: vec![NONE; k],
-            outputs: vec![None],
+            children: Self::reserved(vec![NONE; k], RESERVED_NODES * k),
+            outputs: Self::reserved(vec![None], RESERVED_NODES),
             initial: None,
             hits: 0,
             recording: true,
             scratch: Scratch::default(),
             tested: Tested { words: Vec::new(), outputs: Vec::new(), ends: Vec::new() },
         }
+    }
+
+    /// `v` with room for `n` elements: the tree grows by one node per new symbol, and reserving
+    /// (untouched, so nearly free) address space saves copying it as it grows.
+    fn reserved<T>(mut v: Vec<T>, n: usize) -> Vec<T> {
+        v.reserve(n);
+        v
     }
 
     /// Queries answered from the cache so far (a word that was a prefix of another word of
