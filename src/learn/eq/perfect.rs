@@ -1,6 +1,7 @@
 //! The perfect (white-box) equivalence oracle.
 
 use crate::automata::{DetMachine, Symbol, SymbolIdx};
+use crate::learn::fxhash::FxHashMap;
 use crate::learn::traits::{Counterexample, EquivalenceOracle, MembershipOracle, OracleError};
 
 /// Knows the true model and returns a shortest counterexample (breadth-first search over
@@ -17,18 +18,28 @@ pub struct PerfectOracle<'m, M: DetMachine, O> {
     outputs: Vec<O>,
     /// The target's successor and output tables.
     target_table: Vec<(u32, u32)>,
+    /// The position of each output in `outputs`.
+    output_index: FxHashMap<O, u32>,
     /// The search's tables, kept between equivalence queries.
     search: Search,
 }
 
-/// Breadth-first search tables over (hypothesis, target) state pairs. A pair's entry is valid
-/// only when its stamp is the current epoch, so a new search clears nothing.
+/// Breadth-first search over (hypothesis, target) state pairs: a visited bit per pair, and
+/// the queue of visits, each pointing at the visit it was reached from.
 #[derive(Debug, Default)]
 struct Search {
-    epoch: u32,
-    /// Per pair: (stamp, previous pair, input); the start pair has input `u32::MAX`.
-    seen: Vec<(u32, u32, u32)>,
-    queue: Vec<(u32, u32)>,
+    visited: Vec<u64>,
+    queue: Vec<Visit>,
+}
+
+/// A visited pair: hypothesis and target state, the visit before it and the input between
+/// (`u32::MAX` for the start).
+#[derive(Clone, Copy, Debug)]
+struct Visit {
+    h: u32,
+    t: u32,
+    parent: u32,
+    input: u32,
 }
 
 impl<'m, M: DetMachine> PerfectOracle<'m, M, SymbolIdx> {
@@ -64,7 +75,11 @@ const NONE: u32 = u32::MAX;
 impl<'m, M: DetMachine, O: Symbol> PerfectOracle<'m, M, O> {
     fn with_outputs(target: &'m M, outputs: Vec<O>) -> Self {
         let target_table = tables(target, |o| o.0);
-        Self { target, outputs, target_table, search: Search::default() }
+        let mut output_index = FxHashMap::default();
+        for (p, o) in outputs.iter().enumerate() {
+            output_index.entry(o.clone()).or_insert(p as u32);
+        }
+        Self { target, outputs, output_index, target_table, search: Search::default() }
     }
 }
 
@@ -78,12 +93,8 @@ impl<M: DetMachine, O: Symbol> PerfectOracle<'_, M, O> {
     fn search<H: DetMachine<Output = O>>(&self, hypothesis: &H, search: &mut Search) -> Option<Counterexample<O>> {
         let target = self.target;
         // Hypothesis output index -> target output index (NONE: the target never emits it).
-        let to_target: Vec<u32> = hypothesis
-            .outputs()
-            .symbols()
-            .iter()
-            .map(|o| self.outputs.iter().position(|t| t == o).map_or(NONE - 1, |p| p as u32))
-            .collect();
+        let to_target: Vec<u32> =
+            hypothesis.outputs().symbols().iter().map(|o| self.output_index.get(o).map_or(NONE - 1, |&p| p)).collect();
         let h_initial = hypothesis.state_output(hypothesis.initial()).map(|o| to_target[o.index()]);
         if h_initial != target.state_output(target.initial()).map(|o| o.0) {
             return Some(Counterexample { input: Vec::new(), output: Vec::new() });
@@ -92,25 +103,22 @@ impl<M: DetMachine, O: Symbol> PerfectOracle<'_, M, O> {
         let h_table = tables(hypothesis, |o| to_target[o.index()]);
         let nt = target.num_states();
         let pairs = hypothesis.num_states() * nt;
-        if search.seen.len() < pairs {
-            search.seen.resize(pairs, (0, u32::MAX, u32::MAX));
-        }
-        search.epoch = search.epoch.wrapping_add(1);
-        if search.epoch == 0 {
-            search.seen.fill((0, u32::MAX, u32::MAX));
-            search.epoch = 1;
-        }
-        let epoch = search.epoch;
-        let start = (hypothesis.initial().0, target.initial().0);
-        let s0 = start.0 as usize * nt + start.1 as usize;
-        search.seen[s0] = (epoch, s0 as u32, u32::MAX);
+        // A bit per visited pair (small enough to stay in cache); the queue keeps the tree.
+        search.visited.clear();
+        search.visited.resize(pairs.div_ceil(64), 0);
+        let visit = |visited: &mut Vec<u64>, pair: usize| {
+            let (word, bit) = (pair / 64, 1u64 << (pair % 64));
+            let new = visited[word] & bit == 0;
+            visited[word] |= bit;
+            new
+        };
+        let (h0, t0) = (hypothesis.initial().0, target.initial().0);
+        visit(&mut search.visited, h0 as usize * nt + t0 as usize);
         search.queue.clear();
-        search.queue.push(start);
+        search.queue.push(Visit { h: h0, t: t0, parent: u32::MAX, input: u32::MAX });
         let mut head = 0;
         while head < search.queue.len() {
-            let (h, t) = search.queue[head];
-            head += 1;
-            let here = h as usize * nt + t as usize;
+            let Visit { h, t, .. } = search.queue[head];
             for i in 0..k {
                 let (te, he) = (t as usize * k + i, h as usize * k + i);
                 let (t2, t_out) = self.target_table[te];
@@ -120,20 +128,19 @@ impl<M: DetMachine, O: Symbol> PerfectOracle<'_, M, O> {
                 let (h2, h_out) = h_table[he];
                 if h2 == NONE || h_out != t_out {
                     let mut word = vec![SymbolIdx(i as u32)];
-                    let mut at = here;
-                    while search.seen[at].2 != u32::MAX {
-                        word.push(SymbolIdx(search.seen[at].2));
-                        at = search.seen[at].1 as usize;
+                    let mut at = head;
+                    while search.queue[at].parent != u32::MAX {
+                        word.push(SymbolIdx(search.queue[at].input));
+                        at = search.queue[at].parent as usize;
                     }
                     word.reverse();
                     return Some(Counterexample { output: self.run(&word), input: word });
                 }
-                let at = h2 as usize * nt + t2 as usize;
-                if search.seen[at].0 != epoch {
-                    search.seen[at] = (epoch, here as u32, i as u32);
-                    search.queue.push((h2, t2));
+                if visit(&mut search.visited, h2 as usize * nt + t2 as usize) {
+                    search.queue.push(Visit { h: h2, t: t2, parent: head as u32, input: i as u32 });
                 }
             }
+            head += 1;
         }
         None
     }
