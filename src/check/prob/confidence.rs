@@ -189,13 +189,8 @@ fn branch_intervals(mdp: &SparseMdp, pmm: &Pmm, conf: &Confidence) -> Result<(Ve
         }
         let total: u64 = mdp.branches(c).map(|b| counts[b]).sum();
         if total == 0 || mdp.branches(c).any(|b| counts[b] == 0) {
-            let s = owner[c] as usize;
-            let input = pmm.inputs().symbol(crate::automata::SymbolIdx(mdp.choice_label[c]));
-            return Err(ProbError::Model(format!(
-                "confidence intervals need observation counts, but state {} on input {input} has a transition \
-                 without one (learn the PMM from data, or drop the confidence option)",
-                pmm.state(crate::automata::StateId(s as u32)).label
-            )));
+            let input = crate::automata::SymbolIdx(mdp.choice_label[c]);
+            return Err(missing_counts(pmm, crate::automata::StateId(owner[c]), input));
         }
         for b in mdp.branches(c) {
             let (l, h) = binomial_interval(conf.method, counts[b], total, alpha);
@@ -451,6 +446,32 @@ pub(crate) fn check(
         None => robust_unbounded(mdp, &lo, &hi, &reduced.target, opt, precision, max_sweeps),
     };
     Ok(RobustBounds { lower, upper, sweeps, converged, estimates: m })
+}
+
+fn missing_counts(pmm: &Pmm, state: crate::automata::StateId, input: crate::automata::SymbolIdx) -> ProbError {
+    ProbError::Model(format!(
+        "confidence intervals need observation counts, but state {} on input {} has a transition without one \
+         (learn the PMM from data, or drop the confidence option)",
+        pmm.state(state).label,
+        pmm.inputs().symbol(input)
+    ))
+}
+
+/// Checks, before any query is evaluated, that every random choice of `pmm` (a state and input
+/// with more than one outcome) carries an observation count on each outcome.
+///
+/// # Errors
+/// [`ProbError::Model`] naming the first state and input without counts.
+pub fn require_counts(pmm: &Pmm) -> Result<(), ProbError> {
+    for s in pmm.state_ids() {
+        for i in pmm.enabled(s) {
+            let d = pmm.distribution(s, i);
+            if d.len() > 1 && d.iter().any(|b| b.stats.as_ref().is_none_or(|st| st.count == 0)) {
+                return Err(missing_counts(pmm, s, i));
+            }
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]
