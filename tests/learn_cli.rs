@@ -200,3 +200,28 @@ fn bad_input_exits_with_code_2_and_says_what_was_expected() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("/nonexistent/m.dot"));
 }
+
+#[test]
+fn a_model_the_oracle_got_wrong_exits_1_and_is_still_written() {
+    // wp:0 tests only the hypothesis' own transitions: the one-state first hypothesis passes.
+    let out_path = tmp("wrong.dot");
+    let out = enap(&[
+        "learn",
+        "active",
+        "--target",
+        &target("TCP/TCP_Linux_Client.dot"),
+        "--type",
+        "mealy",
+        "--algorithm",
+        "lstar",
+        "--oracle",
+        "wp:0",
+        "--out",
+        out_path.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(1), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("with 1 state in 1 rounds") && text.contains("equivalent to the target: no"), "{text}");
+    assert!(String::from_utf8_lossy(&out.stderr).contains("missed a difference"));
+    assert!(std::fs::read_to_string(&out_path).unwrap().contains("digraph"));
+}

@@ -5,7 +5,7 @@ use std::process::ExitCode;
 
 use crate::automata::{ops, Alphabet, MachineKind};
 use crate::cli::CliError;
-use crate::io::{load_model, save_model, to_dot_string, AnyModel};
+use crate::io::{load_model, to_dot_string, AnyModel};
 use crate::learn::algorithm::{DEFAULT_RANDOM_WP_TESTS_PER_STATE, DEFAULT_WP_BUDGET, DEFAULT_WP_MAX_EXTRA_STATES};
 use crate::learn::{
     Algorithm, CexProcessing, Experiment, LearnedMachine, LearnerConfig, LearningStats, MachineSul, OracleSpec,
@@ -18,7 +18,15 @@ use crate::learn::{
     "Without --oracle, each hypothesis is checked by {DEFAULT_RANDOM_WP_TESTS_PER_STATE} random Wp tests per state, then by \
      the Wp-method with as many extra states (1 to {DEFAULT_WP_MAX_EXTRA_STATES}) as fit in about {DEFAULT_WP_BUDGET} \
      tests. This default learns every deterministic model of the AALpy benchmark suite exactly; `perfect` compares \
-     with the target directly (white box) and asks no test queries."
+     with the target directly (white box) and asks no test queries.\n\n\
+     Examples:\n  \
+     enap learn active --target examples/models/tcp_linux_client.dot --type mealy --algorithm lsharp \\\n                    \
+     --out learned.dot --stats stats.json\n  \
+     enap learn active --target examples/models/tcp_linux_client.dot --type mealy --algorithm lstar \\\n                    \
+     --oracle wp:2 --show-table\n\n\
+     Exit status: 0 when the learned model is equivalent to the target, 1 when it is not (the \
+     equivalence oracle missed a difference; the model is still written), 2 on bad input, 3 when \
+     an output file cannot be written."
 ))]
 pub struct Args {
     /// The model to learn, used as a black box (DOT or JSON).
@@ -101,9 +109,10 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         AnyModel::Pmm(_) => unreachable!("the kind was checked above"),
     };
     println!(
-        "learned a {kind} machine with {} states in {} rounds ({} membership queries, {} equivalence queries, {} test \
+        "learned a {kind} machine with {} state{} in {} rounds ({} membership queries, {} equivalence queries, {} test \
          queries); equivalent to the target: {}",
         stats.states,
+        if stats.states == 1 { "" } else { "s" },
         stats.learning_rounds,
         stats.membership_queries,
         stats.equivalence_queries,
@@ -116,8 +125,15 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
             .map_err(|e| CliError::failure(format!("{}: cannot write the statistics: {e}", path.display())))?;
     }
     match &args.out {
-        Some(path) => save_model(&learned, path).map_err(CliError::bad_input)?,
+        Some(path) => crate::cli::write_model(&learned, path)?,
         None => print!("{}", to_dot_string(&learned)),
+    }
+    if stats.equivalent_to_target == Some(false) {
+        eprintln!(
+            "the learned model is not equivalent to the target: the equivalence oracle missed a difference \
+             (try a stronger --oracle, e.g. the default or wp with more extra states)"
+        );
+        return Ok(ExitCode::from(1));
     }
     Ok(ExitCode::SUCCESS)
 }
