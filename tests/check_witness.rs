@@ -308,8 +308,8 @@ fn bad_input_in_a_later_property_comes_before_any_output() {
 /// the model whose probability is the product of its steps.
 #[test]
 fn random_pmm_witnesses_attain_the_optimum() {
-    use enap::automata::ops::{random_pmm, RandomPmmConfig};
-    use enap::automata::PmmState;
+    use enap::automata::ops::RandomPmmConfig;
+    use enap::check::prob::random::random_goal_pmm;
     use enap::check::prob::{evaluate_str, PathKind, ProbOptions, WitnessWhen};
     for seed in 0..24u64 {
         let cfg = RandomPmmConfig {
@@ -320,19 +320,7 @@ fn random_pmm_witnesses_attain_the_optimum() {
             seed,
             ..Default::default()
         };
-        let (ins, outs, init, states, dist) = random_pmm(&cfg).unwrap().into_parts();
-        let n = states.len();
-        let states: Vec<PmmState> = states
-            .into_iter()
-            .enumerate()
-            .map(|(s, mut st)| {
-                if s != init.index() && (n - 1 - s) % 3 == 0 {
-                    st.props.push("goal".into());
-                }
-                st
-            })
-            .collect();
-        let pmm = enap::automata::Pmm::from_parts(ins, outs, init, states, dist).unwrap();
+        let pmm = random_goal_pmm(&cfg).unwrap();
         for q in [
             "Pmax=? [ F \"goal\" ]",
             "Pmin=? [ F \"goal\" ]",

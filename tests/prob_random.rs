@@ -3,11 +3,10 @@
 
 use std::process::Command;
 
-use enap::automata::ops::{random_pmm, RandomPmmConfig};
-use enap::automata::PmmState;
+use enap::automata::ops::RandomPmmConfig;
 use enap::check::prob::exact::{reach_bounded_exact, reach_exact};
 use enap::check::prob::interval::{reach_bounded, reach_interval, Opt};
-use enap::check::prob::random::{random_mdp, RandomMdpSpec};
+use enap::check::prob::random::{random_goal_pmm, random_mdp, RandomMdpSpec};
 use enap::check::prob::{evaluate_str, ProbOptions};
 use num_traits::ToPrimitive;
 
@@ -43,19 +42,7 @@ fn random_pmms_agree_with_exact_solving() {
             seed,
             ..Default::default()
         };
-        let (ins, outs, init, states, dist) = random_pmm(&cfg).unwrap().into_parts();
-        let n = states.len();
-        let states: Vec<PmmState> = states
-            .into_iter()
-            .enumerate()
-            .map(|(s, mut st)| {
-                if s != init.index() && (n - 1 - s) % 3 == 0 {
-                    st.props.push("goal".into());
-                }
-                st
-            })
-            .collect();
-        let pmm = enap::automata::Pmm::from_parts(ins, outs, init, states, dist).unwrap();
+        let pmm = random_goal_pmm(&cfg).unwrap();
         for q in
             ["Pmax=? [ F \"goal\" ]", "Pmin=? [ F \"goal\" ]", "Pmax=? [ G !\"goal\" ]", "Pmin=? [ F<=4 \"goal\" ]"]
         {

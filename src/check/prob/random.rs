@@ -12,6 +12,8 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use super::sparse::{SparseMdp, SparseMdpBuilder};
+use crate::automata::ops::{random_pmm, RandomError, RandomPmmConfig};
+use crate::automata::{Pmm, PmmState};
 
 /// Parameters of [`random_mdp`].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -109,6 +111,28 @@ pub fn random_mdp(spec: &RandomMdpSpec) -> Result<RandomMdp, String> {
         b.end_state();
     }
     Ok(RandomMdp { mdp: b.finish(0), goal, fail })
+}
+
+/// A random PMM ([`random_pmm`]) whose every third state counted from the last one carries the
+/// proposition `goal` (never the initial state): the model of the differential benchmarks and
+/// the random query tests.
+///
+/// # Errors
+/// As [`random_pmm`].
+pub fn random_goal_pmm(cfg: &RandomPmmConfig) -> Result<Pmm, RandomError> {
+    let (ins, outs, init, states, dist) = random_pmm(cfg)?.into_parts();
+    let n = states.len();
+    let states: Vec<PmmState> = states
+        .into_iter()
+        .enumerate()
+        .map(|(s, mut st)| {
+            if s != init.index() && (n - 1 - s) % 3 == 0 {
+                st.props.push("goal".into());
+            }
+            st
+        })
+        .collect();
+    Ok(Pmm::from_parts(ins, outs, init, states, dist).expect("marking states keeps a valid PMM"))
 }
 
 #[cfg(test)]

@@ -9,10 +9,9 @@ use std::time::Instant;
 use serde_json::json;
 
 use super::super::CliError;
-use crate::automata::ops::{random_pmm, RandomPmmConfig};
-use crate::automata::PmmState;
+use crate::automata::ops::RandomPmmConfig;
 use crate::check::prob::interval::{reach_interval, Opt};
-use crate::check::prob::random::{random_mdp, RandomMdpSpec};
+use crate::check::prob::random::{random_goal_pmm, random_mdp, RandomMdpSpec};
 use crate::check::prob::{evaluate_str, ProbOptions};
 use crate::io::AnyModel;
 
@@ -157,21 +156,7 @@ fn differential(args: &Args, dir: &PathBuf) -> Result<ExitCode, CliError> {
             seed,
             ..Default::default()
         };
-        let p = random_pmm(&cfg).map_err(CliError::failure)?;
-        // Mark every third state from the last one as "goal" (never the initial state).
-        let (ins, outs, init, states, dist) = p.into_parts();
-        let n = states.len();
-        let states: Vec<PmmState> = states
-            .into_iter()
-            .enumerate()
-            .map(|(s, mut st)| {
-                if s != init.index() && (n - 1 - s) % 3 == 0 {
-                    st.props.push("goal".into());
-                }
-                st
-            })
-            .collect();
-        let pmm = crate::automata::Pmm::from_parts(ins, outs, init, states, dist).map_err(CliError::failure)?;
+        let pmm = random_goal_pmm(&cfg).map_err(CliError::failure)?;
         let name = format!("pmm_{i}.prism");
         let text = crate::io::prism::to_prism(&AnyModel::Pmm(pmm.clone()));
         std::fs::write(dir.join(&name), text).map_err(|e| CliError::failure(format!("{name}: {e}")))?;
