@@ -181,13 +181,13 @@ fn build_quotient(mdp: &SparseMdp, q: &Qualitative, opt: Opt) -> Quotient {
                 if internal[c] {
                     continue;
                 }
-                let (mut k, mut self_p, mut leave) = (0.0, 0.0, 0.0);
+                let (mut k, mut leave) = (0.0, 0.0);
                 let first = succ.len();
                 for b in mdp.branches(c) {
                     let t = mdp.succ[b] as usize;
                     let p = mdp.prob[b];
                     if node_of[t] == v as u32 {
-                        self_p += p;
+                        // A self-loop of the node: folded by rescaling to the mass that leaves.
                         continue;
                     }
                     leave += p;
@@ -198,7 +198,6 @@ fn build_quotient(mdp: &SparseMdp, q: &Qualitative, opt: Opt) -> Quotient {
                         prob.push(p);
                     }
                 }
-                let _ = self_p;
                 if leave <= 0.0 {
                     succ.truncate(first);
                     prob.truncate(first);
@@ -542,7 +541,7 @@ fn iterate_quotient_opt<const MAX: bool>(
             width <= goal || (last && x[init][1] - x[init][0] <= precision * 0.999)
         };
         // Optimistic value iteration (Hartmanns & Kaminski, CAV 2020): Gauss–Seidel on the lower
-        // bounds alone (sound from 0 upwards, and half the memory traffic of both bounds), then
+        // bounds alone (sound from 0 upwards, and cheaper than sweeping both bounds), then
         // a guess `upper = lower + goal / 2` that a few sweeps of both bounds try to prove. A
         // guess that fails is dropped and the lower bounds are tightened further.
         let mut tolerance = goal * GUESS_TOLERANCE;
@@ -581,16 +580,13 @@ fn iterate_quotient_opt<const MAX: bool>(
             tolerance *= 0.25;
         }
         // Interval iteration from sound bounds; it converges on the collapsed quotient.
-        loop {
-            let width = (a..b).map(|v| x[v][1] - x[v][0]).fold(0.0, f64::max);
-            if done(&x, width) {
-                break;
-            }
+        let mut width = (a..b).map(|v| x[v][1] - x[v][0]).fold(0.0, f64::max);
+        while !done(&x, width) {
             if sweeps >= max_sweeps {
                 converged = false;
                 break 'components;
             }
-            quot.sweep_bounds::<MAX>(a, b, &mut x, true);
+            width = quot.sweep_bounds::<MAX>(a, b, &mut x, true).width;
             sweeps += size;
         }
         for v in a..b {
