@@ -171,13 +171,10 @@ pub fn binomial_interval(method: IntervalMethod, n: u64, total: u64, alpha: f64)
 }
 
 /// Per-branch intervals of `mdp` (built with counts). Choices without an input (added
-/// self-loops) and single-successor choices are exact.
-fn branch_intervals(mdp: &SparseMdp, pmm: &Pmm, conf: &Confidence) -> Result<(Vec<f64>, Vec<f64>, usize), ProbError> {
-    if !(conf.level > 0.0 && conf.level < 1.0) {
-        return Err(ProbError::Unsupported(format!("confidence level {} is not in (0, 1)", conf.level)));
-    }
+/// self-loops) and single-successor choices are exact. [`validate`] has checked the level and
+/// the counts.
+fn branch_intervals(mdp: &SparseMdp, conf: &Confidence) -> (Vec<f64>, Vec<f64>, usize) {
     let counts = mdp.count.as_ref().expect("model built with counts");
-    let owner = mdp.choice_owners();
     let estimated = |c: usize| mdp.choice_label[c] != NO_LABEL && mdp.branches(c).len() > 1;
     let m: usize = (0..mdp.num_choices()).filter(|&c| estimated(c)).map(|c| mdp.branches(c).len()).sum();
     let alpha = (1.0 - conf.level) / m.max(1) as f64;
@@ -188,17 +185,14 @@ fn branch_intervals(mdp: &SparseMdp, pmm: &Pmm, conf: &Confidence) -> Result<(Ve
             continue;
         }
         let total: u64 = mdp.branches(c).map(|b| counts[b]).sum();
-        if total == 0 || mdp.branches(c).any(|b| counts[b] == 0) {
-            let input = crate::automata::SymbolIdx(mdp.choice_label[c]);
-            return Err(missing_counts(pmm, crate::automata::StateId(owner[c]), input));
-        }
+        debug_assert!(mdp.branches(c).all(|b| counts[b] > 0), "validate() rejects outcomes without counts");
         for b in mdp.branches(c) {
             let (l, h) = binomial_interval(conf.method, counts[b], total, alpha);
             lo[b] = l;
             hi[b] = h;
         }
     }
-    Ok((lo, hi, m))
+    (lo, hi, m)
 }
 
 /// Interval version of [`flatten_chain`]: weighted sums of the inputs' intervals.
@@ -419,17 +413,17 @@ fn robust_bounded(mdp: &SparseMdp, lo: &[f64], hi: &[f64], target: &[bool], opt:
     (r[0], r[1])
 }
 
-/// Checks a reduced reachability problem as an interval MDP of confidence intervals.
+/// Checks a reduced reachability problem as an interval MDP of confidence intervals (after
+/// [`validate`]).
 pub(crate) fn check(
     reduced: &Reduced,
-    pmm: &Pmm,
     conf: &Confidence,
     opt: Opt,
     steps: Option<u64>,
     precision: f64,
     max_sweeps: u64,
-) -> Result<RobustBounds, ProbError> {
-    let (lo, hi, m) = branch_intervals(&reduced.mdp, pmm, conf)?;
+) -> RobustBounds {
+    let (lo, hi, m) = branch_intervals(&reduced.mdp, conf);
     let flat;
     let (mdp, lo, hi) = match &reduced.chain_weights {
         Some(w) => {
@@ -445,29 +439,30 @@ pub(crate) fn check(
         }
         None => robust_unbounded(mdp, &lo, &hi, &reduced.target, opt, precision, max_sweeps),
     };
-    Ok(RobustBounds { lower, upper, sweeps, converged, estimates: m })
+    RobustBounds { lower, upper, sweeps, converged, estimates: m }
 }
 
-fn missing_counts(pmm: &Pmm, state: crate::automata::StateId, input: crate::automata::SymbolIdx) -> ProbError {
-    ProbError::Model(format!(
-        "confidence intervals need observation counts, but state {} on input {} has a transition without one \
-         (learn the PMM from data, or drop the confidence option)",
-        pmm.state(state).label,
-        pmm.inputs().symbol(input)
-    ))
-}
-
-/// Checks, before any query is evaluated, that every random choice of `pmm` (a state and input
-/// with more than one outcome) carries an observation count on each outcome.
+/// Checks, before any query is evaluated, that `conf` can be applied to `pmm`: the level lies in
+/// (0, 1) and every random choice (a state and input with more than one outcome) carries an
+/// observation count on each outcome.
 ///
 /// # Errors
-/// [`ProbError::Model`] naming the first state and input without counts.
-pub fn require_counts(pmm: &Pmm) -> Result<(), ProbError> {
+/// [`ProbError::Unsupported`] for a level outside (0, 1), [`ProbError::Model`] naming the first
+/// state and input without counts.
+pub fn validate(pmm: &Pmm, conf: &Confidence) -> Result<(), ProbError> {
+    if !(conf.level > 0.0 && conf.level < 1.0) {
+        return Err(ProbError::Unsupported(format!("confidence level {} is not in (0, 1)", conf.level)));
+    }
     for s in pmm.state_ids() {
         for i in pmm.enabled(s) {
             let d = pmm.distribution(s, i);
             if d.len() > 1 && d.iter().any(|b| b.stats.as_ref().is_none_or(|st| st.count == 0)) {
-                return Err(missing_counts(pmm, s, i));
+                return Err(ProbError::Model(format!(
+                    "confidence intervals need observation counts, but state {} on input {} has a transition \
+                     without one (learn the PMM from data, or drop the confidence option)",
+                    pmm.state(s).label,
+                    pmm.inputs().symbol(i)
+                )));
             }
         }
     }

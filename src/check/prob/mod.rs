@@ -446,7 +446,7 @@ pub fn evaluate(pmm: &Pmm, query: &ProbQuery, options: &ProbOptions) -> Result<P
 
     let reduced = Reduced { mdp, target, chain_weights: p.weights.clone() };
     let (mut lower, mut upper, mut exact, method, sweeps, converged, conf) = if let Some(c) = &options.confidence {
-        let r = confidence::check(&reduced, pmm, c, reach_opt, bounded_steps, options.precision, options.max_sweeps)?;
+        let r = confidence::check(&reduced, c, reach_opt, bounded_steps, options.precision, options.max_sweeps);
         (r.lower, r.upper, None, "interval-mdp", r.sweeps, r.converged, Some(c.level))
     } else {
         let flat;
@@ -569,8 +569,8 @@ fn prepare(pmm: &Pmm, query: &ProbQuery, options: &ProbOptions) -> Result<Prepar
     };
     let hold = Compiled::new(&hold_f, pmm, &text)?;
     let goal = Compiled::new(&goal_f, pmm, &text)?;
-    if options.confidence.is_some() {
-        confidence::require_counts(pmm)?;
+    if let Some(c) = &options.confidence {
+        confidence::validate(pmm, c)?;
     }
     let chain = options.input_dist.is_some();
     let single_choice = pmm.state_ids().all(|s| pmm.enabled(s).count() <= 1);
