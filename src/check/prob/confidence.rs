@@ -282,7 +282,11 @@ fn robust_unbounded(
 ) -> (f64, f64, u64, bool) {
     let pred = mdp.predecessors();
     let (pos, one) = match opt {
-        Opt::Max => (graph::reach_some(mdp, &pred, target), graph::prob1_max(mdp, &pred, target)),
+        Opt::Max => {
+            let pos = graph::reach_some(mdp, &pred, target);
+            let one = graph::prob1_max_within(mdp, &pred, target, &pos);
+            (pos, one)
+        }
         Opt::Min => {
             let pos = graph::reach_all(mdp, &pred, target);
             let one = graph::prob1_min(mdp, &pred, target, &pos);

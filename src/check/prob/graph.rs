@@ -53,28 +53,49 @@ pub fn reach_all(mdp: &SparseMdp, pred: &Predecessors, target: &[bool]) -> Vec<b
 /// States with `Pmax = 1` (Prob1E): the greatest fixed point of "some choice stays inside and
 /// may reach the target".
 pub fn prob1_max(mdp: &SparseMdp, pred: &Predecessors, target: &[bool]) -> Vec<bool> {
+    prob1_max_within(mdp, pred, target, &reach_some(mdp, pred, target))
+}
+
+/// [`prob1_max`] given [`reach_some`]'s result `pmax_pos` (the first round of the fixed point).
+///
+/// Each round keeps the states that reach the target through choices whose branches all stay in
+/// the current set. Choices are marked as leaving the set when one of their successors is
+/// removed, through the predecessor lists, so a round costs its search plus the removed states'
+/// predecessors; when no removal touches a choice of a kept state the next round would find the
+/// same set, and it is not run.
+pub fn prob1_max_within(mdp: &SparseMdp, pred: &Predecessors, target: &[bool], pmax_pos: &[bool]) -> Vec<bool> {
     let n = mdp.num_states();
-    let mut u = vec![true; n];
-    let mut choice_ok = vec![false; mdp.num_choices()];
+    let mut u = pmax_pos.to_vec();
+    let mut stays: Vec<bool> =
+        (0..mdp.num_choices()).map(|c| mdp.branches(c).all(|b| u[mdp.succ[b] as usize])).collect();
+    let mut queue = Vec::new();
     loop {
-        for (c, ok) in choice_ok.iter_mut().enumerate() {
-            *ok = mdp.branches(c).all(|b| u[mdp.succ[b] as usize]);
-        }
         let mut r = target.to_vec();
-        let mut queue: Vec<u32> = (0..n as u32).filter(|&s| target[s as usize]).collect();
+        queue.extend((0..n as u32).filter(|&s| target[s as usize]));
         while let Some(t) = queue.pop() {
             for &c in pred.of(t) {
                 let s = pred.owner[c as usize];
-                if !r[s as usize] && u[s as usize] && choice_ok[c as usize] {
+                if !r[s as usize] && u[s as usize] && stays[c as usize] {
                     r[s as usize] = true;
                     queue.push(s);
                 }
             }
         }
-        if r == u {
-            return u;
+        let mut kept_choice_lost = false;
+        for s in 0..n {
+            if u[s] && !r[s] {
+                u[s] = false;
+                for &c in pred.of(s as u32) {
+                    if stays[c as usize] {
+                        stays[c as usize] = false;
+                        kept_choice_lost |= r[pred.owner[c as usize] as usize];
+                    }
+                }
+            }
         }
-        u = r;
+        if !kept_choice_lost {
+            return r;
+        }
     }
 }
 
@@ -111,6 +132,17 @@ pub fn scc(start: &[u32], adj: &[u32]) -> (Vec<u32>, u32) {
 /// the edges that close cycles), which is the order in which Gauss–Seidel sweeps propagate
 /// values fastest.
 pub fn scc_postorder(start: &[u32], adj: &[u32]) -> (Vec<u32>, u32, Vec<u32>) {
+    tarjan(start, adj, 0..(start.len() - 1) as u32)
+}
+
+/// [`scc_postorder`] restricted to the nodes reachable from `root`: every other node gets
+/// component and rank `u32::MAX`, and the ranks of the reached nodes are `0..reached`.
+pub fn scc_postorder_from(start: &[u32], adj: &[u32], root: u32) -> (Vec<u32>, u32, Vec<u32>) {
+    tarjan(start, adj, std::iter::once(root))
+}
+
+/// Iterative Tarjan from each of `roots` not yet seen, in that order.
+fn tarjan(start: &[u32], adj: &[u32], roots: impl Iterator<Item = u32>) -> (Vec<u32>, u32, Vec<u32>) {
     const UNSEEN: u32 = u32::MAX;
     let n = start.len() - 1;
     let mut index = vec![UNSEEN; n];
@@ -120,9 +152,9 @@ pub fn scc_postorder(start: &[u32], adj: &[u32]) -> (Vec<u32>, u32, Vec<u32>) {
     let mut call: Vec<(u32, u32)> = Vec::new();
     let mut next_index = 0u32;
     let mut ncomp = 0u32;
-    let mut post = vec![0u32; n];
+    let mut post = vec![UNSEEN; n];
     let mut finished = 0u32;
-    for root in 0..n as u32 {
+    for root in roots {
         if index[root as usize] != UNSEEN {
             continue;
         }

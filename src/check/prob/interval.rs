@@ -20,7 +20,7 @@
 //!    widths add up to at most `ε` at the initial state.
 //!
 //! Step 5 is *optimistic* (Hartmanns & Kaminski, CAV 2020): sweeps of the lower bounds alone,
-//! then a guess `upper = lower + w/2` that sweeps of both bounds try to
+//! then a guess `upper = lower + 0.9 w` that sweeps of both bounds try to
 //! prove inductive (`B(u) ≤ u` puts `u` above the least fixed point, the true values). Most
 //! guesses hold within a few sweeps; one that fails is dropped, and after a few failures plain
 //! interval iteration from `[lower, 1]` finishes. The reported interval is sound either way.
@@ -80,7 +80,7 @@ pub fn qualitative(mdp: &SparseMdp, target: &[bool], opt: Opt) -> Qualitative {
     let (pos, one) = match opt {
         Opt::Max => {
             let pos = graph::reach_some(mdp, &pred, target);
-            let one = graph::prob1_max(mdp, &pred, target);
+            let one = graph::prob1_max_within(mdp, &pred, target, &pos);
             (pos, one)
         }
         Opt::Min => {
@@ -134,10 +134,13 @@ struct Quotient {
 fn build_quotient(mdp: &SparseMdp, q: &Qualitative, opt: Opt) -> Quotient {
     const NONE: u32 = u32::MAX;
     let n = mdp.num_states();
-    let region = forward_region(mdp, mdp.initial, &q.maybe);
-    // Nodes: one per MEC (max) or per state.
+    // Nodes: one per MEC (max) or per state, over all numeric states; those the initial state
+    // cannot reach are dropped with the SCC search below. An end component that meets the
+    // reachable part lies inside it (it is strongly connected), so computing them over all of
+    // `maybe` collapses the same ones.
+    let region = &q.maybe;
     let (mec, mec_count, internal) = match opt {
-        Opt::Max => graph::mecs(mdp, &region),
+        Opt::Max => graph::mecs(mdp, region),
         Opt::Min => (vec![NONE; n], 0, vec![false; mdp.num_choices()]),
     };
     let mut node_of = vec![NONE; n];
@@ -219,22 +222,24 @@ fn build_quotient(mdp: &SparseMdp, q: &Qualitative, opt: Opt) -> Quotient {
         let (c0, c1) = (node_start[v] as usize, node_start[v + 1] as usize);
         gstart[v + 1] = gstart[v] + (choice_start[c1] - choice_start[c0]);
     }
-    let (comp, ncomp, post) = graph::scc_postorder(&gstart, &succ);
-    // Relabel nodes so components are contiguous, in completion order, and each component's
-    // nodes in depth-first post-order (successors mostly first).
+    let root = node_of[mdp.initial as usize];
+    let (comp, ncomp, post) = graph::scc_postorder_from(&gstart, &succ, root);
+    // Relabel the reached nodes so components are contiguous, in completion order, and each
+    // component's nodes in depth-first post-order (successors mostly first).
     let mut comp_start = vec![0u32; ncomp as usize + 1];
-    for &k in &comp {
+    for &k in comp.iter().filter(|&&k| k != NONE) {
         comp_start[k as usize + 1] += 1;
     }
     for k in 0..ncomp as usize {
         comp_start[k + 1] += comp_start[k];
     }
     let mut fill = comp_start.clone();
-    let mut new_id = vec![0u32; nodes];
-    let mut order = vec![0u32; nodes];
-    let mut by_post = vec![0u32; nodes];
-    for v in 0..nodes {
-        by_post[post[v] as usize] = v as u32;
+    let reached = comp_start[ncomp as usize] as usize;
+    let mut new_id = vec![NONE; nodes];
+    let mut order = vec![0u32; reached];
+    let mut by_post = vec![0u32; reached];
+    for (v, &rank) in post.iter().enumerate().filter(|(_, &rank)| rank != NONE) {
+        by_post[rank as usize] = v as u32;
     }
     for &v in &by_post {
         let v = v as usize;
@@ -250,7 +255,7 @@ fn build_quotient(mdp: &SparseMdp, q: &Qualitative, opt: Opt) -> Quotient {
         succ: Vec::with_capacity(succ.len()),
         prob: Vec::with_capacity(prob.len()),
         comp_start,
-        initial: new_id[node_of[mdp.initial as usize] as usize],
+        initial: new_id[root as usize],
         node_of_state: node_of.iter().map(|&v| if v == NONE { NONE } else { new_id[v as usize] }).collect(),
     };
     q2.node_start.push(0);
@@ -454,7 +459,12 @@ pub fn reach_interval_values(
 
 /// Largest change in a sweep of the lower bounds, relative to the component's width goal, at
 /// which an upper bound is first guessed.
-const GUESS_TOLERANCE: f64 = 0.05;
+const GUESS_TOLERANCE: f64 = 0.1;
+/// The guessed upper bound is the lower bound plus this share of the component's width goal.
+/// Roughly, a uniform shift `c` is proven once no node's lower bound grows by more than `c`
+/// times the smallest probability with which one of its choices leaves the component, so a wide
+/// shift is proven early; it must stay below 1 so that a proven guess meets the goal.
+const GUESS_MARGIN: f64 = 0.9;
 /// Sweeps spent on proving one guess before the lower bounds are tightened further.
 const VERIFY_SWEEPS: u64 = 8;
 /// Guesses tried (each from tighter lower bounds) before plain interval iteration takes over.
@@ -542,8 +552,8 @@ fn iterate_quotient_opt<const MAX: bool>(
         };
         // Optimistic value iteration (Hartmanns & Kaminski, CAV 2020): Gauss–Seidel on the lower
         // bounds alone (sound from 0 upwards, and cheaper than sweeping both bounds), then
-        // a guess `upper = lower + goal / 2` that a few sweeps of both bounds try to prove. A
-        // guess that fails is dropped and the lower bounds are tightened further.
+        // a guess `upper = lower + GUESS_MARGIN · goal` that a few sweeps of both bounds try to
+        // prove. A guess that fails is dropped and the lower bounds are tightened further.
         let mut tolerance = goal * GUESS_TOLERANCE;
         for _ in 0..GUESSES {
             loop {
@@ -554,7 +564,7 @@ fn iterate_quotient_opt<const MAX: bool>(
                 }
             }
             for v in a..b {
-                x[v] = [lower[v], (lower[v] + goal * 0.5).min(1.0)];
+                x[v] = [lower[v], (lower[v] + goal * GUESS_MARGIN).min(1.0)];
             }
             let mut proven = false;
             for _ in 0..VERIFY_SWEEPS {
