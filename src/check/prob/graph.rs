@@ -341,4 +341,60 @@ mod tests {
         assert_eq!(mec, vec![0, u32::MAX, u32::MAX, u32::MAX]);
         assert_eq!(internal, vec![false, true, false, false, false, false]);
     }
+
+    /// Prob1E as the textbook nested fixed point, recomputing everything each round.
+    fn prob1_max_reference(m: &SparseMdp, target: &[bool]) -> Vec<bool> {
+        let n = m.num_states();
+        let mut u = vec![true; n];
+        loop {
+            let mut r = target.to_vec();
+            loop {
+                let grown: Vec<bool> = (0..n as u32)
+                    .map(|s| {
+                        r[s as usize]
+                            || (u[s as usize]
+                                && m.choices(s).any(|c| {
+                                    m.branches(c).all(|b| u[m.succ[b] as usize])
+                                        && m.branches(c).any(|b| r[m.succ[b] as usize])
+                                }))
+                    })
+                    .collect();
+                if grown == r {
+                    break;
+                }
+                r = grown;
+            }
+            if r == u {
+                return u;
+            }
+            u = r;
+        }
+    }
+
+    #[test]
+    fn prob1_max_matches_the_nested_fixed_point() {
+        use super::super::random::random_tangled_mdp;
+        let mut nontrivial = 0;
+        for seed in 0..400 {
+            let (m, target) = random_tangled_mdp(seed);
+            let p = m.predecessors();
+            let expected = prob1_max_reference(&m, &target);
+            assert_eq!(prob1_max(&m, &p, &target), expected, "seed {seed}");
+            nontrivial += (expected != target) as u32;
+        }
+        assert!(nontrivial > 100, "only {nontrivial} models with Prob1E states beyond the target");
+    }
+
+    #[test]
+    fn rooted_tarjan_reaches_what_the_root_reaches() {
+        // 0 -> 1 -> 0, 1 -> 2; 3 -> 0 (not reachable from 0), 4 alone.
+        let start = [0u32, 1, 3, 3, 4, 4];
+        let adj = [1u32, 0, 2, 0];
+        let (comp, n, post) = scc_postorder_from(&start, &adj, 0);
+        assert_eq!(n, 2);
+        assert_eq!(comp[0], comp[1]);
+        assert_eq!(comp[2], 0, "the successor component completes first");
+        assert_eq!((comp[3], comp[4]), (u32::MAX, u32::MAX));
+        assert_eq!(post, vec![2, 1, 0, u32::MAX, u32::MAX]);
+    }
 }

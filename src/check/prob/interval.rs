@@ -797,6 +797,27 @@ mod tests {
     }
 
     #[test]
+    fn tangled_models_bracket_the_exact_value() {
+        use super::super::exact::reach_exact;
+        use super::super::random::random_tangled_mdp;
+        use num_traits::ToPrimitive;
+        for seed in 0..300 {
+            let (m, target) = random_tangled_mdp(seed);
+            for opt in [Opt::Max, Opt::Min] {
+                let exact = reach_exact(&m, &target, opt).to_f64().unwrap();
+                let r = reach_interval(&m, &target, opt, 1e-9, u64::MAX);
+                assert!(r.converged && r.upper - r.lower <= 1e-9, "seed {seed} {opt:?}: {r:?}");
+                assert!(
+                    r.lower <= exact + 1e-12 && exact <= r.upper + 1e-12,
+                    "seed {seed} {opt:?}: exact {exact} outside [{}, {}]",
+                    r.lower,
+                    r.upper
+                );
+            }
+        }
+    }
+
+    #[test]
     fn guessed_upper_bounds_agree_with_the_reference() {
         use super::super::random::{random_mdp, RandomMdpSpec};
         // Small exit probabilities make some first guesses fail.

@@ -135,6 +135,37 @@ pub fn random_goal_pmm(cfg: &RandomPmmConfig) -> Result<Pmm, RandomError> {
     Ok(Pmm::from_parts(ins, outs, init, states, dist).expect("marking states keeps a valid PMM"))
 }
 
+/// A small MDP with every kind of structure graph analysis has to handle: states without an
+/// exit (end components), sinks, unreachable parts, deadlocks, and 1–3 choices of 1–3 branches
+/// with dyadic probabilities (exact in binary, so exact solvers agree bit for bit). Returns the
+/// model (initial state 0) and a random target set. For tests of the engines against each other.
+#[cfg(test)]
+pub(crate) fn random_tangled_mdp(seed: u64) -> (SparseMdp, Vec<bool>) {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let n = rng.random_range(2..30u32);
+    let mut b = SparseMdpBuilder::new(false);
+    for _ in 0..n {
+        if rng.random_bool(0.05) {
+            b.end_state();
+            continue;
+        }
+        for label in 0..rng.random_range(1..=3u32) {
+            b.choice(label);
+            let k = rng.random_range(1..=3u32);
+            // Probabilities k⁻¹-ish but dyadic: halves, quarters, the rest to the last branch.
+            let mut left = 1.0;
+            for i in 0..k {
+                let p = if i + 1 == k { left } else { left / 2.0 };
+                left -= p;
+                b.branch(rng.random_range(0..n), p, 0);
+            }
+        }
+        b.end_state();
+    }
+    let target = (0..n).map(|_| rng.random_bool(0.15)).collect();
+    (b.finish(0), target)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
