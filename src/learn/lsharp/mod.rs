@@ -69,6 +69,17 @@ pub struct LSharpConfig {
 
 const FRONTIER: u32 = 1 << 31;
 
+/// How an adaptive query picks its inputs (see [`ads`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Scoring {
+    /// The input that splits the tracked candidates most, step by step.
+    Greedy,
+    /// The input whose whole subtree scores best (Vaandrager et al.'s construction).
+    Full,
+    /// Among the inputs that split most at once, the one whose subtree scores best.
+    SplitFirst,
+}
+
 /// A set of basis indices as a bitset: O(1) membership, which the incremental apartness
 /// update asks for every related frontier node.
 #[derive(Clone, Debug, Default)]
@@ -442,7 +453,7 @@ impl<H: LearnedMachine> LSharp<H> {
             }
             ExtensionRule::Ads => {
                 let all: Vec<u32> = (0..self.basis.len() as u32).collect();
-                self.adaptive_query(oracle, &word, &all)
+                self.adaptive_query(oracle, &word, &all, Scoring::SplitFirst)
             }
         }
     }
@@ -468,7 +479,18 @@ impl<H: LearnedMachine> LSharp<H> {
             }
             SeparationRule::Ads => {
                 let cands: Vec<u32> = f.candidates.iter().collect();
-                self.adaptive_query(oracle, &word, &cands)
+                if let [b1, b2] = cands[..] {
+                    // Two candidates: a shortest witness is the best an ADS can do.
+                    let mut w = word;
+                    w.extend(
+                        self.tree
+                            .witness(self.basis[b1 as usize], self.basis[b2 as usize])
+                            .expect("basis nodes are apart"),
+                    );
+                    return self.query(oracle, &w);
+                }
+                let scoring = if cands.len() <= ads::SCORED_MAX_BLOCK { Scoring::Full } else { Scoring::Greedy };
+                self.adaptive_query(oracle, &word, &cands, scoring)
             }
         }
     }
@@ -479,11 +501,20 @@ impl<H: LearnedMachine> LSharp<H> {
         oracle: &mut dyn MembershipOracle<Output = H::Output>,
         prefix: &[SymbolIdx],
         cands: &[u32],
+        scoring: Scoring,
     ) -> Result<(), OracleError> {
-        let start: Vec<(u32, u32)> = cands.iter().map(|&b| (b, self.basis[b as usize])).collect();
-        let (word, answer) = {
-            let mut ads = ads::AdaptiveRun::new(&self.tree, &self.outputs, start, prefix.len());
-            oracle.answer_adaptive(prefix, &mut |outs: &[H::Output]| ads.next_input(outs))?
+        let (word, answer) = match scoring {
+            Scoring::Greedy => {
+                let start: Vec<(u32, u32)> = cands.iter().map(|&b| (b, self.basis[b as usize])).collect();
+                let mut ads = ads::AdaptiveRun::new(&self.tree, &self.outputs, start, prefix.len());
+                oracle.answer_adaptive(prefix, &mut |outs: &[H::Output]| ads.next_input(outs))?
+            }
+            Scoring::Full | Scoring::SplitFirst => {
+                let block: Vec<u32> = cands.iter().map(|&b| self.basis[b as usize]).collect();
+                let split_first = scoring == Scoring::SplitFirst;
+                let mut ads = ads::ScoredRun::new(&self.tree, &self.outputs, block, prefix.len(), split_first);
+                oracle.answer_adaptive(prefix, &mut |outs: &[H::Output]| ads.next_input(outs))?
+            }
         };
         if word.is_empty() {
             return Ok(());
@@ -494,14 +525,11 @@ impl<H: LearnedMachine> LSharp<H> {
     /// Applies promotion, extension and separation until every frontier node is identified,
     /// then builds a hypothesis consistent with the whole tree.
     fn saturate(&mut self, oracle: &mut dyn MembershipOracle<Output = H::Output>) -> Result<(), OracleError> {
+        // Extension and separation before promotion (the order of AALpy's loop): a frontier node
+        // apart from the whole basis waits until every other node is identified, so the
+        // separating queries are chosen against the basis they will be checked against, and the
+        // new basis state then joins the candidates of the nodes it is not apart from.
         loop {
-            if let Some(slot) = self.to_promote.pop_front() {
-                let f = &self.frontier[slot as usize];
-                if f.alive && f.candidates.is_empty() {
-                    self.promote(slot);
-                }
-                continue;
-            }
             if let Some((b, i)) = self.to_extend.pop_front() {
                 if self.tree.child(self.basis[b as usize], i as usize) == NONE {
                     self.extend(oracle, b, i)?;
@@ -514,6 +542,13 @@ impl<H: LearnedMachine> LSharp<H> {
                     self.separate(oracle, slot)?;
                 } else {
                     self.unidentified.pop_front();
+                }
+                continue;
+            }
+            if let Some(slot) = self.to_promote.pop_front() {
+                let f = &self.frontier[slot as usize];
+                if f.alive && f.candidates.is_empty() {
+                    self.promote(slot);
                 }
                 continue;
             }
