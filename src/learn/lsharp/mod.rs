@@ -11,12 +11,12 @@
 //! when some word defined below both gives different outputs: then they are different states.
 //! The *basis* is a set of pairwise apart nodes (the hypothesis states); the *frontier* are the
 //! basis nodes' children outside the basis, each with its *candidates* (the basis nodes it is
-//! not yet apart from). The rules, applied until none does:
-//! - **promotion**: a frontier node apart from every basis node joins the basis;
+//! not yet apart from). The rules, applied until none does, in this order of priority:
 //! - **extension**: a basis node without a child on some input gets one (a query);
 //! - **separation**: a frontier node with two or more candidates is queried with a separating
 //!   word ([`SeparationRule::SeparatingSequence`]) or an adaptive distinguishing sequence
 //!   ([`SeparationRule::Ads`]) until it is apart from all but one;
+//! - **promotion**: a frontier node apart from every basis node joins the basis;
 //! - **equivalence**: with every frontier node identified, the hypothesis is built, checked
 //!   against the whole tree, and handed to the equivalence oracle.
 //!
@@ -41,7 +41,8 @@ pub enum SeparationRule {
     /// Query the node with a shortest witness that separates two of its candidates.
     SeparatingSequence,
     /// Run an adaptive distinguishing sequence over all its candidates, computed from the
-    /// tree, in one adaptive query.
+    /// tree, in one adaptive query (with exactly two candidates, a shortest witness, which is
+    /// what an ADS of two states comes to).
     #[default]
     Ads,
 }
