@@ -40,10 +40,10 @@ Examples:
   enap bench active --random-mealy 1000 --inputs 5 --outputs 5 --seed 1 --algorithms lsharp")]
 pub struct Args {
     /// Folder of models to learn (searched recursively).
-    #[arg(long, required_unless_present = "random_mealy", conflicts_with = "random_mealy")]
+    #[arg(long, value_name = "DIR", required_unless_present = "random_mealy", conflicts_with = "random_mealy")]
     pub suite: Option<PathBuf>,
     /// Learn one random minimal Mealy machine with this many states instead of a suite.
-    #[arg(long)]
+    #[arg(long, value_name = "STATES")]
     pub random_mealy: Option<usize>,
     /// With --random-mealy: number of inputs of the random machine.
     #[arg(long, default_value_t = 5, requires = "random_mealy")]
@@ -63,11 +63,11 @@ pub struct Args {
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
     /// Also write every statistics field, one row per (model, algorithm), to this CSV file.
-    #[arg(long)]
+    #[arg(long, value_name = "FILE")]
     pub csv: Option<PathBuf>,
     /// Learn each (model, algorithm) this many times and report the fastest run's seconds
     /// (query counts are the same every time), so that microsecond runs are not noise.
-    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..))]
+    #[arg(long, value_name = "N", default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..))]
     pub repeat: u32,
 }
 
