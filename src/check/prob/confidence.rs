@@ -28,7 +28,7 @@
 //! intervals (sound, slightly conservative).
 
 use super::graph;
-use super::interval::{forward_region, Opt};
+use super::interval::{forward_region, qualitative, Opt, Qualitative};
 use super::sparse::{SparseMdp, NO_LABEL};
 use super::{flatten_chain, ProbError, Reduced};
 use crate::automata::Pmm;
@@ -280,28 +280,14 @@ fn robust_unbounded(
     precision: f64,
     max_sweeps: u64,
 ) -> (f64, f64, u64, bool) {
-    let pred = mdp.predecessors();
-    let (pos, one) = match opt {
-        Opt::Max => {
-            let pos = graph::reach_some(mdp, &pred, target);
-            let one = graph::prob1_max_within(mdp, &pred, target, &pos);
-            (pos, one)
-        }
-        Opt::Min => {
-            let pos = graph::reach_all(mdp, &pred, target);
-            let one = graph::prob1_min(mdp, &pred, target, &pos);
-            (pos, one)
-        }
-    };
-    drop(pred);
+    let Qualitative { one, maybe } = qualitative(mdp, target, opt);
     let s0 = mdp.initial as usize;
     if one[s0] {
         return (1.0, 1.0, 0, true);
     }
-    if !pos[s0] {
+    if !maybe[s0] {
         return (0.0, 0.0, 0, true);
     }
-    let maybe: Vec<bool> = pos.iter().zip(&one).map(|(&p, &o)| p && !o).collect();
     let region = forward_region(mdp, mdp.initial, &maybe);
     let n = mdp.num_states();
     let (mec, _, internal) = match opt {
