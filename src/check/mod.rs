@@ -21,6 +21,7 @@ mod nnf;
 pub mod prob;
 pub mod property_oracle;
 pub mod report;
+mod semantics;
 #[cfg(feature = "smt")]
 pub mod smt;
 pub mod spec;

@@ -14,6 +14,7 @@ pub mod buchi;
 mod product;
 
 use super::nnf::NnfArena;
+use super::semantics::eval_positions;
 use super::spec::{Atom, Formula, ParsedFormula, Span, SpecError};
 use super::system::{Labeller, TransitionSystem};
 use super::Run;
@@ -71,69 +72,8 @@ pub fn eval_on_lasso(formula: &Formula, bit_of: &dyn Fn(&Atom) -> u32, prefix: &
     assert!(!cycle.is_empty(), "a lasso has a non-empty cycle");
     let letters: Vec<u64> = prefix.iter().chain(cycle).copied().collect();
     let n = letters.len();
-    let succ = |i: usize| if i + 1 < n { i + 1 } else { prefix.len() };
-    eval(formula, bit_of, &letters, &succ)[0]
-}
-
-/// Truth value at every position of the lasso.
-fn eval(f: &Formula, bit_of: &dyn Fn(&Atom) -> u32, letters: &[u64], succ: &dyn Fn(usize) -> usize) -> Vec<bool> {
-    use Formula as F;
-    let n = letters.len();
-    let ev = |g: &Formula| eval(g, bit_of, letters, succ);
-    // Least (until) or greatest (release) fixpoint of v = now | (keep & v[succ]) style equations.
-    let fix = |init: bool, step: &dyn Fn(usize, &[bool]) -> bool| {
-        let mut v = vec![init; n];
-        loop {
-            let mut changed = false;
-            for i in (0..n).rev() {
-                let x = step(i, &v);
-                if x != v[i] {
-                    v[i] = x;
-                    changed = true;
-                }
-            }
-            if !changed {
-                return v;
-            }
-        }
-    };
-    match f {
-        F::True => vec![true; n],
-        F::False => vec![false; n],
-        F::Atom(a) => {
-            let b = bit_of(a);
-            letters.iter().map(|l| l >> b & 1 == 1).collect()
-        }
-        F::Not(a) => ev(a).into_iter().map(|x| !x).collect(),
-        F::And(a, b) => ev(a).into_iter().zip(ev(b)).map(|(x, y)| x && y).collect(),
-        F::Or(a, b) => ev(a).into_iter().zip(ev(b)).map(|(x, y)| x || y).collect(),
-        F::Implies(a, b) => ev(a).into_iter().zip(ev(b)).map(|(x, y)| !x || y).collect(),
-        F::Iff(a, b) => ev(a).into_iter().zip(ev(b)).map(|(x, y)| x == y).collect(),
-        F::Next(a) | F::WeakNext(a) => {
-            let v = ev(a);
-            (0..n).map(|i| v[succ(i)]).collect()
-        }
-        F::Finally(a) => {
-            let v = ev(a);
-            fix(false, &|i, cur| v[i] || cur[succ(i)])
-        }
-        F::Globally(a) => {
-            let v = ev(a);
-            fix(true, &|i, cur| v[i] && cur[succ(i)])
-        }
-        F::Until(a, b) => {
-            let (x, y) = (ev(a), ev(b));
-            fix(false, &|i, cur| y[i] || (x[i] && cur[succ(i)]))
-        }
-        F::Release(a, b) => {
-            let (x, y) = (ev(a), ev(b));
-            fix(true, &|i, cur| y[i] && (x[i] || cur[succ(i)]))
-        }
-        F::WeakUntil(a, b) => {
-            let (x, y) = (ev(a), ev(b));
-            fix(true, &|i, cur| y[i] || (x[i] && cur[succ(i)]))
-        }
-    }
+    let next = |i: usize| Some(if i + 1 < n { i + 1 } else { prefix.len() });
+    eval_positions(formula, bit_of, &letters, &next)[0]
 }
 
 /// Re-checks a lasso counterexample of `formula` against the semantics: returns whether the

@@ -22,6 +22,7 @@ pub mod traces;
 use std::collections::{HashMap, VecDeque};
 
 use super::nnf::{Nnf, NnfArena};
+use super::semantics::eval_positions;
 use super::spec::{Atom, Formula, ParsedFormula, SpecError};
 use super::system::{Labeller, TransitionSystem};
 use super::{Run, RunStep};
@@ -319,64 +320,8 @@ fn finite_run(system: &TransitionSystem, parent: &[Option<(u32, usize)>], nodes:
 /// semantics (no automaton). Used to re-check counterexamples and in tests.
 pub fn eval_on_trace(formula: &Formula, bit_of: &dyn Fn(&Atom) -> u32, letters: &[u64]) -> bool {
     assert!(!letters.is_empty(), "LTLf traces are not empty");
-    eval(formula, bit_of, letters)[0]
-}
-
-fn eval(f: &Formula, bit_of: &dyn Fn(&Atom) -> u32, letters: &[u64]) -> Vec<bool> {
-    use Formula as F;
-    let n = letters.len();
-    let ev = |g: &Formula| eval(g, bit_of, letters);
-    // Backward recursion: v[i] = now(i) op v[i+1], with the value past the end given.
-    let back = |past_end: bool, step: &dyn Fn(usize, bool) -> bool| {
-        let mut v = vec![false; n];
-        let mut next = past_end;
-        for i in (0..n).rev() {
-            v[i] = step(i, next);
-            next = v[i];
-        }
-        v
-    };
-    match f {
-        F::True => vec![true; n],
-        F::False => vec![false; n],
-        F::Atom(a) => {
-            let b = bit_of(a);
-            letters.iter().map(|l| l >> b & 1 == 1).collect()
-        }
-        F::Not(a) => ev(a).into_iter().map(|x| !x).collect(),
-        F::And(a, b) => ev(a).into_iter().zip(ev(b)).map(|(x, y)| x && y).collect(),
-        F::Or(a, b) => ev(a).into_iter().zip(ev(b)).map(|(x, y)| x || y).collect(),
-        F::Implies(a, b) => ev(a).into_iter().zip(ev(b)).map(|(x, y)| !x || y).collect(),
-        F::Iff(a, b) => ev(a).into_iter().zip(ev(b)).map(|(x, y)| x == y).collect(),
-        F::Next(a) => {
-            let v = ev(a);
-            (0..n).map(|i| i + 1 < n && v[i + 1]).collect()
-        }
-        F::WeakNext(a) => {
-            let v = ev(a);
-            (0..n).map(|i| i + 1 >= n || v[i + 1]).collect()
-        }
-        F::Finally(a) => {
-            let v = ev(a);
-            back(false, &|i, nx| v[i] || nx)
-        }
-        F::Globally(a) => {
-            let v = ev(a);
-            back(true, &|i, nx| v[i] && nx)
-        }
-        F::Until(a, b) => {
-            let (x, y) = (ev(a), ev(b));
-            back(false, &|i, nx| y[i] || (x[i] && nx))
-        }
-        F::Release(a, b) => {
-            let (x, y) = (ev(a), ev(b));
-            back(true, &|i, nx| y[i] && (x[i] || nx))
-        }
-        F::WeakUntil(a, b) => {
-            let (x, y) = (ev(a), ev(b));
-            back(true, &|i, nx| y[i] || (x[i] && nx))
-        }
-    }
+    let next = |i: usize| (i + 1 < letters.len()).then_some(i + 1);
+    eval_positions(formula, bit_of, letters, &next)[0]
 }
 
 /// The letters of a finite run (its steps, then the last position), for re-checking.
