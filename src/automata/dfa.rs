@@ -5,7 +5,7 @@ use std::collections::HashMap;
 use super::alphabet::{Alphabet, Symbol, SymbolIdx};
 use super::error::{ModelError, ModelErrorKind, RunError};
 use super::ids::{MachineKind, StateId};
-use super::machine::{default_names, DetMachine, Table};
+use super::machine::{DetMachine, Table};
 
 /// A deterministic, possibly partial finite automaton.
 ///
@@ -42,39 +42,7 @@ impl<I: Symbol> Dfa<I> {
         transitions: Vec<Option<StateId>>,
         names: Vec<String>,
     ) -> Result<Self, ModelError> {
-        let n = accepting.len();
-        let k = inputs.len();
-        if transitions.len() != n * k {
-            return Err(ModelError::new(ModelErrorKind::SizeMismatch {
-                expected: n * k,
-                found: transitions.len(),
-                what: "transition table",
-            }));
-        }
-        let names = if names.is_empty() { default_names(n) } else { names };
-        if names.len() != n {
-            return Err(ModelError::new(ModelErrorKind::SizeMismatch {
-                expected: n,
-                found: names.len(),
-                what: "state names",
-            }));
-        }
-        if initial.index() >= n {
-            return Err(ModelError::new(ModelErrorKind::NoInitial));
-        }
-        let mut table = Table::new(n, k);
-        for (idx, t) in transitions.into_iter().enumerate() {
-            if let Some(to) = t {
-                if to.index() >= n {
-                    return Err(ModelError::new(ModelErrorKind::DanglingState {
-                        from: names[idx / k].clone(),
-                        input: format!("{:?}", inputs.symbol(SymbolIdx((idx % k) as u32))),
-                        to: to.0,
-                    }));
-                }
-                table.succ[idx] = to.0;
-            }
-        }
+        let (table, names) = Table::checked(&inputs, accepting.len(), initial, &transitions, names)?;
         Ok(Self { inputs, outputs: Alphabet::new([false, true]), initial, table, accepting, names })
     }
 

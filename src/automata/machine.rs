@@ -7,6 +7,7 @@
 //! in the manner of petgraph's algorithms.
 
 use super::alphabet::{Alphabet, Symbol, SymbolIdx};
+use super::error::{ModelError, ModelErrorKind};
 use super::ids::{MachineKind, StateId};
 
 /// A deterministic (possibly partial) machine over dense state and symbol indices.
@@ -86,6 +87,52 @@ pub(crate) const NONE: u32 = u32::MAX;
 impl Table {
     pub(crate) fn new(n: usize, k: usize) -> Self {
         Self { k, succ: vec![NONE; n * k] }
+    }
+
+    /// The table of a machine with `n` states from `successors[s * k + i]` (`k` inputs), after
+    /// checking what the parts of every machine must satisfy: an entry per (state, input), a
+    /// name per state (`s0, s1, ...` when `names` is empty), an initial state among the states,
+    /// and successors that exist. Returns the table and the names.
+    pub(crate) fn checked<I: Symbol>(
+        inputs: &Alphabet<I>,
+        n: usize,
+        initial: StateId,
+        successors: &[Option<StateId>],
+        names: Vec<String>,
+    ) -> Result<(Self, Vec<String>), ModelError> {
+        let k = inputs.len();
+        if successors.len() != n * k {
+            return Err(ModelError::new(ModelErrorKind::SizeMismatch {
+                expected: n * k,
+                found: successors.len(),
+                what: "transition table",
+            }));
+        }
+        let names = if names.is_empty() { default_names(n) } else { names };
+        if names.len() != n {
+            return Err(ModelError::new(ModelErrorKind::SizeMismatch {
+                expected: n,
+                found: names.len(),
+                what: "state names",
+            }));
+        }
+        if initial.index() >= n {
+            return Err(ModelError::new(ModelErrorKind::NoInitial));
+        }
+        let mut table = Self::new(n, k);
+        for (idx, t) in successors.iter().enumerate() {
+            if let Some(to) = t {
+                if to.index() >= n {
+                    return Err(ModelError::new(ModelErrorKind::DanglingState {
+                        from: names[idx / k].clone(),
+                        input: format!("{:?}", inputs.symbol(SymbolIdx((idx % k) as u32))),
+                        to: to.0,
+                    }));
+                }
+                table.succ[idx] = to.0;
+            }
+        }
+        Ok((table, names))
     }
     #[inline]
     pub(crate) fn get(&self, s: StateId, i: SymbolIdx) -> Option<StateId> {

@@ -5,7 +5,7 @@ use std::collections::HashMap;
 use super::alphabet::{Alphabet, Symbol, SymbolIdx};
 use super::error::{ModelError, ModelErrorKind, RunError};
 use super::ids::{MachineKind, StateId};
-use super::machine::{default_names, DetMachine, Table, NONE};
+use super::machine::{DetMachine, Table, NONE};
 
 /// A deterministic, possibly partial Mealy machine.
 ///
@@ -46,43 +46,12 @@ impl<I: Symbol, O: Symbol> Mealy<I, O> {
     ) -> Result<Self, ModelError> {
         let k = inputs.len();
         let n = transitions.len().checked_div(k).unwrap_or(names.len().max(1));
-        if k > 0 && transitions.len() != n * k {
-            return Err(ModelError::new(ModelErrorKind::SizeMismatch {
-                expected: n * k,
-                found: transitions.len(),
-                what: "transition table",
-            }));
+        let successors: Vec<Option<StateId>> = transitions.iter().map(|t| t.map(|(to, _)| to)).collect();
+        let (table, names) = Table::checked(&inputs, n, initial, &successors, names)?;
+        if let Some(o) = transitions.iter().flatten().map(|&(_, o)| o).find(|o| o.index() >= outputs.len()) {
+            return Err(ModelError::new(ModelErrorKind::UnknownSymbol { alphabet: "output", index: o.0 }));
         }
-        let names = if names.is_empty() { default_names(n) } else { names };
-        if names.len() != n {
-            return Err(ModelError::new(ModelErrorKind::SizeMismatch {
-                expected: n,
-                found: names.len(),
-                what: "state names",
-            }));
-        }
-        if initial.index() >= n {
-            return Err(ModelError::new(ModelErrorKind::NoInitial));
-        }
-        let mut table = Table::new(n, k);
-        let mut out = vec![0u32; n * k];
-        for (idx, t) in transitions.into_iter().enumerate() {
-            if let Some((to, o)) = t {
-                let (s, i) = (idx / k, idx % k);
-                if to.index() >= n {
-                    return Err(ModelError::new(ModelErrorKind::DanglingState {
-                        from: names[s].clone(),
-                        input: format!("{:?}", inputs.symbol(SymbolIdx(i as u32))),
-                        to: to.0,
-                    }));
-                }
-                if o.index() >= outputs.len() {
-                    return Err(ModelError::new(ModelErrorKind::UnknownSymbol { alphabet: "output", index: o.0 }));
-                }
-                table.succ[idx] = to.0;
-                out[idx] = o.0;
-            }
-        }
+        let out = transitions.iter().map(|t| t.map_or(0, |(_, o)| o.0)).collect();
         Ok(Self { inputs, outputs, initial, table, out, names })
     }
 

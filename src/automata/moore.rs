@@ -5,7 +5,7 @@ use std::collections::HashMap;
 use super::alphabet::{Alphabet, Symbol, SymbolIdx};
 use super::error::{ModelError, ModelErrorKind, RunError};
 use super::ids::{MachineKind, StateId};
-use super::machine::{default_names, DetMachine, Table};
+use super::machine::{DetMachine, Table};
 
 /// A deterministic, possibly partial Moore machine.
 ///
@@ -43,41 +43,9 @@ impl<I: Symbol, O: Symbol> Moore<I, O> {
         transitions: Vec<Option<StateId>>,
         names: Vec<String>,
     ) -> Result<Self, ModelError> {
-        let n = state_outputs.len();
-        let k = inputs.len();
-        if transitions.len() != n * k {
-            return Err(ModelError::new(ModelErrorKind::SizeMismatch {
-                expected: n * k,
-                found: transitions.len(),
-                what: "transition table",
-            }));
-        }
-        let names = if names.is_empty() { default_names(n) } else { names };
-        if names.len() != n {
-            return Err(ModelError::new(ModelErrorKind::SizeMismatch {
-                expected: n,
-                found: names.len(),
-                what: "state names",
-            }));
-        }
-        if initial.index() >= n {
-            return Err(ModelError::new(ModelErrorKind::NoInitial));
-        }
+        let (table, names) = Table::checked(&inputs, state_outputs.len(), initial, &transitions, names)?;
         if let Some(o) = state_outputs.iter().find(|o| o.index() >= outputs.len()) {
             return Err(ModelError::new(ModelErrorKind::UnknownSymbol { alphabet: "output", index: o.0 }));
-        }
-        let mut table = Table::new(n, k);
-        for (idx, t) in transitions.into_iter().enumerate() {
-            if let Some(to) = t {
-                if to.index() >= n {
-                    return Err(ModelError::new(ModelErrorKind::DanglingState {
-                        from: names[idx / k].clone(),
-                        input: format!("{:?}", inputs.symbol(SymbolIdx((idx % k) as u32))),
-                        to: to.0,
-                    }));
-                }
-                table.succ[idx] = to.0;
-            }
         }
         Ok(Self { inputs, outputs, initial, table, state_out: state_outputs, names })
     }
