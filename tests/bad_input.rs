@@ -71,7 +71,6 @@ fn missing_file_and_unknown_extension_exit_2() {
 #[test]
 fn non_deterministic_benchmark_fsm_is_refused_clearly() {
     let bench = support::benchmarks();
-    let bench = if bench.is_dir() { bench } else { support::root().join("../../shared/benchmarks/aalpy-dotmodels") };
     let path = bench.join("onfsm_4.dot");
     let (code, err) = enap(&["info", path.to_str().unwrap()]);
     assert_eq!(code, 2);
@@ -84,7 +83,6 @@ fn non_deterministic_benchmark_fsm_is_refused_clearly() {
 #[test]
 fn every_truncation_of_a_model_is_an_error_not_a_panic() {
     let bench = support::benchmarks();
-    let bench = if bench.is_dir() { bench } else { support::root().join("../../shared/benchmarks/aalpy-dotmodels") };
     for name in ["Angluin_Moore.dot", "MDPs/faulty_car_alarm.dot", "TLS/JSSE_1.8.0_25_server_regular.dot"] {
         let src = std::fs::read_to_string(bench.join(name)).unwrap();
         let opts = enap::io::dot::DotReadOptions::default();

@@ -4,20 +4,11 @@
 mod support;
 
 use std::collections::BTreeSet;
-use std::path::PathBuf;
 use std::process::Command;
-
-fn bench_dir() -> PathBuf {
-    let primary = support::benchmarks();
-    if primary.is_dir() {
-        return primary;
-    }
-    support::root().join("../../shared/benchmarks/aalpy-dotmodels")
-}
 
 /// Runs `enap ARGS` inside the benchmark folder (so printed paths are relative and stable).
 fn enap(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_enap")).args(args).current_dir(bench_dir()).output().unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_enap")).args(args).current_dir(support::benchmarks()).output().unwrap();
     let s = |b: &[u8]| String::from_utf8_lossy(b).into_owned();
     (out.status.code().unwrap_or(-1), s(&out.stdout), s(&out.stderr))
 }
@@ -65,7 +56,7 @@ fn states_by_text(src: &str) -> usize {
 #[test]
 fn info_reports_the_true_state_count_of_every_loadable_benchmark() {
     let mut checked = 0;
-    let mut stack = vec![bench_dir()];
+    let mut stack = vec![support::benchmarks()];
     while let Some(dir) = stack.pop() {
         for e in std::fs::read_dir(&dir).unwrap().flatten() {
             let p = e.path();

@@ -29,18 +29,8 @@ fn scratch(test: &str) -> PathBuf {
     d
 }
 
-/// The benchmark folder: `../shared/...` from the main checkout, `../../shared/...` from a
-/// worktree under `wt/`.
-fn bench_dir() -> PathBuf {
-    let primary = support::benchmarks();
-    if primary.is_dir() {
-        return primary;
-    }
-    support::root().join("../../shared/benchmarks/aalpy-dotmodels")
-}
-
 fn bench(rel: &str) -> String {
-    bench_dir().join(rel).to_str().unwrap().to_string()
+    support::benchmarks().join(rel).to_str().unwrap().to_string()
 }
 
 fn states(model: &AnyModel) -> usize {
@@ -194,7 +184,7 @@ fn minimize_benchmarks_to_their_true_size() {
         assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
         let min = load_model(&out).unwrap();
         assert_eq!(states(&min), n, "{rel}");
-        let orig = load_model(&bench_dir().join(rel)).unwrap();
+        let orig = load_model(&support::benchmarks().join(rel)).unwrap();
         match (&orig, &min) {
             (AnyModel::Mealy(a), AnyModel::Mealy(b)) => assert!(equivalent(a, b).unwrap() && is_minimal(b)),
             _ => panic!("{rel} should be a Mealy machine"),

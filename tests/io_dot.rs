@@ -9,16 +9,6 @@ use enap::automata::{DetMachine, MachineKind, StateId, SymbolIdx};
 use enap::io::dot::{read_dot, read_dot_file, to_dot, DotModelType, DotOptions, DotReadOptions};
 use enap::io::{load_model, AnyModel, Location};
 
-/// The benchmark folder: `../shared/...` from the main checkout, `../../shared/...` from a
-/// worktree under `wt/`.
-fn bench_dir() -> PathBuf {
-    let primary = support::benchmarks();
-    if primary.is_dir() {
-        return primary;
-    }
-    support::root().join("../../shared/benchmarks/aalpy-dotmodels")
-}
-
 fn dot_files() -> Vec<PathBuf> {
     fn walk(dir: &Path, out: &mut Vec<PathBuf>) {
         let mut entries: Vec<_> = std::fs::read_dir(dir).expect("benchmark folder exists").flatten().collect();
@@ -33,13 +23,13 @@ fn dot_files() -> Vec<PathBuf> {
         }
     }
     let mut v = Vec::new();
-    walk(&bench_dir(), &mut v);
+    walk(&support::benchmarks(), &mut v);
     assert!(v.len() >= 58, "expected the 58 benchmark DOT files, found {}", v.len());
     v
 }
 
 fn rel(p: &Path) -> String {
-    p.strip_prefix(bench_dir()).unwrap().to_string_lossy().replace('\\', "/")
+    p.strip_prefix(support::benchmarks()).unwrap().to_string_lossy().replace('\\', "/")
 }
 
 /// Files that are not DFA/Mealy/Moore/MDP models, or are inconsistent, and what the reader says.
@@ -119,7 +109,7 @@ fn every_benchmark_model_loads_with_the_right_type_and_round_trips() {
 fn inconsistent_bluetooth_mdps_load_when_normalised() {
     let opts = DotReadOptions { normalize_probabilities: true, ..Default::default() };
     for name in ["Bluetooth/CYW43455_stochastic.dot", "Bluetooth/CYBLE-416045-02_Crash_No_Response_stochastic.dot"] {
-        let path = bench_dir().join(name);
+        let path = support::benchmarks().join(name);
         let AnyModel::Pmm(m) = read_dot_file(&path, &opts).unwrap() else { panic!("{name}: not a PMM") };
         // `0 -> s01 length_req:0.2`, `0 -> s00 length_req:0.8`, `0 -> s00 length_req:1.0`.
         if name.starts_with("Bluetooth/CYW") {
@@ -151,14 +141,15 @@ fn state_counts_of_known_models() {
         ("tomitaGrammars/tomita_3.dot", 5),
         ("MDPs/faulty_car_alarm.dot", 7),
     ] {
-        let m = load_model(&bench_dir().join(name)).unwrap();
+        let m = load_model(&support::benchmarks().join(name)).unwrap();
         assert_eq!(num_states(&m), n, "{name}");
     }
 }
 
 #[test]
 fn html_labels_of_jsse_split_into_inputs_and_output() {
-    let AnyModel::Mealy(m) = load_model(&bench_dir().join("TLS/JSSE_1.8.0_25_server_regular.dot")).unwrap() else {
+    let AnyModel::Mealy(m) = load_model(&support::benchmarks().join("TLS/JSSE_1.8.0_25_server_regular.dot")).unwrap()
+    else {
         panic!("JSSE is a Mealy machine")
     };
     assert_eq!(m.inputs().len(), 8);
@@ -177,14 +168,14 @@ fn html_labels_of_jsse_split_into_inputs_and_output() {
 
 #[test]
 fn angluin_mealy_dot_snapshot() {
-    let m = load_model(&bench_dir().join("Angluin_Mealy.dot")).unwrap();
+    let m = load_model(&support::benchmarks().join("Angluin_Mealy.dot")).unwrap();
     support::snapshot_settings()
         .bind(|| insta::assert_snapshot!("angluin_mealy_dot", to_dot(&m, &DotOptions::default())));
 }
 
 #[test]
 fn highlighted_edges_are_red() {
-    let AnyModel::Mealy(m) = load_model(&bench_dir().join("Angluin_Mealy.dot")).unwrap() else { panic!() };
+    let AnyModel::Mealy(m) = load_model(&support::benchmarks().join("Angluin_Mealy.dot")).unwrap() else { panic!() };
     let opts = DotOptions::highlighting([(StateId(0), SymbolIdx(1))]);
     let dot = enap::io::dot::mealy_to_dot(&m, &opts);
     let red: Vec<&str> = dot.lines().filter(|l| l.contains("color=red")).collect();
@@ -193,10 +184,12 @@ fn highlighted_edges_are_red() {
 
 #[test]
 fn mdp_state_labels_become_outputs_and_props() {
-    let AnyModel::Pmm(m) = load_model(&bench_dir().join("MDPs/shared_coin.dot")).unwrap() else { panic!() };
+    let AnyModel::Pmm(m) = load_model(&support::benchmarks().join("MDPs/shared_coin.dot")).unwrap() else { panic!() };
     let s = m.states().iter().find(|s| s.label == "134").unwrap();
     assert_eq!(s.props, vec!["agree", "six", "c1_heads", "c2_heads"]);
-    let AnyModel::Pmm(car) = load_model(&bench_dir().join("MDPs/faulty_car_alarm.dot")).unwrap() else { panic!() };
+    let AnyModel::Pmm(car) = load_model(&support::benchmarks().join("MDPs/faulty_car_alarm.dot")).unwrap() else {
+        panic!()
+    };
     let q4 = StateId(car.states().iter().position(|s| s.label == "q4_faulty").unwrap() as u32);
     let d = car.inputs().index_of(&"d".to_string()).unwrap();
     let dist: Vec<(String, String, f64)> = car
@@ -216,7 +209,9 @@ fn mdp_state_labels_become_outputs_and_props() {
 #[test]
 fn type_override_reads_pushdown_labels_as_plain_inputs() {
     let opts = DotReadOptions { kind: Some(DotModelType::Dfa), ..Default::default() };
-    let AnyModel::Dfa(d) = read_dot_file(&bench_dir().join("arithmetics.dot"), &opts).unwrap() else { panic!() };
+    let AnyModel::Dfa(d) = read_dot_file(&support::benchmarks().join("arithmetics.dot"), &opts).unwrap() else {
+        panic!()
+    };
     assert_eq!(d.inputs().symbols(), &["( / push(()", ") / pop(()", "+", "1"]);
     assert!(d.accepts(&["1".to_string(), "+".to_string(), "1".to_string()]).unwrap());
 }

@@ -2,19 +2,11 @@
 
 mod support;
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use enap::automata::{Alphabet, EdgeStats, Pmm, PmmBranch, PmmState, Provenance, StateId, SymbolIdx};
 use enap::io::json::{read_json, to_json_string};
 use enap::io::{load_model, AnyModel, Location};
-
-fn bench_dir() -> PathBuf {
-    let primary = support::benchmarks();
-    if primary.is_dir() {
-        return primary;
-    }
-    support::root().join("../../shared/benchmarks/aalpy-dotmodels")
-}
 
 fn json_roundtrip(m: &AnyModel, what: &str) {
     let text = to_json_string(m);
@@ -42,7 +34,7 @@ fn benchmark_models_round_trip_through_json() {
         "MDPs/shared_coin.dot",
         "Bluetooth/CC2640R2-no-feature-req_stochastic.dot",
     ] {
-        let m = load_model(&bench_dir().join(name)).unwrap();
+        let m = load_model(&support::benchmarks().join(name)).unwrap();
         kinds.insert(m.kind().name());
         json_roundtrip(&m, name);
     }

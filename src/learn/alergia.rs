@@ -312,10 +312,42 @@ pub struct AlergiaResult<I: Symbol, O: Symbol> {
 
 type Label = (SymbolIdx, SymbolIdx);
 
+/// The outgoing edges of a prefix-tree node, label -> (count, child), sorted by label. Most
+/// nodes have one or two, so a sorted vector takes a tenth of a `BTreeMap`'s memory (whose
+/// smallest allocation holds eleven entries) and is faster to search.
+#[derive(Clone, Debug, Default)]
+struct Children(Vec<(Label, (u64, usize))>);
+
+impl Children {
+    fn get(&self, label: &Label) -> Option<&(u64, usize)> {
+        self.0.binary_search_by(|(l, _)| l.cmp(label)).ok().map(|k| &self.0[k].1)
+    }
+    fn get_mut(&mut self, label: &Label) -> Option<&mut (u64, usize)> {
+        self.0.binary_search_by(|(l, _)| l.cmp(label)).ok().map(|k| &mut self.0[k].1)
+    }
+    /// The edge labelled `label`, inserted as `(0, child())` when missing.
+    fn get_or_insert(&mut self, label: Label, child: impl FnOnce() -> usize) -> &mut (u64, usize) {
+        let k = match self.0.binary_search_by(|(l, _)| l.cmp(&label)) {
+            Ok(k) => k,
+            Err(k) => {
+                self.0.insert(k, (label, (0, child())));
+                k
+            }
+        };
+        &mut self.0[k].1
+    }
+    fn values(&self) -> impl Iterator<Item = &(u64, usize)> {
+        self.0.iter().map(|(_, v)| v)
+    }
+    fn iter(&self) -> impl Iterator<Item = (&Label, &(u64, usize))> {
+        self.0.iter().map(|(l, v)| (l, v))
+    }
+}
+
 #[derive(Clone, Debug, Default)]
 struct Node {
     /// Outgoing edges: label -> (count, child).
-    children: BTreeMap<Label, (u64, usize)>,
+    children: Children,
     /// Traces ending here.
     ends: u64,
     /// The tree parent and the label from it (redirected when the node is merged away).
@@ -335,15 +367,13 @@ impl Fpta {
         for t in traces {
             let mut cur = 0usize;
             for &label in &t.steps {
-                let next = match nodes[cur].children.get(&label) {
-                    Some(&(_, c)) => c,
-                    None => {
-                        nodes.push(Node { parent: Some((cur, label)), ..Node::default() });
-                        nodes.len() - 1
-                    }
-                };
-                let e = nodes[cur].children.entry(label).or_insert((0, next));
+                let fresh = nodes.len();
+                let e = nodes[cur].children.get_or_insert(label, || fresh);
                 e.0 += 1;
+                let next = e.1;
+                if next == fresh {
+                    nodes.push(Node { parent: Some((cur, label)), ..Node::default() });
+                }
                 cur = next;
             }
             nodes[cur].ends += 1;
@@ -363,7 +393,7 @@ impl Fpta {
     /// Per input, the output counts of `n` (aligned by output index over `outputs` outcomes).
     fn local(&self, n: usize) -> BTreeMap<SymbolIdx, BTreeMap<SymbolIdx, u64>> {
         let mut m: BTreeMap<SymbolIdx, BTreeMap<SymbolIdx, u64>> = BTreeMap::new();
-        for (&(i, o), &(c, _)) in &self.nodes[n].children {
+        for (&(i, o), &(c, _)) in self.nodes[n].children.iter() {
             *m.entry(i).or_default().entry(o).or_default() += c;
         }
         m
@@ -400,7 +430,7 @@ impl Fpta {
             if !self.locally_compatible(x, y, test, compare_ends) {
                 return false;
             }
-            for (label, &(_, yc)) in &self.nodes[y].children {
+            for (label, &(_, yc)) in self.nodes[y].children.iter() {
                 if let Some(&(_, xc)) = self.nodes[x].children.get(label) {
                     stack.push((xc, yc));
                 }
@@ -418,14 +448,14 @@ impl Fpta {
             let ends = self.nodes[y].ends;
             self.nodes[x].ends += ends;
             let ychildren = std::mem::take(&mut self.nodes[y].children);
-            for (label, (count, yc)) in ychildren {
+            for (label, (count, yc)) in ychildren.0 {
                 match self.nodes[x].children.get_mut(&label) {
                     Some(e) => {
                         e.0 += count;
                         stack.push((e.1, yc));
                     }
                     None => {
-                        self.nodes[x].children.insert(label, (count, yc));
+                        *self.nodes[x].children.get_or_insert(label, || yc) = (count, yc);
                         self.nodes[yc].parent = Some((x, label));
                     }
                 }
@@ -506,7 +536,7 @@ impl Quotient {
                     e.next_outputs.insert(next_out);
                 }
                 e.provenance.push(Provenance { episode: ti as u32, step: si as u32 });
-                node = self.fpta.nodes[node].children[&label].1;
+                node = self.fpta.nodes[node].children.get(&label).expect("replayed traces are in the tree").1;
             }
         }
         acc
@@ -651,7 +681,7 @@ fn io_alergia_core(
     let mut dist: Vec<Vec<PmmBranch>> = vec![Vec::new(); q.reds.len() * k];
     for (s, &node) in q.reds.iter().enumerate() {
         let local = q.fpta.local(node);
-        for (&(i, o), &(count, child)) in &q.fpta.nodes[node].children {
+        for (&(i, o), &(count, child)) in q.fpta.nodes[node].children.iter() {
             let total: u64 = local[&i].values().sum();
             let key = (StateId(s as u32), (i, o));
             dist[s * k + i.index()].push(PmmBranch {

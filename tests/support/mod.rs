@@ -8,9 +8,14 @@ pub fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
-/// The public benchmark models (`../shared/benchmarks/aalpy-dotmodels`).
+/// The public benchmark models: `../shared/benchmarks/aalpy-dotmodels` beside the checkout, or
+/// two levels up when the checkout is a worktree in a folder of worktrees.
 pub fn benchmarks() -> PathBuf {
-    root().join("../shared/benchmarks/aalpy-dotmodels")
+    let beside = root().join("../shared/benchmarks/aalpy-dotmodels");
+    if beside.is_dir() {
+        return beside;
+    }
+    root().join("../../shared/benchmarks/aalpy-dotmodels")
 }
 
 /// Insta settings used by every snapshot test: snapshots live in `<root>/snapshots`, named
