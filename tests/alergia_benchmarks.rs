@@ -82,8 +82,7 @@ fn learned_answers_match(rel: &str, count: usize, len: usize, checks: &[(&str, f
 /// `first_eval.props`: `Pmax=?[F<12 "goal"]`, `Pmax=? [ !"grass" U<=14 "goal" ]`,
 /// `Pmax=? [ !"sand" U<=16 "goal" ]`. Storm gives the same true values on enap's PRISM export
 /// (0.9621753400, 0.6499274957, 0.6911765747). With 20,000 traces of 40 steps the learned
-/// model's answers are within 0.004 of them; the second grid (72 states, the goal further away)
-/// needs about 3 million steps for 0.01, too many for a test.
+/// model's answers are within 0.004 of them.
 #[test]
 fn first_grid_is_learned_well_enough_to_answer_its_properties() {
     let goal = "(out = grass__goal | out = wall__goal)";
@@ -95,6 +94,28 @@ fn first_grid_is_learned_well_enough_to_answer_its_properties() {
             (&format!("Pmax=? [ F<=10 {goal} ]"), 0.96217534),
             (&format!("Pmax=? [ !(out = grass) U<=13 {goal} ]"), 0.64992750),
             (&format!("Pmax=? [ !(out = sand) U<=15 {goal} ]"), 0.69117657),
+        ],
+        0.02,
+    );
+}
+
+/// `second_eval.props`: `Pmax=?[F<15 "goal"]`, `Pmax=?[F<13 "goal"]`,
+/// `Pmax=? [ !"mud" U<=18 "goal" ]`, `Pmax=? [ !"sand" U<=20 "goal" ]`. The goal lies further
+/// from the start than in the first grid, so random traces reach it less often: 50,000 traces of
+/// 60 steps (3 million steps) bring all four within 0.02. Storm agrees with the true values
+/// (0.9348079509, 0.6711947700, 0.9742903305, 0.1424421933).
+#[test]
+fn second_grid_is_learned_well_enough_to_answer_its_properties() {
+    let goal = "(out = mud__goal | out = wall__goal)";
+    learned_answers_match(
+        "MDPs/second_grid.dot",
+        50_000,
+        60,
+        &[
+            (&format!("Pmax=? [ F<=13 {goal} ]"), 0.93480795),
+            (&format!("Pmax=? [ F<=11 {goal} ]"), 0.67119477),
+            (&format!("Pmax=? [ !(out = mud) U<=17 {goal} ]"), 0.97429033),
+            (&format!("Pmax=? [ !(out = sand) U<=19 {goal} ]"), 0.14244219),
         ],
         0.02,
     );

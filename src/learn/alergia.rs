@@ -330,6 +330,8 @@ impl Children {
         let k = match self.0.binary_search_by(|(l, _)| l.cmp(&label)) {
             Ok(k) => k,
             Err(k) => {
+                // Grow one edge at a time: most nodes keep the one edge they get first.
+                self.0.reserve_exact(1);
                 self.0.insert(k, (label, (0, child())));
                 k
             }
