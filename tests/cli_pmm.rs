@@ -121,3 +121,81 @@ fn bench_pmm_scale_runs_small_sizes() {
     assert_eq!(rows[1]["states"], 13);
     assert_eq!(rows[1]["eq_passed"], true);
 }
+
+/// Ten copies of the two FrozenLake episodes and one whose step 3 (from 0) takes an action no
+/// demonstration takes at that cell.
+fn frozenlake_with_an_odd_episode() -> String {
+    let lines: Vec<String> = std::fs::read_to_string(frozenlake()).unwrap().lines().map(str::to_owned).collect();
+    let mut out = String::new();
+    for k in 0..5 {
+        for (i, l) in lines.iter().enumerate() {
+            out += &l.replace(&format!("\"id\":\"tau{}\"", i + 1), &format!("\"id\":\"tau{}-{k}\"", i + 1));
+            out.push('\n');
+        }
+    }
+    let mut odd: serde_json::Value = serde_json::from_str(&lines[0]).unwrap();
+    odd["id"] = "odd".into();
+    odd["steps"][3]["action"] = serde_json::json!([1, 0, 0, 0]);
+    out += &odd.to_string();
+    out.push('\n');
+    let path = tmp("fl11.jsonl");
+    std::fs::write(&path, out).unwrap();
+    path
+}
+
+#[test]
+fn learn_pmm_holdout_reports_the_episodes_it_cannot_explain() {
+    let data = frozenlake_with_an_odd_episode();
+    let stats = tmp("holdout-stats.json");
+    let held_out = |seed: &str| {
+        let o = enap(&[
+            "learn",
+            "pmm",
+            "--data",
+            &data,
+            "--holdout",
+            "0.3",
+            "--seed",
+            seed,
+            "--out",
+            &tmp("h.json"),
+            "--stats",
+            &stats,
+        ]);
+        assert!(o.status.success(), "{:?}", text(&o));
+        let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&stats).unwrap()).unwrap();
+        (text(&o).1, s)
+    };
+    // Seed 0 trains on the odd episode: the three held-out copies are all explained.
+    let (err, s) = held_out("0");
+    assert_eq!(err.trim(), "held out 3 of 11 episodes (seed 0): 3 explained by the learned PMM");
+    assert_eq!(s["episodes"], 8, "learned from the other 8");
+    assert_eq!(s["held_out"]["ids"], serde_json::json!(["tau1-1", "tau1-3", "tau1-4"]));
+    assert_eq!(s["held_out"]["explained"], 3);
+    // Seed 9 holds it out: nothing learned takes that action at c9.
+    let (err, s) = held_out("9");
+    assert_eq!(
+        err.trim(),
+        "held out 3 of 11 episodes (seed 9): 2 explained by the learned PMM; not explained: odd at step 3"
+    );
+    assert_eq!(s["held_out"]["failures"], serde_json::json!([{"episode": "odd", "step": 3}]));
+    assert_eq!(s["held_out"]["fraction"], 0.3);
+    // Same seed, same split and the same model bytes.
+    let model = std::fs::read(tmp("h.json")).unwrap();
+    assert_eq!(held_out("9").1["held_out"], s["held_out"]);
+    assert_eq!(std::fs::read(tmp("h.json")).unwrap(), model);
+}
+
+#[test]
+fn learn_pmm_holdout_rejects_bad_fractions_and_single_episodes() {
+    for bad in ["0", "1", "1.5", "-0.2", "NaN"] {
+        let o = enap(&["learn", "pmm", "--data", &frozenlake(), &format!("--holdout={bad}")]);
+        assert_eq!(o.status.code(), Some(2), "--holdout {bad}: {:?}", text(&o));
+        assert!(text(&o).1.contains("strictly between 0 and 1"), "{:?}", text(&o));
+    }
+    let one = tmp("one.jsonl");
+    std::fs::write(&one, std::fs::read_to_string(frozenlake()).unwrap().lines().next().unwrap()).unwrap();
+    let o = enap(&["learn", "pmm", "--data", &one, "--holdout", "0.5"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o).1.contains("at least 2 episodes, the dataset has 1"), "{:?}", text(&o));
+}

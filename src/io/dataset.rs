@@ -334,6 +334,57 @@ impl Dataset {
         Ok(self)
     }
 
+    /// The episodes `which` (indices, in that order) as a dataset of their own, with the same
+    /// input alphabet and columns.
+    pub fn select(&self, which: &[usize]) -> Dataset {
+        fn rows_of<T: Copy>(cols: &Columns<T>, ranges: &[std::ops::Range<usize>]) -> Columns<T> {
+            let data =
+                ranges.iter().flat_map(|r| cols.data[r.start * cols.dim..r.end * cols.dim].iter().copied()).collect();
+            Columns { dim: cols.dim, data }
+        }
+        let ranges: Vec<std::ops::Range<usize>> = which.iter().map(|&e| self.episode_range(e)).collect();
+        let mut offsets = vec![0];
+        for r in &ranges {
+            offsets.push(offsets.last().copied().unwrap_or(0) + r.len());
+        }
+        Dataset {
+            source: self.source.clone(),
+            inputs: self.inputs.clone(),
+            episode_ids: which.iter().map(|&e| self.episode_ids[e].clone()).collect(),
+            offsets,
+            actions: rows_of(&self.actions, &ranges),
+            symbols: self.symbols.as_ref().map(|s| ranges.iter().flat_map(|r| s[r.clone()].iter().copied()).collect()),
+            features: self.features.as_ref().map(|f| rows_of(f, &ranges)),
+            embeddings: self.embeddings.as_ref().map(|f| rows_of(f, &ranges)),
+        }
+    }
+
+    /// Splits the episodes into a training and a held-out dataset: `fraction` of them (rounded,
+    /// at least one, and leaving at least one to train on) are drawn at random with `seed`; both
+    /// parts keep the file's episode order and its input alphabet.
+    ///
+    /// # Errors
+    /// A message when `fraction` is not in (0, 1) or there are fewer than two episodes.
+    pub fn split_held_out(&self, fraction: f64, seed: u64) -> Result<(Dataset, Dataset), String> {
+        use rand::seq::SliceRandom;
+        use rand::SeedableRng;
+        if !(fraction > 0.0 && fraction < 1.0) {
+            return Err(format!("the held-out fraction must be strictly between 0 and 1, got {fraction}"));
+        }
+        let n = self.num_episodes();
+        if n < 2 {
+            return Err(format!("holding episodes out needs at least 2 episodes, the dataset has {n}"));
+        }
+        let count = ((fraction * n as f64).round() as usize).clamp(1, n - 1);
+        let mut order: Vec<usize> = (0..n).collect();
+        order.shuffle(&mut rand_chacha::ChaCha8Rng::seed_from_u64(seed));
+        let mut held: Vec<usize> = order[..count].to_vec();
+        let mut train: Vec<usize> = order[count..].to_vec();
+        held.sort_unstable();
+        train.sort_unstable();
+        Ok((self.select(&train), self.select(&held)))
+    }
+
     /// The episodes in row form.
     pub fn to_episodes(&self) -> Vec<Episode> {
         self.episodes()
@@ -940,6 +991,54 @@ mod tests {
             nullify_non_finite(s),
             r#"{"id": "NaN", "steps": [{"input": "a", "action": [null, null, null, 1.0]}]}"#
         );
+    }
+
+    fn numbered(n: usize) -> Dataset {
+        let step = |i: usize, t: usize| Step {
+            input: Some(format!("s{}", (i + t) % 3)),
+            action: vec![i as f64, t as f64],
+            features: None,
+            embedding: Some(vec![i as f32; 2]),
+        };
+        let episodes =
+            (0..n).map(|i| Episode { id: format!("e{i}"), steps: (0..1 + i % 3).map(|t| step(i, t)).collect() });
+        Dataset::from_episodes(episodes.collect(), "numbered.jsonl").unwrap()
+    }
+
+    #[test]
+    fn held_out_split_partitions_the_episodes_in_file_order() {
+        let data = numbered(10);
+        let (train, held) = data.split_held_out(0.25, 7).unwrap();
+        assert_eq!(held.num_episodes(), 3, "0.25 × 10 rounds to 3");
+        assert_eq!(train.num_episodes(), 7);
+        let mut all: Vec<String> = train.episode_ids().iter().chain(held.episode_ids()).cloned().collect();
+        all.sort_by_key(|id| id[1..].parse::<usize>().unwrap());
+        assert_eq!(all, data.episode_ids(), "every episode in exactly one part");
+        for part in [&train, &held] {
+            assert_eq!(part.inputs(), data.inputs(), "one alphabet for both parts");
+            for (e, id) in part.episode_ids().iter().enumerate() {
+                let i: usize = id[1..].parse().unwrap();
+                let (mine, orig) = (part.episode_range(e), data.episode_range(i));
+                assert_eq!(mine.len(), orig.len());
+                for (r, o) in mine.zip(orig) {
+                    assert_eq!(part.action(r), data.action(o));
+                    assert_eq!(part.symbols().unwrap()[r], data.symbols().unwrap()[o]);
+                    let row = |d: &Dataset, r: usize| d.embeddings().unwrap().data[2 * r..2 * r + 2].to_vec();
+                    assert_eq!(row(part, r), row(&data, o));
+                }
+            }
+            let ids: Vec<usize> = part.episode_ids().iter().map(|id| id[1..].parse().unwrap()).collect();
+            assert!(ids.windows(2).all(|w| w[0] < w[1]), "file order kept: {ids:?}");
+        }
+        let again = data.split_held_out(0.25, 7).unwrap();
+        assert_eq!(again.1.episode_ids(), held.episode_ids(), "same seed, same split");
+        assert_ne!(data.split_held_out(0.25, 8).unwrap().1.episode_ids(), held.episode_ids());
+        // Tiny and huge fractions still leave both parts non-empty.
+        assert_eq!(data.split_held_out(0.01, 0).unwrap().1.num_episodes(), 1);
+        assert_eq!(data.split_held_out(0.99, 0).unwrap().0.num_episodes(), 1);
+        assert!(data.split_held_out(1.0, 0).is_err());
+        assert!(data.split_held_out(f64::NAN, 0).is_err());
+        assert!(numbered(1).split_held_out(0.5, 0).is_err());
     }
 
     #[test]

@@ -10,7 +10,8 @@ use crate::cli::CliError;
 use crate::io::dataset::Dataset;
 use crate::io::{to_json_string, AnyModel};
 use crate::learn::extended::{
-    learn_from_embeddings, learn_pmm, ActionCheck, EncoderSpec, ExtendedConfig, HistoryEmbeddings, LearnedPmm,
+    held_out_failures, learn_from_embeddings, learn_pmm, ActionCheck, EncoderSpec, ExtendedConfig, HistoryEmbeddings,
+    LearnedPmm,
 };
 
 /// Arguments of `enap learn pmm`.
@@ -69,6 +70,11 @@ pub struct Args {
     /// Write the learning statistics here as one JSON object.
     #[arg(long, value_name = "FILE")]
     pub stats: Option<PathBuf>,
+    /// Hold this fraction of the episodes out (drawn with --seed), learn from the rest, and
+    /// report how many held-out episodes the learned PMM explains (the EQ's path search on
+    /// episodes it never saw).
+    #[arg(long, value_name = "FRACTION")]
+    pub holdout: Option<f64>,
 }
 
 fn parse_encoder(s: &str) -> Result<EncoderSpec, String> {
@@ -111,6 +117,15 @@ pub fn stats_json(learned: &LearnedPmm, args_tau: f32, args_tol: f64) -> serde_j
 /// Runs `enap learn pmm`.
 pub fn run(args: Args) -> Result<ExitCode, CliError> {
     let data = Dataset::read(&args.data).map_err(CliError::bad_input)?;
+    let (data, held_out) = match args.holdout {
+        Some(fraction) => {
+            let (train, held) = data
+                .split_held_out(fraction, args.seed)
+                .map_err(|m| CliError::bad_input(format!("--holdout {fraction}: {m}")))?;
+            (train, Some(held))
+        }
+        None => (data, None),
+    };
     let encoder = args.encoder.unwrap_or(if data.embeddings().is_some() {
         EncoderSpec::Embeddings
     } else {
@@ -132,9 +147,9 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         pb.enable_steady_tick(std::time::Duration::from_millis(120));
         pb
     });
+    let mut data = data;
     let learned = if encoder == EncoderSpec::Embeddings && data.embeddings().is_some() {
         // Hand the embedding column over instead of copying it (1M × 64 floats are 256 MB).
-        let mut data = data;
         let cols = data.take_embeddings().expect("checked above");
         let t0 = std::time::Instant::now();
         let emb = HistoryEmbeddings::dense(cols.dim, cols.data);
@@ -156,9 +171,38 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         Some(p) => crate::cli::write_model(&model, p)?,
         None => println!("{}", to_json_string(&model)),
     }
+    let held_out_report = held_out.as_ref().map(|held| {
+        let failures = held_out_failures(&data, held, &learned.hypothesis, &config);
+        let ids = held.episode_ids();
+        eprintln!(
+            "held out {} of {} episodes (seed {}): {} explained by the learned PMM{}",
+            held.num_episodes(),
+            held.num_episodes() + data.num_episodes(),
+            args.seed,
+            held.num_episodes() - failures.len(),
+            if failures.is_empty() {
+                String::new()
+            } else {
+                let list: Vec<String> =
+                    failures.iter().map(|f| format!("{} at step {}", ids[f.episode], f.step)).collect();
+                format!("; not explained: {}", list.join(", "))
+            }
+        );
+        json!({
+            "fraction": args.holdout,
+            "seed": args.seed,
+            "episodes": held.num_episodes(),
+            "ids": ids,
+            "explained": held.num_episodes() - failures.len(),
+            "failures": failures.iter().map(|f| json!({"episode": ids[f.episode], "step": f.step})).collect::<Vec<_>>(),
+        })
+    });
     if let Some(p) = &args.stats {
-        let text = serde_json::to_string_pretty(&stats_json(&learned, args.tau_sim, args.action_tol))
-            .expect("stats serialise");
+        let mut stats = stats_json(&learned, args.tau_sim, args.action_tol);
+        if let Some(h) = held_out_report {
+            stats["held_out"] = h;
+        }
+        let text = serde_json::to_string_pretty(&stats).expect("stats serialise");
         std::fs::write(p, text + "\n")
             .map_err(|e| CliError::failure(format!("{}: cannot write stats: {e}", p.display())))?;
     }

@@ -221,23 +221,37 @@ pub struct EqFailure {
     pub step: usize,
 }
 
-fn action_ok(data: &Dataset, edge: &HypothesisEdge, row: usize, config: &ExtendedConfig) -> bool {
-    let a = data.action(row);
-    let dist2 = |b: &[f64]| a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum::<f64>();
+/// Whether `action` fits `edge`: near its mean ([`ActionCheck::Mean`]), or near one of the actions
+/// behind it, read from `train` ([`ActionCheck::Nearest`]). `own_row` is the step's row in
+/// `train` when the step is training data (its own action is on the edge: distance 0).
+fn action_fits(
+    train: &Dataset,
+    edge: &HypothesisEdge,
+    action: &[f64],
+    own_row: Option<usize>,
+    config: &ExtendedConfig,
+) -> bool {
+    let dist2 = |b: &[f64]| action.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum::<f64>();
     let tol2 = config.action_tol * config.action_tol;
     match config.action_check {
         ActionCheck::Mean => dist2(&edge.mean) <= tol2,
         ActionCheck::Nearest => {
-            // The step itself is stored on the edge: distance 0.
-            edge.rows.binary_search(&(row as u32)).is_ok()
-                || edge.rows.iter().any(|&s| dist2(data.action(s as usize)) <= tol2)
+            own_row.is_some_and(|r| edge.rows.binary_search(&(r as u32)).is_ok())
+                || edge.rows.iter().any(|&s| dist2(train.action(s as usize)) <= tol2)
         }
     }
 }
 
-/// Tracks every path of `hyp` consistent with episode `e` (symbols, and actions within the
-/// tolerance); returns the first step where none survives.
-pub fn track_episode(data: &Dataset, hyp: &Hypothesis, e: usize, config: &ExtendedConfig) -> Option<usize> {
+/// Tracks every path of `hyp` (learned from `train`) consistent with episode `e` of `data`
+/// (symbols, and actions within the tolerance); returns the first step where none survives.
+fn track(
+    train: &Dataset,
+    data: &Dataset,
+    is_train: bool,
+    hyp: &Hypothesis,
+    e: usize,
+    config: &ExtendedConfig,
+) -> Option<usize> {
     let symbols = data.symbols().expect("checked by the learner");
     let mut current: Vec<u32> = vec![0];
     let mut next: Vec<u32> = Vec::new();
@@ -245,7 +259,7 @@ pub fn track_episode(data: &Dataset, hyp: &Hypothesis, e: usize, config: &Extend
         next.clear();
         for &q in &current {
             for edge in hyp.out_edges(q, symbols[r]) {
-                if action_ok(data, edge, r, config) {
+                if action_fits(train, edge, data.action(r), is_train.then_some(r), config) {
                     next.push(edge.to);
                 }
             }
@@ -258,6 +272,29 @@ pub fn track_episode(data: &Dataset, hyp: &Hypothesis, e: usize, config: &Extend
         std::mem::swap(&mut current, &mut next);
     }
     None
+}
+
+/// Tracks every path of `hyp` consistent with episode `e` (symbols, and actions within the
+/// tolerance); returns the first step where none survives.
+pub fn track_episode(data: &Dataset, hyp: &Hypothesis, e: usize, config: &ExtendedConfig) -> Option<usize> {
+    track(data, data, true, hyp, e, config)
+}
+
+/// The EQ on episodes the hypothesis was not learned from: every episode of `held_out` that
+/// `hyp` (learned from `train`) cannot explain, shortest failing prefix first (ties: lowest
+/// episode). `held_out` must use `train`'s input alphabet (see [`Dataset::split_held_out`]).
+pub fn held_out_failures(
+    train: &Dataset,
+    held_out: &Dataset,
+    hyp: &Hypothesis,
+    config: &ExtendedConfig,
+) -> Vec<EqFailure> {
+    let mut v: Vec<EqFailure> = (0..held_out.num_episodes())
+        .into_par_iter()
+        .filter_map(|e| track(train, held_out, false, hyp, e, config).map(|step| EqFailure { episode: e, step }))
+        .collect();
+    v.sort_by_key(|f| (f.step, f.episode));
+    v
 }
 
 /// The non-deterministic EQ over every episode: the shortest failing prefix (ties: lowest episode).

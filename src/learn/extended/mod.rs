@@ -53,8 +53,9 @@ pub use encoder::{
     RandomRnnEncoder, WindowEncoder,
 };
 pub use learner::{
-    equivalence_failures, equivalence_query, learn_from_embeddings, prune, track_episode, CounterexampleInfo,
-    EqFailure, ExtendedLStar, Hypothesis, HypothesisEdge, IterationSnapshot, LearnStats, LearnedPmm,
+    equivalence_failures, equivalence_query, held_out_failures, learn_from_embeddings, prune, track_episode,
+    CounterexampleInfo, EqFailure, ExtendedLStar, Hypothesis, HypothesisEdge, IterationSnapshot, LearnStats,
+    LearnedPmm,
 };
 
 use crate::automata::Pmm;
