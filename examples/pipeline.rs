@@ -9,6 +9,10 @@
 //!    check `specs/frozenlake.spec` on it (reachability of the goal, safety of
 //!    every demonstrated prefix, and one property violated on purpose, whose counterexample
 //!    names the demonstration steps behind each edge).
+//! 4. From features instead of symbols: symbolize the pick-and-place demonstrations of
+//!    `examples/data/pick-place-features.jsonl` with HDBSCAN, learn their PMM while holding a
+//!    quarter of the episodes out (all of them must be explained), and check
+//!    `specs/pick_place.spec` (a failed grasp that goes back to reaching is found on purpose).
 //!
 //! Each step is one `enap` command (printed before it runs); the example asserts every exit
 //! code. Files go to `target/pipeline/`.
@@ -75,6 +79,41 @@ fn main() {
     enap(&["learn", "pmm", "--data", data, "--encoder", "window:1", "--out", pmm], 0);
     enap(&["run", "pmm", pmm, "--inputs", "c0,c4,c8,c9,c13,c14,c15"], 0);
     enap(&["check", pmm, "--spec", "specs/frozenlake.spec"], 1);
+
+    println!("\n== 4. From features: symbolize pick-and-place demonstrations, learn with a held-out quarter, check");
+    let pp = "target/pipeline/pick_place.json";
+    enap(
+        &[
+            "symbolize",
+            "--data",
+            "examples/data/pick-place-features.jsonl",
+            "--out",
+            "target/pipeline/pick_place_symbols.jsonl",
+        ],
+        0,
+    );
+    let pp_stats = "target/pipeline/pick_place_stats.json";
+    enap(
+        &[
+            "learn",
+            "pmm",
+            "--data",
+            "examples/data/pick-place-features.jsonl",
+            "--holdout",
+            "0.25",
+            "--seed",
+            "1",
+            "--out",
+            pp,
+            "--stats",
+            pp_stats,
+        ],
+        0,
+    );
+    let stats: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(pp_stats).expect("stats written")).expect("stats are JSON");
+    assert_eq!(stats["held_out"]["explained"], stats["held_out"]["episodes"], "every held-out episode is explained");
+    enap(&["check", pp, "--spec", "specs/pick_place.spec"], 1);
 
     println!("\nAll steps gave the expected results. Files are in target/pipeline/.");
 }

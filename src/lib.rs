@@ -1,4 +1,42 @@
 //! enap learns automata and proves things about them.
+//!
+//! It is a library and a command line (`enap`, see the book's CLI reference) for two jobs:
+//! learning a model of a system, actively from a black box or passively from recorded
+//! trajectories, and checking properties of the model it learned (or of any model you load).
+//!
+//! # Which part do I need?
+//!
+//! | you have | you want | use |
+//! |---|---|---|
+//! | a black box you can reset and feed inputs ([`learn::Sul`]) | a DFA, Mealy or Moore model | [`learn::Algorithm`] (L*, KV, L#) in a [`learn::Experiment`], with an equivalence oracle from [`learn::eq`] |
+//! | demonstration episodes: input symbols and continuous actions | a probabilistic Mealy machine of the task phases | [`learn::extended::learn_pmm`] (the ENAP extended L*) |
+//! | demonstrations with continuous `features` instead of symbols | the symbols first | [`robot::symbolize_dataset`] (HDBSCAN), then `learn_pmm` |
+//! | discrete traces of a stochastic system | an MDP / Markov chain baseline | [`learn::alergia`] (Alergia, IOAlergia) |
+//! | any model | LTL on infinite runs, LTLf on finite ones | [`check::ltl`], [`check::ltlf`] |
+//! | a PMM or MDP | `Pmax=? [ F "goal" ]` with a sound bound | [`check::prob::evaluate`] |
+//! | a learned PMM | the PMM driving a robot, step by step | [`robot::PmmController`] |
+//! | a model file (AALpy DOT, enap JSON) | to read, write, convert it | [`io::load_model`], [`io::save_model`] |
+//!
+//! The data model ([`automata`]) knows nothing of learning or checking; learners talk to
+//! systems only through the oracle traits of [`learn`], and caches and counters are decorators
+//! around those. Every random choice takes a seed.
+//!
+//! # Example: learn a Mealy machine exactly
+//!
+//! ```
+//! use enap::automata::ops::{equivalent, random_mealy};
+//! use enap::automata::{DetMachine, Mealy};
+//! use enap::learn::{Algorithm, Experiment, LearnerConfig, MachineOracle, PerfectOracle};
+//!
+//! // The black box: a seeded random 12-state Mealy machine (3 inputs, 2 outputs).
+//! let target = random_mealy(12, 3, 2, 7).unwrap();
+//! let mut learner = Algorithm::LSharp.learner::<Mealy>(target.inputs().clone(), &LearnerConfig::default());
+//! let outcome = Experiment::new("lsharp", "perfect")
+//!     .run(&mut *learner, &mut PerfectOracle::symbols(&target), MachineOracle::symbols(&target), target.inputs())
+//!     .unwrap();
+//! assert!(equivalent(&outcome.hypothesis, &target).unwrap());
+//! assert_eq!(outcome.hypothesis.num_states(), 12);
+//! ```
 #![warn(missing_docs)]
 
 pub mod automata;

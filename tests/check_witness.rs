@@ -228,15 +228,18 @@ fn frozenlake_witness_names_the_demonstrations() {
     let (code, out, _) = enap(&["check", "examples/models/frozenlake.json", "--prob", "P<=0.3 [ F in = c13 ]"]);
     assert_eq!(code, 1);
     assert!(out.contains("most probable path on which F in = c13 holds (probability 0.5000):"), "{out}");
-    assert!(out.contains("3     q3     c9     -       q4    0.5000  0.5000      from ep0 step 3"), "{out}");
+    assert!(out.contains("3     q3     c9     -       q4    0.5000  0.5000      from tau1 step 3"), "{out}");
     let (_, v) = json_of(&["check", "examples/models/frozenlake.json", "--prob", "P<=0.3 [ F in = c13 ]"]);
     let s = &v["witness"]["path"]["steps"];
-    assert_eq!(s[0]["evidence"], json!([{"episode": 0, "step": 0}, {"episode": 1, "step": 0}]));
-    assert_eq!(s[3]["evidence"], json!([{"episode": 0, "step": 3}]));
+    assert_eq!(
+        s[0]["evidence"],
+        json!([{"episode": 0, "step": 0, "id": "tau1"}, {"episode": 1, "step": 0, "id": "tau2"}])
+    );
+    assert_eq!(s[3]["evidence"], json!([{"episode": 0, "step": 3, "id": "tau1"}]));
     // The other demonstration (episode 1) explains the path that misses c13.
     let (_, v) = json_of(&["check", "examples/models/frozenlake.json", "--prob", "P>=0.7 [ F in = c13 ]"]);
     let s = &v["witness"]["path"]["steps"];
-    assert_eq!(s[3]["evidence"], json!([{"episode": 1, "step": 3}]));
+    assert_eq!(s[3]["evidence"], json!([{"episode": 1, "step": 3, "id": "tau2"}]));
 }
 
 #[test]

@@ -104,6 +104,22 @@ fn pmm_json_has_the_design_schema() {
     );
 }
 
+#[test]
+fn pmm_episode_ids_round_trip_and_must_cover_the_provenance() {
+    let ids: Vec<String> = ["tau1", "tau2", "tau3", "tau4"].map(String::from).to_vec();
+    let m = learned_pmm().with_episode_ids(ids.clone());
+    json_roundtrip(&AnyModel::Pmm(m.clone()), "learned with ids");
+    let text = to_json_string(&AnyModel::Pmm(m.clone()));
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    assert_eq!(v["episodes"], serde_json::json!(ids), "after the DESIGN.md fields");
+    assert_eq!((m.episode_name(3), learned_pmm().episode_name(3)), ("tau4".to_string(), "ep3".to_string()));
+    // Provenance names episode 3, so three ids are too few.
+    let short = text.replace("\"tau4\"", "").replace("\"tau3\",", "\"tau3\"");
+    let (loc, msg) = json_err(&short);
+    assert_eq!(loc, Location::JsonPath("$.transitions[1].provenance[0]".into()), "{msg}");
+    assert!(msg.contains("episode 3 is past the 3 ids of `episodes`"), "{msg}");
+}
+
 fn json_err(text: &str) -> (Location, String) {
     let e = read_json(text, Path::new("bad.json")).unwrap_err();
     (e.location().clone(), e.to_string())

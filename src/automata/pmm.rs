@@ -26,7 +26,7 @@ pub struct PmmState {
 /// Where a learned edge came from: one step of one demonstration episode.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub struct Provenance {
-    /// Episode index in the dataset.
+    /// Episode index in the dataset (its id: [`Pmm::episode_name`]).
     pub episode: u32,
     /// Step index within the episode.
     pub step: u32,
@@ -71,6 +71,8 @@ pub struct Pmm<I: Symbol = String, O: Symbol = String> {
     states: Vec<PmmState>,
     /// `dist[s * k + i]`.
     dist: Vec<Vec<PmmBranch>>,
+    /// The ids of the dataset episodes [`Provenance::episode`] indexes (empty: not known).
+    episode_ids: Vec<String>,
 }
 
 impl<I: Symbol, O: Symbol> Pmm<I, O> {
@@ -132,7 +134,24 @@ impl<I: Symbol, O: Symbol> Pmm<I, O> {
                 return Err(ModelError::new(ModelErrorKind::DistributionSum { state: sname(), input: iname(), sum }));
             }
         }
-        Ok(Self { inputs, outputs, initial, states, dist })
+        Ok(Self { inputs, outputs, initial, states, dist, episode_ids: Vec::new() })
+    }
+
+    /// The PMM with the ids of the episodes its provenance indexes (the dataset's, in order), so
+    /// counterexamples can name the demonstrations as the data file does.
+    pub fn with_episode_ids(mut self, ids: Vec<String>) -> Self {
+        self.episode_ids = ids;
+        self
+    }
+
+    /// The ids of the episodes behind the edges' provenance (empty when not known).
+    pub fn episode_ids(&self) -> &[String] {
+        &self.episode_ids
+    }
+
+    /// How to name episode `episode` of the provenance: its id when known, else `ep{index}`.
+    pub fn episode_name(&self, episode: u32) -> String {
+        self.episode_ids.get(episode as usize).cloned().unwrap_or_else(|| format!("ep{episode}"))
     }
 
     /// The input alphabet.

@@ -33,10 +33,18 @@ fn step_json(system: &TransitionSystem, pmm: Option<&Pmm>, s: &RunStep) -> Value
         "output": system.output_name(st.output).or_else(|| system.state_output(st.to)),
         "to": system.state_name(st.to),
     });
-    if pmm.is_some() {
+    if let Some(m) = pmm {
         obj["prob"] = json!(st.prob);
-        let ev: Vec<Value> =
-            evidence(system, pmm, s).iter().map(|p| json!({"episode": p.episode, "step": p.step})).collect();
+        let ev: Vec<Value> = evidence(system, pmm, s)
+            .iter()
+            .map(|p| {
+                let mut e = json!({"episode": p.episode, "step": p.step});
+                if !m.episode_ids().is_empty() {
+                    e["id"] = json!(m.episode_name(p.episode));
+                }
+                e
+            })
+            .collect();
         obj["evidence"] = Value::Array(ev);
     }
     obj
@@ -88,7 +96,7 @@ pub fn to_table(system: &TransitionSystem, pmm: Option<&Pmm>, run: &Run) -> Stri
 /// path of a probabilistic query. No closing line: the caller says how the run ends.
 /// ```text
 ///   step  state  input  output  next  p       cumulative
-///   0     q3     c9     -       q5    0.5000  0.5000      from ep1 step 3
+///   0     q3     c9     -       q5    0.5000  0.5000      from tau2 step 3
 /// ```
 pub fn to_table_with_probabilities(
     system: &TransitionSystem,
@@ -134,6 +142,7 @@ fn table(system: &TransitionSystem, pmm: Option<&Pmm>, run: &Run, probs: Option<
         }
         rows.push(row);
         let ev = evidence(system, pmm, s);
+        let name = |e: u32| pmm.map_or_else(|| format!("ep{e}"), |m| m.episode_name(e));
         let mut e = String::new();
         if pmm.is_some() {
             if probs.is_none() {
@@ -141,7 +150,7 @@ fn table(system: &TransitionSystem, pmm: Option<&Pmm>, run: &Run, probs: Option<
             }
             if !ev.is_empty() {
                 let shown: Vec<String> =
-                    ev.iter().take(EVIDENCE_SHOWN).map(|p| format!("ep{} step {}", p.episode, p.step)).collect();
+                    ev.iter().take(EVIDENCE_SHOWN).map(|p| format!("{} step {}", name(p.episode), p.step)).collect();
                 let sep = if e.is_empty() { "" } else { "  " };
                 let _ = write!(e, "{sep}from {}", shown.join(", "));
                 if ev.len() > EVIDENCE_SHOWN {

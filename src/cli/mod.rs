@@ -19,6 +19,7 @@ pub mod model_args;
 pub mod random;
 pub mod run;
 pub mod run_pmm;
+pub mod symbolize;
 
 /// enap: learn automata and prove things about them.
 // Help wraps to the terminal, at most `HELP_WIDTH` columns: in a wide terminal or a pipe,
@@ -57,6 +58,8 @@ pub enum Command {
     Minimize(minimize::Args),
     /// Generate a seeded random model.
     Random(random::Args),
+    /// Turn a dataset's continuous features into input symbols (HDBSCAN).
+    Symbolize(symbolize::Args),
     /// Run a model on an input word (e.g. a PMM as a reactive controller).
     #[command(subcommand)]
     Run(run::RunCommand),
@@ -75,6 +78,7 @@ pub fn run(cli: Cli) -> Result<ExitCode, CliError> {
         Command::Equiv(a) => equiv::run(a),
         Command::Minimize(a) => minimize::run(a),
         Command::Random(a) => random::run(a),
+        Command::Symbolize(a) => symbolize::run(a),
         Command::Run(c) => run::run(c),
         Command::Bench(c) => bench::run(c),
     }

@@ -8,9 +8,9 @@
 //!   `"features"` instead of `"input"` (to be symbolized later) and an `"embedding"` (a history
 //!   embedding computed elsewhere). Python's `json.dumps` writes `NaN`/`Infinity` literally; they
 //!   are read so that the error can name the step.
-//! - **NumPy `.npz`**: flat arrays over all N steps: `actions` [N, d], `inputs` [N] integer symbol
-//!   ids (optional `input_names` [K] strings) or `features` [N, f], optional `embeddings` [N, e],
-//!   and `episode_starts` [E] (index of each episode's first step). Without `input_names` a
+//! - **NumPy `.npz`**: flat arrays over all N steps: `actions` \[N, d\], `inputs` \[N\] integer symbol
+//!   ids (optional `input_names` \[K\] strings) or `features` \[N, f\], optional `embeddings` \[N, e\],
+//!   and `episode_starts` \[E\] (index of each episode's first step). Without `input_names` a
 //!   symbol id `k` is named `"k"`.
 //!
 //! The [`Dataset`] is stored column-wise (one flat array per field, episodes as offsets), so a

@@ -129,6 +129,9 @@ pub fn pmm_to_json<I: Symbol + Display, O: Symbol + Display>(m: &Pmm<I, O>) -> V
         }
     }
     doc.insert("transitions".into(), Value::Array(tr));
+    if !m.episode_ids().is_empty() {
+        doc.insert("episodes".into(), strings(m.episode_ids()));
+    }
     Value::Object(doc)
 }
 
@@ -410,7 +413,27 @@ pub fn read_json(src: &str, path: &Path) -> Result<AnyModel, IoError> {
                 ));
             }
         }
-        return Pmm::from_parts(inputs, outputs, initial, pstates, dist).map(AnyModel::Pmm).map_err(model_err);
+        let episodes = match doc.get("episodes") {
+            None | Some(Value::Null) => Vec::new(),
+            Some(v) => r.list(v, "$.episodes", |x, xp| r.string(x, xp).map(str::to_string))?,
+        };
+        if !episodes.is_empty() {
+            for (ti, t) in trans.iter().enumerate() {
+                let Some(Value::Array(prov)) = t.get("provenance") else { continue };
+                for (j, pair) in prov.iter().enumerate() {
+                    let e = pair.get(0).and_then(Value::as_u64).unwrap_or(0);
+                    if e >= episodes.len() as u64 {
+                        return Err(r.err(
+                            &format!("{tp}[{ti}].provenance[{j}]"),
+                            format!("episode {e} is past the {} ids of `episodes`", episodes.len()),
+                        ));
+                    }
+                }
+            }
+        }
+        return Pmm::from_parts(inputs, outputs, initial, pstates, dist)
+            .map(|m| AnyModel::Pmm(m.with_episode_ids(episodes)))
+            .map_err(model_err);
     }
 
     // Deterministic models: one transition per (state, input).

@@ -1,10 +1,16 @@
-//! The adapter layer for robot learning: a learned PMM used as a high-level reactive controller
-//! (and, in later work, symbolizer, trained encoder and residual policy).
+//! The adapter layer for robot learning: from continuous features to symbols, and a learned PMM
+//! used as a high-level reactive controller (a trained encoder and the residual policy are
+//! later work).
 //!
-//! Use [`PmmController`] to run a PMM learned by [`crate::learn::extended`] online: feed it the
-//! grounded input symbol of each time step; it returns the coarse action prior a_base and tracks
-//! the task phase.
+//! - [`symbolizer`]: when a dataset has `features` instead of `input` symbols, discover the
+//!   alphabet with HDBSCAN ([`symbolize_dataset`]) and symbolize new steps with the fitted
+//!   [`Symbolizer`].
+//! - [`PmmController`]: run a PMM learned by [`crate::learn::extended`] online: feed it the
+//!   grounded input symbol of each time step; it returns the coarse action prior a_base and
+//!   tracks the task phase.
 
 pub mod controller;
+pub mod symbolizer;
 
 pub use controller::{ControlStep, ControllerError, PmmController};
+pub use symbolizer::{symbolize_dataset, NoisePolicy, Symbolization, SymbolizeError, Symbolizer, SymbolizerConfig};

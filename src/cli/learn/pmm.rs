@@ -6,6 +6,7 @@ use std::process::ExitCode;
 
 use serde_json::json;
 
+use crate::cli::symbolize::{summary_json, summary_line, SymbolizerArgs};
 use crate::cli::CliError;
 use crate::io::dataset::Dataset;
 use crate::io::{to_json_string, AnyModel};
@@ -13,12 +14,15 @@ use crate::learn::extended::{
     held_out_failures, learn_from_embeddings, learn_pmm, ActionCheck, EncoderSpec, ExtendedConfig, HistoryEmbeddings,
     LearnedPmm,
 };
+use crate::robot::symbolize_dataset;
 
 /// Arguments of `enap learn pmm`.
 #[derive(Debug, clap::Args)]
 #[command(after_help = "\
 The dataset is JSON Lines (one episode per line: {\"id\": ..., \"steps\": [{\"input\": \"c0\",
 \"action\": [..]}, ...]}) or NumPy .npz (actions, inputs, input_names, embeddings, episode_starts).
+Steps with `features` and no `input` are symbolized first with HDBSCAN (options as in `enap
+symbolize`; fitted on the training episodes when --holdout is given).
 
 Encoders (how histories are compared): exact (identical histories only), window:K (the last K
 symbols must agree; the last K actions are compared by cosine), random-rnn (a seeded untrained
@@ -75,6 +79,13 @@ pub struct Args {
     /// episodes it never saw).
     #[arg(long, value_name = "FRACTION")]
     pub holdout: Option<f64>,
+    /// Symbolize the `features` column with HDBSCAN even when the dataset has input symbols
+    /// (a dataset with features and no inputs is always symbolized).
+    #[arg(long)]
+    pub symbolize: bool,
+    /// HDBSCAN options, for datasets with `features` (see `enap symbolize`).
+    #[command(flatten)]
+    pub symbolizer: SymbolizerArgs,
 }
 
 fn parse_encoder(s: &str) -> Result<EncoderSpec, String> {
@@ -125,6 +136,19 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
             (train, Some(held))
         }
         None => (data, None),
+    };
+    // Symbols from features: fitted on the training episodes only; held-out steps take the
+    // nearest cluster, as new steps online would.
+    let (data, held_out, symbolizer_report) = if args.symbolize || data.symbols().is_none() {
+        let bad = |e: crate::robot::SymbolizeError| CliError::bad_input(format!("{}: {e}", args.data.display()));
+        let (steps, dim) = (data.num_steps(), data.features().map_or(0, |f| f.dim));
+        let config = args.symbolizer.config();
+        let (data, fit) = symbolize_dataset(data, &config).map_err(bad)?;
+        eprintln!("{}", summary_line(&fit, steps, dim));
+        let held_out = held_out.map(|h| fit.symbolizer.symbolize(h)).transpose().map_err(bad)?;
+        (data, held_out, Some(summary_json(&fit, &config)))
+    } else {
+        (data, held_out, None)
     };
     let encoder = args.encoder.unwrap_or(if data.embeddings().is_some() {
         EncoderSpec::Embeddings
@@ -201,6 +225,9 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         let mut stats = stats_json(&learned, args.tau_sim, args.action_tol);
         if let Some(h) = held_out_report {
             stats["held_out"] = h;
+        }
+        if let Some(s) = symbolizer_report {
+            stats["symbolizer"] = s;
         }
         let text = serde_json::to_string_pretty(&stats).expect("stats serialise");
         std::fs::write(p, text + "\n")

@@ -208,6 +208,7 @@ impl Hypothesis {
         let states = (0..self.num_nodes).map(|i| PmmState { label: format!("q{i}"), props: Vec::new() }).collect();
         Pmm::from_parts(inputs, Alphabet::default(), StateId(0), states, dist)
             .expect("a learned hypothesis is a valid PMM by construction")
+            .with_episode_ids(data.episode_ids().to_vec())
     }
 }
 
@@ -460,7 +461,7 @@ impl<'d> ExtendedLStar<'d> {
         equivalence_failures(self.data, hyp, &self.config)
     }
 
-    /// Adds the histories h(τ[:j]), j = 1 … step + 1, of a counterexample to 𝒰 (those not already
+    /// Adds the histories h(τ\[:j\]), j = 1 … step + 1, of a counterexample to 𝒰 (those not already
     /// represented by an identical direction). Returns how many were added.
     pub fn add_counterexample(&mut self, cex: &EqFailure) -> usize {
         let start = self.data.episode_range(cex.episode).start;

@@ -30,7 +30,7 @@
 //!   consistent with its symbols; an edge admits a step if the action is within `action_tol` (L2)
 //!   of an action stored on the edge ([`ActionCheck::Nearest`], the authors' code) or of the edge
 //!   mean ([`ActionCheck::Mean`], the paper's text). The shortest failing prefix over all episodes
-//!   is the counterexample (the next one if it teaches nothing); all its histories h(τ[:j]), j ≤ t + 1, join 𝒰 (unless an identical
+//!   is the counterexample (the next one if it teaches nothing); all its histories h(τ\[:j\]), j ≤ t + 1, join 𝒰 (unless an identical
 //!   direction is already there). With `Nearest` a hypothesis built from the same episodes always
 //!   passes, so the loop ends after one round; `Mean` splits edges whose actions disagree.
 //!   A counterexample that adds nothing stops the loop (reported as `stalled`).
@@ -112,7 +112,9 @@ impl Default for ExtendedConfig {
 #[non_exhaustive]
 pub enum ExtendedError {
     /// The dataset carries only features.
-    #[error("{file}: the dataset has no input symbols (only features); symbolize it first")]
+    #[error(
+        "{file}: the dataset has no input symbols (only features); symbolize it first (enap::robot::symbolize_dataset)"
+    )]
     NoSymbols {
         /// Dataset file.
         file: String,

@@ -1,0 +1,477 @@
+//! Features → symbols: the ENAP symbol abstraction, HDBSCAN over the steps' feature vectors.
+//!
+//! Use it when a dataset carries continuous `features` (an encoder's output, sensor readings)
+//! instead of `input` symbols: the extended L* needs a finite input alphabet, and this module
+//! discovers one without being told how many symbols there are. `enap learn pmm` calls it on
+//! such datasets; `enap symbolize` writes the symbolized dataset for inspection.
+//!
+//! The pipeline (defaults from the ENAP authors' code, see `DESIGN.md`):
+//! 1. z-score every feature dimension (a constant dimension becomes 0);
+//! 2. project onto the first [`SymbolizerConfig::pca_dims`] principal components;
+//! 3. HDBSCAN with `min_cluster_size = max(10, round(0.035 N))`,
+//!    `min_samples = max(2, round(0.25 min_cluster_size))` and cluster selection ε = 0.05;
+//! 4. clusters become the symbols `c0, c1, …`, numbered by first appearance in the dataset's row
+//!    order; HDBSCAN's noise steps get the symbol `noise` ([`NoisePolicy::OwnSymbol`]) or the
+//!    nearest cluster's ([`NoisePolicy::NearestCluster`], what the paper does for StackLego).
+//!
+//! The fitted [`Symbolizer`] keeps the normalisation, the projection and the cluster centroids,
+//! so steps it never saw (held-out episodes, a robot running online) get the symbol of the
+//! nearest centroid with [`Symbolizer::assign`].
+
+use nalgebra::{DMatrix, SymmetricEigen};
+
+use crate::automata::{Alphabet, SymbolIdx};
+use crate::io::dataset::{Columns, Dataset};
+
+/// The symbol HDBSCAN's noise steps get under [`NoisePolicy::OwnSymbol`].
+pub const NOISE_SYMBOL: &str = "noise";
+
+/// What becomes of the steps HDBSCAN leaves unclustered.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum NoisePolicy {
+    /// They share one extra symbol, [`NOISE_SYMBOL`] (the authors' code).
+    #[default]
+    OwnSymbol,
+    /// Each takes the symbol of the nearest cluster centroid.
+    NearestCluster,
+}
+
+/// How to symbolize; [`Default`] is the ENAP setting.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SymbolizerConfig {
+    /// Smallest cluster HDBSCAN reports; `None`: `max(10, round(0.035 N))` for N steps.
+    pub min_cluster_size: Option<usize>,
+    /// Neighbours behind a core distance; `None`: `max(2, round(0.25 min_cluster_size))`.
+    pub min_samples: Option<usize>,
+    /// HDBSCAN's cluster selection ε, in the projected, z-scored space.
+    pub epsilon: f64,
+    /// Principal components kept (all of them when the features have fewer dimensions).
+    pub pca_dims: usize,
+    /// What noise steps become.
+    pub noise: NoisePolicy,
+}
+
+impl Default for SymbolizerConfig {
+    fn default() -> Self {
+        SymbolizerConfig {
+            min_cluster_size: None,
+            min_samples: None,
+            epsilon: 0.05,
+            pca_dims: 10,
+            noise: NoisePolicy::OwnSymbol,
+        }
+    }
+}
+
+/// Why symbolizing failed.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum SymbolizeError {
+    /// The dataset has no `features` column.
+    #[error("the dataset has no `features` to symbolize")]
+    NoFeatures,
+    /// A parameter is out of range.
+    #[error("symbolizer: {0}")]
+    BadConfig(String),
+    /// HDBSCAN put every step into noise.
+    #[error(
+        "HDBSCAN found no cluster among {steps} steps (min_cluster_size {min_cluster_size}, min_samples {min_samples}): \
+         too few steps, or features without dense groups; try a smaller --min-cluster-size"
+    )]
+    NoClusters {
+        /// Steps clustered.
+        steps: usize,
+        /// The `min_cluster_size` used.
+        min_cluster_size: usize,
+        /// The `min_samples` used.
+        min_samples: usize,
+    },
+    /// A feature vector to assign has the wrong length or a non-finite value.
+    #[error("feature vector: {0}")]
+    BadFeatures(String),
+}
+
+/// A fitted symbolizer: normalisation, projection and one centroid per cluster.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Symbolizer {
+    mean: Vec<f64>,
+    /// 1 / standard deviation, 0 for a constant dimension.
+    inv_std: Vec<f64>,
+    /// Principal axes, one row of `mean.len()` values each.
+    components: Vec<Vec<f64>>,
+    /// Cluster centroids in the projected space, by cluster number.
+    centroids: Vec<Vec<f64>>,
+    inputs: Alphabet<String>,
+}
+
+/// The result of [`SymbolizerConfig::fit`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct Symbolization {
+    /// The fitted symbolizer (for steps not in the fitted data).
+    pub symbolizer: Symbolizer,
+    /// The symbol of every fitted step, indexing [`Symbolizer::inputs`].
+    pub symbols: Vec<SymbolIdx>,
+    /// Number of clusters found.
+    pub clusters: usize,
+    /// Steps HDBSCAN left as noise (before the [`NoisePolicy`] is applied).
+    pub noise_steps: usize,
+    /// The `min_cluster_size` used.
+    pub min_cluster_size: usize,
+    /// The `min_samples` used.
+    pub min_samples: usize,
+    /// Principal components used.
+    pub pca_dims: usize,
+}
+
+impl SymbolizerConfig {
+    /// The `min_cluster_size` and `min_samples` used for `steps` steps.
+    pub fn sizes(&self, steps: usize) -> (usize, usize) {
+        let mcs = self.min_cluster_size.unwrap_or_else(|| 10.max((0.035 * steps as f64).round() as usize));
+        let ms = self.min_samples.unwrap_or_else(|| 2.max((0.25 * mcs as f64).round() as usize));
+        (mcs, ms)
+    }
+
+    /// Fits the symbolizer on `features` (one row per step) and symbolizes those steps.
+    ///
+    /// # Errors
+    /// [`SymbolizeError::BadConfig`] for a `min_cluster_size` below 2, a `min_samples` of 0, a
+    /// negative or non-finite ε or 0 principal components; [`SymbolizeError::NoClusters`] when
+    /// every step is noise; [`SymbolizeError::BadFeatures`] for no rows or non-finite values.
+    pub fn fit(&self, features: &Columns<f64>) -> Result<Symbolization, SymbolizeError> {
+        let n = features.data.len().checked_div(features.dim).unwrap_or(0);
+        if n == 0 {
+            return Err(SymbolizeError::BadFeatures("no steps to symbolize".into()));
+        }
+        if let Some(p) = features.data.iter().position(|x| !x.is_finite()) {
+            return Err(SymbolizeError::BadFeatures(format!(
+                "row {}, value {} is not finite",
+                p / features.dim,
+                p % features.dim
+            )));
+        }
+        let (mcs, ms) = self.sizes(n);
+        if mcs < 2 {
+            return Err(SymbolizeError::BadConfig(format!("min_cluster_size must be at least 2, got {mcs}")));
+        }
+        if ms == 0 {
+            return Err(SymbolizeError::BadConfig("min_samples must be at least 1".into()));
+        }
+        if !(self.epsilon.is_finite() && self.epsilon >= 0.0) {
+            return Err(SymbolizeError::BadConfig(format!("epsilon must be finite and ≥ 0, got {}", self.epsilon)));
+        }
+        if self.pca_dims == 0 {
+            return Err(SymbolizeError::BadConfig("at least one principal component is needed".into()));
+        }
+        let (mean, inv_std) = moments(features, n);
+        let components = principal_axes(features, n, &mean, &inv_std, self.pca_dims);
+        let mut partial = Symbolizer { mean, inv_std, components, centroids: Vec::new(), inputs: Alphabet::default() };
+        let points: Vec<Vec<f64>> = (0..n).map(|r| partial.project_unchecked(features.row(r))).collect();
+
+        let params =
+            hdbscan::HdbscanHyperParams::builder().min_cluster_size(mcs).min_samples(ms).epsilon(self.epsilon).build();
+        let labels = hdbscan::Hdbscan::new(&points, params)
+            .cluster_par()
+            .map_err(|e| SymbolizeError::BadFeatures(e.to_string()))?;
+
+        // Clusters numbered by first appearance, so the names do not depend on HDBSCAN's order.
+        let mut renumber: std::collections::HashMap<i32, usize> = std::collections::HashMap::new();
+        let cluster_of: Vec<Option<usize>> = labels
+            .iter()
+            .map(|&l| {
+                (l >= 0).then(|| {
+                    let next = renumber.len();
+                    *renumber.entry(l).or_insert(next)
+                })
+            })
+            .collect();
+        let clusters = renumber.len();
+        let noise_steps = cluster_of.iter().filter(|c| c.is_none()).count();
+        if clusters == 0 {
+            return Err(SymbolizeError::NoClusters { steps: n, min_cluster_size: mcs, min_samples: ms });
+        }
+        let k = points[0].len();
+        let mut sums = vec![vec![0.0; k]; clusters];
+        let mut counts = vec![0usize; clusters];
+        for (p, c) in points.iter().zip(&cluster_of) {
+            if let Some(c) = *c {
+                counts[c] += 1;
+                sums[c].iter_mut().zip(p).for_each(|(s, x)| *s += x);
+            }
+        }
+        partial.centroids =
+            sums.into_iter().zip(&counts).map(|(s, &c)| s.into_iter().map(|x| x / c as f64).collect()).collect();
+        let mut names: Vec<String> = (0..clusters).map(|c| format!("c{c}")).collect();
+        let own_noise = self.noise == NoisePolicy::OwnSymbol && noise_steps > 0;
+        if own_noise {
+            names.push(NOISE_SYMBOL.to_string());
+        }
+        partial.inputs = Alphabet::new(names);
+        let symbols = points
+            .iter()
+            .zip(&cluster_of)
+            .map(|(p, c)| match c {
+                Some(c) => SymbolIdx(*c as u32),
+                None if own_noise => SymbolIdx(clusters as u32),
+                None => SymbolIdx(partial.nearest(p) as u32),
+            })
+            .collect();
+        Ok(Symbolization {
+            symbolizer: partial,
+            symbols,
+            clusters,
+            noise_steps,
+            min_cluster_size: mcs,
+            min_samples: ms,
+            pca_dims: k,
+        })
+    }
+}
+
+/// Per-dimension mean and inverse standard deviation (population), 0 for constant dimensions.
+fn moments(features: &Columns<f64>, n: usize) -> (Vec<f64>, Vec<f64>) {
+    let d = features.dim;
+    let mut mean = vec![0.0; d];
+    for r in 0..n {
+        mean.iter_mut().zip(features.row(r)).for_each(|(m, x)| *m += x);
+    }
+    mean.iter_mut().for_each(|m| *m /= n as f64);
+    let mut var = vec![0.0; d];
+    for r in 0..n {
+        var.iter_mut().zip(features.row(r)).zip(&mean).for_each(|((v, x), m)| *v += (x - m) * (x - m));
+    }
+    // A spread below this is rounding noise of a constant column, not a feature.
+    let inv_std = var
+        .iter()
+        .zip(&mean)
+        .map(|(v, m)| {
+            let sd = (v / n as f64).sqrt();
+            if sd > 1e-12 * m.abs().max(1.0) {
+                1.0 / sd
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    (mean, inv_std)
+}
+
+/// The `keep` leading eigenvectors of the z-scored features' covariance, largest eigenvalue
+/// first, each signed so its largest-magnitude entry is positive (a fixed orientation makes the
+/// projection reproducible).
+fn principal_axes(features: &Columns<f64>, n: usize, mean: &[f64], inv_std: &[f64], keep: usize) -> Vec<Vec<f64>> {
+    let d = features.dim;
+    let z = DMatrix::from_fn(n, d, |r, c| (features.row(r)[c] - mean[c]) * inv_std[c]);
+    let cov = (z.transpose() * &z) / n as f64;
+    let eig = SymmetricEigen::new(cov);
+    let mut order: Vec<usize> = (0..d).collect();
+    order.sort_by(|&a, &b| eig.eigenvalues[b].total_cmp(&eig.eigenvalues[a]).then(a.cmp(&b)));
+    order
+        .into_iter()
+        .take(keep.min(d))
+        .map(|j| {
+            let mut axis: Vec<f64> = eig.eigenvectors.column(j).iter().copied().collect();
+            let lead = axis.iter().copied().fold(0.0f64, |best, x| if x.abs() > best.abs() { x } else { best });
+            if lead < 0.0 {
+                axis.iter_mut().for_each(|x| *x = -*x);
+            }
+            axis
+        })
+        .collect()
+}
+
+impl Symbolizer {
+    /// The symbols: `c0, c1, …` and, if some fitted step was noise under
+    /// [`NoisePolicy::OwnSymbol`], [`NOISE_SYMBOL`] last.
+    pub fn inputs(&self) -> &Alphabet<String> {
+        &self.inputs
+    }
+
+    /// Number of feature dimensions expected.
+    pub fn feature_dim(&self) -> usize {
+        self.mean.len()
+    }
+
+    /// A feature vector in the projected, z-scored space the clusters live in.
+    ///
+    /// # Errors
+    /// [`SymbolizeError::BadFeatures`] for a wrong length or a non-finite value.
+    pub fn project(&self, features: &[f64]) -> Result<Vec<f64>, SymbolizeError> {
+        if features.len() != self.feature_dim() {
+            return Err(SymbolizeError::BadFeatures(format!(
+                "expected {} values, got {}",
+                self.feature_dim(),
+                features.len()
+            )));
+        }
+        if let Some(i) = features.iter().position(|x| !x.is_finite()) {
+            return Err(SymbolizeError::BadFeatures(format!("value {i} is not finite")));
+        }
+        Ok(self.project_unchecked(features))
+    }
+
+    fn project_unchecked(&self, features: &[f64]) -> Vec<f64> {
+        self.components
+            .iter()
+            .map(|axis| {
+                axis.iter()
+                    .zip(features)
+                    .zip(self.mean.iter().zip(&self.inv_std))
+                    .map(|((a, x), (m, s))| a * (x - m) * s)
+                    .sum()
+            })
+            .collect()
+    }
+
+    /// The cluster whose centroid is nearest to a projected point (ties: the lower number).
+    fn nearest(&self, point: &[f64]) -> usize {
+        let dist2 = |c: &[f64]| c.iter().zip(point).map(|(a, b)| (a - b) * (a - b)).sum::<f64>();
+        let mut best = (f64::INFINITY, 0);
+        for (i, c) in self.centroids.iter().enumerate() {
+            let d = dist2(c);
+            if d < best.0 {
+                best = (d, i);
+            }
+        }
+        best.1
+    }
+
+    /// The symbol of a step not in the fitted data: its nearest cluster centroid. (Noise is a
+    /// verdict on the fitted data's density, so a single new step is never noise.)
+    ///
+    /// # Errors
+    /// [`SymbolizeError::BadFeatures`] for a wrong length or a non-finite value.
+    pub fn assign(&self, features: &[f64]) -> Result<SymbolIdx, SymbolizeError> {
+        Ok(SymbolIdx(self.nearest(&self.project(features)?) as u32))
+    }
+
+    /// Every step of `data` symbolized with [`Symbolizer::assign`] (its own symbols, if any, are
+    /// replaced).
+    ///
+    /// # Errors
+    /// [`SymbolizeError::NoFeatures`], or [`SymbolizeError::BadFeatures`] when the feature width
+    /// differs from the fitted data's.
+    pub fn symbolize(&self, data: Dataset) -> Result<Dataset, SymbolizeError> {
+        let features = data.features().ok_or(SymbolizeError::NoFeatures)?;
+        let symbols = (0..data.num_steps()).map(|r| self.assign(features.row(r))).collect::<Result<Vec<_>, _>>()?;
+        data.with_symbols(self.inputs.clone(), symbols).map_err(|e| SymbolizeError::BadFeatures(e.to_string()))
+    }
+}
+
+/// Fits a symbolizer on `data`'s features and returns the dataset with those symbols as its
+/// inputs, together with the fit.
+///
+/// # Errors
+/// [`SymbolizeError::NoFeatures`] when the dataset has no features, and those of
+/// [`SymbolizerConfig::fit`].
+pub fn symbolize_dataset(data: Dataset, config: &SymbolizerConfig) -> Result<(Dataset, Symbolization), SymbolizeError> {
+    let fit = config.fit(data.features().ok_or(SymbolizeError::NoFeatures)?)?;
+    let inputs = fit.symbolizer.inputs().clone();
+    let data =
+        data.with_symbols(inputs, fit.symbols.clone()).map_err(|e| SymbolizeError::BadFeatures(e.to_string()))?;
+    Ok((data, fit))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    /// `per` points around each of `centres` (uniform noise of half-width `spread`), in 6-d:
+    /// the centre's coordinates in the first 3, a constant in dimension 4, two mixtures of them
+    /// in the last two. (Pure-noise dimensions would be scaled up to the clusters' spread by
+    /// the z-scoring.)
+    fn blobs(centres: &[[f64; 3]], per: usize, spread: f64, seed: u64) -> (Columns<f64>, Vec<usize>) {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        let (mut data, mut truth) = (Vec::new(), Vec::new());
+        for _ in 0..per {
+            for (c, centre) in centres.iter().enumerate() {
+                for x in centre {
+                    data.push(x + rng.random_range(-spread..spread));
+                }
+                data.push(7.0);
+                data.push(centre[0] - centre[1] + rng.random_range(-spread..spread));
+                data.push(2.0 * centre[2] + rng.random_range(-spread..spread));
+                truth.push(c);
+            }
+        }
+        (Columns { dim: 6, data }, truth)
+    }
+
+    #[test]
+    fn well_separated_blobs_become_one_symbol_each_in_order_of_appearance() {
+        let centres = [[5.0, 0.0, 0.0], [0.0, 5.0, 0.0], [0.0, 0.0, 5.0], [5.0, 5.0, 5.0]];
+        let (features, truth) = blobs(&centres, 60, 0.4, 1);
+        let fit = SymbolizerConfig::default().fit(&features).unwrap();
+        assert_eq!(fit.clusters, 4);
+        assert_eq!(fit.noise_steps, 0, "no outliers in uniform blobs this tight");
+        assert_eq!((fit.min_cluster_size, fit.min_samples), (10, 3), "max(10, round(0.035·240)), max(2, round(2.5))");
+        assert_eq!(fit.pca_dims, 6, "6 dimensions, all kept");
+        assert_eq!(fit.symbolizer.inputs().symbols(), ["c0", "c1", "c2", "c3"]);
+        // Rows alternate blob 0, 1, 2, 3, so first appearance numbers them 0..4.
+        let symbols: Vec<usize> = fit.symbols.iter().map(|s| s.index()).collect();
+        assert_eq!(symbols, truth);
+        // New points go to the nearest centroid, whatever their distance.
+        let s = &fit.symbolizer;
+        assert_eq!(s.assign(&[4.8, 0.3, 0.1, 7.0, 0.0, 0.0]).unwrap(), SymbolIdx(0));
+        assert_eq!(s.assign(&[6.0, 6.0, 4.0, 7.0, 0.0, 0.0]).unwrap(), SymbolIdx(3));
+        assert!(matches!(s.assign(&[1.0; 5]), Err(SymbolizeError::BadFeatures(_))));
+        assert!(matches!(s.assign(&[f64::NAN, 0.0, 0.0, 7.0, 0.0, 0.0]), Err(SymbolizeError::BadFeatures(_))));
+        // Same data, same bytes.
+        assert_eq!(SymbolizerConfig::default().fit(&features).unwrap(), fit);
+    }
+
+    #[test]
+    fn noise_is_its_own_symbol_or_joins_the_nearest_cluster() {
+        let (mut features, _) = blobs(&[[5.0, 0.0, 0.0], [0.0, 5.0, 0.0]], 40, 0.3, 2);
+        // Two far outliers, one near each blob's side.
+        features.data.extend([30.0, 0.0, 0.0, 7.0, 0.0, 0.0, 0.0, 30.0, 0.0, 7.0, 0.0, 0.0]);
+        let own = SymbolizerConfig::default().fit(&features).unwrap();
+        assert_eq!(own.clusters, 2);
+        assert_eq!(own.noise_steps, 2);
+        assert_eq!(own.symbolizer.inputs().symbols(), ["c0", "c1", "noise"]);
+        assert_eq!(own.symbols[80..], [SymbolIdx(2), SymbolIdx(2)]);
+        let nearest =
+            SymbolizerConfig { noise: NoisePolicy::NearestCluster, ..Default::default() }.fit(&features).unwrap();
+        assert_eq!(nearest.symbolizer.inputs().symbols(), ["c0", "c1"]);
+        assert_eq!(nearest.symbols[80..], [SymbolIdx(0), SymbolIdx(1)]);
+        assert_eq!(nearest.symbols[..80], own.symbols[..80]);
+    }
+
+    #[test]
+    fn degenerate_inputs_are_errors_not_garbage() {
+        let (features, _) = blobs(&[[1.0, 0.0, 0.0]], 5, 0.3, 3);
+        // 5 points, min_cluster_size 10: all noise.
+        assert_eq!(
+            SymbolizerConfig::default().fit(&features),
+            Err(SymbolizeError::NoClusters { steps: 5, min_cluster_size: 10, min_samples: 3 })
+        );
+        let bad = |c: SymbolizerConfig| matches!(c.fit(&features), Err(SymbolizeError::BadConfig(_)));
+        assert!(bad(SymbolizerConfig { min_cluster_size: Some(1), ..Default::default() }));
+        assert!(bad(SymbolizerConfig { min_samples: Some(0), ..Default::default() }));
+        assert!(bad(SymbolizerConfig { epsilon: -1.0, ..Default::default() }));
+        assert!(bad(SymbolizerConfig { pca_dims: 0, ..Default::default() }));
+        let empty = Columns { dim: 3, data: vec![] };
+        assert!(matches!(SymbolizerConfig::default().fit(&empty), Err(SymbolizeError::BadFeatures(_))));
+    }
+
+    #[test]
+    fn principal_axes_follow_the_spread_and_have_a_fixed_sign() {
+        // Points on the line y = -x, z constant: the first axis is ±(1, -1, 0)/√2, signed so
+        // the larger-magnitude entry is positive; the constant dimension gets weight 0.
+        let mut data = Vec::new();
+        for i in 0..50 {
+            let t = i as f64 / 10.0;
+            data.extend([t, -t, 3.0]);
+        }
+        let features = Columns { dim: 3, data };
+        let (mean, inv_std) = moments(&features, 50);
+        let axes = principal_axes(&features, 50, &mean, &inv_std, 1);
+        assert_eq!(axes.len(), 1);
+        let h = std::f64::consts::FRAC_1_SQRT_2;
+        let a = &axes[0];
+        assert_eq!(inv_std[2], 0.0);
+        assert!(a[2].abs() < 1e-9, "{a:?}");
+        assert!((a[0].abs() - h).abs() < 1e-9 && (a[1].abs() - h).abs() < 1e-9, "{a:?}");
+        assert!(a[0] * a[1] < 0.0);
+        assert!(a.iter().copied().fold(0.0f64, |b, x| if x.abs() > b.abs() { x } else { b }) > 0.0);
+    }
+}
