@@ -1,14 +1,12 @@
 //! `enap bench pmm`: seeded, byte-reproducible output; CSV; bad arguments exit 2; and the
 //! recovery harness scores a learner that sees enough data as isomorphic.
 
-use std::process::Command;
+mod support;
 
 use enap::cli::bench::pmm::task::{random_task, SampleConfig, TaskClass, TaskConfig};
 use enap::cli::bench::pmm::{learn, score, LearnerArg};
 
-fn enap(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_enap")).args(args).output().expect("run enap")
-}
+use support::run_enap as enap;
 
 #[test]
 fn same_seed_same_bytes_and_csv_matches_the_table() {

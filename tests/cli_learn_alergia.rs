@@ -1,14 +1,13 @@
 //! `enap learn alergia`: learning from JSON Lines (symbol traces and input/output traces),
 //! output files, and every kind of bad input (exit 2, naming file, episode and step).
 
+mod support;
+
 use std::path::PathBuf;
-use std::process::{Command, Output};
 
 use serde_json::Value;
 
-fn enap(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_enap")).args(args).output().expect("run enap")
-}
+use support::run_enap as enap;
 
 struct TempDir(PathBuf);
 

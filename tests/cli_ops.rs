@@ -3,15 +3,13 @@
 mod support;
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
 use enap::automata::ops::{equivalent, is_minimal};
 use enap::automata::DetMachine;
 use enap::io::{load_model, AnyModel};
 
-fn enap(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_enap")).args(args).output().expect("enap runs")
-}
+use support::run_enap as enap;
 
 fn stdout(o: &Output) -> String {
     String::from_utf8(o.stdout.clone()).unwrap()

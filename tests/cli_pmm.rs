@@ -2,24 +2,14 @@
 
 mod support;
 
-use std::process::{Command, Output};
-
-fn enap(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_enap")).args(args).output().expect("enap runs")
-}
-
-fn text(o: &Output) -> (String, String) {
-    (String::from_utf8_lossy(&o.stdout).into_owned(), String::from_utf8_lossy(&o.stderr).into_owned())
-}
+use support::{output_text as text, run_enap as enap};
 
 fn frozenlake() -> String {
     support::root().join("examples/data/frozenlake.jsonl").display().to_string()
 }
 
 fn tmp(name: &str) -> String {
-    let dir = std::env::temp_dir().join(format!("enap-cli-pmm-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir.join(name).display().to_string()
+    support::temp_path("cli-pmm", name)
 }
 
 #[test]

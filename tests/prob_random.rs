@@ -1,7 +1,7 @@
 //! Interval iteration against exact rational solving on seeded random models, and the
 //! `enap bench prob` command.
 
-use std::process::Command;
+mod support;
 
 use enap::automata::ops::RandomPmmConfig;
 use enap::check::prob::exact::{reach_bounded_exact, reach_exact};
@@ -55,9 +55,7 @@ fn random_pmms_agree_with_exact_solving() {
     }
 }
 
-fn enap(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_enap")).args(args).output().expect("run enap")
-}
+use support::run_enap as enap;
 
 #[test]
 fn bench_prob_is_deterministic_and_sound() {

@@ -26,3 +26,20 @@ pub fn snapshot_settings() -> insta::Settings {
     s.set_prepend_module_to_snapshot(false);
     s
 }
+
+/// Runs the `enap` binary built for these tests with `args` (in the current directory).
+pub fn run_enap(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_enap")).args(args).output().expect("enap runs")
+}
+
+/// Standard output and standard error of a run, as text.
+pub fn output_text(o: &std::process::Output) -> (String, String) {
+    (String::from_utf8_lossy(&o.stdout).into_owned(), String::from_utf8_lossy(&o.stderr).into_owned())
+}
+
+/// A path for a scratch file: `<tmp>/enap-<tag>-<pid>/<name>` (the folder is created).
+pub fn temp_path(tag: &str, name: &str) -> String {
+    let dir = std::env::temp_dir().join(format!("enap-{tag}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    dir.join(name).display().to_string()
+}
