@@ -11,7 +11,8 @@
 //!    names the demonstration steps behind each edge).
 //! 4. From features instead of symbols: symbolize the pick-and-place demonstrations of
 //!    `examples/data/pick-place-features.jsonl` with HDBSCAN, learn their PMM while holding a
-//!    quarter of the episodes out (all of them must be explained), and check
+//!    quarter of the episodes out (all of them must be explained), run it on one episode's raw
+//!    features (symbolized step by step by the saved symbolizer), and check
 //!    `specs/pick_place.spec` (a failed grasp that goes back to reaching is found on purpose).
 //!
 //! Each step is one `enap` command (printed before it runs); the example asserts every exit
@@ -93,6 +94,7 @@ fn main() {
         0,
     );
     let pp_stats = "target/pipeline/pick_place_stats.json";
+    let symbolizer = "target/pipeline/pick_place_symbolizer.json";
     enap(
         &[
             "learn",
@@ -107,12 +109,17 @@ fn main() {
             pp,
             "--stats",
             pp_stats,
+            "--save-symbolizer",
+            symbolizer,
         ],
         0,
     );
     let stats: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(pp_stats).expect("stats written")).expect("stats are JSON");
     assert_eq!(stats["held_out"]["explained"], stats["held_out"]["episodes"], "every held-out episode is explained");
+    // The controller on raw features: each step symbolized online by the saved symbolizer.
+    let features = "examples/data/pick-place-features.jsonl";
+    enap(&["run", "pmm", pp, "--features", features, "--symbolizer", symbolizer, "--episode", "ep07"], 0);
     enap(&["check", pp, "--spec", "specs/pick_place.spec"], 1);
 
     println!("\nAll steps gave the expected results. Files are in target/pipeline/.");

@@ -169,3 +169,64 @@ fn symbolize_bad_input_exits_2_with_the_reason() {
         assert!(text(&o).1.contains(needle), "{:?}", text(&o));
     }
 }
+
+#[test]
+fn run_pmm_symbolizes_new_steps_with_the_saved_symbolizer() {
+    let (model, saved) = (tmp("online.json"), tmp("symbolizer.json"));
+    let o = enap(&["learn", "pmm", "--data", &pick_place(), "--out", &model, "--save-symbolizer", &saved]);
+    assert!(o.status.success(), "{:?}", text(&o));
+    // ep07 fails its first grasp: reach, grasp, reach again, grasp, lift, place, release.
+    let args =
+        ["run", "pmm", &model, "--features", &pick_place(), "--symbolizer", &saved, "--episode", "ep07", "--json"];
+    let o = enap(&args);
+    assert!(o.status.success(), "{:?}", text(&o));
+    let steps: Vec<serde_json::Value> = text(&o).0.lines().map(|l| serde_json::from_str(l).unwrap()).collect();
+    let mut states: Vec<&str> = Vec::new();
+    for s in &steps {
+        let q = s["next"].as_str().unwrap();
+        if states.last() != Some(&q) {
+            states.push(q);
+        }
+        assert_eq!(s["fallback"], false, "every step follows a learned edge");
+    }
+    assert_eq!(states, ["q1", "q2", "q1", "q2", "q3", "q4", "q5"]);
+    // Online, each step goes to its nearest centroid: here the same symbols HDBSCAN gave.
+    let symbolized = enap(&["symbolize", "--data", &pick_place()]);
+    let ep07: serde_json::Value =
+        serde_json::from_str(text(&symbolized).0.lines().find(|l| l.contains("\"ep07\"")).unwrap()).unwrap();
+    let offline: Vec<&str> = ep07["steps"].as_array().unwrap().iter().map(|s| s["input"].as_str().unwrap()).collect();
+    let online: Vec<&str> = steps.iter().map(|s| s["input"].as_str().unwrap()).collect();
+    assert_eq!(online, offline);
+
+    // A symbolizer for other features, or no symbolizer at all, is bad input.
+    let narrow = tmp("narrow.jsonl");
+    let lines: Vec<String> = (0..24)
+        .map(|i| format!(r#"{{"id":"n{i}","steps":[{{"features":[{}.0,0.5],"action":[0]}}]}}"#, (i % 2) * 10 + i % 3))
+        .collect();
+    std::fs::write(&narrow, lines.join("\n")).unwrap();
+    let narrow_saved = tmp("narrow-symbolizer.json");
+    let o = enap(&[
+        "symbolize",
+        "--data",
+        &narrow,
+        "--min-cluster-size",
+        "5",
+        "--out",
+        &tmp("n.jsonl"),
+        "--save-symbolizer",
+        &narrow_saved,
+    ]);
+    assert!(o.status.success(), "{:?}", text(&o));
+    let o = enap(&["run", "pmm", &model, "--features", &pick_place(), "--symbolizer", &narrow_saved]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o).1.contains("episode ep00, step 0: feature vector: expected 2 values, got 8"), "{:?}", text(&o));
+    std::fs::write(tmp("broken.json"), r#"{"format": "enap.pmm"}"#).unwrap();
+    let o = enap(&["run", "pmm", &model, "--features", &pick_place(), "--symbolizer", &tmp("broken.json")]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o).1.contains("not a valid enap.symbolizer file"), "{:?}", text(&o));
+    let o = enap(&["run", "pmm", &model, "--features", &pick_place()]);
+    assert_eq!(o.status.code(), Some(2), "--features needs --symbolizer");
+    let o = enap(&["run", "pmm", &model, "--features", &pick_place(), "--symbolizer", &saved, "--episode", "ep99"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(text(&o).1.contains("no episode `ep99` (it has 40 episodes)"), "{:?}", text(&o));
+}

@@ -1,14 +1,15 @@
 //! `enap run pmm`: a learned PMM as a reactive controller on a sequence of input symbols.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use serde_json::json;
 
 use crate::automata::SymbolIdx;
 use crate::cli::CliError;
+use crate::io::dataset::Dataset;
 use crate::io::{load_model, AnyModel};
-use crate::robot::PmmController;
+use crate::robot::{PmmController, Symbolizer};
 
 /// Arguments of `enap run pmm`.
 #[derive(Debug, clap::Args)]
@@ -18,16 +19,38 @@ the successor whose edge was followed by the next input in the data (ties: the m
 An input not enabled in the current state re-localises to the state with the most demonstration
 steps on that input (marked `fallback`).
 
-Exit status: 0 run, 2 bad input (not a PMM, an unknown input symbol).
+Instead of --inputs, --features FILE --symbolizer S.json feeds the steps of one episode of a
+dataset with `features` (the first, or --episode ID), each symbolized with the saved symbolizer
+(`learn pmm --save-symbolizer`): the nearest cluster centroid, as a robot would online.
 
-Example:
-  enap run pmm examples/models/frozenlake.json --inputs c0,c4,c8,c9,c10,c14,c15")]
+Exit status: 0 run, 2 bad input (not a PMM, an unknown input symbol, a symbolizer that does not
+fit the features or the PMM).
+
+Examples:
+  enap run pmm examples/models/frozenlake.json --inputs c0,c4,c8,c9,c10,c14,c15
+  enap learn pmm --data examples/data/pick-place-features.jsonl --out pp.json --save-symbolizer s.json
+  enap run pmm pp.json --features examples/data/pick-place-features.jsonl --symbolizer s.json --episode ep07")]
 pub struct Args {
     /// The PMM (.json or .dot).
     pub model: PathBuf,
     /// The input symbols to feed, comma-separated (the model's input alphabet, e.g. c0,c4).
-    #[arg(long, value_delimiter = ',', required = true, value_name = "SYMBOLS")]
+    #[arg(
+        long,
+        value_delimiter = ',',
+        required_unless_present = "features",
+        conflicts_with = "features",
+        value_name = "SYMBOLS"
+    )]
     pub inputs: Vec<String>,
+    /// A dataset with `features`: feed one of its episodes, symbolized by --symbolizer.
+    #[arg(long, value_name = "FILE", requires = "symbolizer")]
+    pub features: Option<PathBuf>,
+    /// The symbolizer saved by `learn pmm --save-symbolizer` (or `symbolize --save-symbolizer`).
+    #[arg(long, value_name = "FILE", requires = "features")]
+    pub symbolizer: Option<PathBuf>,
+    /// With --features: the id of the episode to feed (default: the first).
+    #[arg(long, value_name = "ID", requires = "features")]
+    pub episode: Option<String>,
     /// Print one JSON object per step instead of a table.
     #[arg(long)]
     pub json: bool,
@@ -40,6 +63,41 @@ fn fmt_action(a: &Option<Vec<f64>>) -> String {
     }
 }
 
+/// The symbols of one episode of the dataset `features`, by the symbolizer saved in `symbolizer`.
+fn symbolized_episode(features: &Path, symbolizer: &Path, episode: Option<&str>) -> Result<Vec<String>, CliError> {
+    let text = std::fs::read_to_string(symbolizer)
+        .map_err(|e| CliError::bad_input(format!("{}: cannot read: {e}", symbolizer.display())))?;
+    let s =
+        Symbolizer::from_json_str(&text).map_err(|e| CliError::bad_input(format!("{}: {e}", symbolizer.display())))?;
+    let data = Dataset::read(features).map_err(CliError::bad_input)?;
+    let e = match episode {
+        None => 0,
+        Some(id) => data.episode_ids().iter().position(|x| x == id).ok_or_else(|| {
+            CliError::bad_input(format!(
+                "{}: no episode `{id}` (it has {} episodes)",
+                features.display(),
+                data.num_episodes()
+            ))
+        })?,
+    };
+    let Some(cols) = data.features() else {
+        return Err(CliError::bad_input(format!("{}: the dataset has no `features` to symbolize", features.display())));
+    };
+    data.episode_range(e)
+        .enumerate()
+        .map(|(t, r)| {
+            s.assign(cols.row(r)).map(|i| s.inputs().symbol(i).clone()).map_err(|err| {
+                CliError::bad_input(format!(
+                    "{}: episode {}, step {t}: {err} (symbolizer {})",
+                    features.display(),
+                    data.episode_ids()[e],
+                    symbolizer.display()
+                ))
+            })
+        })
+        .collect()
+}
+
 /// Runs `enap run pmm`.
 pub fn run(args: Args) -> Result<ExitCode, CliError> {
     let model = load_model(&args.model).map_err(CliError::bad_input)?;
@@ -50,13 +108,17 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
             model.kind()
         )));
     };
-    let inputs: Vec<SymbolIdx> = args
-        .inputs
+    let names = match (&args.features, &args.symbolizer) {
+        (Some(f), Some(s)) => symbolized_episode(f, s, args.episode.as_deref())?,
+        _ => args.inputs.clone(),
+    };
+    let inputs: Vec<SymbolIdx> = names
         .iter()
         .map(|s| {
             pmm.inputs().index_of(s).ok_or_else(|| {
                 CliError::bad_input(format!(
-                    "--inputs: `{s}` is not an input of {} (inputs: {})",
+                    "{}: `{s}` is not an input of {} (inputs: {})",
+                    if args.features.is_some() { "--symbolizer" } else { "--inputs" },
                     args.model.display(),
                     pmm.inputs().symbols().join(", ")
                 ))

@@ -28,6 +28,10 @@ pub struct SymbolizerArgs {
     /// cluster's.
     #[arg(long, default_value = "own", value_parser = parse_noise, value_name = "own|nearest")]
     pub noise: NoisePolicy,
+    /// Save the fitted symbolizer (normalisation, principal axes, centroids) as JSON, for
+    /// `enap run pmm --symbolizer` to symbolize new steps the same way.
+    #[arg(long, value_name = "FILE")]
+    pub save_symbolizer: Option<PathBuf>,
 }
 
 fn parse_noise(s: &str) -> Result<NoisePolicy, String> {
@@ -47,6 +51,15 @@ impl SymbolizerArgs {
             epsilon: self.cluster_epsilon,
             pca_dims: self.pca_dims,
             noise: self.noise,
+        }
+    }
+
+    /// Writes the fitted symbolizer where `--save-symbolizer` says, if it says.
+    pub fn save(&self, fit: &Symbolization) -> Result<(), CliError> {
+        match &self.save_symbolizer {
+            Some(p) => std::fs::write(p, fit.symbolizer.to_json_string())
+                .map_err(|e| CliError::failure(format!("{}: cannot write the symbolizer: {e}", p.display()))),
+            None => Ok(()),
         }
     }
 }
@@ -131,6 +144,7 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     let config = args.symbolizer.config();
     let (data, fit) =
         symbolize_dataset(data, &config).map_err(|e| CliError::bad_input(format!("{}: {e}", args.data.display())))?;
+    args.symbolizer.save(&fit)?;
     match &args.out {
         Some(p) => data.write_jsonl(p).map_err(CliError::failure)?,
         None => print!("{}", data.to_jsonl_string()),

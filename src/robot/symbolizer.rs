@@ -88,6 +88,22 @@ pub enum SymbolizeError {
     /// A feature vector to assign has the wrong length or a non-finite value.
     #[error("feature vector: {0}")]
     BadFeatures(String),
+    /// A saved symbolizer that cannot be read back.
+    #[error("not a valid enap.symbolizer file: {0}")]
+    BadFile(String),
+}
+
+/// The saved form of a [`Symbolizer`] (`"format": "enap.symbolizer"`).
+#[derive(serde::Serialize, serde::Deserialize)]
+struct SymbolizerFile {
+    format: String,
+    version: u32,
+    /// The symbols, by index: clusters first, then `noise` if the fit had it.
+    inputs: Vec<String>,
+    mean: Vec<f64>,
+    inv_std: Vec<f64>,
+    components: Vec<Vec<f64>>,
+    centroids: Vec<Vec<f64>>,
 }
 
 /// A fitted symbolizer: normalisation, projection and one centroid per cluster.
@@ -285,6 +301,82 @@ impl Symbolizer {
         &self.inputs
     }
 
+    /// The symbolizer as JSON (`"format": "enap.symbolizer"`, version 1): the normalisation,
+    /// the principal axes and the centroids, enough to symbolize new steps the same way.
+    pub fn to_json_string(&self) -> String {
+        let file = SymbolizerFile {
+            format: "enap.symbolizer".into(),
+            version: 1,
+            inputs: self.inputs.symbols().to_vec(),
+            mean: self.mean.clone(),
+            inv_std: self.inv_std.clone(),
+            components: self.components.clone(),
+            centroids: self.centroids.clone(),
+        };
+        serde_json::to_string_pretty(&file).expect("plain numbers and strings serialise") + "\n"
+    }
+
+    /// Reads a symbolizer written by [`Symbolizer::to_json_string`].
+    ///
+    /// # Errors
+    /// [`SymbolizeError::BadFile`] naming what is wrong: not JSON of that shape, another format
+    /// or version, sizes that do not fit together, non-finite numbers.
+    pub fn from_json_str(text: &str) -> Result<Self, SymbolizeError> {
+        let bad = |m: String| SymbolizeError::BadFile(m);
+        let f: SymbolizerFile = serde_json::from_str(text).map_err(|e| bad(e.to_string()))?;
+        if f.format != "enap.symbolizer" {
+            return Err(bad(format!("format is `{}`, expected `enap.symbolizer`", f.format)));
+        }
+        if f.version != 1 {
+            return Err(bad(format!("version {} is not supported (this enap reads version 1)", f.version)));
+        }
+        let d = f.mean.len();
+        if d == 0 || f.inv_std.len() != d {
+            return Err(bad(format!(
+                "`mean` has {d} values and `inv_std` {}: both need the feature width",
+                f.inv_std.len()
+            )));
+        }
+        if f.components.is_empty() {
+            return Err(bad("`components` is empty".into()));
+        }
+        if let Some(i) = f.components.iter().position(|c| c.len() != d) {
+            return Err(bad(format!("components[{i}] has {} values, expected {d}", f.components[i].len())));
+        }
+        let k = f.components.len();
+        if f.centroids.is_empty() {
+            return Err(bad("`centroids` is empty".into()));
+        }
+        if let Some(i) = f.centroids.iter().position(|c| c.len() != k) {
+            return Err(bad(format!(
+                "centroids[{i}] has {} values, expected {k} (one per component)",
+                f.centroids[i].len()
+            )));
+        }
+        let clusters = f.centroids.len();
+        let names_fit =
+            f.inputs.len() == clusters || (f.inputs.len() == clusters + 1 && f.inputs[clusters] == NOISE_SYMBOL);
+        if !names_fit {
+            return Err(bad(format!(
+                "{} inputs for {clusters} centroids: expected one per centroid, then optionally `{NOISE_SYMBOL}`",
+                f.inputs.len()
+            )));
+        }
+        let numbers =
+            f.mean.iter().chain(&f.inv_std).chain(f.components.iter().flatten()).chain(f.centroids.iter().flatten());
+        if numbers.clone().any(|x| !x.is_finite()) {
+            return Err(bad("a number is not finite".into()));
+        }
+        let mut inputs = Alphabet::default();
+        for name in f.inputs {
+            if inputs.contains(&name) {
+                return Err(bad(format!("input `{name}` appears twice")));
+            }
+            inputs.insert(name);
+        }
+        Ok(Symbolizer { mean: f.mean, inv_std: f.inv_std, components: f.components, centroids: f.centroids, inputs })
+    }
+
     /// Number of feature dimensions expected.
     pub fn feature_dim(&self) -> usize {
         self.mean.len()
@@ -451,6 +543,38 @@ mod tests {
         assert!(bad(SymbolizerConfig { pca_dims: 0, ..Default::default() }));
         let empty = Columns { dim: 3, data: vec![] };
         assert!(matches!(SymbolizerConfig::default().fit(&empty), Err(SymbolizeError::BadFeatures(_))));
+    }
+
+    #[test]
+    fn a_saved_symbolizer_reads_back_and_bad_files_say_why() {
+        let (mut features, _) = blobs(&[[5.0, 0.0, 0.0], [0.0, 5.0, 0.0]], 40, 0.3, 2);
+        features.data.extend([30.0, 0.0, 0.0, 7.0, 0.0, 0.0]);
+        let s = SymbolizerConfig::default().fit(&features).unwrap().symbolizer;
+        assert_eq!(s.inputs().symbols(), ["c0", "c1", "noise"]);
+        let text = s.to_json_string();
+        let back = Symbolizer::from_json_str(&text).unwrap();
+        assert_eq!(back, s, "float_roundtrip keeps every bit");
+        assert_eq!(back.to_json_string(), text);
+        let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+        let edit = |f: &dyn Fn(&mut serde_json::Value)| {
+            let mut w = v.clone();
+            f(&mut w);
+            match Symbolizer::from_json_str(&w.to_string()) {
+                Err(SymbolizeError::BadFile(m)) => m,
+                other => panic!("accepted: {other:?}"),
+            }
+        };
+        assert!(edit(&|w| w["format"] = "enap.pmm".into()).contains("expected `enap.symbolizer`"));
+        assert!(edit(&|w| w["version"] = 2.into()).contains("version 2"));
+        assert!(edit(&|w| w["inv_std"] = serde_json::json!([1.0])).contains("`inv_std` 1"));
+        assert!(
+            edit(&|w| w["components"][1] = serde_json::json!([1.0])).contains("components[1] has 1 values, expected 6")
+        );
+        assert!(edit(&|w| w["centroids"][0] = serde_json::json!([1.0])).contains("centroids[0] has 1 values"));
+        assert!(edit(&|w| w["inputs"] = serde_json::json!(["c0"])).contains("1 inputs for 2 centroids"));
+        assert!(edit(&|w| w["inputs"] = serde_json::json!(["c0", "c0"])).contains("`c0` appears twice"));
+        assert!(edit(&|w| w["mean"][0] = serde_json::Value::Null).contains("invalid type: null"));
+        assert!(matches!(Symbolizer::from_json_str("{"), Err(SymbolizeError::BadFile(_))));
     }
 
     #[test]

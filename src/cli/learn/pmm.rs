@@ -145,6 +145,7 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         let config = args.symbolizer.config();
         let (data, fit) = symbolize_dataset(data, &config).map_err(bad)?;
         eprintln!("{}", summary_line(&fit, steps, dim));
+        args.symbolizer.save(&fit)?;
         let held_out = held_out.map(|h| fit.symbolizer.symbolize(h)).transpose().map_err(bad)?;
         (data, held_out, Some(summary_json(&fit, &config)))
     } else {
