@@ -38,7 +38,33 @@ impl Default for KvConfig {
 #[derive(Clone, Debug)]
 enum Node {
     Leaf { state: u32 },
-    Inner { discriminator: Vec<SymbolIdx>, children: Vec<(Vec<u32>, u32)> },
+    Inner { discriminator: Vec<SymbolIdx>, children: Vec<(Key, u32)> },
+}
+
+/// The outputs an inner node files a child under, with a fingerprint so that sifting
+/// compares one number per child instead of the whole output word.
+#[derive(Clone, Debug)]
+struct Key {
+    fingerprint: u64,
+    outputs: Vec<u32>,
+}
+
+impl Key {
+    fn new(outputs: Vec<u32>) -> Self {
+        Self { fingerprint: fingerprint(&outputs), outputs }
+    }
+
+    #[inline]
+    fn is(&self, fingerprint: u64, outputs: &[u32]) -> bool {
+        self.fingerprint == fingerprint && self.outputs == outputs
+    }
+}
+
+#[inline]
+fn fingerprint(outputs: &[u32]) -> u64 {
+    outputs
+        .iter()
+        .fold(outputs.len() as u64, |h, &o| (h.rotate_left(26) ^ o as u64).wrapping_mul(0xf135_7aea_2e62_a9c5))
 }
 
 /// The Kearns–Vazirani learner for DFA, Mealy and Moore machines (see the [module docs](self)).
@@ -147,7 +173,8 @@ impl<H: LearnedMachine> Kv<H> {
                 Node::Inner { discriminator, children } => {
                     s.push_str(&format!("{indent}{key}discriminator {}\n", show(discriminator)));
                     for (k, c) in children.iter().rev() {
-                        let k: Vec<String> = k.iter().map(|&o| format!("{:?}", self.outputs.symbol(o))).collect();
+                        let k: Vec<String> =
+                            k.outputs.iter().map(|&o| format!("{:?}", self.outputs.symbol(o))).collect();
                         stack.push((*c, depth + 1, format!("[{}] ", k.join(" "))));
                     }
                 }
@@ -217,7 +244,8 @@ impl<H: LearnedMachine> Kv<H> {
                     self.trans_out[t as usize] = self.buf.ids[word.len() - 1];
                 }
                 let key = &self.buf.ids[from..];
-                if let Some(&(_, c)) = children.iter().find(|(c, _)| c[..] == *key) {
+                let f = fingerprint(key);
+                if let Some(&(_, c)) = children.iter().find(|(c, _)| c.is(f, key)) {
                     n = c;
                     continue;
                 }
@@ -229,7 +257,7 @@ impl<H: LearnedMachine> Kv<H> {
                 };
                 let leaf = self.add_node(Node::Leaf { state: self.access.len() as u32 }, output);
                 let Node::Inner { children, .. } = &mut self.nodes[n as usize] else { unreachable!() };
-                children.push((key, leaf));
+                children.push((Key::new(key), leaf));
                 let mut tail = Vec::new();
                 self.add_state(word.clone(), leaf, &mut tail);
                 work.extend(tail);
@@ -360,8 +388,10 @@ impl<H: LearnedMachine> Kv<H> {
         let leaf_old = self.add_node(Node::Leaf { state: old }, out);
         let new_state = self.access.len() as u32;
         let leaf_new = self.add_node(Node::Leaf { state: new_state }, out);
-        self.nodes[old_leaf as usize] =
-            Node::Inner { discriminator: v, children: vec![(key_old, leaf_old), (key_new, leaf_new)] };
+        self.nodes[old_leaf as usize] = Node::Inner {
+            discriminator: v,
+            children: vec![(Key::new(key_old), leaf_old), (Key::new(key_new), leaf_new)],
+        };
         self.leaf[old as usize] = leaf_old;
         let mut work = Vec::new();
         self.add_state(access, leaf_new, &mut work);
@@ -398,7 +428,7 @@ impl<H: LearnedMachine> Learner for Kv<H> {
         if H::outputs_on_states() {
             let o = initial_output(oracle)?;
             let o = self.outputs.id(&o);
-            self.add_node(Node::Inner { discriminator: Vec::new(), children: vec![(vec![o], 1)] }, NONE);
+            self.add_node(Node::Inner { discriminator: Vec::new(), children: vec![(Key::new(vec![o]), 1)] }, NONE);
             let leaf = self.add_node(Node::Leaf { state: 0 }, o);
             self.add_state(Vec::new(), leaf, &mut work);
         } else {

@@ -130,17 +130,33 @@ impl<'a, O: Symbol> AdaptiveRun<'a, O> {
 /// candidates would take seconds.
 pub(crate) const SCORED_MAX_BLOCK: usize = 64;
 
-/// An ADS built in full before the query from scored subtrees (see the module docs).
+/// An ADS over a block of tree nodes, chosen by scored subtrees (see the module docs).
+///
+/// In full, the whole ADS is built once the prefix is answered (its score needs every
+/// subtree anyway). Split first, it is chosen one step at a time: the inputs that split the
+/// current block most, and only when several tie, the best of their subtrees.
 pub(crate) struct ScoredRun<'a, O: Symbol> {
     tree: &'a ObservationTree,
     outputs: &'a Alphabet<O>,
+    /// The tree nodes the candidates are at (split first: after the inputs sent so far).
     block: Vec<u32>,
     prefix_len: usize,
-    /// Only score the subtrees of the inputs that split the block most (ties broken by score).
     split_first: bool,
     nodes: Vec<ScoredNode>,
-    /// The ADS node whose input was sent last, `NONE` before the first step.
+    /// The ADS node whose input was sent last.
     at: u32,
+    started: bool,
+    /// Split first: the last input sent split nothing, so the query ends.
+    stop: bool,
+    /// The blocks being scored, one after the other (a stack: each level appends its classes).
+    members: Vec<u32>,
+    /// (output, start in `members`, size) of the classes being scored (a stack too).
+    classes: Vec<(u32, u32, u32)>,
+    /// Per depth, the split score of each input (kept to save allocations).
+    split_scores: Vec<Vec<f64>>,
+    pairs: Vec<(u32, u32)>,
+    counts: Vec<u32>,
+    touched: Vec<u32>,
 }
 
 #[derive(Clone, Debug)]
@@ -161,77 +177,125 @@ impl<'a, O: Symbol> ScoredRun<'a, O> {
         prefix_len: usize,
         split_first: bool,
     ) -> Self {
-        Self { tree, outputs, block, prefix_len, split_first, nodes: Vec::new(), at: NONE }
+        Self {
+            tree,
+            outputs,
+            block,
+            prefix_len,
+            split_first,
+            nodes: Vec::new(),
+            at: NONE,
+            started: false,
+            stop: false,
+            members: Vec::new(),
+            classes: Vec::new(),
+            split_scores: Vec::new(),
+            pairs: Vec::new(),
+            counts: vec![0; outputs.len()],
+            touched: Vec::new(),
+        }
     }
 
     /// The next input, given the outputs observed so far in this query; `None` to stop.
     pub(crate) fn next_input(&mut self, outputs: &[O]) -> Option<crate::automata::SymbolIdx> {
         let last = outputs.last().and_then(|o| self.outputs.index_of(o)).map_or(NONE, |o| o.0);
-        let node = if self.at == NONE {
-            // Built once the prefix is answered: with state outputs, the prefix's last output
+        let tree = self.tree;
+        if !self.started {
+            // Chosen once the prefix is answered: with state outputs, the prefix's last output
             // already rules some of the block out.
-            let tree = self.tree;
+            self.started = true;
             if tree.state_outputs() && self.prefix_len > 0 {
                 self.block.retain(|&n| tree.own_output(n) == last);
             }
-            let block = std::mem::take(&mut self.block);
-            self.build(&block).1
+        } else if !self.split_first {
+            let next = self.nodes[self.at as usize].children.iter().find(|&&(o, _)| o == last)?.1;
+            self.at = next;
+            let input = self.nodes[next as usize].input;
+            return (input != NONE).then_some(crate::automata::SymbolIdx(input));
         } else {
-            let node = &self.nodes[self.at as usize];
-            node.children.iter().find(|&&(o, _)| o == last)?.1
-        };
-        self.at = node;
-        let input = self.nodes[node as usize].input;
+            if self.stop {
+                return None;
+            }
+            let i = self.nodes[self.at as usize].input as usize;
+            self.block.retain_mut(|n| {
+                let c = tree.child(*n, i);
+                if c == NONE || tree.output(*n, i) != last {
+                    return false;
+                }
+                *n = c;
+                true
+            });
+        }
+        // The whole ADS (in full) or its next step (split first) for the current block.
+        self.nodes.clear();
+        self.members.clear();
+        self.members.extend_from_slice(&self.block);
+        let len = self.members.len();
+        let (score, root) = self.build(0, len, 0);
+        self.at = root;
+        // Nothing splits: one input is sent and the query ends, as a full ADS does.
+        self.stop = score == 0.0;
+        let input = self.nodes[root as usize].input;
         (input != NONE).then_some(crate::automata::SymbolIdx(input))
     }
 
-    /// Builds the ADS of `block` into the arena; returns its score and root. The score of input
-    /// `i` is `sum over its output classes c of |c| * (n - |c| + score(c)) / n`, `n` the block
-    /// nodes that have input `i`; ties go to the lower input.
-    fn build(&mut self, block: &[u32]) -> (f64, u32) {
+    /// Builds the ADS of the block `members[start..start + len]` into the arena; returns its
+    /// score and root. The score of input `i` is `sum over its output classes c of
+    /// |c| * (n - |c| + score(c)) / n`, `n` the block nodes that have input `i`; ties go to the
+    /// lower input. Split first, only the inputs that split most are scored in full, and at
+    /// the top (`depth` 0) not at all when one input splits most: the next step decides.
+    fn build(&mut self, start: usize, len: usize, depth: usize) -> (f64, u32) {
         let root = self.nodes.len() as u32;
         self.nodes.push(ScoredNode { input: NONE, children: Vec::new() });
-        if block.len() < 2 {
+        if len < 2 {
             return (0.0, root);
         }
-        let full = (block.len() - 1) as f64;
+        let full = (len - 1) as f64;
         let k = self.tree.inputs();
-        let mut parts: Vec<(u32, Vec<u32>)> = Vec::new();
-        let mut split = vec![0.0; k];
+        if self.split_scores.len() <= depth {
+            self.split_scores.resize(depth + 1, Vec::new());
+        }
+        let mut split = std::mem::take(&mut self.split_scores[depth]);
+        split.clear();
         let (mut best_input, mut best_split) = (0u32, 0.0);
-        for (i, s) in split.iter_mut().enumerate() {
-            self.partition(block, i, &mut parts);
-            *s = split_score(&parts);
-            if *s > best_split {
-                (best_input, best_split) = (i as u32, *s);
+        for i in 0..k {
+            let s = self.split_score(start, len, i);
+            split.push(s);
+            if s > best_split {
+                (best_input, best_split) = (i as u32, s);
             }
         }
         self.nodes[root as usize].input = best_input;
+        let ranked = self.split_first && best_split > 0.0;
         // One input splits the block into singletons: nothing scores higher.
-        if best_split >= full {
+        let settled =
+            best_split >= full || (ranked && depth == 0 && split.iter().filter(|&&s| s == best_split).count() == 1);
+        if settled {
+            self.split_scores[depth] = split;
             return (best_split, root);
         }
-        let ranked = self.split_first && best_split > 0.0;
         let mut best_score = if ranked { 0.0 } else { best_split };
         let mut best_children = Vec::new();
         for (i, &s) in split.iter().enumerate() {
             if ranked && s < best_split {
                 continue;
             }
-            self.partition(block, i, &mut parts);
-            let seen: usize = parts.iter().map(|(_, p)| p.len()).sum();
+            let (members_mark, classes_mark, nodes_mark) = (self.members.len(), self.classes.len(), self.nodes.len());
+            let seen = self.push_classes(start, len, i);
             if seen == 0 {
                 continue;
             }
-            let mark = self.nodes.len();
             let mut score = 0.0;
-            let mut children = Vec::with_capacity(parts.len());
-            for (o, part) in std::mem::take(&mut parts) {
-                let (sub, child) = self.build(&part);
-                let n = part.len() as f64;
+            let mut children = Vec::with_capacity(self.classes.len() - classes_mark);
+            for c in classes_mark..self.classes.len() {
+                let (o, from, n) = self.classes[c];
+                let (sub, child) = self.build(from as usize, n as usize, depth + 1);
+                let n = n as f64;
                 score += n * (seen as f64 - n + sub) / seen as f64;
                 children.push((o, child));
             }
+            self.members.truncate(members_mark);
+            self.classes.truncate(classes_mark);
             if score > best_score {
                 // An earlier best's subtrees stay in the arena, unreferenced.
                 (best_input, best_score, best_children) = (i as u32, score, children);
@@ -239,38 +303,67 @@ impl<'a, O: Symbol> ScoredRun<'a, O> {
                     break;
                 }
             } else {
-                self.nodes.truncate(mark);
+                self.nodes.truncate(nodes_mark);
             }
         }
+        self.split_scores[depth] = split;
         let node = &mut self.nodes[root as usize];
         node.input = best_input;
         node.children = best_children;
         (best_score.max(best_split), root)
     }
 
-    /// The successors of `block` on input `i`, grouped by output (in order of first appearance);
-    /// nodes without the input are left out.
-    fn partition(&self, block: &[u32], i: usize, parts: &mut Vec<(u32, Vec<u32>)>) {
-        parts.clear();
-        for &n in block {
-            let c = self.tree.child(n, i);
-            if c == NONE {
+    /// The split score of input `i` on the block `members[start..start + len]`:
+    /// `sum over output classes c of |c| * (n - |c|) / n`, `n` the nodes that have input `i`.
+    fn split_score(&mut self, start: usize, len: usize, i: usize) -> f64 {
+        let mut seen = 0usize;
+        for j in start..start + len {
+            let n = self.members[j];
+            if self.tree.child(n, i) == NONE {
                 continue;
             }
-            let o = self.tree.output(n, i);
-            match parts.iter_mut().find(|(p, _)| *p == o) {
-                Some((_, v)) => v.push(c),
-                None => parts.push((o, vec![c])),
+            let o = self.tree.output(n, i) as usize;
+            if self.counts[o] == 0 {
+                self.touched.push(o as u32);
             }
+            self.counts[o] += 1;
+            seen += 1;
+        }
+        let mut score = 0.0;
+        for &o in &self.touched {
+            let c = std::mem::take(&mut self.counts[o as usize]) as f64;
+            score += c * (seen as f64 - c);
+        }
+        self.touched.clear();
+        if seen == 0 {
+            0.0
+        } else {
+            score / seen as f64
         }
     }
-}
 
-/// The split alone: `sum over classes c of |c| * (n - |c|) / n`, `n` the nodes in all classes.
-fn split_score(parts: &[(u32, Vec<u32>)]) -> f64 {
-    let seen: usize = parts.iter().map(|(_, p)| p.len()).sum();
-    if seen == 0 {
-        return 0.0;
+    /// Appends the successors of the block on input `i` to `members`, grouped by output, with
+    /// one `(output, start, size)` entry per class in `classes`; returns how many there are.
+    fn push_classes(&mut self, start: usize, len: usize, i: usize) -> usize {
+        self.pairs.clear();
+        for j in start..start + len {
+            let n = self.members[j];
+            let c = self.tree.child(n, i);
+            if c != NONE {
+                self.pairs.push((self.tree.output(n, i), c));
+            }
+        }
+        self.pairs.sort_unstable();
+        let mut p = 0;
+        while p < self.pairs.len() {
+            let o = self.pairs[p].0;
+            let from = self.members.len() as u32;
+            while p < self.pairs.len() && self.pairs[p].0 == o {
+                self.members.push(self.pairs[p].1);
+                p += 1;
+            }
+            self.classes.push((o, from, self.members.len() as u32 - from));
+        }
+        self.pairs.len()
     }
-    parts.iter().map(|(_, p)| p.len() as f64 * (seen - p.len()) as f64 / seen as f64).sum()
 }

@@ -454,7 +454,8 @@ impl<H: LearnedMachine> LSharp<H> {
             }
             ExtensionRule::Ads => {
                 let all: Vec<u32> = (0..self.basis.len() as u32).collect();
-                self.adaptive_query(oracle, &word, &all, Scoring::SplitFirst)
+                let scoring = if all.len() <= ads::SCORED_MAX_BLOCK { Scoring::SplitFirst } else { Scoring::Greedy };
+                self.adaptive_query(oracle, &word, &all, scoring)
             }
         }
     }

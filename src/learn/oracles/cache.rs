@@ -5,7 +5,7 @@ use crate::learn::traits::{MembershipOracle, OracleError};
 
 const NONE: u32 = u32::MAX;
 /// Tree nodes room is made for up front.
-const RESERVED_NODES: usize = 1 << 10;
+const RESERVED_NODES: usize = 1 << 16;
 
 /// Answers a word from memory when it (or a longer word it is a prefix of) was asked before.
 ///
