@@ -240,6 +240,70 @@ impl<M: MembershipOracle> CachedOracle<M> {
 }
 
 impl<M: MembershipOracle> CachedOracle<M> {
+    /// [`MembershipOracle::answer_flat`] for one word while recording (what sifting learners
+    /// ask): a known word is answered in the walk that finds it; an unknown one is asked of
+    /// the system, then checked against the known part of its path and added in one walk.
+    fn answer_one_flat(&mut self, word: &[SymbolIdx], out: &mut Vec<M::Output>) -> Result<(), OracleError> {
+        let k = self.k;
+        let start = out.len();
+        let mut node = 0usize;
+        let mut depth = 0usize;
+        while depth < word.len() {
+            let i = word[depth].index();
+            if i >= k {
+                break;
+            }
+            let next = self.children[node * k + i];
+            if next == NONE {
+                break;
+            }
+            node = next as usize;
+            out.push(self.outputs[node].clone().expect("stored paths carry outputs"));
+            depth += 1;
+        }
+        if depth == word.len() {
+            self.hits += 1;
+            return Ok(());
+        }
+        out.truncate(start);
+        if word[depth..].iter().any(|i| i.index() >= k) {
+            return Err(OracleError::Other(format!(
+                "query {:?} uses an input index outside the alphabet of {k}",
+                word.iter().map(|i| i.0).collect::<Vec<_>>()
+            )));
+        }
+        self.inner.answer_flat(&[word], out)?;
+        if out.len() - start != word.len() {
+            let n = out.len() - start;
+            out.truncate(start);
+            return Err(OracleError::Other(format!(
+                "the system answered {n} outputs to a word of {} inputs",
+                word.len()
+            )));
+        }
+        let answer = &out[start..];
+        let mut node = 0usize;
+        for (pos, &i) in word.iter().enumerate() {
+            let slot = node * k + i.index();
+            node = if pos < depth {
+                let next = self.children[slot] as usize;
+                if self.outputs[next].as_ref() != Some(&answer[pos]) {
+                    let e = self.conflict(word, answer, pos);
+                    out.truncate(start);
+                    return Err(e);
+                }
+                next
+            } else {
+                let n = self.outputs.len();
+                self.children[slot] = n as u32;
+                self.children.extend(std::iter::repeat_n(NONE, k));
+                self.outputs.push(Some(answer[pos].clone()));
+                n
+            };
+        }
+        Ok(())
+    }
+
     /// The outputs along the (stored) path of `word`.
     fn trace(&self, word: &[SymbolIdx]) -> Vec<M::Output> {
         let mut out = Vec::with_capacity(word.len());
@@ -463,6 +527,9 @@ impl<M: MembershipOracle> MembershipOracle for CachedOracle<M> {
     }
 
     fn answer_flat(&mut self, words: &[&[SymbolIdx]], out: &mut Vec<M::Output>) -> Result<(), OracleError> {
+        if let ([word], true) = (words, self.recording) {
+            return self.answer_one_flat(word, out);
+        }
         self.answer_with(words, |cache, j, _, fresh| match fresh {
             Some(a) => out.extend_from_slice(a),
             None => cache.trace_into(words[j], out),
@@ -620,5 +687,31 @@ mod tests {
         assert_eq!(c.lookup(&[a, b]), Some(vec![1, 1]));
         assert_eq!(c.lookup(&[a, b, b]), None);
         assert_eq!(c.size(), 3);
+    }
+
+    #[test]
+    fn one_word_flat_answers_are_cached_and_checked() {
+        let mut c = CachedOracle::new(CountingOracle::new(Flaky { calls: 0, flip_at: 3 }), &ab());
+        let (a, b) = (SymbolIdx(0), SymbolIdx(1));
+        let mut out = vec![9];
+        c.answer_flat(&[&[a, b]], &mut out).unwrap();
+        c.answer_flat(&[&[a]], &mut out).unwrap();
+        assert_eq!(out, vec![9, 1, 1, 1]);
+        assert_eq!((c.inner().counts().queries, c.hits(), c.size()), (1, 1, 3));
+        c.answer_flat(&[&[a, b, a]], &mut out).unwrap();
+        assert_eq!(c.lookup(&[a, b, a]), Some(vec![1, 1, 1]));
+        // The third query reaches the system and contradicts the known first output.
+        match c.answer_flat(&[&[a, a]], &mut out).unwrap_err() {
+            OracleError::NonDeterministic { input, first, second } => {
+                assert_eq!(
+                    (input, first, second),
+                    (vec!["a".to_string()], vec!["1".to_string()], vec!["2".to_string()])
+                );
+            }
+            other => panic!("unexpected {other}"),
+        }
+        assert_eq!(out.len(), 1 + 2 + 1 + 3, "a failed query appends nothing");
+        assert_eq!(c.lookup(&[a, a]), None);
+        assert!(c.answer_flat(&[&[SymbolIdx(2)]], &mut out).is_err());
     }
 }
