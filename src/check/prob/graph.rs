@@ -53,28 +53,49 @@ pub fn reach_all(mdp: &SparseMdp, pred: &Predecessors, target: &[bool]) -> Vec<b
 /// States with `Pmax = 1` (Prob1E): the greatest fixed point of "some choice stays inside and
 /// may reach the target".
 pub fn prob1_max(mdp: &SparseMdp, pred: &Predecessors, target: &[bool]) -> Vec<bool> {
+    prob1_max_within(mdp, pred, target, &reach_some(mdp, pred, target))
+}
+
+/// [`prob1_max`] given [`reach_some`]'s result `pmax_pos` (the first round of the fixed point).
+///
+/// Each round keeps the states that reach the target through choices whose branches all stay in
+/// the current set. Choices are marked as leaving the set when one of their successors is
+/// removed, through the predecessor lists, so a round costs its search plus the removed states'
+/// predecessors; when no removal touches a choice of a kept state the next round would find the
+/// same set, and it is not run.
+pub fn prob1_max_within(mdp: &SparseMdp, pred: &Predecessors, target: &[bool], pmax_pos: &[bool]) -> Vec<bool> {
     let n = mdp.num_states();
-    let mut u = vec![true; n];
-    let mut choice_ok = vec![false; mdp.num_choices()];
+    let mut u = pmax_pos.to_vec();
+    let mut stays: Vec<bool> =
+        (0..mdp.num_choices()).map(|c| mdp.branches(c).all(|b| u[mdp.succ[b] as usize])).collect();
+    let mut queue = Vec::new();
     loop {
-        for (c, ok) in choice_ok.iter_mut().enumerate() {
-            *ok = mdp.branches(c).all(|b| u[mdp.succ[b] as usize]);
-        }
         let mut r = target.to_vec();
-        let mut queue: Vec<u32> = (0..n as u32).filter(|&s| target[s as usize]).collect();
+        queue.extend((0..n as u32).filter(|&s| target[s as usize]));
         while let Some(t) = queue.pop() {
             for &c in pred.of(t) {
                 let s = pred.owner[c as usize];
-                if !r[s as usize] && u[s as usize] && choice_ok[c as usize] {
+                if !r[s as usize] && u[s as usize] && stays[c as usize] {
                     r[s as usize] = true;
                     queue.push(s);
                 }
             }
         }
-        if r == u {
-            return u;
+        let mut kept_choice_lost = false;
+        for s in 0..n {
+            if u[s] && !r[s] {
+                u[s] = false;
+                for &c in pred.of(s as u32) {
+                    if stays[c as usize] {
+                        stays[c as usize] = false;
+                        kept_choice_lost |= r[pred.owner[c as usize] as usize];
+                    }
+                }
+            }
         }
-        u = r;
+        if !kept_choice_lost {
+            return r;
+        }
     }
 }
 
@@ -111,6 +132,17 @@ pub fn scc(start: &[u32], adj: &[u32]) -> (Vec<u32>, u32) {
 /// the edges that close cycles), which is the order in which Gauss–Seidel sweeps propagate
 /// values fastest.
 pub fn scc_postorder(start: &[u32], adj: &[u32]) -> (Vec<u32>, u32, Vec<u32>) {
+    tarjan(start, adj, 0..(start.len() - 1) as u32)
+}
+
+/// [`scc_postorder`] restricted to the nodes reachable from `root`: every other node gets
+/// component and rank `u32::MAX`, and the ranks of the reached nodes are `0..reached`.
+pub fn scc_postorder_from(start: &[u32], adj: &[u32], root: u32) -> (Vec<u32>, u32, Vec<u32>) {
+    tarjan(start, adj, std::iter::once(root))
+}
+
+/// Iterative Tarjan from each of `roots` not yet seen, in that order.
+fn tarjan(start: &[u32], adj: &[u32], roots: impl Iterator<Item = u32>) -> (Vec<u32>, u32, Vec<u32>) {
     const UNSEEN: u32 = u32::MAX;
     let n = start.len() - 1;
     let mut index = vec![UNSEEN; n];
@@ -120,9 +152,9 @@ pub fn scc_postorder(start: &[u32], adj: &[u32]) -> (Vec<u32>, u32, Vec<u32>) {
     let mut call: Vec<(u32, u32)> = Vec::new();
     let mut next_index = 0u32;
     let mut ncomp = 0u32;
-    let mut post = vec![0u32; n];
+    let mut post = vec![UNSEEN; n];
     let mut finished = 0u32;
-    for root in 0..n as u32 {
+    for root in roots {
         if index[root as usize] != UNSEEN {
             continue;
         }
@@ -308,5 +340,61 @@ mod tests {
         assert_eq!(count, 1);
         assert_eq!(mec, vec![0, u32::MAX, u32::MAX, u32::MAX]);
         assert_eq!(internal, vec![false, true, false, false, false, false]);
+    }
+
+    /// Prob1E as the textbook nested fixed point, recomputing everything each round.
+    fn prob1_max_reference(m: &SparseMdp, target: &[bool]) -> Vec<bool> {
+        let n = m.num_states();
+        let mut u = vec![true; n];
+        loop {
+            let mut r = target.to_vec();
+            loop {
+                let grown: Vec<bool> = (0..n as u32)
+                    .map(|s| {
+                        r[s as usize]
+                            || (u[s as usize]
+                                && m.choices(s).any(|c| {
+                                    m.branches(c).all(|b| u[m.succ[b] as usize])
+                                        && m.branches(c).any(|b| r[m.succ[b] as usize])
+                                }))
+                    })
+                    .collect();
+                if grown == r {
+                    break;
+                }
+                r = grown;
+            }
+            if r == u {
+                return u;
+            }
+            u = r;
+        }
+    }
+
+    #[test]
+    fn prob1_max_matches_the_nested_fixed_point() {
+        use super::super::random::random_tangled_mdp;
+        let mut nontrivial = 0;
+        for seed in 0..400 {
+            let (m, target) = random_tangled_mdp(seed);
+            let p = m.predecessors();
+            let expected = prob1_max_reference(&m, &target);
+            assert_eq!(prob1_max(&m, &p, &target), expected, "seed {seed}");
+            nontrivial += (expected != target) as u32;
+        }
+        assert!(nontrivial > 100, "only {nontrivial} models with Prob1E states beyond the target");
+    }
+
+    #[test]
+    fn rooted_tarjan_reaches_what_the_root_reaches() {
+        // 0 -> 1 -> 0, 1 -> 2; 3 -> 0 (not reachable from 0), 4 alone.
+        let start = [0u32, 1, 3, 3, 4, 4];
+        let adj = [1u32, 0, 2, 0];
+        let (comp, n, post) = scc_postorder_from(&start, &adj, 0);
+        assert_eq!(n, 2);
+        assert_eq!(comp[0], comp[1]);
+        assert_eq!(comp[2], 0, "the successor component completes first");
+        assert_eq!((comp[3], comp[4]), (u32::MAX, u32::MAX));
+        assert_eq!(post, vec![2, 1, 0, u32::MAX, u32::MAX]);
     }
 }
