@@ -15,6 +15,10 @@ process start.
 - AALpy: `time.perf_counter()` around `run_Lstar` (Rivest-Schapire), `run_KV` (Rivest-Schapire)
   and `run_Lsharp` (default rules) with `PerfectKnowledgeEqOracle` and AALpy's cache, the
   fastest of up to N runs (fewer when the runs so far took more than --budget seconds).
+  AALpy is given the inputs in enap's order (natural order: `2 < 10`, as enap's DOT reader
+  sorts them), so both tools try inputs in the same order and their query counts compare;
+  AALpy's loader order would change its counts (e.g. KV on tcp_server_windows_trans asks
+  2,233 queries in loader order and 2,399, the reference figure, in sorted order).
 
 It prints one row per (model, algorithm) with both tools' membership queries and seconds and
 the speed-up, then the totals per algorithm, the largest models, and the load average before
@@ -29,6 +33,7 @@ Usage:
 
 import argparse
 import csv
+import functools
 import os
 import statistics
 import subprocess
@@ -51,6 +56,28 @@ def run_enap(enap, suite, repeat):
             return list(csv.DictReader(f))
 
 
+def natural_cmp(a, b):
+    """enap's order of symbol names (src/io/dot/text.rs, natural_cmp): runs of digits compare
+    by value, other characters one by one; ties fall back to plain string order."""
+    x, y = a, b
+    while True:
+        if not x or not y:
+            if not x and not y:
+                return (a > b) - (a < b)
+            return -1 if not x else 1
+        if x[0].isdigit() and y[0].isdigit() and x[0].isascii() and y[0].isascii():
+            lx = next((i for i, c in enumerate(x) if not (c.isascii() and c.isdigit())), len(x))
+            ly = next((i for i, c in enumerate(y) if not (c.isascii() and c.isdigit())), len(y))
+            nx, ny = x[:lx].lstrip("0"), y[:ly].lstrip("0")
+            if (len(nx), nx) != (len(ny), ny):
+                return -1 if (len(nx), nx) < (len(ny), ny) else 1
+            x, y = x[lx:], y[ly:]
+        else:
+            if x[0] != y[0]:
+                return -1 if x[0] < y[0] else 1
+            x, y = x[1:], y[1:]
+
+
 def run_aalpy(path, kind, algorithm, repeat, budget):
     """The fastest of up to `repeat` learning runs (stopping once `budget` seconds are spent)."""
     from aalpy.learning_algs import run_KV, run_Lsharp, run_Lstar
@@ -59,7 +86,7 @@ def run_aalpy(path, kind, algorithm, repeat, budget):
     from aalpy.utils import load_automaton_from_file
 
     model = load_automaton_from_file(path, kind)
-    alphabet = model.get_input_alphabet()
+    alphabet = sorted(model.get_input_alphabet(), key=lambda s: functools.cmp_to_key(natural_cmp)(str(s)))
     times, spent = [], 0.0
     while len(times) < repeat and (not times or spent < budget):
         sul = AutomatonSUL(model)

@@ -69,9 +69,10 @@ impl<O: Symbol> Default for OutputOrder<O> {
 }
 
 impl<O: Symbol> OutputOrder<O> {
-    /// Numbers `numbers` (into `symbols`) densely in order of first appearance; returns the
-    /// indices into [`OutputOrder::alphabet`].
-    fn number(&mut self, symbols: &[O], numbers: &[u32]) -> Vec<SymbolIdx> {
+    /// Numbers `numbers` (into `symbols`) densely in order of first appearance; returns
+    /// `f(position, index into OutputOrder::alphabet)` for each, so that callers build their
+    /// table in the same pass.
+    fn number<T>(&mut self, symbols: &[O], numbers: &[u32], mut f: impl FnMut(usize, SymbolIdx) -> T) -> Vec<T> {
         for &o in &self.order {
             self.position[o as usize] = u32::MAX;
         }
@@ -79,13 +80,14 @@ impl<O: Symbol> OutputOrder<O> {
         let before = std::mem::take(&mut self.order);
         let idx = numbers
             .iter()
-            .map(|&o| {
+            .enumerate()
+            .map(|(at, &o)| {
                 let p = &mut self.position[o as usize];
                 if *p == u32::MAX {
                     *p = self.order.len() as u32;
                     self.order.push(o);
                 }
-                SymbolIdx(*p)
+                f(at, SymbolIdx(*p))
             })
             .collect();
         if self.order.starts_with(&before) && self.alphabet.len() == before.len() {
@@ -174,7 +176,7 @@ impl<I: Symbol, O: Symbol> LearnedMachine for Moore<I, O> {
         _: &[u32],
     ) -> Self {
         let n = state_outputs.len();
-        let outs = order.number(symbols, state_outputs);
+        let outs = order.number(symbols, state_outputs, |_, o| o);
         let outputs = order.alphabet().clone();
         Moore::from_parts(inputs.clone(), outputs, StateId(0), outs, targets(successors).collect(), state_names(n))
             .expect("learned tables are well formed")
@@ -201,9 +203,11 @@ impl<I: Symbol, O: Symbol> LearnedMachine for Mealy<I, O> {
         transition_outputs: &[u32],
     ) -> Self {
         let n = successors.len().checked_div(inputs.len()).unwrap_or(1);
-        let outs = order.number(symbols, transition_outputs);
+        let tr = order.number(symbols, transition_outputs, |at, o| {
+            let t = successors[at];
+            (t != NO_TRANSITION).then_some((StateId(t), o))
+        });
         let outputs = order.alphabet().clone();
-        let tr = successors.iter().zip(outs).map(|(&t, o)| (t != NO_TRANSITION).then_some((StateId(t), o))).collect();
         Mealy::from_parts(inputs.clone(), outputs, StateId(0), tr, state_names(n))
             .expect("learned tables are well formed")
     }

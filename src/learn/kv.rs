@@ -79,8 +79,10 @@ pub struct Kv<H: LearnedMachine> {
     /// Per state: access word and leaf.
     access: Vec<Vec<SymbolIdx>>,
     leaf: Vec<u32>,
-    /// Per transition `s * k + i`: the leaf it sifts to (`NONE` while unsifted) and its output.
+    /// Per transition `s * k + i`: the leaf it sifts to (`NONE` while unsifted), that leaf's
+    /// state (kept alongside, so building a hypothesis reads no tree nodes) and its output.
     target: Vec<u32>,
+    succ: Vec<u32>,
     trans_out: Vec<u32>,
     hypothesis: Option<H>,
     /// Reused by every query: the word asked, the system's answer and its output numbers.
@@ -145,6 +147,7 @@ impl<H: LearnedMachine> Kv<H> {
             access: Vec::new(),
             leaf: Vec::new(),
             target: Vec::new(),
+            succ: Vec::new(),
             trans_out: Vec::new(),
             hypothesis: None,
             buf: QueryBuf::default(),
@@ -198,6 +201,7 @@ impl<H: LearnedMachine> Kv<H> {
         self.access.push(access);
         self.leaf.push(leaf);
         self.target.extend(std::iter::repeat_n(NONE, self.k()));
+        self.succ.extend(std::iter::repeat_n(NONE, self.k()));
         self.trans_out.extend(std::iter::repeat_n(NONE, self.k()));
         for i in 0..self.k() as u32 {
             work.push((s * self.k() as u32 + i, 0));
@@ -265,6 +269,7 @@ impl<H: LearnedMachine> Kv<H> {
                 break;
             }
             self.target[t as usize] = n;
+            self.succ[t as usize] = self.state_of_leaf(n);
             if !H::outputs_on_states() && self.trans_out[t as usize] == NONE {
                 ask(oracle, &mut self.outputs, &mut self.buf, &word, &[])?;
                 self.trans_out[t as usize] = self.buf.ids[word.len() - 1];
@@ -284,9 +289,8 @@ impl<H: LearnedMachine> Kv<H> {
     /// [`Kv::refine_once`] compares counterexamples with). Mealy outputs are asked directly.
     fn sync_outputs(&mut self) {
         if H::outputs_on_states() {
-            for t in 0..self.target.len() {
-                let state = self.state_of_leaf(self.target[t]);
-                self.trans_out[t] = self.node_output[self.leaf[state as usize] as usize];
+            for (out, &state) in self.trans_out.iter_mut().zip(&self.succ) {
+                *out = self.node_output[self.leaf[state as usize] as usize];
             }
         }
     }
@@ -295,7 +299,6 @@ impl<H: LearnedMachine> Kv<H> {
     /// refinement step).
     fn build(&mut self) {
         self.sync_outputs();
-        let succ: Vec<u32> = self.target.iter().map(|&l| self.state_of_leaf(l)).collect();
         let state_out: Vec<u32> = if H::outputs_on_states() {
             self.leaf.iter().map(|&l| self.node_output[l as usize]).collect()
         } else {
@@ -303,7 +306,7 @@ impl<H: LearnedMachine> Kv<H> {
         };
         let symbols = self.outputs.symbols();
         self.hypothesis =
-            Some(H::assemble_numbered(&self.inputs, &succ, &mut self.order, symbols, &state_out, &self.trans_out));
+            Some(H::assemble_numbered(&self.inputs, &self.succ, &mut self.order, symbols, &state_out, &self.trans_out));
     }
 
     /// The hypothesis states along `word` (`word.len() + 1` of them).
@@ -312,7 +315,7 @@ impl<H: LearnedMachine> Kv<H> {
         let mut states = vec![0u32];
         for &i in word {
             let s = *states.last().expect("non-empty") as usize;
-            states.push(self.state_of_leaf(self.target[s * k + i.index()]));
+            states.push(self.succ[s * k + i.index()]);
         }
         states
     }
@@ -393,14 +396,15 @@ impl<H: LearnedMachine> Kv<H> {
             children: vec![(Key::new(key_old), leaf_old), (Key::new(key_new), leaf_new)],
         };
         self.leaf[old as usize] = leaf_old;
-        let mut work = Vec::new();
+        // The transitions into the split leaf are sifted before the new state's own: their
+        // words are shorter, so states found on the way get the shorter access words.
+        let mut work: Vec<(u32, u32)> = (0..self.target.len() as u32)
+            .filter(|&t| self.target[t as usize] == old_leaf && t as usize != via)
+            .map(|t| (t, old_leaf))
+            .collect();
         self.add_state(access, leaf_new, &mut work);
         self.target[via] = leaf_new;
-        for t in 0..self.target.len() {
-            if self.target[t] == old_leaf && t != via {
-                work.push((t as u32, old_leaf));
-            }
-        }
+        self.succ[via] = new_state;
         self.close(oracle, work)
     }
 }

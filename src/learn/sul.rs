@@ -193,13 +193,32 @@ impl<S: Sul> MembershipOracle for SulOracle<S> {
 pub struct MachineOracle<'m, M: DetMachine, O> {
     machine: &'m M,
     outputs: Vec<O>,
+    /// `steps[s * k + i]`: the successor and the observed output's index (`NONE` successor:
+    /// undefined), so that each step is one lookup.
+    steps: Vec<(u32, u32)>,
+}
+
+const NO_STEP: u32 = u32::MAX;
+
+/// The dense step table of `machine` (see [`MachineOracle`]).
+fn step_table<M: DetMachine>(machine: &M) -> Vec<(u32, u32)> {
+    let k = machine.inputs().len();
+    let mut steps = vec![(NO_STEP, 0); machine.num_states() * k];
+    for s in machine.states() {
+        for i in machine.inputs().indices() {
+            if let (Some(t), Some(o)) = (machine.successor(s, i), machine.step_output(s, i)) {
+                steps[s.index() * k + i.index()] = (t.0, o.0);
+            }
+        }
+    }
+    steps
 }
 
 impl<'m, M: DetMachine> MachineOracle<'m, M, SymbolIdx> {
     /// Answers with output indices of `machine`'s output alphabet.
     pub fn indices(machine: &'m M) -> Self {
         let outputs = machine.outputs().indices().collect();
-        Self { machine, outputs }
+        Self { machine, outputs, steps: step_table(machine) }
     }
 }
 
@@ -207,21 +226,22 @@ impl<'m, M: DetMachine> MachineOracle<'m, M, M::Output> {
     /// Answers with `machine`'s output symbols.
     pub fn symbols(machine: &'m M) -> Self {
         let outputs = machine.outputs().symbols().to_vec();
-        Self { machine, outputs }
+        Self { machine, outputs, steps: step_table(machine) }
     }
 }
 
 impl<M: DetMachine, O: Symbol> MachineOracle<'_, M, O> {
     /// Runs `word` from the initial state, appending its outputs to `out`.
     fn run_into(&self, word: &[SymbolIdx], out: &mut Vec<O>) -> Result<(), OracleError> {
-        let m = self.machine;
-        let mut s = m.initial();
+        let k = self.machine.inputs().len();
+        let mut s = self.machine.initial().0;
         for &i in word {
-            let (Some(o), Some(t)) = (m.step_output(s, i), m.successor(s, i)) else {
-                return Err(self.undefined(s, i));
-            };
-            out.push(self.outputs[o.index()].clone());
-            s = t;
+            let step = if i.index() < k { self.steps[s as usize * k + i.index()] } else { (NO_STEP, 0) };
+            if step.0 == NO_STEP {
+                return Err(self.undefined(StateId(s), i));
+            }
+            out.push(self.outputs[step.1 as usize].clone());
+            s = step.0;
         }
         Ok(())
     }

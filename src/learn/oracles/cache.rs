@@ -45,6 +45,40 @@ pub struct CachedOracle<M: MembershipOracle> {
     /// The words (and answers) the system answered in the last batch asked while recording
     /// was off (see [`CachedOracle::adopt_tested`]).
     tested: Tested<M::Output>,
+    /// The path of the last word asked alone (see [`CachedOracle::answer_one_flat`]).
+    last: LastPath<M::Output>,
+}
+
+/// The last single word's path through the tree: `nodes[d]` is the node after `d` symbols
+/// (`nodes[0]` the root) and `outputs[d]` the output on symbol `d`. Learners that sift ask
+/// many words in a row that share a long prefix (an access word); the next such word starts
+/// where it leaves this path instead of at the root. Emptied whenever nodes are removed.
+#[derive(Debug)]
+struct LastPath<O> {
+    word: Vec<SymbolIdx>,
+    nodes: Vec<u32>,
+    outputs: Vec<O>,
+}
+
+impl<O> LastPath<O> {
+    fn clear(&mut self) {
+        self.word.clear();
+        self.nodes.truncate(1);
+        self.outputs.clear();
+    }
+
+    /// Keeps the first `len` symbols of the path.
+    fn truncate(&mut self, len: usize) {
+        self.word.truncate(len);
+        self.nodes.truncate(len + 1);
+        self.outputs.truncate(len);
+    }
+
+    fn push(&mut self, input: SymbolIdx, node: u32, output: O) {
+        self.word.push(input);
+        self.nodes.push(node);
+        self.outputs.push(output);
+    }
 }
 
 /// Flat copies of a batch of words and their answers: word `j` ends at `ends[j]`.
@@ -72,6 +106,7 @@ impl<M: MembershipOracle> CachedOracle<M> {
             recording: true,
             scratch: Scratch::default(),
             tested: Tested { words: Vec::new(), outputs: Vec::new(), ends: Vec::new() },
+            last: LastPath { word: Vec::new(), nodes: vec![0], outputs: Vec::new() },
         }
     }
 
@@ -165,6 +200,7 @@ impl<M: MembershipOracle> CachedOracle<M> {
 
     /// Removes the nodes added for a batch, so no path with unknown outputs remains.
     fn roll_back(&mut self, created: &[usize], nodes_before: usize) {
+        self.last.clear();
         for &slot in created {
             self.children[slot] = NONE;
         }
@@ -243,11 +279,15 @@ impl<M: MembershipOracle> CachedOracle<M> {
     /// [`MembershipOracle::answer_flat`] for one word while recording (what sifting learners
     /// ask): a known word is answered in the walk that finds it; an unknown one is asked of
     /// the system, then checked against the known part of its path and added in one walk.
+    /// The walk starts where the word leaves the previous single word's path.
     fn answer_one_flat(&mut self, word: &[SymbolIdx], out: &mut Vec<M::Output>) -> Result<(), OracleError> {
         let k = self.k;
         let start = out.len();
-        let mut node = 0usize;
-        let mut depth = 0usize;
+        let shared = word.iter().zip(&self.last.word).take_while(|(a, b)| a == b).count();
+        self.last.truncate(shared);
+        out.extend_from_slice(&self.last.outputs);
+        let mut node = self.last.nodes[shared] as usize;
+        let mut depth = shared;
         while depth < word.len() {
             let i = word[depth].index();
             if i >= k {
@@ -258,7 +298,9 @@ impl<M: MembershipOracle> CachedOracle<M> {
                 break;
             }
             node = next as usize;
-            out.push(self.outputs[node].clone().expect("stored paths carry outputs"));
+            let o = self.outputs[node].clone().expect("stored paths carry outputs");
+            out.push(o.clone());
+            self.last.push(word[depth], next, o);
             depth += 1;
         }
         if depth == word.len() {
@@ -282,24 +324,20 @@ impl<M: MembershipOracle> CachedOracle<M> {
             )));
         }
         let answer = &out[start..];
-        let mut node = 0usize;
-        for (pos, &i) in word.iter().enumerate() {
+        // The known part of the path is `self.last` up to `depth`.
+        if let Some(pos) = (0..depth).find(|&p| self.last.outputs[p] != answer[p]) {
+            let e = self.conflict(word, answer, pos);
+            out.truncate(start);
+            return Err(e);
+        }
+        for (pos, &i) in word.iter().enumerate().skip(depth) {
             let slot = node * k + i.index();
-            node = if pos < depth {
-                let next = self.children[slot] as usize;
-                if self.outputs[next].as_ref() != Some(&answer[pos]) {
-                    let e = self.conflict(word, answer, pos);
-                    out.truncate(start);
-                    return Err(e);
-                }
-                next
-            } else {
-                let n = self.outputs.len();
-                self.children[slot] = n as u32;
-                self.children.extend(std::iter::repeat_n(NONE, k));
-                self.outputs.push(Some(answer[pos].clone()));
-                n
-            };
+            let n = self.outputs.len();
+            self.children[slot] = n as u32;
+            self.children.extend(std::iter::repeat_n(NONE, k));
+            self.outputs.push(Some(answer[pos].clone()));
+            self.last.push(i, n as u32, answer[pos].clone());
+            node = n;
         }
         Ok(())
     }
@@ -713,5 +751,54 @@ mod tests {
         assert_eq!(out.len(), 1 + 2 + 1 + 3, "a failed query appends nothing");
         assert_eq!(c.lookup(&[a, a]), None);
         assert!(c.answer_flat(&[&[SymbolIdx(2)]], &mut out).is_err());
+    }
+
+    /// Counts, per query, how many `b`s the word has seen so far (a deterministic system
+    /// whose outputs differ along different paths).
+    struct CountB;
+
+    impl MembershipOracle for CountB {
+        type Output = u8;
+        fn answer(&mut self, words: &[&[SymbolIdx]]) -> Result<Vec<Vec<u8>>, OracleError> {
+            Ok(words
+                .iter()
+                .map(|w| {
+                    let mut seen = 0u8;
+                    w.iter()
+                        .map(|i| {
+                            seen += i.0 as u8;
+                            seen
+                        })
+                        .collect()
+                })
+                .collect())
+        }
+        fn initial_output(&mut self) -> Result<Option<u8>, OracleError> {
+            Ok(None)
+        }
+    }
+
+    #[test]
+    fn single_words_that_share_a_prefix_with_the_last_one_are_answered_right() {
+        let mut c = CachedOracle::new(CountingOracle::new(CountB), &ab());
+        let (a, b) = (SymbolIdx(0), SymbolIdx(1));
+        let words: [&[SymbolIdx]; 6] = [&[b, a, b], &[b, a, a, b], &[b, b], &[b, a], &[a, b, b], &[b, a, a, b, b]];
+        for w in words {
+            let mut out = Vec::new();
+            c.answer_flat(&[w], &mut out).unwrap();
+            assert_eq!(out, CountB.answer_one(w).unwrap(), "{w:?}");
+        }
+        assert_eq!(c.inner().counts().queries, 5, "[b, a] is a prefix of [b, a, b]");
+        // A batch asked without recording adds nodes and removes them again; single words
+        // asked afterwards still find the right path.
+        c.set_recording(false);
+        c.answer(&[&[a, a, a], &[b, b, b]]).unwrap();
+        c.set_recording(true);
+        for w in [&[b, b, a][..], &[a, a], &[b, a, a, b, b, a]] {
+            let mut out = Vec::new();
+            c.answer_flat(&[w], &mut out).unwrap();
+            assert_eq!(out, CountB.answer_one(w).unwrap(), "{w:?}");
+            assert_eq!(c.lookup(w), Some(out));
+        }
     }
 }
