@@ -38,7 +38,33 @@ impl Default for KvConfig {
 #[derive(Clone, Debug)]
 enum Node {
     Leaf { state: u32 },
-    Inner { discriminator: Vec<SymbolIdx>, children: Vec<(Vec<u32>, u32)> },
+    Inner { discriminator: Vec<SymbolIdx>, children: Vec<(Key, u32)> },
+}
+
+/// The outputs an inner node files a child under, with a fingerprint so that sifting
+/// compares one number per child instead of the whole output word.
+#[derive(Clone, Debug)]
+struct Key {
+    fingerprint: u64,
+    outputs: Vec<u32>,
+}
+
+impl Key {
+    fn new(outputs: Vec<u32>) -> Self {
+        Self { fingerprint: fingerprint(&outputs), outputs }
+    }
+
+    #[inline]
+    fn is(&self, fingerprint: u64, outputs: &[u32]) -> bool {
+        self.fingerprint == fingerprint && self.outputs == outputs
+    }
+}
+
+#[inline]
+fn fingerprint(outputs: &[u32]) -> u64 {
+    outputs
+        .iter()
+        .fold(outputs.len() as u64, |h, &o| (h.rotate_left(26) ^ o as u64).wrapping_mul(0xf135_7aea_2e62_a9c5))
 }
 
 /// The Kearns–Vazirani learner for DFA, Mealy and Moore machines (see the [module docs](self)).
@@ -53,8 +79,10 @@ pub struct Kv<H: LearnedMachine> {
     /// Per state: access word and leaf.
     access: Vec<Vec<SymbolIdx>>,
     leaf: Vec<u32>,
-    /// Per transition `s * k + i`: the leaf it sifts to (`NONE` while unsifted) and its output.
+    /// Per transition `s * k + i`: the leaf it sifts to (`NONE` while unsifted), that leaf's
+    /// state (kept alongside, so building a hypothesis reads no tree nodes) and its output.
     target: Vec<u32>,
+    succ: Vec<u32>,
     trans_out: Vec<u32>,
     hypothesis: Option<H>,
     /// Reused by every query: the word asked, the system's answer and its output numbers.
@@ -119,6 +147,7 @@ impl<H: LearnedMachine> Kv<H> {
             access: Vec::new(),
             leaf: Vec::new(),
             target: Vec::new(),
+            succ: Vec::new(),
             trans_out: Vec::new(),
             hypothesis: None,
             buf: QueryBuf::default(),
@@ -147,7 +176,8 @@ impl<H: LearnedMachine> Kv<H> {
                 Node::Inner { discriminator, children } => {
                     s.push_str(&format!("{indent}{key}discriminator {}\n", show(discriminator)));
                     for (k, c) in children.iter().rev() {
-                        let k: Vec<String> = k.iter().map(|&o| format!("{:?}", self.outputs.symbol(o))).collect();
+                        let k: Vec<String> =
+                            k.outputs.iter().map(|&o| format!("{:?}", self.outputs.symbol(o))).collect();
                         stack.push((*c, depth + 1, format!("[{}] ", k.join(" "))));
                     }
                 }
@@ -171,6 +201,7 @@ impl<H: LearnedMachine> Kv<H> {
         self.access.push(access);
         self.leaf.push(leaf);
         self.target.extend(std::iter::repeat_n(NONE, self.k()));
+        self.succ.extend(std::iter::repeat_n(NONE, self.k()));
         self.trans_out.extend(std::iter::repeat_n(NONE, self.k()));
         for i in 0..self.k() as u32 {
             work.push((s * self.k() as u32 + i, 0));
@@ -217,7 +248,8 @@ impl<H: LearnedMachine> Kv<H> {
                     self.trans_out[t as usize] = self.buf.ids[word.len() - 1];
                 }
                 let key = &self.buf.ids[from..];
-                if let Some(&(_, c)) = children.iter().find(|(c, _)| c[..] == *key) {
+                let f = fingerprint(key);
+                if let Some(&(_, c)) = children.iter().find(|(c, _)| c.is(f, key)) {
                     n = c;
                     continue;
                 }
@@ -229,7 +261,7 @@ impl<H: LearnedMachine> Kv<H> {
                 };
                 let leaf = self.add_node(Node::Leaf { state: self.access.len() as u32 }, output);
                 let Node::Inner { children, .. } = &mut self.nodes[n as usize] else { unreachable!() };
-                children.push((key, leaf));
+                children.push((Key::new(key), leaf));
                 let mut tail = Vec::new();
                 self.add_state(word.clone(), leaf, &mut tail);
                 work.extend(tail);
@@ -237,6 +269,7 @@ impl<H: LearnedMachine> Kv<H> {
                 break;
             }
             self.target[t as usize] = n;
+            self.succ[t as usize] = self.state_of_leaf(n);
             if !H::outputs_on_states() && self.trans_out[t as usize] == NONE {
                 ask(oracle, &mut self.outputs, &mut self.buf, &word, &[])?;
                 self.trans_out[t as usize] = self.buf.ids[word.len() - 1];
@@ -256,9 +289,8 @@ impl<H: LearnedMachine> Kv<H> {
     /// [`Kv::refine_once`] compares counterexamples with). Mealy outputs are asked directly.
     fn sync_outputs(&mut self) {
         if H::outputs_on_states() {
-            for t in 0..self.target.len() {
-                let state = self.state_of_leaf(self.target[t]);
-                self.trans_out[t] = self.node_output[self.leaf[state as usize] as usize];
+            for (out, &state) in self.trans_out.iter_mut().zip(&self.succ) {
+                *out = self.node_output[self.leaf[state as usize] as usize];
             }
         }
     }
@@ -267,7 +299,6 @@ impl<H: LearnedMachine> Kv<H> {
     /// refinement step).
     fn build(&mut self) {
         self.sync_outputs();
-        let succ: Vec<u32> = self.target.iter().map(|&l| self.state_of_leaf(l)).collect();
         let state_out: Vec<u32> = if H::outputs_on_states() {
             self.leaf.iter().map(|&l| self.node_output[l as usize]).collect()
         } else {
@@ -275,7 +306,7 @@ impl<H: LearnedMachine> Kv<H> {
         };
         let symbols = self.outputs.symbols();
         self.hypothesis =
-            Some(H::assemble_numbered(&self.inputs, &succ, &mut self.order, symbols, &state_out, &self.trans_out));
+            Some(H::assemble_numbered(&self.inputs, &self.succ, &mut self.order, symbols, &state_out, &self.trans_out));
     }
 
     /// The hypothesis states along `word` (`word.len() + 1` of them).
@@ -284,7 +315,7 @@ impl<H: LearnedMachine> Kv<H> {
         let mut states = vec![0u32];
         for &i in word {
             let s = *states.last().expect("non-empty") as usize;
-            states.push(self.state_of_leaf(self.target[s * k + i.index()]));
+            states.push(self.succ[s * k + i.index()]);
         }
         states
     }
@@ -360,17 +391,20 @@ impl<H: LearnedMachine> Kv<H> {
         let leaf_old = self.add_node(Node::Leaf { state: old }, out);
         let new_state = self.access.len() as u32;
         let leaf_new = self.add_node(Node::Leaf { state: new_state }, out);
-        self.nodes[old_leaf as usize] =
-            Node::Inner { discriminator: v, children: vec![(key_old, leaf_old), (key_new, leaf_new)] };
+        self.nodes[old_leaf as usize] = Node::Inner {
+            discriminator: v,
+            children: vec![(Key::new(key_old), leaf_old), (Key::new(key_new), leaf_new)],
+        };
         self.leaf[old as usize] = leaf_old;
-        let mut work = Vec::new();
+        // The transitions into the split leaf are sifted before the new state's own: their
+        // words are shorter, so states found on the way get the shorter access words.
+        let mut work: Vec<(u32, u32)> = (0..self.target.len() as u32)
+            .filter(|&t| self.target[t as usize] == old_leaf && t as usize != via)
+            .map(|t| (t, old_leaf))
+            .collect();
         self.add_state(access, leaf_new, &mut work);
         self.target[via] = leaf_new;
-        for t in 0..self.target.len() {
-            if self.target[t] == old_leaf && t != via {
-                work.push((t as u32, old_leaf));
-            }
-        }
+        self.succ[via] = new_state;
         self.close(oracle, work)
     }
 }
@@ -398,7 +432,7 @@ impl<H: LearnedMachine> Learner for Kv<H> {
         if H::outputs_on_states() {
             let o = initial_output(oracle)?;
             let o = self.outputs.id(&o);
-            self.add_node(Node::Inner { discriminator: Vec::new(), children: vec![(vec![o], 1)] }, NONE);
+            self.add_node(Node::Inner { discriminator: Vec::new(), children: vec![(Key::new(vec![o]), 1)] }, NONE);
             let leaf = self.add_node(Node::Leaf { state: 0 }, o);
             self.add_state(Vec::new(), leaf, &mut work);
         } else {

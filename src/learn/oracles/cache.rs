@@ -5,7 +5,7 @@ use crate::learn::traits::{MembershipOracle, OracleError};
 
 const NONE: u32 = u32::MAX;
 /// Tree nodes room is made for up front.
-const RESERVED_NODES: usize = 1 << 10;
+const RESERVED_NODES: usize = 1 << 16;
 
 /// Answers a word from memory when it (or a longer word it is a prefix of) was asked before.
 ///
@@ -45,6 +45,40 @@ pub struct CachedOracle<M: MembershipOracle> {
     /// The words (and answers) the system answered in the last batch asked while recording
     /// was off (see [`CachedOracle::adopt_tested`]).
     tested: Tested<M::Output>,
+    /// The path of the last word asked alone (see [`CachedOracle::answer_one_flat`]).
+    last: LastPath<M::Output>,
+}
+
+/// The last single word's path through the tree: `nodes[d]` is the node after `d` symbols
+/// (`nodes[0]` the root) and `outputs[d]` the output on symbol `d`. Learners that sift ask
+/// many words in a row that share a long prefix (an access word); the next such word starts
+/// where it leaves this path instead of at the root. Emptied whenever nodes are removed.
+#[derive(Debug)]
+struct LastPath<O> {
+    word: Vec<SymbolIdx>,
+    nodes: Vec<u32>,
+    outputs: Vec<O>,
+}
+
+impl<O> LastPath<O> {
+    fn clear(&mut self) {
+        self.word.clear();
+        self.nodes.truncate(1);
+        self.outputs.clear();
+    }
+
+    /// Keeps the first `len` symbols of the path.
+    fn truncate(&mut self, len: usize) {
+        self.word.truncate(len);
+        self.nodes.truncate(len + 1);
+        self.outputs.truncate(len);
+    }
+
+    fn push(&mut self, input: SymbolIdx, node: u32, output: O) {
+        self.word.push(input);
+        self.nodes.push(node);
+        self.outputs.push(output);
+    }
 }
 
 /// Flat copies of a batch of words and their answers: word `j` ends at `ends[j]`.
@@ -72,6 +106,7 @@ impl<M: MembershipOracle> CachedOracle<M> {
             recording: true,
             scratch: Scratch::default(),
             tested: Tested { words: Vec::new(), outputs: Vec::new(), ends: Vec::new() },
+            last: LastPath { word: Vec::new(), nodes: vec![0], outputs: Vec::new() },
         }
     }
 
@@ -165,6 +200,7 @@ impl<M: MembershipOracle> CachedOracle<M> {
 
     /// Removes the nodes added for a batch, so no path with unknown outputs remains.
     fn roll_back(&mut self, created: &[usize], nodes_before: usize) {
+        self.last.clear();
         for &slot in created {
             self.children[slot] = NONE;
         }
@@ -240,6 +276,72 @@ impl<M: MembershipOracle> CachedOracle<M> {
 }
 
 impl<M: MembershipOracle> CachedOracle<M> {
+    /// [`MembershipOracle::answer_flat`] for one word while recording (what sifting learners
+    /// ask): a known word is answered in the walk that finds it; an unknown one is asked of
+    /// the system, then checked against the known part of its path and added in one walk.
+    /// The walk starts where the word leaves the previous single word's path.
+    fn answer_one_flat(&mut self, word: &[SymbolIdx], out: &mut Vec<M::Output>) -> Result<(), OracleError> {
+        let k = self.k;
+        let start = out.len();
+        let shared = word.iter().zip(&self.last.word).take_while(|(a, b)| a == b).count();
+        self.last.truncate(shared);
+        out.extend_from_slice(&self.last.outputs);
+        let mut node = self.last.nodes[shared] as usize;
+        let mut depth = shared;
+        while depth < word.len() {
+            let i = word[depth].index();
+            if i >= k {
+                break;
+            }
+            let next = self.children[node * k + i];
+            if next == NONE {
+                break;
+            }
+            node = next as usize;
+            let o = self.outputs[node].clone().expect("stored paths carry outputs");
+            out.push(o.clone());
+            self.last.push(word[depth], next, o);
+            depth += 1;
+        }
+        if depth == word.len() {
+            self.hits += 1;
+            return Ok(());
+        }
+        out.truncate(start);
+        if word[depth..].iter().any(|i| i.index() >= k) {
+            return Err(OracleError::Other(format!(
+                "query {:?} uses an input index outside the alphabet of {k}",
+                word.iter().map(|i| i.0).collect::<Vec<_>>()
+            )));
+        }
+        self.inner.answer_flat(&[word], out)?;
+        if out.len() - start != word.len() {
+            let n = out.len() - start;
+            out.truncate(start);
+            return Err(OracleError::Other(format!(
+                "the system answered {n} outputs to a word of {} inputs",
+                word.len()
+            )));
+        }
+        let answer = &out[start..];
+        // The known part of the path is `self.last` up to `depth`.
+        if let Some(pos) = (0..depth).find(|&p| self.last.outputs[p] != answer[p]) {
+            let e = self.conflict(word, answer, pos);
+            out.truncate(start);
+            return Err(e);
+        }
+        for (pos, &i) in word.iter().enumerate().skip(depth) {
+            let slot = node * k + i.index();
+            let n = self.outputs.len();
+            self.children[slot] = n as u32;
+            self.children.extend(std::iter::repeat_n(NONE, k));
+            self.outputs.push(Some(answer[pos].clone()));
+            self.last.push(i, n as u32, answer[pos].clone());
+            node = n;
+        }
+        Ok(())
+    }
+
     /// The outputs along the (stored) path of `word`.
     fn trace(&self, word: &[SymbolIdx]) -> Vec<M::Output> {
         let mut out = Vec::with_capacity(word.len());
@@ -463,6 +565,9 @@ impl<M: MembershipOracle> MembershipOracle for CachedOracle<M> {
     }
 
     fn answer_flat(&mut self, words: &[&[SymbolIdx]], out: &mut Vec<M::Output>) -> Result<(), OracleError> {
+        if let ([word], true) = (words, self.recording) {
+            return self.answer_one_flat(word, out);
+        }
         self.answer_with(words, |cache, j, _, fresh| match fresh {
             Some(a) => out.extend_from_slice(a),
             None => cache.trace_into(words[j], out),
@@ -620,5 +725,80 @@ mod tests {
         assert_eq!(c.lookup(&[a, b]), Some(vec![1, 1]));
         assert_eq!(c.lookup(&[a, b, b]), None);
         assert_eq!(c.size(), 3);
+    }
+
+    #[test]
+    fn one_word_flat_answers_are_cached_and_checked() {
+        let mut c = CachedOracle::new(CountingOracle::new(Flaky { calls: 0, flip_at: 3 }), &ab());
+        let (a, b) = (SymbolIdx(0), SymbolIdx(1));
+        let mut out = vec![9];
+        c.answer_flat(&[&[a, b]], &mut out).unwrap();
+        c.answer_flat(&[&[a]], &mut out).unwrap();
+        assert_eq!(out, vec![9, 1, 1, 1]);
+        assert_eq!((c.inner().counts().queries, c.hits(), c.size()), (1, 1, 3));
+        c.answer_flat(&[&[a, b, a]], &mut out).unwrap();
+        assert_eq!(c.lookup(&[a, b, a]), Some(vec![1, 1, 1]));
+        // The third query reaches the system and contradicts the known first output.
+        match c.answer_flat(&[&[a, a]], &mut out).unwrap_err() {
+            OracleError::NonDeterministic { input, first, second } => {
+                assert_eq!(
+                    (input, first, second),
+                    (vec!["a".to_string()], vec!["1".to_string()], vec!["2".to_string()])
+                );
+            }
+            other => panic!("unexpected {other}"),
+        }
+        assert_eq!(out.len(), 1 + 2 + 1 + 3, "a failed query appends nothing");
+        assert_eq!(c.lookup(&[a, a]), None);
+        assert!(c.answer_flat(&[&[SymbolIdx(2)]], &mut out).is_err());
+    }
+
+    /// Counts, per query, how many `b`s the word has seen so far (a deterministic system
+    /// whose outputs differ along different paths).
+    struct CountB;
+
+    impl MembershipOracle for CountB {
+        type Output = u8;
+        fn answer(&mut self, words: &[&[SymbolIdx]]) -> Result<Vec<Vec<u8>>, OracleError> {
+            Ok(words
+                .iter()
+                .map(|w| {
+                    let mut seen = 0u8;
+                    w.iter()
+                        .map(|i| {
+                            seen += i.0 as u8;
+                            seen
+                        })
+                        .collect()
+                })
+                .collect())
+        }
+        fn initial_output(&mut self) -> Result<Option<u8>, OracleError> {
+            Ok(None)
+        }
+    }
+
+    #[test]
+    fn single_words_that_share_a_prefix_with_the_last_one_are_answered_right() {
+        let mut c = CachedOracle::new(CountingOracle::new(CountB), &ab());
+        let (a, b) = (SymbolIdx(0), SymbolIdx(1));
+        let words: [&[SymbolIdx]; 6] = [&[b, a, b], &[b, a, a, b], &[b, b], &[b, a], &[a, b, b], &[b, a, a, b, b]];
+        for w in words {
+            let mut out = Vec::new();
+            c.answer_flat(&[w], &mut out).unwrap();
+            assert_eq!(out, CountB.answer_one(w).unwrap(), "{w:?}");
+        }
+        assert_eq!(c.inner().counts().queries, 5, "[b, a] is a prefix of [b, a, b]");
+        // A batch asked without recording adds nodes and removes them again; single words
+        // asked afterwards still find the right path.
+        c.set_recording(false);
+        c.answer(&[&[a, a, a], &[b, b, b]]).unwrap();
+        c.set_recording(true);
+        for w in [&[b, b, a][..], &[a, a], &[b, a, a, b, b, a]] {
+            let mut out = Vec::new();
+            c.answer_flat(&[w], &mut out).unwrap();
+            assert_eq!(out, CountB.answer_one(w).unwrap(), "{w:?}");
+            assert_eq!(c.lookup(w), Some(out));
+        }
     }
 }
