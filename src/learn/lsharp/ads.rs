@@ -10,6 +10,11 @@
 //!   [`SCORED_MAX_BLOCK`] states and for the extension rule ranks inputs by their split first.
 //! - [`AdaptiveRun`] chooses step by step, on the split alone; it is cheap for any block.
 //!
+//! A [`ScoredRun`] keeps what it builds in an [`AdsCache`] that outlives the query: the ADS of a
+//! block depends only on the subtrees of its nodes, so it stays valid until one of them grows,
+//! which the tree records per node. Later queries meet the same blocks again (the successors
+//! of the basis below the same words) and rebuild only what the new answers changed.
+//!
 //! An [`AdaptiveRun`] tracks the candidate basis states that are still consistent with what the
 //! system answered, each at its tree node. Before each step it picks the input that splits
 //! the tracked candidates most (the sum over output classes of `size * (tracked - size)`, the
@@ -137,12 +142,12 @@ pub(crate) const SCORED_MAX_BLOCK: usize = 64;
 /// current block most, and only when several tie, the best of their subtrees.
 pub(crate) struct ScoredRun<'a, O: Symbol> {
     tree: &'a ObservationTree,
+    cache: &'a mut AdsCache,
     outputs: &'a Alphabet<O>,
     /// The tree nodes the candidates are at (split first: after the inputs sent so far).
     block: Vec<u32>,
     prefix_len: usize,
     split_first: bool,
-    nodes: Vec<ScoredNode>,
     /// The ADS node whose input was sent last.
     at: u32,
     started: bool,
@@ -157,6 +162,144 @@ pub(crate) struct ScoredRun<'a, O: Symbol> {
     pairs: Vec<(u32, u32)>,
     counts: Vec<u32>,
     touched: Vec<u32>,
+    /// The witness [`Self::build_pair`] found, reversed.
+    witness: Vec<u32>,
+}
+
+/// The pair witnesses of [`ScoredRun::build_pair`] from earlier queries, each kept while
+/// neither node's subtree grows (the search reads nothing else).
+///
+/// The ADS of larger blocks are kept the same way: an arena of ADS nodes that lives across
+/// queries, and per block (sorted, with how its top was chosen) its score and root there.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct AdsCache {
+    /// (smaller node, larger node) -> (tree version, start in `words`, length or `NONE` when
+    /// the pair is not apart).
+    map: std::collections::HashMap<u64, (u32, u32, u32), BuildKeyHasher>,
+    /// The witnesses, reversed, one after the other.
+    words: Vec<u32>,
+    /// The ADS nodes of every block built since the arena last started over.
+    nodes: Vec<ScoredNode>,
+    /// (tag, sorted block) -> (tree version, score, root in `nodes`).
+    blocks: std::collections::HashMap<Box<[u32]>, (u32, f64, u32), BuildKeyHasher>,
+    key: Vec<u32>,
+}
+
+/// Beyond this many ADS nodes the block cache starts over.
+const BLOCK_CACHE_NODES: usize = 1 << 20;
+
+/// Beyond this many stored inputs the cache starts over (it only saves time).
+const PAIR_CACHE_WORDS: usize = 1 << 22;
+
+impl AdsCache {
+    /// Forgets everything (for a new tree, whose versions start over).
+    pub(crate) fn clear(&mut self) {
+        self.map.clear();
+        self.words.clear();
+        self.clear_blocks();
+    }
+
+    /// Forgets the blocks and their ADS nodes (only between queries: a query walks the arena).
+    fn clear_blocks(&mut self) {
+        self.nodes.clear();
+        self.blocks.clear();
+    }
+
+    fn set_key(&mut self, tag: u32, block: &[u32]) {
+        self.key.clear();
+        self.key.push(tag);
+        self.key.extend_from_slice(block);
+    }
+
+    /// The score and root of the ADS of `block` (sorted), if kept and still valid.
+    fn block(&mut self, tree: &ObservationTree, tag: u32, block: &[u32]) -> Option<(f64, u32)> {
+        self.set_key(tag, block);
+        let &(v, score, root) = self.blocks.get(&self.key[..])?;
+        block.iter().all(|&n| !tree.grown_since(n, v)).then_some((score, root))
+    }
+
+    fn insert_block(&mut self, tree: &ObservationTree, tag: u32, block: &[u32], score: f64, root: u32) {
+        self.set_key(tag, block);
+        self.blocks.insert(self.key.as_slice().into(), (tree.version(), score, root));
+    }
+
+    /// Sets `out` to the reversed first witness of `x` and `y` (see [`pair_witness`]); false
+    /// when the tree does not show them apart.
+    fn pair_witness(&mut self, tree: &ObservationTree, x: u32, y: u32, out: &mut Vec<u32>) -> bool {
+        out.clear();
+        let key = (x.min(y) as u64) << 32 | x.max(y) as u64;
+        if let Some(&(v, start, len)) = self.map.get(&key) {
+            if !tree.grown_since(x, v) && !tree.grown_since(y, v) {
+                if len == NONE {
+                    return false;
+                }
+                out.extend_from_slice(&self.words[start as usize..(start + len) as usize]);
+                return true;
+            }
+        }
+        let found = pair_witness(tree, x, y, out);
+        if self.words.len() + out.len() > PAIR_CACHE_WORDS {
+            self.clear();
+        }
+        let start = self.words.len() as u32;
+        self.words.extend_from_slice(out);
+        self.map.insert(key, (tree.version(), start, if found { out.len() as u32 } else { NONE }));
+        found
+    }
+}
+
+/// A multiplicative hash for the cache keys (no need for SipHash's resistance here).
+#[derive(Clone, Copy, Debug, Default)]
+struct BuildKeyHasher;
+
+impl std::hash::BuildHasher for BuildKeyHasher {
+    type Hasher = KeyHasher;
+    fn build_hasher(&self) -> KeyHasher {
+        KeyHasher(0)
+    }
+}
+
+struct KeyHasher(u64);
+
+impl std::hash::Hasher for KeyHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        let mut chunks = bytes.chunks_exact(8);
+        for c in &mut chunks {
+            self.write_u64(u64::from_le_bytes(c.try_into().expect("8 bytes")));
+        }
+        for &b in chunks.remainder() {
+            self.write_u64(b as u64);
+        }
+    }
+    fn write_usize(&mut self, n: usize) {
+        self.write_u64(n as u64);
+    }
+    fn write_u64(&mut self, n: u64) {
+        self.0 = (self.0 ^ n).wrapping_mul(0x9e37_79b9_7f4a_7c15).rotate_left(26);
+    }
+}
+
+/// Pushes, reversed, the first witness in depth-first order that `x` and `y` give different
+/// outputs on (see [`ScoredRun::build_pair`]); false when the tree does not show them apart.
+fn pair_witness(tree: &ObservationTree, x: u32, y: u32, out: &mut Vec<u32>) -> bool {
+    let k = tree.inputs();
+    for i in 0..k {
+        if tree.child(x, i) != NONE && tree.child(y, i) != NONE && tree.output(x, i) != tree.output(y, i) {
+            out.push(i as u32);
+            return true;
+        }
+    }
+    for i in 0..k {
+        let (cx, cy) = (tree.child(x, i), tree.child(y, i));
+        if cx != NONE && cy != NONE && pair_witness(tree, cx, cy, out) {
+            out.push(i as u32);
+            return true;
+        }
+    }
+    false
 }
 
 #[derive(Clone, Debug)]
@@ -176,14 +319,15 @@ impl<'a, O: Symbol> ScoredRun<'a, O> {
         block: Vec<u32>,
         prefix_len: usize,
         split_first: bool,
+        cache: &'a mut AdsCache,
     ) -> Self {
         Self {
             tree,
+            cache,
             outputs,
             block,
             prefix_len,
             split_first,
-            nodes: Vec::new(),
             at: NONE,
             started: false,
             stop: false,
@@ -193,6 +337,7 @@ impl<'a, O: Symbol> ScoredRun<'a, O> {
             pairs: Vec::new(),
             counts: vec![0; outputs.len()],
             touched: Vec::new(),
+            witness: Vec::new(),
         }
     }
 
@@ -208,15 +353,15 @@ impl<'a, O: Symbol> ScoredRun<'a, O> {
                 self.block.retain(|&n| tree.own_output(n) == last);
             }
         } else if !self.split_first {
-            let next = self.nodes[self.at as usize].children.iter().find(|&&(o, _)| o == last)?.1;
+            let next = self.cache.nodes[self.at as usize].children.iter().find(|&&(o, _)| o == last)?.1;
             self.at = next;
-            let input = self.nodes[next as usize].input;
+            let input = self.cache.nodes[next as usize].input;
             return (input != NONE).then_some(crate::automata::SymbolIdx(input));
         } else {
             if self.stop {
                 return None;
             }
-            let i = self.nodes[self.at as usize].input as usize;
+            let i = self.cache.nodes[self.at as usize].input as usize;
             self.block.retain_mut(|n| {
                 let c = tree.child(*n, i);
                 if c == NONE || tree.output(*n, i) != last {
@@ -227,15 +372,19 @@ impl<'a, O: Symbol> ScoredRun<'a, O> {
             });
         }
         // The whole ADS (in full) or its next step (split first) for the current block.
-        self.nodes.clear();
+        if self.cache.nodes.len() > BLOCK_CACHE_NODES {
+            self.cache.clear_blocks();
+        }
         self.members.clear();
         self.members.extend_from_slice(&self.block);
+        // The order of a block does not change its ADS; sorted, it is the cache's key.
+        self.members.sort_unstable();
         let len = self.members.len();
         let (score, root) = self.build(0, len, 0);
         self.at = root;
         // Nothing splits: one input is sent and the query ends, as a full ADS does.
         self.stop = score == 0.0;
-        let input = self.nodes[root as usize].input;
+        let input = self.cache.nodes[root as usize].input;
         (input != NONE).then_some(crate::automata::SymbolIdx(input))
     }
 
@@ -245,11 +394,32 @@ impl<'a, O: Symbol> ScoredRun<'a, O> {
     /// lower input. Split first, only the inputs that split most are scored in full, and at
     /// the top (`depth` 0) not at all when one input splits most: the next step decides.
     fn build(&mut self, start: usize, len: usize, depth: usize) -> (f64, u32) {
-        let root = self.nodes.len() as u32;
-        self.nodes.push(ScoredNode { input: NONE, children: Vec::new() });
+        if len == 2 {
+            return self.build_pair(self.members[start], self.members[start + 1]);
+        }
         if len < 2 {
+            let root = self.cache.nodes.len() as u32;
+            self.cache.nodes.push(ScoredNode { input: NONE, children: Vec::new() });
             return (0.0, root);
         }
+        // Split first, the top of the ADS is chosen differently from the rest.
+        let tag = match (self.split_first, depth) {
+            (false, _) => 0,
+            (true, 0) => 1,
+            (true, _) => 2,
+        };
+        if let Some(hit) = self.cache.block(self.tree, tag, &self.members[start..start + len]) {
+            return hit;
+        }
+        let (score, root) = self.build_block(start, len, depth);
+        self.cache.insert_block(self.tree, tag, &self.members[start..start + len], score, root);
+        (score, root)
+    }
+
+    /// [`Self::build`] for a block of three or more, not found in the cache.
+    fn build_block(&mut self, start: usize, len: usize, depth: usize) -> (f64, u32) {
+        let root = self.cache.nodes.len() as u32;
+        self.cache.nodes.push(ScoredNode { input: NONE, children: Vec::new() });
         let full = (len - 1) as f64;
         let k = self.tree.inputs();
         if self.split_scores.len() <= depth {
@@ -265,7 +435,7 @@ impl<'a, O: Symbol> ScoredRun<'a, O> {
                 (best_input, best_split) = (i as u32, s);
             }
         }
-        self.nodes[root as usize].input = best_input;
+        self.cache.nodes[root as usize].input = best_input;
         let ranked = self.split_first && best_split > 0.0;
         // One input splits the block into singletons: nothing scores higher.
         let settled =
@@ -280,37 +450,77 @@ impl<'a, O: Symbol> ScoredRun<'a, O> {
             if ranked && s < best_split {
                 continue;
             }
-            let (members_mark, classes_mark, nodes_mark) = (self.members.len(), self.classes.len(), self.nodes.len());
+            let (members_mark, classes_mark) = (self.members.len(), self.classes.len());
             let seen = self.push_classes(start, len, i);
             if seen == 0 {
                 continue;
             }
+            // Branch and bound: a class of `n` scores at most `n * (seen - 1) / seen` (its
+            // subtree splitting it completely), so once even that for the classes left cannot
+            // beat the best, the input loses (the margin keeps rounding from deciding a tie).
+            let seen_f = seen as f64;
+            let per_member = (seen_f - 1.0) / seen_f;
+            let margin = 1e-9 * len as f64;
+            let mut left = seen;
+            let mut lost = false;
             let mut score = 0.0;
             let mut children = Vec::with_capacity(self.classes.len() - classes_mark);
             for c in classes_mark..self.classes.len() {
+                if score + left as f64 * per_member < best_score - margin {
+                    lost = true;
+                    break;
+                }
                 let (o, from, n) = self.classes[c];
-                let (sub, child) = self.build(from as usize, n as usize, depth + 1);
+                left -= n as usize;
+                // A single state is a leaf, which the query ends at as it does on an output
+                // outside the list: it needs no node.
+                let sub = if n < 2 {
+                    0.0
+                } else {
+                    let (sub, child) = self.build(from as usize, n as usize, depth + 1);
+                    children.push((o, child));
+                    sub
+                };
                 let n = n as f64;
-                score += n * (seen as f64 - n + sub) / seen as f64;
-                children.push((o, child));
+                score += n * (seen_f - n + sub) / seen_f;
             }
             self.members.truncate(members_mark);
             self.classes.truncate(classes_mark);
-            if score > best_score {
-                // An earlier best's subtrees stay in the arena, unreferenced.
+            // A loser's subtrees stay in the arena (the cache may name them).
+            if !lost && score > best_score {
                 (best_input, best_score, best_children) = (i as u32, score, children);
                 if best_score >= full {
                     break;
                 }
-            } else {
-                self.nodes.truncate(nodes_mark);
             }
         }
         self.split_scores[depth] = split;
-        let node = &mut self.nodes[root as usize];
+        let node = &mut self.cache.nodes[root as usize];
         node.input = best_input;
         node.children = best_children;
         (best_score.max(best_split), root)
+    }
+
+    /// [`Self::build`] for a block of two: the score is 1 when the tree shows them apart, and
+    /// the ADS is then the first witness in depth-first order (at each node an input that
+    /// splits the pair before any that leads deeper), else 0 with a lone node on input 0.
+    fn build_pair(&mut self, x: u32, y: u32) -> (f64, u32) {
+        let root = self.cache.nodes.len() as u32;
+        let found = self.cache.pair_witness(self.tree, x, y, &mut self.witness);
+        if !found {
+            self.cache.nodes.push(ScoredNode { input: 0, children: Vec::new() });
+            return (0.0, root);
+        }
+        // The witness is reversed: its first input is last.
+        let mut a = x;
+        for j in (0..self.witness.len()).rev() {
+            let i = self.witness[j];
+            let id = self.cache.nodes.len() as u32;
+            let children = if j > 0 { vec![(self.tree.output(a, i as usize), id + 1)] } else { Vec::new() };
+            self.cache.nodes.push(ScoredNode { input: i, children });
+            a = self.tree.child(a, i as usize);
+        }
+        (1.0, root)
     }
 
     /// The split score of input `i` on the block `members[start..start + len]`:
@@ -365,5 +575,84 @@ impl<'a, O: Symbol> ScoredRun<'a, O> {
             self.classes.push((o, from, self.members.len() as u32 - from));
         }
         self.pairs.len()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::automata::SymbolIdx;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// The ADS below `root` in pre-order: (input, output leading to the next node or `NONE`).
+    fn flatten(nodes: &[ScoredNode], root: u32, out: &mut Vec<(u32, u32)>) {
+        let node = &nodes[root as usize];
+        out.push((node.input, NONE));
+        for &(o, c) in &node.children {
+            out.push((NONE, o));
+            flatten(nodes, c, out);
+        }
+    }
+
+    /// The first input and the whole ADS a scored run chooses for `block`.
+    fn ads_of(
+        tree: &ObservationTree,
+        outputs: &Alphabet<u32>,
+        block: &[u32],
+        split_first: bool,
+        cache: &mut AdsCache,
+    ) -> (Option<SymbolIdx>, bool, Vec<(u32, u32)>) {
+        let mut run = ScoredRun::new(tree, outputs, block.to_vec(), 0, split_first, cache);
+        let first = run.next_input(&[]);
+        let (stop, at) = (run.stop, run.at);
+        let mut flat = Vec::new();
+        flatten(&run.cache.nodes, at, &mut flat);
+        (first, stop, flat)
+    }
+
+    /// A cache kept while the tree grows gives the same ADS as a fresh one, on random trees of
+    /// random machines and random blocks.
+    #[test]
+    fn a_kept_cache_builds_what_a_fresh_one_does() {
+        let mut rng = ChaCha8Rng::seed_from_u64(14);
+        for _machine in 0..20 {
+            let (states, k) = (rng.random_range(3..8usize), rng.random_range(2..4usize));
+            let succ: Vec<usize> = (0..states * k).map(|_| rng.random_range(0..states)).collect();
+            let out: Vec<u32> = (0..states * k).map(|_| rng.random_range(0..2u32)).collect();
+            let mut outputs = Alphabet::default();
+            outputs.insert(0u32);
+            outputs.insert(1u32);
+            let mut tree = ObservationTree::new(k, NONE, false);
+            let mut kept = AdsCache::default();
+            for _ in 0..60 {
+                let len = rng.random_range(1..9);
+                let word: Vec<SymbolIdx> = (0..len).map(|_| SymbolIdx(rng.random_range(0..k as u32))).collect();
+                let mut q = 0;
+                let answer: Vec<u32> = word
+                    .iter()
+                    .map(|i| {
+                        let e = q * k + i.index();
+                        q = succ[e];
+                        out[e]
+                    })
+                    .collect();
+                tree.insert(&word, &answer).unwrap();
+                for _ in 0..4 {
+                    let size = rng.random_range(2..6).min(tree.len());
+                    let mut block: Vec<u32> = Vec::new();
+                    while block.len() < size {
+                        let n = rng.random_range(0..tree.len() as u32);
+                        if !block.contains(&n) {
+                            block.push(n);
+                        }
+                    }
+                    for split_first in [false, true] {
+                        let fresh = ads_of(&tree, &outputs, &block, split_first, &mut AdsCache::default());
+                        assert_eq!(ads_of(&tree, &outputs, &block, split_first, &mut kept), fresh);
+                    }
+                }
+            }
+        }
     }
 }

@@ -195,6 +195,8 @@ pub struct LSharp<H: LearnedMachine> {
     hypothesis: Option<H>,
     stack: Vec<(u32, u32)>,
     rounds: usize,
+    /// What the scored ADS can reuse from earlier queries.
+    ads_cache: ads::AdsCache,
 }
 
 impl<H: LearnedMachine> LSharp<H> {
@@ -218,6 +220,7 @@ impl<H: LearnedMachine> LSharp<H> {
             hypothesis: None,
             stack: Vec::new(),
             rounds: 0,
+            ads_cache: ads::AdsCache::default(),
         }
     }
 
@@ -514,7 +517,14 @@ impl<H: LearnedMachine> LSharp<H> {
             Scoring::Full | Scoring::SplitFirst => {
                 let block: Vec<u32> = cands.iter().map(|&b| self.basis[b as usize]).collect();
                 let split_first = scoring == Scoring::SplitFirst;
-                let mut ads = ads::ScoredRun::new(&self.tree, &self.outputs, block, prefix.len(), split_first);
+                let mut ads = ads::ScoredRun::new(
+                    &self.tree,
+                    &self.outputs,
+                    block,
+                    prefix.len(),
+                    split_first,
+                    &mut self.ads_cache,
+                );
                 oracle.answer_adaptive(prefix, &mut |outs: &[H::Output]| ads.next_input(outs))?
             }
         };
@@ -679,6 +689,7 @@ impl<H: LearnedMachine> Learner for LSharp<H> {
             NONE
         };
         self.tree = ObservationTree::new(self.k(), root_output, H::outputs_on_states());
+        self.ads_cache.clear();
         self.role = vec![0];
         self.basis = vec![0];
         self.candidate_of = vec![Vec::new()];

@@ -21,6 +21,11 @@ pub(crate) struct ObservationTree {
     root_output: u32,
     /// Whether a node's own output (the output on the edge into it) separates it (DFA/Moore).
     state_outputs: bool,
+    /// Per node, the version at which its subtree last grew: what is computed from subtrees
+    /// can be kept while they do not grow.
+    stamp: Vec<u32>,
+    /// Counts the insertions that added nodes.
+    version: u32,
 }
 
 /// A word whose answer disagrees with what the tree already holds.
@@ -43,7 +48,21 @@ impl ObservationTree {
             parent_input: vec![NONE],
             root_output,
             state_outputs,
+            stamp: vec![0],
+            version: 0,
         }
+    }
+
+    /// The current version (see [`Self::grown_since`]).
+    #[inline]
+    pub(crate) fn version(&self) -> u32 {
+        self.version
+    }
+
+    /// Whether the subtree of `node` gained nodes after `version`.
+    #[inline]
+    pub(crate) fn grown_since(&self, node: u32, version: u32) -> bool {
+        self.stamp[node as usize] > version
     }
 
     /// Number of inputs.
@@ -132,6 +151,7 @@ impl ObservationTree {
         let id = self.parent.len() as u32;
         self.parent.push(parent);
         self.parent_input.push(input as u32);
+        self.stamp.push(self.version);
         self.children.extend(std::iter::repeat_n(NONE, self.k));
         self.edge_out.extend(std::iter::repeat_n(NONE, self.k));
         let e = parent as usize * self.k + input;
@@ -152,6 +172,13 @@ impl ObservationTree {
             if c == NONE {
                 if first_new == word.len() {
                     first_new = pos;
+                    // Every ancestor's subtree grows.
+                    self.version += 1;
+                    let mut a = n;
+                    while a != NONE {
+                        self.stamp[a as usize] = self.version;
+                        a = self.parent[a as usize];
+                    }
                 }
                 n = self.add_node(n, i.index(), o);
             } else {
