@@ -37,7 +37,7 @@ pub(crate) struct Row<O> {
 /// Cells hold the *last* output of `prefix · suffix`; with enap's output convention this is
 /// the state output for DFA/Moore tables (whose first column is ε) and the output of the
 /// suffix's last symbol for Mealy tables (which keep the transition output in
-/// [`Row::last`] instead of an ε column).
+/// the row's `last` field instead of an ε column).
 #[derive(Clone, Debug)]
 pub struct ObservationTable<O> {
     k: usize,
