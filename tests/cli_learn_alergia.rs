@@ -66,6 +66,10 @@ fn symbol_traces_give_an_enap_form_pmm_with_the_shared_future_merged() {
     assert_eq!(edge("c9")["nis"], serde_json::json!(["c10", "c13"]));
     assert_eq!(edge("c9")["action_mean"], serde_json::json!([1.0, 1.0]));
     assert!(t.iter().all(|e| e["prob"] == 1.0 && e["output"].is_null()));
+    // Provenance names the episodes by index; `episodes` gives their ids, in file order.
+    let ids = v["episodes"].as_array().unwrap();
+    assert_eq!((ids.len(), &ids[0], &ids[199]), (200, &Value::from("ep0"), &Value::from("ep199")));
+    assert_eq!(edge("c10")["provenance"][0], serde_json::json!([1, 4]), "ep1 goes right at step 4");
 
     let dot = dir.0.join("fl.dot");
     let out = enap(&["learn", "alergia", "--data", &data, "--out", dot.to_str().unwrap()]);

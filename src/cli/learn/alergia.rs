@@ -395,6 +395,14 @@ pub fn learn(episodes: &[DiscreteEpisode], args: &Args) -> Result<(AnyModel, Str
         args.test.name(),
         args.eps
     );
+    // Provenance indexes the episodes in file order: name them as the file does.
+    let has_provenance = model.state_ids().any(|q| {
+        model.inputs().indices().any(|i| {
+            model.distribution(q, i).iter().any(|b| b.stats.as_ref().is_some_and(|st| !st.provenance.is_empty()))
+        })
+    });
+    let model =
+        if has_provenance { model.with_episode_ids(episodes.iter().map(|e| e.id.clone()).collect()) } else { model };
     Ok((AnyModel::Pmm(model), summary))
 }
 
