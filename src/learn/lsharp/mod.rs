@@ -7,7 +7,7 @@
 //! than L* or Kearns–Vazirani, because it never asks a query whose answer it already knows and
 //! it picks its queries to tell states apart.
 //!
-//! The learner keeps every answer in an [observation tree](tree). Two tree nodes are *apart*
+//! The learner keeps every answer in an observation tree. Two tree nodes are *apart*
 //! when some word defined below both gives different outputs: then they are different states.
 //! The *basis* is a set of pairwise apart nodes (the hypothesis states); the *frontier* are the
 //! basis nodes' children outside the basis, each with its *candidates* (the basis nodes it is
