@@ -12,15 +12,6 @@ use enap::automata::ops::{equivalent, minimize, Quotient};
 use enap::io::{load_model, AnyModel};
 use enap::learn::{Algorithm, Experiment, LearnedMachine, LearnerConfig, MachineOracle, OracleSpec};
 
-/// The benchmark folder (`../shared/...` from the main checkout, `../../shared/...` from a worktree).
-fn bench_dir() -> PathBuf {
-    let primary = support::benchmarks();
-    if primary.is_dir() {
-        return primary;
-    }
-    support::root().join("../../shared/benchmarks/aalpy-dotmodels")
-}
-
 fn models(dir: &Path, out: &mut Vec<PathBuf>) {
     for entry in std::fs::read_dir(dir).unwrap() {
         let path = entry.unwrap().path();
@@ -34,7 +25,7 @@ fn models(dir: &Path, out: &mut Vec<PathBuf>) {
 
 fn deterministic_models() -> Vec<(String, AnyModel)> {
     let mut files = Vec::new();
-    models(&bench_dir(), &mut files);
+    models(&support::benchmarks(), &mut files);
     files.sort();
     files
         .into_iter()
@@ -108,7 +99,7 @@ fn enap(args: &[&str]) -> std::process::Output {
 
 #[test]
 fn bench_active_prints_one_row_per_model_and_algorithm() {
-    let suite = bench_dir().join("tomitaGrammars");
+    let suite = support::benchmarks().join("tomitaGrammars");
     let csv = std::env::temp_dir().join(format!("enap-bench-active-{}.csv", std::process::id()));
     let out = enap(&[
         "bench",
@@ -136,7 +127,7 @@ fn bench_active_prints_one_row_per_model_and_algorithm() {
 
 #[test]
 fn bench_active_rejects_bad_arguments_with_exit_2() {
-    let suite = bench_dir().join("tomitaGrammars");
+    let suite = support::benchmarks().join("tomitaGrammars");
     let suite = suite.to_str().unwrap();
     let out = enap(&["bench", "active", "--suite", suite, "--algorithms", "dfs"]);
     assert_eq!(out.status.code(), Some(2));

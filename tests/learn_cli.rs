@@ -8,14 +8,6 @@ use std::process::{Command, Output};
 use enap::automata::{ops, DetMachine};
 use enap::io::{load_model, AnyModel};
 
-fn bench_dir() -> PathBuf {
-    let primary = support::benchmarks();
-    if primary.is_dir() {
-        return primary;
-    }
-    support::root().join("../../shared/benchmarks/aalpy-dotmodels")
-}
-
 fn enap(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_enap")).args(args).output().expect("enap runs")
 }
@@ -27,7 +19,7 @@ fn tmp(name: &str) -> PathBuf {
 }
 
 fn target(name: &str) -> String {
-    bench_dir().join(name).display().to_string()
+    support::benchmarks().join(name).display().to_string()
 }
 
 #[test]
@@ -106,7 +98,7 @@ fn the_learned_model_is_written_as_dot_or_json_and_equals_the_target() {
             ]);
             assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
             let learned = load_model(&out_path).unwrap();
-            let original = load_model(&bench_dir().join(file)).unwrap();
+            let original = load_model(&support::benchmarks().join(file)).unwrap();
             match (&learned, &original) {
                 (AnyModel::Mealy(a), AnyModel::Mealy(b)) => {
                     assert!(ops::equivalent(a, b).unwrap());

@@ -24,19 +24,9 @@ fn dot_files(dir: &Path, out: &mut Vec<PathBuf>) {
     }
 }
 
-/// The benchmark folder: `../shared/...` from the main checkout, `../../shared/...` from a
-/// worktree under `wt/`.
-fn bench_dir() -> PathBuf {
-    let primary = support::benchmarks();
-    if primary.is_dir() {
-        return primary;
-    }
-    support::root().join("../../shared/benchmarks/aalpy-dotmodels")
-}
-
 /// Every DFA, Mealy and Moore model of the benchmark folder.
 pub fn deterministic_models() -> Vec<(String, AnyModel)> {
-    let root = bench_dir();
+    let root = support::benchmarks();
     let mut files = Vec::new();
     dot_files(&root, &mut files);
     files
