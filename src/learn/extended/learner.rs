@@ -290,9 +290,21 @@ pub fn held_out_failures(
     hyp: &Hypothesis,
     config: &ExtendedConfig,
 ) -> Vec<EqFailure> {
-    let mut v: Vec<EqFailure> = (0..held_out.num_episodes())
+    failures(train, held_out, false, hyp, config)
+}
+
+/// Every episode of `data` that `hyp` (learned from `train`) cannot explain, shortest failing
+/// prefix first (ties: lowest episode).
+fn failures(
+    train: &Dataset,
+    data: &Dataset,
+    is_train: bool,
+    hyp: &Hypothesis,
+    config: &ExtendedConfig,
+) -> Vec<EqFailure> {
+    let mut v: Vec<EqFailure> = (0..data.num_episodes())
         .into_par_iter()
-        .filter_map(|e| track(train, held_out, false, hyp, e, config).map(|step| EqFailure { episode: e, step }))
+        .filter_map(|e| track(train, data, is_train, hyp, e, config).map(|step| EqFailure { episode: e, step }))
         .collect();
     v.sort_by_key(|f| (f.step, f.episode));
     v
@@ -305,12 +317,7 @@ pub fn equivalence_query(data: &Dataset, hyp: &Hypothesis, config: &ExtendedConf
 
 /// Every episode the hypothesis fails, shortest failing prefix first (ties: lowest episode).
 pub fn equivalence_failures(data: &Dataset, hyp: &Hypothesis, config: &ExtendedConfig) -> Vec<EqFailure> {
-    let mut v: Vec<EqFailure> = (0..data.num_episodes())
-        .into_par_iter()
-        .filter_map(|e| track_episode(data, hyp, e, config).map(|step| EqFailure { episode: e, step }))
-        .collect();
-    v.sort_by_key(|f| (f.step, f.episode));
-    v
+    failures(data, data, true, hyp, config)
 }
 
 /// A counterexample returned by the EQ and what it added to 𝒰.
