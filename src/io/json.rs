@@ -289,8 +289,9 @@ fn state_fields<T>(
     states.items.iter().map(|(o, p)| r.field(o, key, p).and_then(|(v, at)| read(v, &at))).collect()
 }
 
-/// One `[episode, step]` pair of an edge's `provenance`.
-fn provenance(r: &Reader, v: &Value, at: &str) -> Result<Provenance, IoError> {
+/// One `[episode, step]` pair of an edge's `provenance`; the episode must have one of
+/// `episodes` (the file's ids) when the file gives them.
+fn provenance(r: &Reader, v: &Value, at: &str, episodes: &[String]) -> Result<Provenance, IoError> {
     let pair = r.array(v, at)?;
     if pair.len() != 2 {
         return Err(r.err(at, "expected a pair [episode, step]"));
@@ -300,6 +301,9 @@ fn provenance(r: &Reader, v: &Value, at: &str) -> Result<Provenance, IoError> {
     let (Ok(episode), Ok(step)) = (u32::try_from(episode), u32::try_from(step)) else {
         return Err(r.err(at, "episode and step must fit in 32 bits"));
     };
+    if !episodes.is_empty() && episode as usize >= episodes.len() {
+        return Err(r.err(at, format!("episode {episode} is past the {} ids of `episodes`", episodes.len())));
+    }
     Ok(Provenance { episode, step })
 }
 
@@ -347,6 +351,11 @@ pub fn read_json(src: &str, path: &Path) -> Result<AnyModel, IoError> {
     let model_err = |e: crate::automata::ModelError| IoError::new(path, Location::File, e.to_string());
 
     if kind == "enap.pmm" {
+        // Read first: provenance must index these ids.
+        let episodes = match doc.get("episodes") {
+            None | Some(Value::Null) => Vec::new(),
+            Some(v) => r.list(v, "$.episodes", |x, xp| r.string(x, xp).map(str::to_string))?,
+        };
         let mut pstates = Vec::with_capacity(n);
         for (o, p) in &states.items {
             let props = match o.get("props") {
@@ -388,7 +397,7 @@ pub fn read_json(src: &str, path: &Path) -> Result<AnyModel, IoError> {
                     .optional(o, "nis", &p, |v, at| r.list(v, at, |x, xp| r.symbol(&inputs, x, xp, "input")))?
                     .unwrap_or_default();
                 let provenance = r
-                    .optional(o, "provenance", &p, |v, at| r.list(v, at, |x, xp| provenance(&r, x, xp)))?
+                    .optional(o, "provenance", &p, |v, at| r.list(v, at, |x, xp| provenance(&r, x, xp, &episodes)))?
                     .unwrap_or_default();
                 Some(EdgeStats { count, action_mean, action_var, nis, provenance })
             } else {
@@ -411,24 +420,6 @@ pub fn read_json(src: &str, path: &Path) -> Result<AnyModel, IoError> {
                         idx.join(", ")
                     ),
                 ));
-            }
-        }
-        let episodes = match doc.get("episodes") {
-            None | Some(Value::Null) => Vec::new(),
-            Some(v) => r.list(v, "$.episodes", |x, xp| r.string(x, xp).map(str::to_string))?,
-        };
-        if !episodes.is_empty() {
-            for (ti, t) in trans.iter().enumerate() {
-                let Some(Value::Array(prov)) = t.get("provenance") else { continue };
-                for (j, pair) in prov.iter().enumerate() {
-                    let e = pair.get(0).and_then(Value::as_u64).unwrap_or(0);
-                    if e >= episodes.len() as u64 {
-                        return Err(r.err(
-                            &format!("{tp}[{ti}].provenance[{j}]"),
-                            format!("episode {e} is past the {} ids of `episodes`", episodes.len()),
-                        ));
-                    }
-                }
             }
         }
         return Pmm::from_parts(inputs, outputs, initial, pstates, dist)
