@@ -65,20 +65,21 @@ impl SymbolizerArgs {
 }
 
 /// One line for standard error: what the symbolizer found.
-pub fn summary_line(fit: &Symbolization, steps: usize, feature_dim: usize) -> String {
+pub fn summary_line(fit: &Symbolization) -> String {
+    let (steps, feature_dim, clusters) = (fit.symbols.len(), fit.symbolizer.feature_dim(), fit.symbolizer.clusters());
     format!(
         "symbolized {steps} steps of {feature_dim}-d features: {} clusters, {} noise steps{} \
          (min_cluster_size {}, min_samples {}, {} principal components)",
-        fit.clusters,
+        clusters,
         fit.noise_steps,
-        if fit.noise_steps > 0 && fit.symbolizer.inputs().len() == fit.clusters {
+        if fit.noise_steps > 0 && fit.symbolizer.inputs().len() == clusters {
             " (joined the nearest cluster)"
         } else {
             ""
         },
         fit.min_cluster_size,
         fit.min_samples,
-        fit.pca_dims
+        fit.symbolizer.pca_dims()
     )
 }
 
@@ -90,13 +91,13 @@ pub fn summary_json(fit: &Symbolization, config: &SymbolizerConfig) -> serde_jso
     }
     json!({
         "algorithm": "hdbscan",
-        "clusters": fit.clusters,
+        "clusters": fit.symbolizer.clusters(),
         "noise_steps": fit.noise_steps,
         "noise": match config.noise { NoisePolicy::OwnSymbol => "own", NoisePolicy::NearestCluster => "nearest" },
         "min_cluster_size": fit.min_cluster_size,
         "min_samples": fit.min_samples,
         "epsilon": config.epsilon,
-        "pca_dims": fit.pca_dims,
+        "pca_dims": fit.symbolizer.pca_dims(),
         "symbols": fit.symbolizer.inputs().symbols(),
         "steps_per_symbol": sizes,
     })
@@ -139,8 +140,6 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         ));
     }
     let data = Dataset::read(&args.data).map_err(CliError::bad_input)?;
-    let steps = data.num_steps();
-    let dim = data.features().map_or(0, |f| f.dim);
     let config = args.symbolizer.config();
     let (data, fit) =
         symbolize_dataset(data, &config).map_err(|e| CliError::bad_input(format!("{}: {e}", args.data.display())))?;
@@ -152,7 +151,7 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     if args.json {
         println!("{}", summary_json(&fit, &config));
     } else {
-        eprintln!("{}", summary_line(&fit, steps, dim));
+        eprintln!("{}", summary_line(&fit));
     }
     Ok(ExitCode::SUCCESS)
 }

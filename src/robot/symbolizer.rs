@@ -126,16 +126,12 @@ pub struct Symbolization {
     pub symbolizer: Symbolizer,
     /// The symbol of every fitted step, indexing [`Symbolizer::inputs`].
     pub symbols: Vec<SymbolIdx>,
-    /// Number of clusters found.
-    pub clusters: usize,
     /// Steps HDBSCAN left as noise (before the [`NoisePolicy`] is applied).
     pub noise_steps: usize,
     /// The `min_cluster_size` used.
     pub min_cluster_size: usize,
     /// The `min_samples` used.
     pub min_samples: usize,
-    /// Principal components used.
-    pub pca_dims: usize,
 }
 
 impl SymbolizerConfig {
@@ -230,15 +226,7 @@ impl SymbolizerConfig {
                 None => SymbolIdx(partial.nearest(p) as u32),
             })
             .collect();
-        Ok(Symbolization {
-            symbolizer: partial,
-            symbols,
-            clusters,
-            noise_steps,
-            min_cluster_size: mcs,
-            min_samples: ms,
-            pca_dims: k,
-        })
+        Ok(Symbolization { symbolizer: partial, symbols, noise_steps, min_cluster_size: mcs, min_samples: ms })
     }
 }
 
@@ -382,6 +370,16 @@ impl Symbolizer {
         self.mean.len()
     }
 
+    /// Number of clusters (one centroid each).
+    pub fn clusters(&self) -> usize {
+        self.centroids.len()
+    }
+
+    /// Principal components the features are projected onto.
+    pub fn pca_dims(&self) -> usize {
+        self.components.len()
+    }
+
     /// A feature vector in the projected, z-scored space the clusters live in.
     ///
     /// # Errors
@@ -493,10 +491,10 @@ mod tests {
         let centres = [[5.0, 0.0, 0.0], [0.0, 5.0, 0.0], [0.0, 0.0, 5.0], [5.0, 5.0, 5.0]];
         let (features, truth) = blobs(&centres, 60, 0.4, 1);
         let fit = SymbolizerConfig::default().fit(&features).unwrap();
-        assert_eq!(fit.clusters, 4);
+        assert_eq!(fit.symbolizer.clusters(), 4);
         assert_eq!(fit.noise_steps, 0, "no outliers in uniform blobs this tight");
         assert_eq!((fit.min_cluster_size, fit.min_samples), (10, 3), "max(10, round(0.035·240)), max(2, round(2.5))");
-        assert_eq!(fit.pca_dims, 6, "6 dimensions, all kept");
+        assert_eq!(fit.symbolizer.pca_dims(), 6, "6 dimensions, all kept");
         assert_eq!(fit.symbolizer.inputs().symbols(), ["c0", "c1", "c2", "c3"]);
         // Rows alternate blob 0, 1, 2, 3, so first appearance numbers them 0..4.
         let symbols: Vec<usize> = fit.symbols.iter().map(|s| s.index()).collect();
@@ -517,7 +515,7 @@ mod tests {
         // Two far outliers, one near each blob's side.
         features.data.extend([30.0, 0.0, 0.0, 7.0, 0.0, 0.0, 0.0, 30.0, 0.0, 7.0, 0.0, 0.0]);
         let own = SymbolizerConfig::default().fit(&features).unwrap();
-        assert_eq!(own.clusters, 2);
+        assert_eq!(own.symbolizer.clusters(), 2);
         assert_eq!(own.noise_steps, 2);
         assert_eq!(own.symbolizer.inputs().symbols(), ["c0", "c1", "noise"]);
         assert_eq!(own.symbols[80..], [SymbolIdx(2), SymbolIdx(2)]);

@@ -141,10 +141,9 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     // nearest cluster, as new steps online would.
     let (data, held_out, symbolizer_report) = if args.symbolize || data.symbols().is_none() {
         let bad = |e: crate::robot::SymbolizeError| CliError::bad_input(format!("{}: {e}", args.data.display()));
-        let (steps, dim) = (data.num_steps(), data.features().map_or(0, |f| f.dim));
         let config = args.symbolizer.config();
         let (data, fit) = symbolize_dataset(data, &config).map_err(bad)?;
-        eprintln!("{}", summary_line(&fit, steps, dim));
+        eprintln!("{}", summary_line(&fit));
         args.symbolizer.save(&fit)?;
         let held_out = held_out.map(|h| fit.symbolizer.symbolize(h)).transpose().map_err(bad)?;
         (data, held_out, Some(summary_json(&fit, &config)))
