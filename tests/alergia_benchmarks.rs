@@ -95,7 +95,7 @@ fn first_grid_is_learned_well_enough_to_answer_its_properties() {
             (&format!("Pmax=? [ !(out = grass) U<=13 {goal} ]"), 0.64992750),
             (&format!("Pmax=? [ !(out = sand) U<=15 {goal} ]"), 0.69117657),
         ],
-        0.02,
+        0.004,
     );
 }
 
