@@ -142,15 +142,17 @@ fn table(system: &TransitionSystem, pmm: Option<&Pmm>, run: &Run, probs: Option<
         }
         rows.push(row);
         let ev = evidence(system, pmm, s);
-        let name = |e: u32| pmm.map_or_else(|| format!("ep{e}"), |m| m.episode_name(e));
         let mut e = String::new();
-        if pmm.is_some() {
+        if let Some(m) = pmm {
             if probs.is_none() {
                 let _ = write!(e, "p={:.4}", st.prob);
             }
             if !ev.is_empty() {
-                let shown: Vec<String> =
-                    ev.iter().take(EVIDENCE_SHOWN).map(|p| format!("{} step {}", name(p.episode), p.step)).collect();
+                let shown: Vec<String> = ev
+                    .iter()
+                    .take(EVIDENCE_SHOWN)
+                    .map(|p| format!("{} step {}", m.episode_name(p.episode), p.step))
+                    .collect();
                 let sep = if e.is_empty() { "" } else { "  " };
                 let _ = write!(e, "{sep}from {}", shown.join(", "));
                 if ev.len() > EVIDENCE_SHOWN {
