@@ -9,7 +9,7 @@ use crate::automata::SymbolIdx;
 use crate::cli::CliError;
 use crate::io::dataset::Dataset;
 use crate::io::{load_model, AnyModel};
-use crate::robot::{PmmController, Symbolizer};
+use crate::robot::{PmmController, SymbolizeError, Symbolizer};
 
 /// Arguments of `enap run pmm`.
 #[derive(Debug, clap::Args)]
@@ -81,7 +81,7 @@ fn symbolized_episode(features: &Path, symbolizer: &Path, episode: Option<&str>)
         })?,
     };
     let Some(cols) = data.features() else {
-        return Err(CliError::bad_input(format!("{}: the dataset has no `features` to symbolize", features.display())));
+        return Err(CliError::bad_input(format!("{}: {}", features.display(), SymbolizeError::NoFeatures)));
     };
     data.episode_range(e)
         .enumerate()
