@@ -53,9 +53,9 @@ fn model(name: &str) -> Mealy<String, SymbolIdx> {
 
 /// Learns `target` once; returns the states learned.
 fn learn(target: &Mealy<String, SymbolIdx>, algorithm: Algorithm) -> usize {
-    let mut learner = algorithm.learner::<Mealy<String, SymbolIdx>>(target.inputs().clone(), &LearnerConfig::default());
-    let outcome = Experiment::new(algorithm.name(), "perfect")
-        .run(&mut *learner, &mut PerfectOracle::symbols(target), MachineOracle::symbols(target), target.inputs())
+    let learner = algorithm.learner::<Mealy<String, SymbolIdx>>(target.inputs().clone(), &LearnerConfig::default());
+    let outcome = Experiment::builder(learner, PerfectOracle::symbols(target))
+        .run(MachineOracle::symbols(target))
         .expect("a simulated machine answers every query");
     outcome.stats.states
 }

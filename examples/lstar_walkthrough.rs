@@ -42,13 +42,14 @@ pub fn walkthrough() -> Walkthrough {
     for (name, title, word) in [("T2", "T2", "bb"), ("T3", "T3", "abb")] {
         let input: Vec<SymbolIdx> = word.chars().map(|c| target.inputs().index_of(&c).expect("a or b")).collect();
         let output = system.answer_one(&input).expect("the target answers every query");
-        let accepted_by_hypothesis = learner.hypothesis().accepts(&word.chars().collect::<Vec<_>>()).expect("complete");
+        let accepted_by_hypothesis =
+            learner.hypothesis().expect("started").accepts(&word.chars().collect::<Vec<_>>()).expect("complete");
         assert_ne!(accepted_by_hypothesis, *output.last().expect("non-empty"), "{word} must be a counterexample");
         let changed = learner.refine(&Counterexample { input, output }, &mut system).expect("answers");
         assert!(changed, "the counterexample {word} changes the hypothesis");
         tables.push((name, learner.render_table(title)));
     }
-    Walkthrough { tables, hypothesis: learner.hypothesis().clone() }
+    Walkthrough { tables, hypothesis: learner.hypothesis().expect("started").clone() }
 }
 
 pub fn main() {

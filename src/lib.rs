@@ -30,9 +30,9 @@
 //!
 //! // The black box: a seeded random 12-state Mealy machine (3 inputs, 2 outputs).
 //! let target = random_mealy(12, 3, 2, 7).unwrap();
-//! let mut learner = Algorithm::LSharp.learner::<Mealy>(target.inputs().clone(), &LearnerConfig::default());
-//! let outcome = Experiment::new("lsharp", "perfect")
-//!     .run(&mut *learner, &mut PerfectOracle::symbols(&target), MachineOracle::symbols(&target), target.inputs())
+//! let learner = Algorithm::LSharp.learner::<Mealy>(target.inputs().clone(), &LearnerConfig::default());
+//! let outcome = Experiment::builder(learner, PerfectOracle::symbols(&target))
+//!     .run(MachineOracle::symbols(&target))
 //!     .unwrap();
 //! assert!(equivalent(&outcome.hypothesis, &target).unwrap());
 //! assert_eq!(outcome.hypothesis.num_states(), 12);

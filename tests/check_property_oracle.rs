@@ -30,9 +30,7 @@ fn a_real_violation_ends_learning_with_a_witness() {
     let props = vec![("response".to_string(), PropertyKind::Ltl, parse_formula(RESPONSE).unwrap())];
     let mut oracle = PropertyOracle::new(props, PerfectOracle::symbols(&target));
     let mut learner: LStar<Mealy> = LStar::new(target.inputs().clone(), LStarConfig::default());
-    Experiment::new("lstar", "property")
-        .run(&mut learner, &mut oracle, MachineOracle::symbols(&target), target.inputs())
-        .unwrap();
+    Experiment::builder(&mut learner, &mut oracle).run(MachineOracle::symbols(&target)).unwrap();
     let w = oracle.witness().expect("the system violates the property");
     assert_eq!(w.property, "response");
     let (prefix, cycle) = w.lasso.unwrap();
@@ -57,9 +55,7 @@ fn spurious_violations_refine_the_hypothesis() {
     let props = vec![("response".to_string(), PropertyKind::Ltl, parse_formula(RESPONSE).unwrap())];
     let mut oracle = PropertyOracle::new(props, PerfectOracle::symbols(&target));
     let mut learner: LStar<Mealy> = LStar::new(target.inputs().clone(), LStarConfig::default());
-    let outcome = Experiment::new("lstar", "property")
-        .run(&mut learner, &mut oracle, MachineOracle::symbols(&target), target.inputs())
-        .unwrap();
+    let outcome = Experiment::builder(&mut learner, &mut oracle).run(MachineOracle::symbols(&target)).unwrap();
     assert!(oracle.witness().is_none());
     assert!(oracle.spurious_counterexamples() >= 1, "the spurious violation was used as a counterexample");
     assert_eq!(outcome.hypothesis.num_states(), 2);
@@ -79,9 +75,7 @@ fn ltlf_properties_give_exact_finite_witnesses() {
     let props = vec![("no_fail".to_string(), PropertyKind::Ltlf, parse_formula("G out != fail").unwrap())];
     let mut oracle = PropertyOracle::new(props, PerfectOracle::symbols(&target));
     let mut learner: LStar<Mealy> = LStar::new(target.inputs().clone(), LStarConfig::default());
-    Experiment::new("lstar", "property")
-        .run(&mut learner, &mut oracle, MachineOracle::symbols(&target), target.inputs())
-        .unwrap();
+    Experiment::builder(&mut learner, &mut oracle).run(MachineOracle::symbols(&target)).unwrap();
     let w = oracle.witness().expect("a a gives fail");
     assert_eq!(w.lasso, None);
     assert_eq!(target.inputs().decode(&w.input), ["a", "a"]);

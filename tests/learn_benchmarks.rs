@@ -47,10 +47,9 @@ where
     H: LearnedMachine + Quotient + Clone + 'static,
 {
     let minimal = minimize(target).num_states();
-    let mut learner = algorithm.learner::<H>(target.inputs().clone(), &LearnerConfig::default());
-    let mut eq = oracle.build::<H, H>(target, 1);
-    let outcome = Experiment::new(algorithm.name(), oracle.describe())
-        .run(&mut *learner, &mut *eq, MachineOracle::symbols(target), target.inputs())
+    let learner = algorithm.learner::<H>(target.inputs().clone(), &LearnerConfig::default());
+    let outcome = Experiment::builder(learner, oracle.build::<H, H>(target, 1))
+        .run(MachineOracle::symbols(target))
         .unwrap_or_else(|e| panic!("{what} / {algorithm} / {oracle}: {e}"));
     equivalent(&outcome.hypothesis, target).unwrap() && outcome.hypothesis.num_states() == minimal
 }

@@ -45,10 +45,9 @@ fn learn<H>(target: &H, cex: CexProcessing, oracle: OracleSpec) -> (H, LearningS
 where
     H: LearnedMachine + ops::Quotient + Clone + 'static,
 {
-    let mut learner = LStar::<H>::new(target.inputs().clone(), LStarConfig::default().with_cex(cex));
-    let mut eq = oracle.build::<H, H>(target, 7);
-    let out = Experiment::new("lstar", oracle.describe())
-        .run(&mut learner, &mut *eq, MachineOracle::symbols(target), target.inputs())
+    let learner = LStar::<H>::new(target.inputs().clone(), LStarConfig::default().with_cex(cex));
+    let out = Experiment::builder(learner, oracle.build::<H, H>(target, 7))
+        .run(MachineOracle::symbols(target))
         .unwrap_or_else(|e| panic!("learning failed: {e}"));
     (out.hypothesis, out.stats)
 }

@@ -25,8 +25,8 @@ fn an_alternating_system_is_reported_with_both_traces() {
     let inputs = Alphabet::new(['a', 'b']);
     let mut learner = LStar::<Mealy<char, String>>::new(inputs.clone(), LStarConfig::default());
     let system = SulOracle::new(Alternating { sessions: 0 }, inputs.clone());
-    let err = Experiment::new("lstar", "wp:1")
-        .run(&mut learner, &mut WpMethodOracle::new(1), system, &inputs)
+    let err = Experiment::builder(&mut learner, WpMethodOracle::new(1))
+        .run(system)
         .expect_err("the system is not deterministic");
     let OracleError::NonDeterministic { input, first, second } = &err else { panic!("unexpected error {err}") };
     assert_eq!(input.len(), first.len());

@@ -18,9 +18,9 @@ where
     H: LearnedMachine + Clone + 'static + std::fmt::Debug,
 {
     for &algorithm in Algorithm::ALL {
-        let mut learner = algorithm.learner::<H>(target.inputs().clone(), &LearnerConfig::default());
-        let outcome = Experiment::new(algorithm.name(), "perfect")
-            .run(&mut *learner, &mut PerfectOracle::symbols(target), MachineOracle::symbols(target), target.inputs())
+        let learner = algorithm.learner::<H>(target.inputs().clone(), &LearnerConfig::default());
+        let outcome = Experiment::builder(learner, PerfectOracle::symbols(target))
+            .run(MachineOracle::symbols(target))
             .unwrap_or_else(|e| panic!("{what} / {algorithm}: {e}"));
         assert!(equivalent(&outcome.hypothesis, target).unwrap(), "{what} / {algorithm}: not equivalent");
         assert_eq!(outcome.hypothesis.num_states(), target.num_states(), "{what} / {algorithm}: not minimal");

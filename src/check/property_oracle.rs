@@ -98,6 +98,10 @@ where
 {
     type Output = H::Output;
 
+    fn name(&self) -> String {
+        "property".into()
+    }
+
     fn find_counterexample(
         &mut self,
         hypothesis: &H,

@@ -3,7 +3,7 @@
 //! [`Algorithm`] names a learner (`lstar`, `kv`, `lsharp`) and builds it for any
 //! [`LearnedMachine`] kind; [`OracleSpec`] parses the `--oracle` strings (`perfect`, `w:K`,
 //! `wp:K`, `random-wp:N`, `random-walk:N`, `random-words:N`, `state-prefix:N`) and builds the
-//! oracle; [`CexProcessing`] names the counterexample strategies.
+//! oracle. It depends on the learners; none of them depends on it.
 
 use std::fmt;
 use std::str::FromStr;
@@ -19,75 +19,16 @@ use super::kv::{Kv, KvConfig};
 use super::lsharp::{LSharp, LSharpConfig};
 use super::lstar::{LStar, LStarConfig};
 use super::oracles::OracleChain;
-use super::traits::{EquivalenceOracle, Learner};
-
-/// A learner that can also print its data structure (observation table, tree) for people,
-/// as `--show-table` does after each round.
-pub trait ShowTable {
-    /// The learner's current table or tree, as text.
-    fn show_table(&self) -> String;
-}
+use super::traits::{EquivalenceOracle, Learner, ShowTable};
 
 /// A [`Learner`] that can [`ShowTable`]: what [`Algorithm::learner`] returns.
 pub trait ActiveLearner: Learner + ShowTable {}
 impl<T: Learner + ShowTable> ActiveLearner for T {}
 
-/// How a counterexample is turned into new rows or columns.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
-pub enum CexProcessing {
-    /// Rivest–Schapire: binary search for one distinguishing suffix (`rs`).
-    #[default]
-    RivestSchapire,
-    /// Angluin: every prefix of the counterexample becomes a row (`angluin`).
-    Angluin,
-    /// Maler–Pnueli: every suffix becomes a column (`maler-pnueli`).
-    MalerPnueli,
-    /// Shahbaz–Groz: the suffixes after the longest prefix already in the table (`longest-prefix`).
-    LongestPrefix,
-}
-
-impl CexProcessing {
-    /// Every strategy, in the order the help text lists them.
-    pub const ALL: [CexProcessing; 4] = [
-        CexProcessing::RivestSchapire,
-        CexProcessing::Angluin,
-        CexProcessing::MalerPnueli,
-        CexProcessing::LongestPrefix,
-    ];
-
-    /// The command-line name.
-    pub fn name(self) -> &'static str {
-        match self {
-            CexProcessing::RivestSchapire => "rs",
-            CexProcessing::Angluin => "angluin",
-            CexProcessing::MalerPnueli => "maler-pnueli",
-            CexProcessing::LongestPrefix => "longest-prefix",
-        }
-    }
-}
-
-impl fmt::Display for CexProcessing {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-impl FromStr for CexProcessing {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        Self::ALL.into_iter().find(|c| c.name() == s).ok_or_else(|| {
-            let names: Vec<&str> = Self::ALL.iter().map(|c| c.name()).collect();
-            format!("unknown counterexample processing `{s}`: expected one of {}", names.join(", "))
-        })
-    }
-}
-
 /// Settings shared by every learner [`Algorithm::learner`] builds.
 #[derive(Clone, Debug, Default)]
 pub struct LearnerConfig {
-    /// Counterexample processing (L*; KV uses Rivest–Schapire analysis whatever is set).
-    pub cex: CexProcessing,
-    /// L*-specific settings (closing strategy, initial suffixes); `cex` overrides its `cex`.
+    /// L* settings (counterexample processing, closing strategy, initial suffixes).
     pub lstar: LStarConfig,
     /// Kearns–Vazirani settings.
     pub kv: KvConfig,
@@ -130,11 +71,7 @@ impl Algorithm {
         H: LearnedMachine + Clone + 'static,
     {
         match self {
-            Algorithm::LStar => {
-                let mut c = config.lstar.clone();
-                c.cex = config.cex;
-                Box::new(LStar::<H>::new(inputs, c))
-            }
+            Algorithm::LStar => Box::new(LStar::<H>::new(inputs, config.lstar.clone())),
             Algorithm::Kv => Box::new(Kv::<H>::new(inputs, config.kv)),
             Algorithm::LSharp => Box::new(LSharp::<H>::new(inputs, config.lsharp)),
         }
@@ -203,7 +140,7 @@ impl OracleSpec {
     }
 
     /// Builds the oracle for hypotheses of type `H`. `target` is only read by `perfect`;
-    /// `seed` seeds the random ones.
+    /// `seed` seeds the random ones. Its [`EquivalenceOracle::name`] is [`OracleSpec::describe`].
     pub fn build<'a, H, M>(&self, target: &'a M, seed: u64) -> Box<dyn EquivalenceOracle<H, Output = H::Output> + 'a>
     where
         H: LearnedMachine + 'a,
@@ -231,6 +168,7 @@ pub fn default_oracle<'a, H: LearnedMachine + 'a>(seed: u64) -> OracleChain<'a, 
     OracleChain::new()
         .with(RandomWpOracle::per_state(DEFAULT_RANDOM_WP_TESTS_PER_STATE, seed))
         .with(WpMethodOracle::budgeted(DEFAULT_WP_BUDGET, DEFAULT_WP_MAX_EXTRA_STATES))
+        .named(OracleSpec::Default.describe())
 }
 
 impl fmt::Display for OracleSpec {
@@ -297,14 +235,25 @@ mod tests {
     }
 
     #[test]
-    fn algorithm_and_cex_names_round_trip() {
+    fn built_oracles_are_named_as_written() {
+        let target = crate::automata::ops::random_mealy(3, 2, 2, 1).unwrap();
+        for spec in ["perfect", "w:1", "wp:2", "random-wp:5", "random-walk:5", "random-words:5", "state-prefix:5"] {
+            let spec: OracleSpec = spec.parse().unwrap();
+            assert_eq!(spec.build::<crate::automata::Mealy, _>(&target, 0).name(), spec.describe());
+        }
+        let default = OracleSpec::Default.build::<crate::automata::Mealy, _>(&target, 0);
+        assert_eq!(default.name(), OracleSpec::Default.describe());
+        let learner =
+            Algorithm::Kv.learner::<crate::automata::Mealy>(target.inputs().clone(), &LearnerConfig::default());
+        assert_eq!(learner.name(), "kv");
+        assert!(learner.hypothesis().is_none(), "no hypothesis before start, and no panic");
+    }
+
+    #[test]
+    fn algorithm_names_round_trip() {
         for a in Algorithm::ALL {
             assert_eq!(a.name().parse::<Algorithm>(), Ok(*a));
         }
-        for c in CexProcessing::ALL {
-            assert_eq!(c.name().parse::<CexProcessing>(), Ok(c));
-        }
         assert!("dfs".parse::<Algorithm>().unwrap_err().contains("expected one of lstar"));
-        assert!("x".parse::<CexProcessing>().unwrap_err().contains("rs, angluin, maler-pnueli, longest-prefix"));
     }
 }

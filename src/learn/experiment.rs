@@ -3,7 +3,7 @@
 
 use std::time::{Duration, Instant};
 
-use crate::automata::{Alphabet, DetMachine, Symbol, SymbolIdx};
+use crate::automata::{DetMachine, SymbolIdx};
 
 use super::oracles::{CachedOracle, CountingOracle, QueryCounts};
 use super::traits::{Counterexample, EquivalenceOracle, Learner, MembershipOracle, OracleError};
@@ -64,7 +64,12 @@ pub struct Outcome<H> {
     pub rounds: Vec<Round>,
 }
 
-/// Runs learners against a system with an equivalence oracle, counting everything.
+/// Runs a learner against a system with an equivalence oracle, counting everything.
+///
+/// Build one with [`Experiment::builder`]`(learner, oracle)` (either by value or `&mut`),
+/// then [`Experiment::run`] it on a system. The statistics are labelled with the learner's and
+/// the oracle's [`Learner::name`] and [`EquivalenceOracle::name`] unless
+/// [`Experiment::names`] says otherwise, and the input alphabet is the learner's.
 ///
 /// The system is wrapped in a counter and a [`CachedOracle`]. The equivalence oracle's tests
 /// go through the cache (answered from it when the learner already asked, checked against it
@@ -79,61 +84,76 @@ pub struct Outcome<H> {
 /// b.add_transition("s0", "a", "x", "s1").unwrap();
 /// b.add_transition("s1", "a", "y", "s0").unwrap();
 /// let target = b.build("s0").unwrap();
-/// let mut learner = LStar::<Mealy>::new(target.inputs().clone(), LStarConfig::default());
-/// let outcome = Experiment::new("lstar", "perfect")
-///     .run(&mut learner, &mut PerfectOracle::symbols(&target), MachineOracle::symbols(&target), target.inputs())
+/// let learner = LStar::<Mealy>::new(target.inputs().clone(), LStarConfig::default());
+/// let outcome = Experiment::builder(learner, PerfectOracle::symbols(&target))
+///     .run(MachineOracle::symbols(&target))
 ///     .unwrap();
 /// assert_eq!(outcome.stats.states, 2);
+/// assert_eq!((outcome.stats.algorithm.as_str(), outcome.stats.oracle.as_str()), ("lstar", "perfect"));
 /// ```
 #[derive(Debug)]
-pub struct Experiment {
-    algorithm: String,
-    oracle: String,
+pub struct Experiment<L, E> {
+    learner: L,
+    oracle: E,
+    cache: bool,
+    algorithm: Option<String>,
+    oracle_name: Option<String>,
 }
 
-impl Experiment {
-    /// An experiment whose statistics name `algorithm` and `oracle`.
-    pub fn new(algorithm: impl Into<String>, oracle: impl Into<String>) -> Self {
-        Self { algorithm: algorithm.into(), oracle: oracle.into() }
+impl<L, E> Experiment<L, E>
+where
+    L: Learner,
+    L::Hypothesis: Clone,
+    E: EquivalenceOracle<L::Hypothesis, Output = L::Output>,
+{
+    /// An experiment of `learner` (which also gives the input alphabet) tested by `oracle`.
+    pub fn builder(learner: L, oracle: E) -> Self {
+        Self { learner, oracle, cache: true, algorithm: None, oracle_name: None }
+    }
+
+    /// Whether the learner's answers are remembered (default `true`). Without the cache every
+    /// query of the learner reaches the system (answers are still checked within a batch).
+    pub fn cache(mut self, cache: bool) -> Self {
+        self.cache = cache;
+        self
+    }
+
+    /// Labels the statistics with these names instead of the learner's and the oracle's own.
+    pub fn names(mut self, algorithm: impl Into<String>, oracle: impl Into<String>) -> Self {
+        self.algorithm = Some(algorithm.into());
+        self.oracle_name = Some(oracle.into());
+        self
+    }
+
+    /// The learner (as given: a `&mut` stays usable after the run).
+    pub fn learner(&self) -> &L {
+        &self.learner
     }
 
     /// Learns until the equivalence oracle finds no counterexample.
-    pub fn run<L, E, S, I>(
-        &self,
-        learner: &mut L,
-        equivalence: &mut E,
-        system: S,
-        inputs: &Alphabet<I>,
-    ) -> Result<Outcome<L::Hypothesis>, OracleError>
+    pub fn run<S>(self, system: S) -> Result<Outcome<L::Hypothesis>, OracleError>
     where
-        L: Learner + ?Sized,
-        L::Hypothesis: DetMachine + Clone,
-        E: EquivalenceOracle<L::Hypothesis, Output = L::Output> + ?Sized,
         S: MembershipOracle<Output = L::Output>,
-        I: Symbol,
     {
-        self.run_observed(learner, equivalence, system, inputs, |_, _| {})
+        self.run_observed(system, |_, _| {})
     }
 
     /// Like [`Experiment::run`], calling `observe(learner, round)` after each hypothesis is
     /// built (before it is tested), e.g. to print the observation table.
-    pub fn run_observed<L, E, S, I>(
-        &self,
-        learner: &mut L,
-        equivalence: &mut E,
+    pub fn run_observed<S>(
+        mut self,
         system: S,
-        inputs: &Alphabet<I>,
         mut observe: impl FnMut(&L, usize),
     ) -> Result<Outcome<L::Hypothesis>, OracleError>
     where
-        L: Learner + ?Sized,
-        L::Hypothesis: DetMachine + Clone,
-        E: EquivalenceOracle<L::Hypothesis, Output = L::Output> + ?Sized,
         S: MembershipOracle<Output = L::Output>,
-        I: Symbol,
     {
+        let algorithm = self.algorithm.take().unwrap_or_else(|| self.learner.name());
+        let oracle_name = self.oracle_name.take().unwrap_or_else(|| self.oracle.name());
+        let (learner, equivalence) = (&mut self.learner, &mut self.oracle);
         let total = Instant::now();
-        let mut cache = CachedOracle::new(CountingOracle::new(system), inputs);
+        let mut cache = CachedOracle::new(CountingOracle::new(system), learner.inputs());
+        cache.set_recording(self.cache);
         let mut learning = Duration::ZERO;
         let mut learn_counts = QueryCounts::default();
         let mut eq_counts = QueryCounts::default();
@@ -152,11 +172,11 @@ impl Experiment {
         loop {
             let number = rounds.len() + 1;
             observe(learner, number);
-            let hypothesis = learner.hypothesis();
+            let hypothesis = learner.hypothesis().ok_or_else(no_hypothesis)?;
             let (c0, _) = phase(&mut cache);
             cache.set_recording(false);
             let cex: Option<Counterexample<L::Output>> = equivalence.find_counterexample(hypothesis, &mut cache)?;
-            cache.set_recording(true);
+            cache.set_recording(self.cache);
             let (c1, _) = phase(&mut cache);
             eq_counts += c1 - c0;
             rounds.push(Round {
@@ -170,7 +190,9 @@ impl Experiment {
             // The learner takes the counterexample's outputs from the system, through the
             // cache, as AALpy's learners do: free when the oracle found it by testing, one
             // learning query when it did not ask the system (the perfect oracle).
-            cache.adopt_tested(&cex.input, &cex.output);
+            if self.cache {
+                cache.adopt_tested(&cex.input, &cex.output);
+            }
             cex.output = if cex.input.is_empty() { Vec::new() } else { cache.answer_one(&cex.input)? };
             let changed = learner.refine(&cex, &mut cache)?;
             learning += t.elapsed();
@@ -185,10 +207,10 @@ impl Experiment {
                 )));
             }
         }
-        let hypothesis = learner.hypothesis().clone();
+        let hypothesis = learner.hypothesis().ok_or_else(no_hypothesis)?.clone();
         let stats = LearningStats {
-            algorithm: self.algorithm.clone(),
-            oracle: self.oracle.clone(),
+            algorithm,
+            oracle: oracle_name,
             states: hypothesis.num_states(),
             learning_rounds: rounds.len() as u64,
             membership_queries: learn_counts.queries,
@@ -203,4 +225,8 @@ impl Experiment {
         };
         Ok(Outcome { hypothesis, stats, rounds })
     }
+}
+
+fn no_hypothesis() -> OracleError {
+    OracleError::Other("the learner built no hypothesis in `start`".into())
 }

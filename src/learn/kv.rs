@@ -14,10 +14,9 @@
 //! machine starts with a single leaf.
 
 use crate::automata::{Alphabet, SymbolIdx};
-use crate::learn::algorithm::ShowTable;
 use crate::learn::hypothesis::{LearnedMachine, OutputOrder};
 use crate::learn::interner::Interner;
-use crate::learn::{Counterexample, Learner, MembershipOracle, OracleError};
+use crate::learn::traits::{Counterexample, Learner, MembershipOracle, OracleError, ShowTable};
 
 const NONE: u32 = u32::MAX;
 
@@ -427,6 +426,14 @@ impl<H: LearnedMachine> Learner for Kv<H> {
     type Hypothesis = H;
     type Output = H::Output;
 
+    fn name(&self) -> String {
+        "kv".into()
+    }
+
+    fn inputs(&self) -> &Alphabet<H::Input> {
+        &self.inputs
+    }
+
     fn start(&mut self, oracle: &mut dyn MembershipOracle<Output = H::Output>) -> Result<(), OracleError> {
         let mut work = Vec::new();
         if H::outputs_on_states() {
@@ -466,8 +473,8 @@ impl<H: LearnedMachine> Learner for Kv<H> {
         Ok(changed)
     }
 
-    fn hypothesis(&self) -> &H {
-        self.hypothesis.as_ref().expect("start() builds the first hypothesis")
+    fn hypothesis(&self) -> Option<&H> {
+        self.hypothesis.as_ref()
     }
 }
 
@@ -481,7 +488,9 @@ impl<H: LearnedMachine> ShowTable for Kv<H> {
 mod tests {
     use super::*;
     use crate::automata::{DetMachine, Dfa, Mealy, Moore};
-    use crate::learn::lsharp::tests::{learn_exactly, random_dfa, random_mealy, random_moore, shortest_difference};
+    use crate::learn::testkit::{
+        learn_exactly, random_dfa, random_mealy, random_moore, shortest_difference, MachineAnswers,
+    };
 
     #[test]
     fn learns_random_machines_of_every_kind() {
@@ -507,12 +516,12 @@ mod tests {
     fn each_counterexample_step_adds_one_state() {
         let target = random_mealy(12, 3, 2, 5);
         let mut learner = Kv::<Mealy<u32, u32>>::new(target.inputs().clone(), KvConfig { reuse_counterexample: false });
-        let mut oracle = crate::learn::lsharp::tests::MachineAnswers::new(&target);
+        let mut oracle = MachineAnswers::new(&target);
         learner.start(&mut oracle).unwrap();
-        while let Some(cex) = shortest_difference(learner.hypothesis(), &target) {
-            let before = learner.hypothesis().num_states();
+        while let Some(cex) = shortest_difference(learner.hypothesis().expect("started"), &target) {
+            let before = learner.hypothesis().expect("started").num_states();
             assert!(learner.refine(&cex, &mut oracle).unwrap());
-            assert!(learner.hypothesis().num_states() > before);
+            assert!(learner.hypothesis().expect("started").num_states() > before);
         }
         assert!(learner.describe().contains("discriminator"));
     }

@@ -27,20 +27,22 @@ mod interner;
 pub mod lstar;
 pub mod oracles;
 pub mod sul;
+#[cfg(test)]
+pub(crate) mod testkit;
 mod text;
 
-pub use algorithm::{ActiveLearner, Algorithm, CexProcessing, LearnerConfig, OracleSpec, ShowTable};
+pub use algorithm::{ActiveLearner, Algorithm, LearnerConfig, OracleSpec};
 pub use eq::{
     PerfectOracle, RandomWalkOracle, RandomWordsOracle, RandomWpOracle, StatePrefixOracle, WMethodOracle,
     WpMethodOracle,
 };
 pub use experiment::{Experiment, LearningStats, Outcome, Round};
 pub use hypothesis::LearnedMachine;
-pub use lstar::{ClosingStrategy, InitialSuffixes, LStar, LStarConfig};
+pub use lstar::{CexProcessing, ClosingStrategy, InitialSuffixes, LStar, LStarConfig};
 pub use oracles::{CachedOracle, CountingOracle, OracleChain, QueryCounts};
 pub use sul::{MachineOracle, MachineSul, SulOracle};
 pub use text::symbol_text;
-pub use traits::{Counterexample, EquivalenceOracle, Learner, MembershipOracle, OracleError, Sul, SulError};
+pub use traits::{Counterexample, EquivalenceOracle, Learner, MembershipOracle, OracleError, ShowTable, Sul, SulError};
 pub mod kv;
 pub mod lsharp;
 pub use kv::{Kv, KvConfig};

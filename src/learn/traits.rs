@@ -2,7 +2,7 @@
 
 use std::fmt;
 
-use crate::automata::{Symbol, SymbolIdx};
+use crate::automata::{Alphabet, DetMachine, Symbol, SymbolIdx};
 
 /// The system under learning (`#[doc(alias = "SystemUnderLearning")]`): reset, then step.
 ///
@@ -111,7 +111,9 @@ pub trait MembershipOracle {
     }
 }
 
-impl<M: MembershipOracle + ?Sized> MembershipOracle for &mut M {
+macro_rules! forward_membership {
+    ($($ty:ty),*) => {$(
+impl<M: MembershipOracle + ?Sized> MembershipOracle for $ty {
     type Output = M::Output;
     fn answer(&mut self, words: &[&[SymbolIdx]]) -> Result<Vec<Vec<Self::Output>>, OracleError> {
         (**self).answer(words)
@@ -136,6 +138,9 @@ impl<M: MembershipOracle + ?Sized> MembershipOracle for &mut M {
         (**self).answer_last(words)
     }
 }
+    )*};
+}
+forward_membership!(Box<M>, &mut M);
 
 /// A word on which the hypothesis and the system differ, with the system's outputs.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -154,6 +159,10 @@ pub struct Counterexample<O> {
 pub trait EquivalenceOracle<H> {
     /// Output symbol type of the system.
     type Output: Symbol;
+    /// A short name for statistics (`perfect`, `wp:2`, …); the default is the type's name.
+    fn name(&self) -> String {
+        short_type_name::<Self>()
+    }
     /// Looks for a word on which `hypothesis` and the system differ, querying the system
     /// through `system`.
     fn find_counterexample(
@@ -169,9 +178,15 @@ pub trait EquivalenceOracle<H> {
 /// counterexample → refine} until the equivalence oracle finds none.
 pub trait Learner {
     /// The model type learned (`Dfa`, `Mealy` or `Moore`).
-    type Hypothesis;
+    type Hypothesis: DetMachine;
     /// Output symbol type of the system.
     type Output: Symbol;
+    /// A short name for statistics (`lstar`, `kv`, `lsharp`); the default is the type's name.
+    fn name(&self) -> String {
+        short_type_name::<Self>()
+    }
+    /// The input alphabet the learner's words are numbered over.
+    fn inputs(&self) -> &Alphabet<<Self::Hypothesis as DetMachine>::Input>;
     /// Builds the first hypothesis.
     fn start(&mut self, oracle: &mut dyn MembershipOracle<Output = Self::Output>) -> Result<(), OracleError>;
     /// Refines with a counterexample; returns whether the hypothesis changed.
@@ -180,9 +195,79 @@ pub trait Learner {
         counterexample: &Counterexample<Self::Output>,
         oracle: &mut dyn MembershipOracle<Output = Self::Output>,
     ) -> Result<bool, OracleError>;
-    /// The current hypothesis (valid until the next `refine`).
-    fn hypothesis(&self) -> &Self::Hypothesis;
+    /// The current hypothesis (valid until the next `refine`); `None` before `start`.
+    fn hypothesis(&self) -> Option<&Self::Hypothesis>;
 }
+
+/// A learner that can also print its data structure (observation table, tree) for people,
+/// as `--show-table` does after each round.
+pub trait ShowTable {
+    /// The learner's current table or tree, as text.
+    fn show_table(&self) -> String;
+}
+
+/// The last path segment of a type's name, without generic arguments (`LStar`, `MyOracle`).
+fn short_type_name<T: ?Sized>() -> String {
+    let full = std::any::type_name::<T>();
+    let base = full.split('<').next().unwrap_or(full);
+    base.rsplit("::").next().unwrap_or(base).to_string()
+}
+
+// Boxed and borrowed learners and oracles are learners and oracles: `Algorithm::learner`
+// returns a box, `OracleSpec::build` too, and the experiment takes either by value.
+macro_rules! forward_learner {
+    ($($ty:ty),*) => {$(
+        impl<L: Learner + ?Sized> Learner for $ty {
+            type Hypothesis = L::Hypothesis;
+            type Output = L::Output;
+            fn name(&self) -> String {
+                (**self).name()
+            }
+            fn inputs(&self) -> &Alphabet<<Self::Hypothesis as DetMachine>::Input> {
+                (**self).inputs()
+            }
+            fn start(&mut self, oracle: &mut dyn MembershipOracle<Output = Self::Output>) -> Result<(), OracleError> {
+                (**self).start(oracle)
+            }
+            fn refine(
+                &mut self,
+                counterexample: &Counterexample<Self::Output>,
+                oracle: &mut dyn MembershipOracle<Output = Self::Output>,
+            ) -> Result<bool, OracleError> {
+                (**self).refine(counterexample, oracle)
+            }
+            fn hypothesis(&self) -> Option<&Self::Hypothesis> {
+                (**self).hypothesis()
+            }
+        }
+
+        impl<L: ShowTable + ?Sized> ShowTable for $ty {
+            fn show_table(&self) -> String {
+                (**self).show_table()
+            }
+        }
+    )*};
+}
+forward_learner!(Box<L>, &mut L);
+
+macro_rules! forward_equivalence {
+    ($($ty:ty),*) => {$(
+        impl<H, E: EquivalenceOracle<H> + ?Sized> EquivalenceOracle<H> for $ty {
+            type Output = E::Output;
+            fn name(&self) -> String {
+                (**self).name()
+            }
+            fn find_counterexample(
+                &mut self,
+                hypothesis: &H,
+                system: &mut dyn MembershipOracle<Output = Self::Output>,
+            ) -> Result<Option<Counterexample<Self::Output>>, OracleError> {
+                (**self).find_counterexample(hypothesis, system)
+            }
+        }
+    )*};
+}
+forward_equivalence!(Box<E>, &mut E);
 
 /// A query could not be answered.
 #[derive(Clone, Debug)]

@@ -14,12 +14,11 @@ use std::process::ExitCode;
 
 use super::super::CliError;
 use crate::automata::ops::{equivalent, minimize, random_mealy};
-use crate::automata::{Dfa, Mealy, Moore, Symbol, SymbolIdx};
+use crate::automata::{Dfa, Mealy, Moore, SymbolIdx};
 use crate::io::{load_model, AnyModel};
 use crate::learn::hypothesis::with_output_indices;
 use crate::learn::{
-    ActiveLearner, Algorithm, Counterexample, EquivalenceOracle, Experiment, LearnedMachine, Learner, LearnerConfig,
-    LearningStats, MachineOracle, MembershipOracle, OracleError, OracleSpec,
+    Algorithm, Experiment, LearnedMachine, LearnerConfig, LearningStats, MachineOracle, OracleError, OracleSpec,
 };
 
 /// Arguments of `enap bench active`.
@@ -198,41 +197,6 @@ enum Target {
     Moore(Moore<String, SymbolIdx>),
 }
 
-/// A boxed learner, as a sized [`Learner`].
-struct Boxed<H: LearnedMachine>(Box<dyn ActiveLearner<Hypothesis = H, Output = H::Output>>);
-
-impl<H: LearnedMachine> Learner for Boxed<H> {
-    type Hypothesis = H;
-    type Output = H::Output;
-    fn start(&mut self, oracle: &mut dyn MembershipOracle<Output = H::Output>) -> Result<(), OracleError> {
-        self.0.start(oracle)
-    }
-    fn refine(
-        &mut self,
-        cex: &Counterexample<H::Output>,
-        oracle: &mut dyn MembershipOracle<Output = H::Output>,
-    ) -> Result<bool, OracleError> {
-        self.0.refine(cex, oracle)
-    }
-    fn hypothesis(&self) -> &H {
-        self.0.hypothesis()
-    }
-}
-
-/// A boxed equivalence oracle, as a sized [`EquivalenceOracle`].
-struct BoxedEq<'a, H, O>(Box<dyn EquivalenceOracle<H, Output = O> + 'a>);
-
-impl<H, O: Symbol> EquivalenceOracle<H> for BoxedEq<'_, H, O> {
-    type Output = O;
-    fn find_counterexample(
-        &mut self,
-        hypothesis: &H,
-        system: &mut dyn MembershipOracle<Output = O>,
-    ) -> Result<Option<Counterexample<O>>, OracleError> {
-        self.0.find_counterexample(hypothesis, system)
-    }
-}
-
 fn measure<H>(
     name: &str,
     kind: &'static str,
@@ -245,14 +209,9 @@ where
     H: LearnedMachine + Clone + 'static,
     H: crate::automata::ops::Quotient,
 {
-    let mut learner = Boxed(algorithm.learner::<H>(target.inputs().clone(), &LearnerConfig::default()));
-    let mut eq = BoxedEq(oracle.build::<H, H>(target, seed));
-    let outcome = Experiment::new(algorithm.name(), oracle.describe()).run(
-        &mut learner,
-        &mut eq,
-        MachineOracle::symbols(target),
-        target.inputs(),
-    )?;
+    let learner = algorithm.learner::<H>(target.inputs().clone(), &LearnerConfig::default());
+    let outcome =
+        Experiment::builder(learner, oracle.build::<H, H>(target, seed)).run(MachineOracle::symbols(target))?;
     let is_equivalent = equivalent(&outcome.hypothesis, target).unwrap_or(false);
     let mut stats = outcome.stats;
     stats.equivalent_to_target = Some(is_equivalent);

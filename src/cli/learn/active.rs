@@ -8,8 +8,8 @@ use crate::cli::CliError;
 use crate::io::{load_model, to_dot_string, AnyModel};
 use crate::learn::algorithm::{DEFAULT_RANDOM_WP_TESTS_PER_STATE, DEFAULT_WP_BUDGET, DEFAULT_WP_MAX_EXTRA_STATES};
 use crate::learn::{
-    Algorithm, CexProcessing, Experiment, LearnedMachine, LearnerConfig, LearningStats, MachineSul, OracleSpec,
-    SulOracle,
+    Algorithm, CexProcessing, Experiment, LStarConfig, LearnedMachine, LearnerConfig, LearningStats, MachineSul,
+    OracleSpec, SulOracle,
 };
 
 /// Arguments of `enap learn active`.
@@ -97,7 +97,7 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     let plan = Plan {
         target_name: args.target.display().to_string(),
         algorithm,
-        config: LearnerConfig { cex, ..Default::default() },
+        config: LearnerConfig { lstar: LStarConfig::default().with_cex(cex), ..Default::default() },
         oracle,
         seed: args.seed,
         show_table: args.show_table,
@@ -144,12 +144,12 @@ where
     H: LearnedMachine<Input = String> + ops::Quotient + Clone + 'static,
 {
     let inputs: Alphabet<String> = target.inputs().clone();
-    let mut learner = plan.algorithm.learner::<H>(inputs.clone(), &plan.config);
-    let mut oracle = plan.oracle.build::<H, H>(target, plan.seed);
-    let system = SulOracle::new(MachineSul::new(target), inputs.clone());
+    let learner = plan.algorithm.learner::<H>(inputs.clone(), &plan.config);
+    let oracle = plan.oracle.build::<H, H>(target, plan.seed);
+    let system = SulOracle::new(MachineSul::new(target), inputs);
     let show = plan.show_table;
-    let outcome = Experiment::new(plan.algorithm.name(), plan.oracle.describe())
-        .run_observed(&mut *learner, &mut *oracle, system, &inputs, |l, round| {
+    let outcome = Experiment::builder(learner, oracle)
+        .run_observed(system, |l, round| {
             if show {
                 println!("round {round}:\n{}", l.show_table());
             }

@@ -160,6 +160,10 @@ impl<M: DetMachine, O: Symbol> PerfectOracle<'_, M, O> {
 impl<M: DetMachine, H: DetMachine> EquivalenceOracle<H> for PerfectOracle<'_, M, H::Output> {
     type Output = H::Output;
 
+    fn name(&self) -> String {
+        "perfect".into()
+    }
+
     fn find_counterexample(
         &mut self,
         hypothesis: &H,

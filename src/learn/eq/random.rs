@@ -57,6 +57,10 @@ impl RandomWpOracle {
 impl<H: DetMachine> EquivalenceOracle<H> for RandomWpOracle {
     type Output = H::Output;
 
+    fn name(&self) -> String {
+        format!("random-wp:{}{}", self.tests, if self.per_state { "/state" } else { "" })
+    }
+
     fn find_counterexample(
         &mut self,
         hypothesis: &H,
@@ -114,6 +118,10 @@ impl RandomWalkOracle {
 impl<H: DetMachine> EquivalenceOracle<H> for RandomWalkOracle {
     type Output = H::Output;
 
+    fn name(&self) -> String {
+        format!("random-walk:{}", self.steps)
+    }
+
     fn find_counterexample(
         &mut self,
         hypothesis: &H,
@@ -164,6 +172,10 @@ impl RandomWordsOracle {
 impl<H: DetMachine> EquivalenceOracle<H> for RandomWordsOracle {
     type Output = H::Output;
 
+    fn name(&self) -> String {
+        format!("random-words:{}", self.words)
+    }
+
     fn find_counterexample(
         &mut self,
         hypothesis: &H,
@@ -198,6 +210,10 @@ impl StatePrefixOracle {
 
 impl<H: DetMachine> EquivalenceOracle<H> for StatePrefixOracle {
     type Output = H::Output;
+
+    fn name(&self) -> String {
+        format!("state-prefix:{}", self.walks_per_state)
+    }
 
     fn find_counterexample(
         &mut self,

@@ -25,6 +25,10 @@ impl WMethodOracle {
 impl<H: DetMachine> EquivalenceOracle<H> for WMethodOracle {
     type Output = H::Output;
 
+    fn name(&self) -> String {
+        format!("w:{}", self.extra_states)
+    }
+
     fn find_counterexample(
         &mut self,
         hypothesis: &H,
@@ -110,6 +114,13 @@ impl WpMethodOracle {
 
 impl<H: DetMachine> EquivalenceOracle<H> for WpMethodOracle {
     type Output = H::Output;
+
+    fn name(&self) -> String {
+        match self.budget {
+            None => format!("wp:{}", self.extra_states),
+            Some(budget) => format!("wp:1-{} within {budget} tests", self.extra_states),
+        }
+    }
 
     fn find_counterexample(
         &mut self,

@@ -30,9 +30,8 @@ pub(crate) mod tree;
 use std::collections::VecDeque;
 
 use crate::automata::{Alphabet, Symbol, SymbolIdx};
-use crate::learn::algorithm::ShowTable;
 use crate::learn::hypothesis::LearnedMachine;
-use crate::learn::{Counterexample, Learner, MembershipOracle, OracleError};
+use crate::learn::traits::{Counterexample, Learner, MembershipOracle, OracleError, ShowTable};
 use tree::{ObservationTree, NONE};
 
 /// How L# tells a frontier node apart from its candidates.
@@ -168,11 +167,11 @@ struct FrontierNode {
 /// let mut oracle = Answer(target.clone());
 /// let mut learner: LSharp<Mealy> = LSharp::new(target.inputs().clone(), LSharpConfig::default());
 /// learner.start(&mut oracle).unwrap();
-/// assert_eq!(learner.hypothesis().num_states(), 1); // it has only seen `a / 0`
+/// assert_eq!(learner.hypothesis().unwrap().num_states(), 1); // it has only seen `a / 0`
 /// // `a a` gives `0 1`, which one state cannot do.
 /// let cex = Counterexample { input: vec![SymbolIdx(0), SymbolIdx(0)], output: vec!["0".into(), "1".into()] };
 /// assert!(learner.refine(&cex, &mut oracle).unwrap());
-/// assert_eq!(learner.hypothesis().num_states(), 2);
+/// assert_eq!(learner.hypothesis().unwrap().num_states(), 2);
 /// ```
 #[derive(Clone, Debug)]
 pub struct LSharp<H: LearnedMachine> {
@@ -679,6 +678,14 @@ impl<H: LearnedMachine> Learner for LSharp<H> {
     type Hypothesis = H;
     type Output = H::Output;
 
+    fn name(&self) -> String {
+        "lsharp".into()
+    }
+
+    fn inputs(&self) -> &Alphabet<H::Input> {
+        &self.inputs
+    }
+
     fn start(&mut self, oracle: &mut dyn MembershipOracle<Output = H::Output>) -> Result<(), OracleError> {
         let root_output = if H::outputs_on_states() {
             let o = oracle.initial_output()?.ok_or_else(|| {
@@ -722,8 +729,8 @@ impl<H: LearnedMachine> Learner for LSharp<H> {
         Ok(true)
     }
 
-    fn hypothesis(&self) -> &H {
-        self.hypothesis.as_ref().expect("start() builds the first hypothesis")
+    fn hypothesis(&self) -> Option<&H> {
+        self.hypothesis.as_ref()
     }
 }
 
@@ -739,4 +746,4 @@ pub(crate) fn intern<O: Symbol>(outputs: &mut Alphabet<O>, answer: &[O]) -> Vec<
 }
 
 #[cfg(test)]
-pub(crate) mod tests;
+mod tests;

@@ -22,13 +22,65 @@ mod table;
 
 pub use table::ObservationTable;
 
+use std::fmt;
+use std::str::FromStr;
+
 use crate::automata::{Alphabet, SymbolIdx};
-use crate::learn::algorithm::{CexProcessing, ShowTable};
 use crate::learn::hypothesis::{first_difference, LearnedMachine};
 use crate::learn::symbol_text;
-use crate::learn::traits::{Counterexample, Learner, MembershipOracle, OracleError};
+use crate::learn::traits::{Counterexample, Learner, MembershipOracle, OracleError, ShowTable};
 
 use table::NO_ROW;
+
+/// How a counterexample is turned into new rows or columns.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum CexProcessing {
+    /// Rivest–Schapire: binary search for one distinguishing suffix (`rs`).
+    #[default]
+    RivestSchapire,
+    /// Angluin: every prefix of the counterexample becomes a row (`angluin`).
+    Angluin,
+    /// Maler–Pnueli: every suffix becomes a column (`maler-pnueli`).
+    MalerPnueli,
+    /// Shahbaz–Groz: the suffixes after the longest prefix already in the table (`longest-prefix`).
+    LongestPrefix,
+}
+
+impl CexProcessing {
+    /// Every strategy, in the order the help text lists them.
+    pub const ALL: [CexProcessing; 4] = [
+        CexProcessing::RivestSchapire,
+        CexProcessing::Angluin,
+        CexProcessing::MalerPnueli,
+        CexProcessing::LongestPrefix,
+    ];
+
+    /// The command-line name.
+    pub fn name(self) -> &'static str {
+        match self {
+            CexProcessing::RivestSchapire => "rs",
+            CexProcessing::Angluin => "angluin",
+            CexProcessing::MalerPnueli => "maler-pnueli",
+            CexProcessing::LongestPrefix => "longest-prefix",
+        }
+    }
+}
+
+impl fmt::Display for CexProcessing {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for CexProcessing {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        Self::ALL.into_iter().find(|c| c.name() == s).ok_or_else(|| {
+            let names: Vec<&str> = Self::ALL.iter().map(|c| c.name()).collect();
+            format!("unknown counterexample processing `{s}`: expected one of {}", names.join(", "))
+        })
+    }
+}
 
 /// Which unclosed rows move to S at each closing step.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
@@ -86,9 +138,9 @@ impl LStarConfig {
 /// b.add_transition("even", 'a', "odd").unwrap();
 /// b.add_transition("odd", 'a', "even").unwrap();
 /// let target = b.build("even").unwrap();
-/// let mut learner = LStar::<Dfa<char>>::new(target.inputs().clone(), LStarConfig::default());
-/// let out = Experiment::new("lstar", "perfect")
-///     .run(&mut learner, &mut PerfectOracle::symbols(&target), MachineOracle::symbols(&target), target.inputs())
+/// let learner = LStar::<Dfa<char>>::new(target.inputs().clone(), LStarConfig::default());
+/// let out = Experiment::builder(learner, PerfectOracle::symbols(&target))
+///     .run(MachineOracle::symbols(&target))
 ///     .unwrap();
 /// assert_eq!(out.hypothesis.num_states(), 2);
 /// ```
@@ -322,6 +374,14 @@ impl<H: LearnedMachine> Learner for LStar<H> {
     type Hypothesis = H;
     type Output = H::Output;
 
+    fn name(&self) -> String {
+        "lstar".into()
+    }
+
+    fn inputs(&self) -> &Alphabet<H::Input> {
+        &self.inputs
+    }
+
     fn start(&mut self, oracle: &mut dyn MembershipOracle<Output = H::Output>) -> Result<(), OracleError> {
         self.initialise(oracle)?;
         self.stabilise(oracle)
@@ -362,13 +422,26 @@ impl<H: LearnedMachine> Learner for LStar<H> {
         Ok(changed)
     }
 
-    fn hypothesis(&self) -> &H {
-        self.hyp()
+    fn hypothesis(&self) -> Option<&H> {
+        self.hypothesis.as_ref()
     }
 }
 
 impl<H: LearnedMachine> ShowTable for LStar<H> {
     fn show_table(&self) -> String {
         self.render_table(&format!("T{}", self.table.round))
+    }
+}
+
+#[cfg(test)]
+mod cex_tests {
+    use super::CexProcessing;
+
+    #[test]
+    fn cex_names_round_trip() {
+        for c in CexProcessing::ALL {
+            assert_eq!(c.name().parse::<CexProcessing>(), Ok(c));
+        }
+        assert!("x".parse::<CexProcessing>().unwrap_err().contains("rs, angluin, maler-pnueli, longest-prefix"));
     }
 }

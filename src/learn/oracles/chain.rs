@@ -9,12 +9,19 @@ use crate::learn::traits::{Counterexample, EquivalenceOracle, MembershipOracle, 
 /// bound), so most rounds end early and the last round is still checked thoroughly.
 pub struct OracleChain<'a, H, O: Symbol> {
     oracles: Vec<Box<dyn EquivalenceOracle<H, Output = O> + 'a>>,
+    name: Option<String>,
 }
 
 impl<'a, H, O: Symbol> OracleChain<'a, H, O> {
     /// An empty chain (which never finds a counterexample).
     pub fn new() -> Self {
-        Self { oracles: Vec::new() }
+        Self { oracles: Vec::new(), name: None }
+    }
+
+    /// Names the chain in statistics (by default its oracles' names joined by ` then `).
+    pub fn named(mut self, name: impl Into<String>) -> Self {
+        self.name = Some(name.into());
+        self
     }
 
     /// Appends an oracle to the chain.
@@ -52,6 +59,13 @@ impl<H, O: Symbol> Default for OracleChain<'_, H, O> {
 
 impl<H, O: Symbol> EquivalenceOracle<H> for OracleChain<'_, H, O> {
     type Output = O;
+
+    fn name(&self) -> String {
+        match &self.name {
+            Some(name) => name.clone(),
+            None => self.oracles.iter().map(|o| o.name()).collect::<Vec<_>>().join(" then "),
+        }
+    }
 
     fn find_counterexample(
         &mut self,
