@@ -40,7 +40,9 @@
 #![warn(missing_docs)]
 
 pub mod automata;
+pub mod bench;
 pub mod check;
+#[cfg(feature = "cli")]
 pub mod cli;
 pub mod io;
 pub mod learn;

@@ -3,8 +3,8 @@
 
 mod support;
 
-use enap::cli::bench::pmm::task::{random_task, SampleConfig, TaskClass, TaskConfig};
-use enap::cli::bench::pmm::{learn, score, LearnerArg};
+use enap::bench::pmm::{learn, score, PmmLearner};
+use enap::bench::task::{random_task, SampleConfig, TaskClass, TaskConfig};
 
 use support::run_enap as enap;
 
@@ -65,14 +65,14 @@ fn window_two_recovers_last_two_tasks_from_200_clean_episodes() {
     for seed in 0..6 {
         let truth = random_task(&TaskConfig { class: TaskClass::LastTwo, ..TaskConfig::default() }, seed);
         let data = truth.sample(&sample, 100 + seed);
-        let learned = learn(LearnerArg::ExtWindow2, &truth, &data, 0.005, 0).unwrap();
+        let learned = learn(PmmLearner::ExtWindow2, &truth, &data, 0.005, 0).unwrap();
         let s = score(&truth, &learned, 0.0);
         assert!(s.isomorphic, "seed {seed}: {} states, truth {}", s.states, truth.pmm.num_states());
         // δ is deterministic in this class; P(σ | q) is estimated from a few thousand steps.
         assert_eq!(s.delta_tv, Some(0.0));
         assert!(s.input_tv.unwrap() < 0.1, "seed {seed}: {s:?}");
         // A window of one symbol cannot tell (b, c) from (b', c): fewer states than the truth.
-        let w1 = learn(LearnerArg::ExtWindow1, &truth, &data, 0.005, 0).unwrap();
+        let w1 = learn(PmmLearner::ExtWindow1, &truth, &data, 0.005, 0).unwrap();
         assert!(w1.num_states() < truth.pmm.num_states() || score(&truth, &w1, 0.0).isomorphic, "seed {seed}");
     }
 }
@@ -86,7 +86,7 @@ fn alergia_recovers_general_tasks_with_a_deterministic_delta_from_plenty_of_epis
     for seed in 0..6 {
         let truth = random_task(&cfg, seed);
         let data = truth.sample(&sample, 7 + seed);
-        let learned = learn(LearnerArg::Alergia, &truth, &data, 0.05, 0).unwrap();
+        let learned = learn(PmmLearner::Alergia, &truth, &data, 0.05, 0).unwrap();
         let s = score(&truth, &learned, 0.0);
         if s.isomorphic {
             isomorphic += 1;

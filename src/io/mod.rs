@@ -9,6 +9,7 @@ use std::path::{Path, PathBuf};
 use crate::automata::{Dfa, MachineKind, Mealy, Moore, Pmm};
 
 pub mod dataset;
+pub mod traces;
 
 /// A model of any kind, as read from a file.
 #[derive(Clone, Debug, PartialEq)]

@@ -188,6 +188,16 @@ pub enum TestKind {
     ChiSquared,
 }
 
+impl TestKind {
+    /// The command-line name (`hoeffding`, `chi2`).
+    pub fn name(self) -> &'static str {
+        match self {
+            TestKind::Hoeffding => "hoeffding",
+            TestKind::ChiSquared => "chi2",
+        }
+    }
+}
+
 /// Settings of Alergia / IOAlergia.
 #[derive(Clone, Debug, PartialEq)]
 pub struct AlergiaConfig {
@@ -771,6 +781,100 @@ impl fmt::Display for TestKind {
             TestKind::ChiSquared => "chi2",
         })
     }
+}
+
+/// One episode of discrete symbols, as read for Alergia.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DiscreteEpisode {
+    /// The episode id (its index when the file gives none).
+    pub id: String,
+    /// The observed input symbol of each step.
+    pub inputs: Vec<String>,
+    /// The output of each step, when the file gives outputs.
+    pub outputs: Option<Vec<String>>,
+    /// The action of each step (empty when the file gives none).
+    pub actions: Vec<Vec<f64>>,
+}
+
+/// Learns from discrete episodes (as [`crate::io::traces::read_discrete_episodes`] reads them):
+/// IOAlergia over (input, output) pairs when the episodes have outputs, Alergia over the
+/// symbol sequences otherwise. Returns the PMM (episodes named by their ids when the model
+/// keeps provenance) and a one-line summary of the run.
+pub fn learn_episodes(episodes: &[DiscreteEpisode], config: &AlergiaConfig) -> Result<(Pmm, String), AlergiaError> {
+    let steps: usize = episodes.iter().map(|e| e.inputs.len()).sum();
+    // Sorted alphabets (digit runs by value: c2 < c10), so the result does not depend on the
+    // order in which symbols first appear.
+    let inputs = natural_alphabet(episodes.iter().flat_map(|e| e.inputs.iter().cloned()));
+    let encode = |a: &Alphabet<String>, w: &[String]| -> Vec<SymbolIdx> {
+        w.iter().map(|s| a.index_of(s).expect("symbol was collected")).collect()
+    };
+    let has_outputs = episodes.first().is_some_and(|e| e.outputs.is_some());
+    let (model, kind, r_states, fpta, merges) = if has_outputs {
+        let outputs = natural_alphabet(episodes.iter().flat_map(|e| e.outputs.iter().flatten().cloned()));
+        let traces: Vec<IoTrace> = episodes
+            .iter()
+            .map(|e| IoTrace {
+                steps: encode(&inputs, &e.inputs)
+                    .into_iter()
+                    .zip(encode(&outputs, e.outputs.as_deref().unwrap_or_default()))
+                    .collect(),
+                actions: e.actions.clone(),
+            })
+            .collect();
+        let r = io_alergia(&inputs, &outputs, &traces, config)?;
+        let n = r.model.num_states();
+        (r.model, "ioalergia", n, r.fpta_nodes, r.merges)
+    } else {
+        let traces: Vec<Vec<SymbolIdx>> = episodes.iter().map(|e| encode(&inputs, &e.inputs)).collect();
+        let actions: Vec<Vec<Vec<f64>>> = episodes.iter().map(|e| e.actions.clone()).collect();
+        let r = alergia_traces(&inputs, &traces, &actions, config)?;
+        let n = r.model.num_states();
+        (r.model, "alergia", n, r.fpta_nodes, r.merges)
+    };
+    let summary = format!(
+        "{kind}: {r_states} states, {} edges from {} episodes ({steps} steps); \
+         prefix tree {fpta} nodes, {merges} merges; test {} eps {}",
+        model.num_branches(),
+        episodes.len(),
+        config.test.name(),
+        config.eps
+    );
+    // Provenance indexes the episodes in file order: name them as the file does.
+    let has_provenance = model.state_ids().any(|q| {
+        model.inputs().indices().any(|i| {
+            model.distribution(q, i).iter().any(|b| b.stats.as_ref().is_some_and(|st| !st.provenance.is_empty()))
+        })
+    });
+    let model =
+        if has_provenance { model.with_episode_ids(episodes.iter().map(|e| e.id.clone()).collect()) } else { model };
+    Ok((model, summary))
+}
+
+/// The distinct symbols, in natural order: runs of digits compare by value (`c2 < c10`).
+fn natural_alphabet(symbols: impl Iterator<Item = String>) -> Alphabet<String> {
+    let mut v: Vec<String> = symbols.collect::<BTreeSet<_>>().into_iter().collect();
+    v.sort_by(|a, b| natural_key(a).cmp(&natural_key(b)).then_with(|| a.cmp(b)));
+    Alphabet::new(v)
+}
+
+/// A key that orders digit runs by value (leading zeros ignored, then by length).
+fn natural_key(s: &str) -> Vec<(bool, String)> {
+    let mut out: Vec<(bool, String)> = Vec::new();
+    for c in s.chars() {
+        let digit = c.is_ascii_digit();
+        match out.last_mut() {
+            Some((d, run)) if *d == digit => run.push(c),
+            _ => out.push((digit, c.to_string())),
+        }
+    }
+    for (digit, run) in &mut out {
+        if *digit {
+            let trimmed = run.trim_start_matches('0');
+            // Zero-padded to a fixed width so that string order is numeric order.
+            *run = format!("{:0>40}", trimmed);
+        }
+    }
+    out
 }
 
 #[cfg(test)]

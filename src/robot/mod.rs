@@ -2,15 +2,17 @@
 //! used as a high-level reactive controller (a trained encoder and the residual policy are
 //! later work).
 //!
-//! - [`symbolizer`]: when a dataset has `features` instead of `input` symbols, discover the
-//!   alphabet with HDBSCAN ([`symbolize_dataset`]) and symbolize new steps with the fitted
-//!   [`Symbolizer`].
+//! - `symbolizer` (cargo feature `robot`, on by default): when a dataset has `features`
+//!   instead of `input` symbols, discover the alphabet with HDBSCAN (`symbolize_dataset`) and
+//!   symbolize new steps with the fitted `Symbolizer`.
 //! - [`PmmController`]: run a PMM learned by [`crate::learn::extended`] online: feed it the
 //!   grounded input symbol of each time step; it returns the coarse action prior a_base and
 //!   tracks the task phase.
 
 pub mod controller;
+#[cfg(feature = "robot")]
 pub mod symbolizer;
 
 pub use controller::{ControlStep, ControllerError, PmmController};
+#[cfg(feature = "robot")]
 pub use symbolizer::{symbolize_dataset, NoisePolicy, Symbolization, SymbolizeError, Symbolizer, SymbolizerConfig};

@@ -7,19 +7,15 @@
 //! `--repeat` runs; model loading and the final equivalence check are outside the clock).
 //! `--csv` writes every statistics field.
 
-use std::fmt::Write as _;
 use std::io::IsTerminal;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 use super::super::CliError;
-use crate::automata::ops::{equivalent, minimize, random_mealy};
-use crate::automata::{Dfa, Mealy, Moore, SymbolIdx};
+use crate::automata::ops::random_mealy;
+use crate::bench::active::{collect_models, csv, table, Target};
 use crate::io::{load_model, AnyModel};
-use crate::learn::hypothesis::with_output_indices;
-use crate::learn::{
-    Algorithm, Experiment, LearnedMachine, LearnerConfig, LearningStats, MachineOracle, OracleError, OracleSpec,
-};
+use crate::learn::{Algorithm, OracleError, OracleSpec};
 
 /// Arguments of `enap bench active`.
 #[derive(Debug, clap::Args)]
@@ -70,17 +66,6 @@ pub struct Args {
     pub repeat: u32,
 }
 
-/// One measured run.
-#[derive(Clone, Debug)]
-struct Row {
-    model: String,
-    kind: &'static str,
-    target_states: usize,
-    minimal_states: usize,
-    equivalent: bool,
-    stats: LearningStats,
-}
-
 /// Runs `enap bench active`.
 pub fn run(args: Args) -> Result<ExitCode, CliError> {
     let algorithms: Vec<Algorithm> = args
@@ -117,18 +102,8 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
 
     // Outputs are learned as output indices (the system answers with ids, not fresh strings),
     // built here, before any clock starts.
-    let models: Vec<(String, Target)> = models
-        .into_iter()
-        .map(|(name, m)| {
-            let t = match m {
-                AnyModel::Dfa(m) => Target::Dfa(m),
-                AnyModel::Mealy(m) => Target::Mealy(with_output_indices(&m)),
-                AnyModel::Moore(m) => Target::Moore(with_output_indices(&m)),
-                AnyModel::Pmm(_) => unreachable!("probabilistic models were skipped"),
-            };
-            (name, t)
-        })
-        .collect();
+    let models: Vec<(String, Target)> =
+        models.into_iter().filter_map(|(name, m)| Target::new(m).map(|t| (name, t))).collect();
     let total = models.len() * algorithms.len();
     let bar = if std::io::stderr().is_terminal() {
         let b = indicatif::ProgressBar::new(total as u64);
@@ -146,11 +121,7 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
             if let Some(b) = &bar {
                 b.set_message(format!("{name} / {algorithm}"));
             }
-            let run = |model: &Target| match model {
-                Target::Dfa(m) => measure(name, "dfa", m, algorithm, oracle, args.seed),
-                Target::Mealy(m) => measure(name, "mealy", m, algorithm, oracle, args.seed),
-                Target::Moore(m) => measure(name, "moore", m, algorithm, oracle, args.seed),
-            };
+            let run = |model: &Target| model.measure(name, algorithm, oracle, args.seed);
             let failed = |e: OracleError| CliError::failure(format!("{name} / {algorithm}: {e}"));
             let mut row = run(model).map_err(failed)?;
             for _ in 1..args.repeat {
@@ -176,137 +147,4 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
             .map_err(|e| CliError::failure(format!("cannot write {}: {e}", path.display())))?;
     }
     Ok(ExitCode::SUCCESS)
-}
-
-fn collect_models(dir: &Path, out: &mut Vec<PathBuf>) -> std::io::Result<()> {
-    for entry in std::fs::read_dir(dir)? {
-        let path = entry?.path();
-        if path.is_dir() {
-            collect_models(&path, out)?;
-        } else if matches!(path.extension().and_then(|e| e.to_str()), Some("dot" | "gv" | "json")) {
-            out.push(path);
-        }
-    }
-    Ok(())
-}
-
-/// A model to learn, with Mealy and Moore outputs replaced by their indices.
-enum Target {
-    Dfa(Dfa),
-    Mealy(Mealy<String, SymbolIdx>),
-    Moore(Moore<String, SymbolIdx>),
-}
-
-fn measure<H>(
-    name: &str,
-    kind: &'static str,
-    target: &H,
-    algorithm: Algorithm,
-    oracle: OracleSpec,
-    seed: u64,
-) -> Result<Row, OracleError>
-where
-    H: LearnedMachine + Clone + 'static,
-    H: crate::automata::ops::Quotient,
-{
-    let learner = algorithm.learner::<H>(target.inputs().clone(), &LearnerConfig::default());
-    let outcome =
-        Experiment::builder(learner, oracle.build::<H, H>(target, seed)).run(MachineOracle::symbols(target))?;
-    let is_equivalent = equivalent(&outcome.hypothesis, target).unwrap_or(false);
-    let mut stats = outcome.stats;
-    stats.equivalent_to_target = Some(is_equivalent);
-    Ok(Row {
-        model: name.to_string(),
-        kind,
-        target_states: target.num_states(),
-        minimal_states: minimize(target).num_states(),
-        equivalent: is_equivalent,
-        stats,
-    })
-}
-
-fn table(rows: &[Row]) -> String {
-    let header = [
-        "model",
-        "algorithm",
-        "states",
-        "equivalent",
-        "membership_queries",
-        "membership_symbols",
-        "equivalence_queries",
-        "seconds",
-    ];
-    let cells: Vec<[String; 8]> = rows
-        .iter()
-        .map(|r| {
-            [
-                r.model.clone(),
-                r.stats.algorithm.clone(),
-                r.stats.states.to_string(),
-                r.equivalent.to_string(),
-                r.stats.membership_queries.to_string(),
-                r.stats.membership_symbols.to_string(),
-                r.stats.equivalence_queries.to_string(),
-                format!("{:.4}", r.stats.total_seconds),
-            ]
-        })
-        .collect();
-    let mut width = header.map(str::len);
-    for c in &cells {
-        for (w, s) in width.iter_mut().zip(c) {
-            *w = (*w).max(s.chars().count());
-        }
-    }
-    let mut out = String::new();
-    let line = |out: &mut String, c: &[&str]| {
-        for (j, (s, w)) in c.iter().zip(&width).enumerate() {
-            if j == 0 || j == 1 {
-                let _ = write!(out, "{s:<w$}  ");
-            } else {
-                let _ = write!(out, "{s:>w$}  ");
-            }
-        }
-        out.truncate(out.trim_end().len());
-        out.push('\n');
-    };
-    line(&mut out, &header);
-    for c in &cells {
-        line(&mut out, &c.iter().map(String::as_str).collect::<Vec<_>>());
-    }
-    out
-}
-
-fn csv(rows: &[Row]) -> String {
-    let mut out = String::from(
-        "model,type,target_states,minimal_states,algorithm,oracle,states,equivalent,learning_rounds,\
-         membership_queries,membership_symbols,cache_hits,equivalence_queries,eq_oracle_queries,eq_oracle_symbols,\
-         learning_seconds,total_seconds\n",
-    );
-    for r in rows {
-        let s = &r.stats;
-        let quote =
-            |x: &str| if x.contains([',', '"']) { format!("\"{}\"", x.replace('"', "\"\"")) } else { x.to_string() };
-        let _ = writeln!(
-            out,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{:.6},{:.6}",
-            quote(&r.model),
-            r.kind,
-            r.target_states,
-            r.minimal_states,
-            s.algorithm,
-            quote(&s.oracle),
-            s.states,
-            r.equivalent,
-            s.learning_rounds,
-            s.membership_queries,
-            s.membership_symbols,
-            s.cache_hits,
-            s.equivalence_queries,
-            s.eq_oracle_queries,
-            s.eq_oracle_symbols,
-            s.learning_seconds,
-            s.total_seconds
-        );
-    }
-    out
 }

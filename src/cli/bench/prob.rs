@@ -9,9 +9,9 @@ use std::time::Instant;
 use serde_json::json;
 
 use super::super::CliError;
-use crate::automata::ops::RandomPmmConfig;
+use crate::bench::prob::differential_pmm;
 use crate::check::prob::interval::{reach_interval, Opt};
-use crate::check::prob::random::{random_goal_pmm, random_mdp, RandomMdpSpec};
+use crate::check::prob::random::{random_mdp, RandomMdpSpec};
 use crate::check::prob::{evaluate_str, ProbOptions};
 use crate::io::AnyModel;
 
@@ -146,17 +146,7 @@ fn differential(args: &Args, dir: &PathBuf) -> Result<ExitCode, CliError> {
     std::fs::create_dir_all(dir).map_err(|e| CliError::failure(format!("{}: {e}", dir.display())))?;
     let mut cases = Vec::new();
     for i in 0..args.count {
-        let seed = args.seed.wrapping_mul(1_000_003).wrapping_add(i as u64);
-        let cfg = RandomPmmConfig {
-            states: 6 + (i % 20),
-            inputs: 1 + i % 3,
-            outputs: 2,
-            branching: 1 + i % 3,
-            self_loop: if i % 4 == 0 { Some(0.9) } else { None },
-            seed,
-            ..Default::default()
-        };
-        let pmm = random_goal_pmm(&cfg).map_err(CliError::failure)?;
+        let pmm = differential_pmm(i, args.seed).map_err(CliError::failure)?;
         let name = format!("pmm_{i}.prism");
         let text = crate::io::prism::to_prism(&AnyModel::Pmm(pmm.clone()));
         std::fs::write(dir.join(&name), text).map_err(|e| CliError::failure(format!("{name}: {e}")))?;

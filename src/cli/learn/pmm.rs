@@ -10,11 +10,7 @@ use crate::cli::symbolize::{summary_json, summary_line, SymbolizerArgs};
 use crate::cli::CliError;
 use crate::io::dataset::Dataset;
 use crate::io::{to_json_string, AnyModel};
-use crate::learn::extended::{
-    held_out_failures, learn_from_embeddings, learn_pmm, ActionCheck, EncoderSpec, ExtendedConfig, HistoryEmbeddings,
-    LearnedPmm,
-};
-use crate::robot::symbolize_dataset;
+use crate::learn::extended::{ActionCheck, EncoderSpec, ExtendedConfig, LearnedPmm, PipelineError, PmmPipeline};
 
 /// Arguments of `enap learn pmm`.
 #[derive(Debug, clap::Args)]
@@ -128,64 +124,43 @@ pub fn stats_json(learned: &LearnedPmm, args_tau: f32, args_tol: f64) -> serde_j
 /// Runs `enap learn pmm`.
 pub fn run(args: Args) -> Result<ExitCode, CliError> {
     let data = Dataset::read(&args.data).map_err(CliError::bad_input)?;
-    let (data, held_out) = match args.holdout {
-        Some(fraction) => {
-            let (train, held) = data
-                .split_held_out(fraction, args.seed)
-                .map_err(|m| CliError::bad_input(format!("--holdout {fraction}: {m}")))?;
-            (train, Some(held))
-        }
-        None => (data, None),
-    };
-    // Symbols from features: fitted on the training episodes only; held-out steps take the
-    // nearest cluster, as new steps online would.
-    let (data, held_out, symbolizer_report) = if args.symbolize || data.symbols().is_none() {
-        let bad = |e: crate::robot::SymbolizeError| CliError::bad_input(format!("{}: {e}", args.data.display()));
-        let config = args.symbolizer.config();
-        let (data, fit) = symbolize_dataset(data, &config).map_err(bad)?;
-        eprintln!("{}", summary_line(&fit));
-        args.symbolizer.save(&fit)?;
-        let held_out = held_out.map(|h| fit.symbolizer.symbolize(h)).transpose().map_err(bad)?;
-        (data, held_out, Some(summary_json(&fit, &config)))
-    } else {
-        (data, held_out, None)
-    };
-    let encoder = args.encoder.unwrap_or(if data.embeddings().is_some() {
-        EncoderSpec::Embeddings
-    } else {
-        EncoderSpec::Window(1)
-    });
-    let config = ExtendedConfig {
-        tau_sim: args.tau_sim,
-        action_tol: args.action_tol,
-        action_check: args.action_check,
-        max_rounds: args.max_rounds.max(1),
-        prune: !args.no_prune,
-        record_iterations: false,
-        encoder,
+    let pipeline = PmmPipeline {
+        holdout: args.holdout,
         seed: args.seed,
+        symbolize: args.symbolize,
+        symbolizer: args.symbolizer.config(),
+        encoder: args.encoder,
+        ..PmmPipeline::new(ExtendedConfig {
+            tau_sim: args.tau_sim,
+            action_tol: args.action_tol,
+            action_check: args.action_check,
+            max_rounds: args.max_rounds.max(1),
+            prune: !args.no_prune,
+            record_iterations: false,
+            encoder: EncoderSpec::Window(1),
+            seed: args.seed,
+        })
     };
+    let mut prepared = pipeline.prepare(data).map_err(|e| match e {
+        PipelineError::HoldOut { fraction, message } => CliError::bad_input(format!("--holdout {fraction}: {message}")),
+        e => CliError::bad_input(e),
+    })?;
+    let symbolizer_report = match &prepared.symbolization {
+        Some(fit) => {
+            eprintln!("{}", summary_line(fit));
+            args.symbolizer.save(fit)?;
+            Some(summary_json(fit, &pipeline.symbolizer))
+        }
+        None => None,
+    };
+    let encoder = prepared.config.encoder;
     let spinner = std::io::stderr().is_terminal().then(|| {
         let pb = indicatif::ProgressBar::new_spinner();
-        pb.set_message(format!("extended L* on {} steps ({encoder})", data.num_steps()));
+        pb.set_message(format!("extended L* on {} steps ({encoder})", prepared.train.num_steps()));
         pb.enable_steady_tick(std::time::Duration::from_millis(120));
         pb
     });
-    let mut data = data;
-    let learned = if encoder == EncoderSpec::Embeddings && data.embeddings().is_some() {
-        // Hand the embedding column over instead of copying it (1M × 64 floats are 256 MB).
-        let cols = data.take_embeddings().expect("checked above");
-        let t0 = std::time::Instant::now();
-        let emb = HistoryEmbeddings::dense(cols.dim, cols.data);
-        let encode_seconds = t0.elapsed().as_secs_f64();
-        learn_from_embeddings(&data, emb, "embeddings", &config).map(|mut l| {
-            l.stats.encode_seconds = encode_seconds;
-            l
-        })
-    } else {
-        learn_pmm(&data, &config)
-    }
-    .map_err(CliError::bad_input);
+    let learned = prepared.learn().map_err(CliError::bad_input);
     if let Some(pb) = spinner {
         pb.finish_and_clear();
     }
@@ -195,15 +170,14 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         Some(p) => crate::cli::write_model(&model, p)?,
         None => println!("{}", to_json_string(&model)),
     }
-    let held_out_report = held_out.as_ref().map(|held| {
-        let failures = held_out_failures(&data, held, &learned.hypothesis, &config);
-        let ids = held.episode_ids();
+    let held_out_report = prepared.held_out_check(&learned).map(|report| {
+        let (failures, ids) = (&report.failures, &report.ids);
         eprintln!(
             "held out {} of {} episodes (seed {}): {} explained by the learned PMM{}",
-            held.num_episodes(),
-            held.num_episodes() + data.num_episodes(),
+            report.episodes(),
+            report.total,
             args.seed,
-            held.num_episodes() - failures.len(),
+            report.explained(),
             if failures.is_empty() {
                 String::new()
             } else {
@@ -215,9 +189,9 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         json!({
             "fraction": args.holdout,
             "seed": args.seed,
-            "episodes": held.num_episodes(),
+            "episodes": report.episodes(),
             "ids": ids,
-            "explained": held.num_episodes() - failures.len(),
+            "explained": report.explained(),
             "failures": failures.iter().map(|f| json!({"episode": ids[f.episode], "step": f.step})).collect::<Vec<_>>(),
         })
     });

@@ -44,6 +44,7 @@
 mod database;
 mod encoder;
 mod learner;
+pub mod pipeline;
 
 use std::fmt::Write as _;
 
@@ -57,6 +58,7 @@ pub use learner::{
     CounterexampleInfo, EqFailure, ExtendedLStar, Hypothesis, HypothesisEdge, IterationSnapshot, LearnStats,
     LearnedPmm,
 };
+pub use pipeline::{HeldOutReport, PipelineError, PmmPipeline, Prepared};
 
 use crate::automata::Pmm;
 use crate::io::dataset::Dataset;
