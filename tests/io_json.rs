@@ -1,4 +1,4 @@
-//! JSON round trips for every model type, the PMM schema of DESIGN.md, and JSON-path errors.
+//! JSON round trips for every model type, the PMM schema of the book's formats chapter, and JSON-path errors.
 
 mod support;
 
@@ -111,7 +111,7 @@ fn pmm_episode_ids_round_trip_and_must_cover_the_provenance() {
     json_roundtrip(&AnyModel::Pmm(m.clone()), "learned with ids");
     let text = to_json_string(&AnyModel::Pmm(m.clone()));
     let v: serde_json::Value = serde_json::from_str(&text).unwrap();
-    assert_eq!(v["episodes"], serde_json::json!(ids), "after the DESIGN.md fields");
+    assert_eq!(v["episodes"], serde_json::json!(ids), "after the schema's fields");
     assert_eq!((m.episode_name(3), learned_pmm().episode_name(3)), ("tau4".to_string(), "ep3".to_string()));
     // Provenance names episode 3, so three ids are too few.
     let short = text.replace("\"tau4\"", "").replace("\"tau3\",", "\"tau3\"");

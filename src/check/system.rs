@@ -1,8 +1,8 @@
 //! The support graph that temporal checking runs on, built from any model.
 //!
 //! A [`TransitionSystem`] lists, per state, the steps a run can take: input, output and next
-//! state (for a PMM: every branch with positive probability). Positions follow `DESIGN.md`
-//! ("Runs and positions"): position *i* of a run holds the propositions of the state q_i the
+//! state (for a PMM: every branch with positive probability). Positions follow the book's *Specifications* chapter
+//! ("Positions and atomic propositions"): position *i* of a run holds the propositions of the state q_i the
 //! step starts in, `in = σ_i` and `out = γ_i`. A Moore machine's output is a proposition of
 //! the state (`out = x` holds where λ(q_i) = x); a DFA's accepting states carry `accepting`.
 //! A state where no input is enabled has no steps: runs end there.

@@ -1,7 +1,7 @@
 //! Trajectory datasets: recorded episodes of (input symbol, continuous action) steps.
 //!
 //! Use this module to load demonstrations for the extended L* ([`crate::learn::extended`]) and
-//! the passive learners. Two file formats are read (see `DESIGN.md`):
+//! the passive learners. Two file formats are read (see the book's *Models and file formats* chapter):
 //!
 //! - **JSON Lines** (`.jsonl`, `.ndjson`, `.json`): one episode per line,
 //!   `{"id": "ep0", "steps": [{"input": "c0", "action": [0.0, 1.0]}, ...]}`. A step may carry
@@ -404,7 +404,7 @@ impl Dataset {
     }
 
     /// Writes the dataset as JSON Lines (one episode per line, fields in the order of
-    /// `DESIGN.md`); the same dataset always gives the same bytes.
+    /// the book's *Models and file formats* chapter); the same dataset always gives the same bytes.
     pub fn write_jsonl(&self, path: impl AsRef<Path>) -> Result<(), IoError> {
         let path = path.as_ref();
         let werr = |e: std::io::Error| IoError::new(path, Location::File, format!("cannot write: {e}"));

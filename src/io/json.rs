@@ -2,7 +2,7 @@
 //!
 //! Every document starts with `"format"` (`enap.dfa`, `enap.mealy`, `enap.moore`, `enap.pmm`)
 //! and `"version"` (currently 1), then `initial`, the alphabets, `states` and `transitions`,
-//! always in this field order. The PMM schema is the one in DESIGN.md; learned edges add
+//! always in this field order. The PMM schema is the one in the book's *Models and file formats* chapter; learned edges add
 //! `count`, `action_mean`, `action_var`, `nis` and `provenance` (`[[episode, step], ...]`).
 //! Transitions refer to states by their `id`; ids need not be `0..n`, but the writer uses that.
 //!
@@ -94,7 +94,7 @@ where
     Value::Object(doc)
 }
 
-/// A PMM as JSON, in the schema of DESIGN.md (`output` is null for continuous outputs;
+/// A PMM as JSON, in the schema of the book's *Models and file formats* chapter (`output` is null for continuous outputs;
 /// learned edges add `count`, `action_mean`, `action_var`, `nis`, `provenance`).
 pub fn pmm_to_json<I: Symbol + Display, O: Symbol + Display>(m: &Pmm<I, O>) -> Value {
     let mut doc = header("enap.pmm", m.initial());

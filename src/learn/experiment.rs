@@ -9,7 +9,7 @@ use super::oracles::{CachedOracle, CountingOracle, QueryCounts};
 use super::traits::{Counterexample, EquivalenceOracle, Learner, MembershipOracle, OracleError};
 
 /// What one learning run cost, as written by `enap learn active --stats` (field names are
-/// part of the CLI contract in DESIGN.md).
+/// part of the CLI contract, see the book's *Design and architecture* chapter).
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
 pub struct LearningStats {
     /// The learner (`lstar`, `kv`, `lsharp`).

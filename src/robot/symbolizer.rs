@@ -5,7 +5,7 @@
 //! discovers one without being told how many symbols there are. `enap learn pmm` calls it on
 //! such datasets; `enap symbolize` writes the symbolized dataset for inspection.
 //!
-//! The pipeline (defaults from the ENAP authors' code, see `DESIGN.md`):
+//! The pipeline (defaults from the ENAP authors' code, see the book's *Design and architecture* chapter):
 //! 1. z-score every feature dimension (a constant dimension becomes 0);
 //! 2. project onto the first [`SymbolizerConfig::pca_dims`] principal components;
 //! 3. HDBSCAN with `min_cluster_size = max(10, round(0.035 N))`,

@@ -1,6 +1,6 @@
 //! Monitoring recorded traces with an LTLf formula.
 //!
-//! A trace file is JSON Lines, one episode per line, in the dataset format of `DESIGN.md`:
+//! A trace file is JSON Lines, one episode per line, in the dataset format of the book's *Models and file formats* chapter:
 //! `{"id": "ep0", "steps": [{"input": "a", "output": "x", "props": ["p"]}, ...]}`. `output`
 //! and `props` are optional, other fields (`action`, `features`, ...) are ignored. Each trace is
 //! replayed on the model from its initial state, so a position also holds the propositions of

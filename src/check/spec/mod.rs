@@ -1,8 +1,8 @@
 //! Specifications: LTL and LTLf formulas over a model's runs, and specification files.
 //!
 //! Use [`parse_formula`] for one formula and [`parse_spec_file`] for a file of properties.
-//! Atomic propositions talk about one position of a run (see `DESIGN.md`, "Runs and
-//! positions"): `in = grasp` (the input of the step), `out = fail` (its output; for a Moore
+//! Atomic propositions talk about one position of a run (see the book's *Specifications* chapter, "Positions
+//! and atomic propositions"): `in = grasp` (the input of the step), `out = fail` (its output; for a Moore
 //! machine the state's output), `state = s3` (the state's name), and state propositions
 //! written `"unsafe"` or as a bare identifier (`unsafe`): the `props` of a PMM state, or
 //! `accepting` for a DFA.

@@ -73,7 +73,7 @@ pub enum ActionCheck {
     Mean,
 }
 
-/// Thresholds and switches of the extended L*. Defaults are the authors' (see `DESIGN.md`).
+/// Thresholds and switches of the extended L*. Defaults are the authors' (see the book's *Design and architecture* chapter).
 #[derive(Clone, Debug, PartialEq)]
 pub struct ExtendedConfig {
     /// Cosine threshold τ_sim for "the same history" (default 0.6).
