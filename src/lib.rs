@@ -44,6 +44,7 @@ pub mod bench;
 pub mod check;
 #[cfg(feature = "cli")]
 pub mod cli;
+pub mod data;
 pub mod io;
 pub mod learn;
 pub mod robot;

@@ -7,8 +7,10 @@
 //! - [`Dfa`], [`Mealy`], [`Moore`]: deterministic machines, all implementing [`DetMachine`],
 //!   so algorithms in [`ops`] are written once for all three.
 //! - [`Pmm`]: probabilistic Mealy machines (also MDPs and Markov chains).
+//! - [`AnyModel`]: one model of any of these kinds.
 
 mod alphabet;
+mod any;
 mod dfa;
 mod error;
 mod ids;
@@ -21,6 +23,7 @@ mod word;
 pub mod ops;
 
 pub use alphabet::{Alphabet, Symbol, SymbolIdx};
+pub use any::AnyModel;
 pub use dfa::{Dfa, DfaBuilder};
 pub use error::{ModelError, ModelErrorKind, RunError};
 pub use ids::{MachineKind, StateId};

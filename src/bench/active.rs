@@ -6,8 +6,8 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use crate::automata::ops::{equivalent, minimize};
+use crate::automata::AnyModel;
 use crate::automata::{Dfa, Mealy, Moore, SymbolIdx};
-use crate::io::AnyModel;
 use crate::learn::hypothesis::with_output_indices;
 use crate::learn::{
     Algorithm, Experiment, LearnedMachine, LearnerConfig, LearningStats, MachineOracle, OracleError, OracleSpec,

@@ -16,7 +16,7 @@ use rayon::prelude::*;
 
 use super::task::{random_task, SampleConfig, SampledEpisode, TaskClass, TaskConfig, TaskPmm};
 use crate::automata::Pmm;
-use crate::io::dataset::{Dataset, Episode, Step};
+use crate::data::{Dataset, Episode, Step};
 use crate::learn::alergia::{alergia_traces, AlergiaConfig};
 use crate::learn::compare::{delta_tv, input_frequencies, isomorphism, tv_distance};
 use crate::learn::extended::{learn_pmm, EncoderSpec, ExtendedConfig};

@@ -10,7 +10,7 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 
 use crate::automata::{Alphabet, SymbolIdx};
-use crate::io::dataset::{Columns, Dataset};
+use crate::data::{Columns, Dataset};
 use crate::learn::extended::{dot, HistoryEmbeddings};
 
 /// The generated dataset and the embeddings (kept apart so the learner can own them).

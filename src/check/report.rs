@@ -17,8 +17,9 @@ use super::prob::{
 use super::spec::{Property, PropertyBody, PropertyKind, SpecError};
 use super::system::{Labeller, TransitionSystem};
 use super::{Run, RunStep};
+use crate::automata::AnyModel;
 use crate::automata::{Pmm, StateId};
-use crate::io::{AnyModel, IoError};
+use crate::data::IoError;
 
 /// A property's verdict: the probabilistic engine's verdict serves temporal properties too
 /// (`Unknown` also for a bounded search that found nothing).

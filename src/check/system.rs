@@ -14,8 +14,8 @@
 use std::collections::BTreeSet;
 use std::fmt::Display;
 
+use crate::automata::AnyModel;
 use crate::automata::{DetMachine, MachineKind, Pmm, Symbol, SymbolIdx};
-use crate::io::AnyModel;
 
 use super::spec::{Atom, ParsedFormula, SpecError};
 

@@ -12,9 +12,10 @@ use enap_check::{CheckOptions, Checker, PropertyReport, Verdict};
 
 use super::CliError;
 use crate::check::counterexample;
-use crate::check::ltlf::{traces::read_traces, RunEnd};
+use crate::check::ltlf::RunEnd;
 use crate::check::report as enap_check;
 use crate::check::spec::{parse_spec_file, Property, PropertyKind};
+use crate::io::traces::read_traces;
 
 /// The checking engine.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]

@@ -1,4 +1,8 @@
-//! Discrete trajectory files for Alergia / IOAlergia: JSON Lines, one episode per line,
+//! Discrete trajectory files: the episodes Alergia / IOAlergia learn from
+//! ([`read_discrete_episodes`]) and the traces LTLf properties are monitored on
+//! ([`read_traces`]).
+//!
+//! For Alergia: JSON Lines, one episode per line,
 //! `{"id": "ep0", "steps": [{"input": "c0", "action": [0.0, 1.0], "output": "ok"}, ...]}`, or
 //! NumPy `.npz` (read by [`super::dataset`]: symbols and actions, no outputs).
 //!
@@ -12,6 +16,7 @@ use std::path::Path;
 use serde_json::{Map, Value};
 
 use super::{IoError, Location};
+use crate::check::ltlf::traces::{Trace, TraceStep};
 use crate::learn::alergia::DiscreteEpisode;
 
 /// What a marked non-finite token reads as after parsing ...
@@ -269,6 +274,65 @@ fn numbers(v: &Value) -> Result<Vec<f64>, String> {
             _ => Err(format!("[{i}] is {}: expected a finite number", describe(x))),
         })
         .collect()
+}
+
+/// Reads a JSON Lines trace file for LTLf monitoring: `{"id": "ep0", "steps": [{"input": "a",
+/// "output": "x", "props": ["p"]}, ...]}`; `output` and `props` are optional, other fields
+/// (`action`, `features`, ...) are ignored.
+pub fn read_traces(path: &Path) -> Result<Vec<Trace>, IoError> {
+    let text =
+        std::fs::read_to_string(path).map_err(|e| IoError::new(path, Location::File, format!("cannot read: {e}")))?;
+    parse_traces(path, &text)
+}
+
+/// Parses JSON Lines trace text; `path` names it in errors.
+pub fn parse_traces(path: &Path, text: &str) -> Result<Vec<Trace>, IoError> {
+    let mut out = Vec::new();
+    for (n, line) in text.lines().enumerate() {
+        if line.trim().is_empty() {
+            continue;
+        }
+        let lineno = n + 1;
+        let v: Value = serde_json::from_str(line).map_err(|e| {
+            IoError::new(path, Location::Line { line: lineno, column: e.column() }, format!("not JSON: {e}"))
+        })?;
+        let id = match v.get("id") {
+            Some(Value::String(s)) => s.clone(),
+            Some(Value::Number(x)) => x.to_string(),
+            _ => format!("line {lineno}"),
+        };
+        let ep =
+            |step: Option<usize>, msg: String| IoError::new(path, Location::Episode { episode: id.clone(), step }, msg);
+        let steps =
+            v.get("steps").and_then(Value::as_array).ok_or_else(|| ep(None, "expected a `steps` array".into()))?;
+        let mut trace = Trace { id: id.clone(), steps: Vec::with_capacity(steps.len()) };
+        for (i, st) in steps.iter().enumerate() {
+            let input = match st.get("input") {
+                Some(Value::String(s)) => s.clone(),
+                Some(Value::Number(x)) => x.to_string(),
+                _ => return Err(ep(Some(i), "expected `input` (a string): traces are monitored over symbols".into())),
+            };
+            let output = match st.get("output") {
+                None | Some(Value::Null) => None,
+                Some(Value::String(s)) => Some(s.clone()),
+                Some(Value::Number(x)) => Some(x.to_string()),
+                Some(_) => return Err(ep(Some(i), "expected `output` to be a string or null".into())),
+            };
+            let props = match st.get("props") {
+                None | Some(Value::Null) => Vec::new(),
+                Some(Value::Array(a)) => {
+                    a.iter()
+                        .map(|p| p.as_str().map(str::to_string))
+                        .collect::<Option<Vec<_>>>()
+                        .ok_or_else(|| ep(Some(i), "expected `props` to be an array of strings".into()))?
+                }
+                Some(_) => return Err(ep(Some(i), "expected `props` to be an array of strings".into())),
+            };
+            trace.steps.push(TraceStep { input, output, props });
+        }
+        out.push(trace);
+    }
+    Ok(out)
 }
 
 #[cfg(test)]

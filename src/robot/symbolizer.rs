@@ -21,7 +21,7 @@
 use nalgebra::{DMatrix, SymmetricEigen};
 
 use crate::automata::{Alphabet, SymbolIdx};
-use crate::io::dataset::{Columns, Dataset};
+use crate::data::{Columns, Dataset};
 
 /// The symbol HDBSCAN's noise steps get under [`NoisePolicy::OwnSymbol`].
 pub const NOISE_SYMBOL: &str = "noise";

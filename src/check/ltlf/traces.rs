@@ -1,8 +1,8 @@
 //! Monitoring recorded traces with an LTLf formula.
 //!
-//! A trace file is JSON Lines, one episode per line, in the dataset format of the book's *Models and file formats* chapter:
-//! `{"id": "ep0", "steps": [{"input": "a", "output": "x", "props": ["p"]}, ...]}`. `output`
-//! and `props` are optional, other fields (`action`, `features`, ...) are ignored. Each trace is
+//! Trace files (JSON Lines, one episode per line) are read by [`crate::io::traces::read_traces`]
+//! into [`Trace`]s: `{"id": "ep0", "steps": [{"input": "a", "output": "x", "props": ["p"]}, ...]}`,
+//! `output` and `props` optional. Each trace is
 //! replayed on the model from its initial state, so a position also holds the propositions of
 //! the state the model is in, and the trace ends with the last position of the state reached
 //! (see the module docs of [`crate::check::ltlf`]). `props` of a step add propositions at that
@@ -11,12 +11,10 @@
 use std::collections::BTreeSet;
 use std::path::Path;
 
-use serde_json::Value;
-
 use super::{LtlfAutomaton, Run, RunStep};
 use crate::check::spec::{Atom, ParsedFormula, SpecError};
 use crate::check::system::{Labeller, TransitionSystem};
-use crate::io::{IoError, Location};
+use crate::data::{IoError, Location};
 
 /// One step of a recorded trace.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -36,63 +34,6 @@ pub struct Trace {
     pub id: String,
     /// Its steps.
     pub steps: Vec<TraceStep>,
-}
-
-/// Reads a JSON Lines trace file.
-pub fn read_traces(path: &Path) -> Result<Vec<Trace>, IoError> {
-    let text =
-        std::fs::read_to_string(path).map_err(|e| IoError::new(path, Location::File, format!("cannot read: {e}")))?;
-    parse_traces(path, &text)
-}
-
-/// Parses JSON Lines trace text; `path` names it in errors.
-pub fn parse_traces(path: &Path, text: &str) -> Result<Vec<Trace>, IoError> {
-    let mut out = Vec::new();
-    for (n, line) in text.lines().enumerate() {
-        if line.trim().is_empty() {
-            continue;
-        }
-        let lineno = n + 1;
-        let v: Value = serde_json::from_str(line).map_err(|e| {
-            IoError::new(path, Location::Line { line: lineno, column: e.column() }, format!("not JSON: {e}"))
-        })?;
-        let id = match v.get("id") {
-            Some(Value::String(s)) => s.clone(),
-            Some(Value::Number(x)) => x.to_string(),
-            _ => format!("line {lineno}"),
-        };
-        let ep =
-            |step: Option<usize>, msg: String| IoError::new(path, Location::Episode { episode: id.clone(), step }, msg);
-        let steps =
-            v.get("steps").and_then(Value::as_array).ok_or_else(|| ep(None, "expected a `steps` array".into()))?;
-        let mut trace = Trace { id: id.clone(), steps: Vec::with_capacity(steps.len()) };
-        for (i, st) in steps.iter().enumerate() {
-            let input = match st.get("input") {
-                Some(Value::String(s)) => s.clone(),
-                Some(Value::Number(x)) => x.to_string(),
-                _ => return Err(ep(Some(i), "expected `input` (a string): traces are monitored over symbols".into())),
-            };
-            let output = match st.get("output") {
-                None | Some(Value::Null) => None,
-                Some(Value::String(s)) => Some(s.clone()),
-                Some(Value::Number(x)) => Some(x.to_string()),
-                Some(_) => return Err(ep(Some(i), "expected `output` to be a string or null".into())),
-            };
-            let props = match st.get("props") {
-                None | Some(Value::Null) => Vec::new(),
-                Some(Value::Array(a)) => {
-                    a.iter()
-                        .map(|p| p.as_str().map(str::to_string))
-                        .collect::<Option<Vec<_>>>()
-                        .ok_or_else(|| ep(Some(i), "expected `props` to be an array of strings".into()))?
-                }
-                Some(_) => return Err(ep(Some(i), "expected `props` to be an array of strings".into())),
-            };
-            trace.steps.push(TraceStep { input, output, props });
-        }
-        out.push(trace);
-    }
-    Ok(out)
 }
 
 /// The verdict on one trace.

@@ -23,7 +23,7 @@ use std::path::{Path, PathBuf};
 use serde_json::Value;
 
 use crate::automata::{Pmm, SymbolIdx, PROB_SUM_TOLERANCE};
-use crate::io::{IoError, Location};
+use crate::data::{IoError, Location};
 
 /// One distribution: input names and their probabilities.
 type Distribution = Vec<(String, f64)>;

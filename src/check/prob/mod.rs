@@ -44,7 +44,7 @@ use num_rational::BigRational;
 use num_traits::{One, ToPrimitive, Zero};
 
 use crate::automata::{DetMachine, MachineKind, Pmm, PmmBranch, PmmState, StateId, SymbolIdx};
-use crate::io::IoError;
+use crate::data::IoError;
 
 pub use confidence::{Confidence, IntervalMethod};
 pub use dist::InputDist;

@@ -35,7 +35,7 @@ use rand_distr::{Distribution, StandardNormal};
 use rayon::prelude::*;
 
 use super::ExtendedError;
-use crate::io::dataset::Dataset;
+use crate::data::Dataset;
 
 /// Per-row history embeddings: a group id and a unit-norm dense vector per row.
 #[derive(Clone, Debug, PartialEq)]
@@ -385,7 +385,7 @@ impl FromStr for EncoderSpec {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::io::dataset::{Episode, Step};
+    use crate::data::{Episode, Step};
 
     fn ep(id: &str, steps: &[(&str, f64)]) -> Episode {
         Episode {

@@ -10,7 +10,7 @@ use super::database::EmbeddingDatabase;
 use super::encoder::HistoryEmbeddings;
 use super::{ActionCheck, ExtendedConfig, ExtendedError};
 use crate::automata::{Alphabet, EdgeStats, Pmm, PmmBranch, PmmState, Provenance, StateId, SymbolIdx};
-use crate::io::dataset::Dataset;
+use crate::data::Dataset;
 
 /// One edge (q, c, q') of a hypothesis with the steps that support it.
 #[derive(Clone, Debug, PartialEq)]

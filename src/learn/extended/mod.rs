@@ -61,7 +61,7 @@ pub use learner::{
 pub use pipeline::{HeldOutReport, PipelineError, PmmPipeline, Prepared};
 
 use crate::automata::Pmm;
-use crate::io::dataset::Dataset;
+use crate::data::Dataset;
 
 /// How the EQ compares a step's action with an edge.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]

@@ -30,7 +30,7 @@ use super::{
     held_out_failures, learn_from_embeddings, learn_pmm, EncoderSpec, EqFailure, ExtendedConfig, ExtendedError,
 };
 use super::{HistoryEmbeddings, LearnedPmm};
-use crate::io::dataset::Dataset;
+use crate::data::Dataset;
 #[cfg(feature = "robot")]
 use crate::robot::{symbolize_dataset, Symbolization, SymbolizeError, SymbolizerConfig};
 
