@@ -21,6 +21,50 @@
 //! systems only through the oracle traits of [`learn`], and caches and counters are decorators
 //! around those. Every random choice takes a seed.
 //!
+//! # Example: learn your own system
+//!
+//! Implement [`learn::Sul`] (reset with `pre`, feed one input with `step`), hand it to a
+//! learner and an equivalence oracle, and read the machine back:
+//!
+//! ```
+//! use enap::automata::{ops::equivalent, Alphabet, DetMachine, Mealy, MealyBuilder};
+//! use enap::learn::{Experiment, LSharp, LSharpConfig, Sul, SulError, SulOracle, WpMethodOracle};
+//!
+//! /// Your system: a turnstile. A coin unlocks it, a push locks it again.
+//! struct Turnstile { locked: bool }
+//!
+//! impl Sul for Turnstile {
+//!     type Input = &'static str;
+//!     type Output = &'static str;
+//!     fn pre(&mut self) { self.locked = true; }
+//!     fn step(&mut self, input: &&'static str) -> Result<&'static str, SulError> {
+//!         let out = match (*input, self.locked) {
+//!             ("coin", true) => "unlock",
+//!             ("coin", false) => "thanks",
+//!             ("push", true) => "blocked",
+//!             _ => "lock",
+//!         };
+//!         self.locked = *input == "push";
+//!         Ok(out)
+//!     }
+//! }
+//!
+//! let inputs = Alphabet::new(["coin", "push"]);
+//! let learner = LSharp::<Mealy<&str, &str>>::new(inputs.clone(), LSharpConfig::default());
+//! let system = SulOracle::new(Turnstile { locked: true }, inputs);
+//! let learned = Experiment::builder(learner, WpMethodOracle::new(1)).run(system).unwrap().hypothesis;
+//!
+//! // Exactly the turnstile's machine: two states.
+//! let mut b = MealyBuilder::new();
+//! for (from, input, output, to) in [("locked", "coin", "unlock", "open"), ("locked", "push", "blocked", "locked"),
+//!                                   ("open", "coin", "thanks", "open"), ("open", "push", "lock", "locked")] {
+//!     b.add_transition(from, input, output, to).unwrap();
+//! }
+//! let expected: Mealy<&str, &str> = b.build("locked").unwrap();
+//! assert_eq!(learned.num_states(), 2);
+//! assert!(equivalent(&learned, &expected).unwrap());
+//! ```
+//!
 //! # Example: learn a Mealy machine exactly
 //!
 //! ```
@@ -37,7 +81,12 @@
 //! assert!(equivalent(&outcome.hypothesis, &target).unwrap());
 //! assert_eq!(outcome.hypothesis.num_states(), 12);
 //! ```
-#![warn(missing_docs)]
+#![deny(missing_docs)]
+
+// The README's examples compile and pass as doctests.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeDoctests;
 
 pub mod automata;
 pub mod bench;

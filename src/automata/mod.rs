@@ -20,6 +20,7 @@ mod moore;
 mod pmm;
 mod word;
 
+pub mod graph;
 pub mod ops;
 
 pub use alphabet::{Alphabet, Symbol, SymbolIdx};

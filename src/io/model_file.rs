@@ -67,9 +67,10 @@ pub fn load_model_with(path: &Path, opts: &LoadOptions) -> Result<AnyModel, IoEr
     }
 }
 
-/// The model as DOT text (AALpy syntax, deterministic).
-pub fn to_dot_string(model: &AnyModel) -> String {
-    dot::to_dot(model, &DotOptions::default())
+/// The model as DOT text (AALpy syntax, deterministic): any [`dot::ToDot`] model, a loaded
+/// [`AnyModel`] or a learned machine with displayable symbols.
+pub fn to_dot_string(model: &impl dot::ToDot) -> String {
+    model.to_dot(&DotOptions::default())
 }
 
 /// The model as JSON text.

@@ -24,14 +24,14 @@ mod read;
 mod text;
 mod write;
 
-use std::fmt;
+use std::fmt::{self, Display};
 use std::path::Path;
 use std::str::FromStr;
 
 pub use write::{dfa_to_dot, mealy_to_dot, moore_to_dot, pmm_to_dot};
 
 use super::{AnyModel, IoError, Location};
-use crate::automata::{StateId, SymbolIdx};
+use crate::automata::{Dfa, Mealy, Moore, Pmm, StateId, Symbol, SymbolIdx};
 
 /// The model types the DOT reader knows.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -142,5 +142,42 @@ pub fn to_dot(model: &AnyModel, opts: &DotOptions) -> String {
         AnyModel::Mealy(m) => mealy_to_dot(m, opts),
         AnyModel::Moore(m) => moore_to_dot(m, opts),
         AnyModel::Pmm(m) => pmm_to_dot(m, opts),
+    }
+}
+
+/// A model that can be written as DOT: every machine whose symbols are [`Display`]able (a
+/// learned `Mealy<&str, u8>` as much as a loaded [`AnyModel`]).
+pub trait ToDot {
+    /// The model as DOT text, in AALpy's syntax.
+    fn to_dot(&self, opts: &DotOptions) -> String;
+}
+
+impl ToDot for AnyModel {
+    fn to_dot(&self, opts: &DotOptions) -> String {
+        to_dot(self, opts)
+    }
+}
+
+impl<I: Symbol + Display> ToDot for Dfa<I> {
+    fn to_dot(&self, opts: &DotOptions) -> String {
+        dfa_to_dot(self, opts)
+    }
+}
+
+impl<I: Symbol + Display, O: Symbol + Display> ToDot for Mealy<I, O> {
+    fn to_dot(&self, opts: &DotOptions) -> String {
+        mealy_to_dot(self, opts)
+    }
+}
+
+impl<I: Symbol + Display, O: Symbol + Display> ToDot for Moore<I, O> {
+    fn to_dot(&self, opts: &DotOptions) -> String {
+        moore_to_dot(self, opts)
+    }
+}
+
+impl<I: Symbol + Display, O: Symbol + Display> ToDot for Pmm<I, O> {
+    fn to_dot(&self, opts: &DotOptions) -> String {
+        pmm_to_dot(self, opts)
     }
 }
