@@ -8,9 +8,13 @@
 //! - [`PmmController`]: run a PMM learned by [`crate::learn::extended`] online: feed it the
 //!   grounded input symbol of each time step; it returns the coarse action prior a_base and
 //!   tracks the task phase.
+//! - [`env`](mod@env): the [`Env`] / [`Policy`] seam (Gymnasium style) that recording and closed-loop
+//!   evaluation use; plug your own environments and controllers in there.
 
 pub mod controller;
+pub mod env;
 pub mod symbolizer;
 
 pub use controller::{ControlStep, ControllerError, PmmController};
+pub use env::{check_action, Env, EnvError, EnvSpec, Image, Observation, Policy, PolicyError, StepInfo, Transition};
 pub use symbolizer::{symbolize_dataset, NoisePolicy, Symbolization, SymbolizeError, Symbolizer, SymbolizerConfig};
