@@ -142,6 +142,14 @@ pub trait Env {
     /// Applies one action and advances the world by one time step.
     fn step(&mut self, action: &[f64]) -> Result<Transition, EnvError>;
 
+    /// The ground-truth phase of the current world state (an index into [`EnvSpec::phases`]):
+    /// the phase a policy acting on the latest observation is in. `None` (the default) when the
+    /// environment does not know its phases. Recording labels each step with it; a policy that
+    /// is judged never reads it.
+    fn phase(&self) -> Option<usize> {
+        None
+    }
+
     /// Whether observations carry an [`Image`] (the default: no).
     fn renders(&self) -> bool {
         false
