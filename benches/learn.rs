@@ -3,8 +3,8 @@
 //! Each benchmark learns one public benchmark model (or a seeded random Mealy machine) with
 //! one learner under the perfect oracle, through the same experiment loop, cache and counters
 //! as `enap learn active`, with the system answering output numbers
-//! ([`with_output_indices`]). Set `ENAP_BENCHMARKS` to the model folder if it is not at
-//! `../shared/benchmarks/aalpy-dotmodels` or `../../shared/...` from the crate root.
+//! ([`with_output_indices`]). The models are the repository's copy of AALpy's benchmark suite,
+//! `examples/models/aalpy/`; set `ENAP_BENCHMARKS` to measure another folder.
 
 use std::path::PathBuf;
 
@@ -33,13 +33,7 @@ fn suite() -> PathBuf {
     if let Ok(dir) = std::env::var("ENAP_BENCHMARKS") {
         return PathBuf::from(dir);
     }
-    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
-    let near = root.join("../shared/benchmarks/aalpy-dotmodels");
-    if near.is_dir() {
-        near
-    } else {
-        root.join("../../shared/benchmarks/aalpy-dotmodels")
-    }
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("examples/models/aalpy")
 }
 
 fn model(name: &str) -> Mealy<String, SymbolIdx> {

@@ -23,12 +23,12 @@ process start.
 It prints one row per (model, algorithm) with both tools' membership queries and seconds and
 the speed-up, then the totals per algorithm, the largest models, and the load average before
 and after. With --reference it also compares enap's membership queries with a CSV of AALpy
-figures (`mq_learning`, perfect oracle), e.g. ../shared/reference/aalpy_mealy_bench.csv.
+figures (`mq_learning`, perfect oracle), e.g. benches/reference/aalpy_mealy_bench.csv.
 
 Usage:
-    python3 scripts/aalpy_compare.py --suite ../shared/benchmarks/aalpy-dotmodels \\
+    python3 scripts/aalpy_compare.py --suite examples/models/aalpy \\
         [--enap target/release/enap] [--repeat 5] [--budget 1.0] \\
-        [--reference ../shared/reference/aalpy_mealy_bench.csv] [--markdown OUT.md]
+        [--reference benches/reference/aalpy_mealy_bench.csv] [--markdown OUT.md]
 """
 
 import argparse

@@ -24,7 +24,7 @@ from aalpy.utils import load_automaton_from_file
 warnings.filterwarnings("ignore")
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 ENAP = os.path.join(ROOT, "target", "debug", "enap")
-BENCH = sys.argv[1] if len(sys.argv) > 1 else os.path.join(ROOT, "..", "shared", "benchmarks", "aalpy-dotmodels")
+BENCH = sys.argv[1] if len(sys.argv) > 1 else os.path.join(ROOT, "examples", "models", "aalpy")
 
 
 def main():

@@ -19,7 +19,7 @@ import stormpy
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 ENAP = os.path.join(ROOT, "target", "debug", "enap")
-BENCH = sys.argv[1] if len(sys.argv) > 1 else os.path.join(ROOT, "..", "shared", "benchmarks", "aalpy-dotmodels")
+BENCH = sys.argv[1] if len(sys.argv) > 1 else os.path.join(ROOT, "examples", "models", "aalpy")
 
 MODELS = {
     "MDPs/first_grid.dot": "first_eval.props",

@@ -6,10 +6,8 @@
 set -euo pipefail
 ENAP=${1:-target/release/enap}
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
-SHARED=$ROOT/../shared
-[ -d "$SHARED/benchmarks" ] || SHARED=$ROOT/../../shared
-CSV=$SHARED/reference/aalpy_mealy_bench.csv
-BENCH=$SHARED/benchmarks/aalpy-dotmodels
+CSV=$ROOT/benches/reference/aalpy_mealy_bench.csv
+BENCH=$ROOT/examples/models/aalpy
 TMP=$(mktemp -d)
 echo "model,type,states,mq_perfect,aalpy_mq_perfect,eq_tests_default,eq_symbols_default,aalpy_eq_tests_wp_n+1,aalpy_eq_steps_wp_n+1,equivalent_default"
 python3 - "$CSV" <<'PY' > "$TMP/models"

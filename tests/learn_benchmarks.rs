@@ -1,4 +1,4 @@
-//! Every deterministic benchmark model (`../shared/benchmarks/aalpy-dotmodels`) is learned
+//! Every deterministic benchmark model (`examples/models/aalpy/`) is learned
 //! exactly — equivalent to the model and minimal — by KV and L# under the perfect oracle and
 //! under the Wp-method with two extra states (except the three models no `wp:2` test can
 //! reach, see [`WP2_BLIND_SPOTS`]); and `enap bench active` rejects bad arguments.
@@ -100,7 +100,8 @@ fn enap(args: &[&str]) -> std::process::Output {
 #[test]
 fn bench_active_prints_one_row_per_model_and_algorithm() {
     let suite = support::benchmarks().join("tomitaGrammars");
-    let csv = std::env::temp_dir().join(format!("enap-bench-active-{}.csv", std::process::id()));
+    let dir = support::TempDir::new("bench-active");
+    let csv = dir.join("out.csv");
     let out = enap(&[
         "bench",
         "active",
@@ -119,7 +120,6 @@ fn bench_active_prints_one_row_per_model_and_algorithm() {
     assert!(lines[1].starts_with("tomita_1.dot") && lines[1].contains(" kv "), "{text}");
     assert!(lines[1..].iter().all(|l| l.contains(" true ")), "{text}");
     let rows = std::fs::read_to_string(&csv).unwrap();
-    std::fs::remove_file(&csv).ok();
     assert!(rows.starts_with("model,type,target_states,minimal_states,algorithm,oracle,states,equivalent,"), "{rows}");
     assert_eq!(rows.lines().count(), 15);
     assert!(rows.lines().nth(1).unwrap().starts_with("tomita_1.dot,dfa,2,2,kv,perfect,2,true,"), "{rows}");

@@ -1,21 +1,17 @@
 //! Shared test helpers: snapshot settings and paths to shipped and benchmark models.
 #![allow(dead_code)]
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// The repository root.
 pub fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
-/// The public benchmark models: `../shared/benchmarks/aalpy-dotmodels` beside the checkout, or
-/// two levels up when the checkout is a worktree in a folder of worktrees.
+/// The public benchmark models (AALpy's `DotModels`, MIT): the repository's copy in
+/// `examples/models/aalpy/` (its `LICENSE-NOTE.txt` says where they come from).
 pub fn benchmarks() -> PathBuf {
-    let beside = root().join("../shared/benchmarks/aalpy-dotmodels");
-    if beside.is_dir() {
-        return beside;
-    }
-    root().join("../../shared/benchmarks/aalpy-dotmodels")
+    root().join("examples/models/aalpy")
 }
 
 /// Insta settings used by every snapshot test: snapshots live in `<root>/snapshots`, named
@@ -37,9 +33,46 @@ pub fn output_text(o: &std::process::Output) -> (String, String) {
     (String::from_utf8_lossy(&o.stdout).into_owned(), String::from_utf8_lossy(&o.stderr).into_owned())
 }
 
-/// A path for a scratch file: `<tmp>/enap-<tag>-<pid>/<name>` (the folder is created).
-pub fn temp_path(tag: &str, name: &str) -> String {
-    let dir = std::env::temp_dir().join(format!("enap-{tag}-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("temp dir");
-    dir.join(name).display().to_string()
+/// A scratch folder `<tmp>/enap-<tag>-<pid>-<n>`, created empty and removed with everything in
+/// it when the guard is dropped (also when the test panics), so test runs leave nothing behind.
+pub struct TempDir(PathBuf);
+
+impl TempDir {
+    /// Creates a fresh folder; `tag` only makes its name readable.
+    pub fn new(tag: &str) -> TempDir {
+        static NEXT: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+        let n = NEXT.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        let dir = std::env::temp_dir().join(format!("enap-{tag}-{}-{n}", std::process::id()));
+        std::fs::remove_dir_all(&dir).ok();
+        std::fs::create_dir_all(&dir).expect("temp dir");
+        TempDir(dir)
+    }
+
+    /// The folder.
+    pub fn path(&self) -> &Path {
+        &self.0
+    }
+
+    /// A path in the folder.
+    pub fn join(&self, name: &str) -> PathBuf {
+        self.0.join(name)
+    }
+
+    /// A path in the folder, as text (for command lines).
+    pub fn file(&self, name: &str) -> String {
+        self.0.join(name).display().to_string()
+    }
+
+    /// Writes `text` to `name` in the folder; returns its path as text.
+    pub fn write(&self, name: &str, text: &str) -> String {
+        let p = self.0.join(name);
+        std::fs::write(&p, text).expect("write scratch file");
+        p.display().to_string()
+    }
+}
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        std::fs::remove_dir_all(&self.0).ok();
+    }
 }

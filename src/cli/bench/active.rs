@@ -34,7 +34,7 @@ are replaced by their indices before learning); seconds are the learning run in-
 (learner, cache and equivalence oracle; no model loading), the fastest of --repeat runs.
 
 Examples:
-  enap bench active --suite ../shared/benchmarks/aalpy-dotmodels --algorithms lstar,kv,lsharp --oracle perfect
+  enap bench active --suite examples/models/aalpy --algorithms lstar,kv,lsharp --oracle perfect
   enap bench active --suite models/ --oracle wp:2 --csv results.csv
   enap bench active --suite models/ --repeat 10 --csv times.csv
   enap bench active --random-mealy 1000 --inputs 5 --outputs 5 --seed 1 --algorithms lsharp")]
