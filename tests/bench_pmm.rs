@@ -10,8 +10,7 @@ use support::run_enap as enap;
 
 #[test]
 fn same_seed_same_bytes_and_csv_matches_the_table() {
-    let dir = std::env::temp_dir().join(format!("enap-bench-pmm-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = support::TempDir::new("bench-pmm");
     let csv = dir.join("out.csv");
     let args = [
         "bench",
@@ -45,7 +44,6 @@ fn same_seed_same_bytes_and_csv_matches_the_table() {
     assert!(csv_first.starts_with("class,episodes,noise,flip,learner,models,isomorphic,failures,"));
     let other_seed = enap(&["bench", "pmm", "--models", "3", "--episodes", "40", "--seed", "6"]);
     assert_ne!(table.as_bytes(), other_seed.stdout.as_slice());
-    std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]

@@ -1,5 +1,7 @@
 //! `enap check` end to end: verdicts, exit codes, JSON fields, errors with columns, traces.
 
+mod support;
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -90,8 +92,7 @@ fn malformed_formulas_and_unknown_atoms_exit_2_with_a_column() {
 
 #[test]
 fn spec_file_errors_name_file_line_and_column() {
-    let dir = std::env::temp_dir().join(format!("enap-check-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = support::TempDir::new("check-cli");
     let spec = dir.join("bad.spec");
     std::fs::write(&spec, "# ok\nfine: ltl: G true\nbroken: ltl: G (in = CONNECT U)\n").unwrap();
     let (code, out, err) = enap(&["check", TCP, "--spec", spec.to_str().unwrap()]);
@@ -119,10 +120,9 @@ fn write(dir: &Path, name: &str, text: &str) -> String {
 
 #[test]
 fn ltlf_monitors_traces() {
-    let dir = std::env::temp_dir().join(format!("enap-check-traces-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = support::TempDir::new("check-traces");
     let traces = write(
-        &dir,
+        dir.path(),
         "t.jsonl",
         concat!(
             r#"{"id": "ok", "steps": [{"input": "CONNECT", "output": "SYN(FRESH,ZERO,0)"}, {"input": "SYN+ACK(V,V,0)"}]}"#,
@@ -141,8 +141,11 @@ fn ltlf_monitors_traces() {
         enap(&["check", TCP, "--ltlf", "F out = \"ACK(NEXT,NEXT,0)\" | F out = TIMEOUT", "--traces", &traces]);
     assert_eq!(code, 0);
     // A trace the model cannot replay is bad input naming episode and step.
-    let bad =
-        write(&dir, "bad.jsonl", "{\"id\": \"e7\", \"steps\": [{\"input\": \"CONNECT\", \"output\": \"TIMEOUT\"}]}\n");
+    let bad = write(
+        dir.path(),
+        "bad.jsonl",
+        "{\"id\": \"e7\", \"steps\": [{\"input\": \"CONNECT\", \"output\": \"TIMEOUT\"}]}\n",
+    );
     let (code, _, err) = enap(&["check", TCP, "--ltlf", "true", "--traces", &bad]);
     assert_eq!(code, 2);
     assert!(
@@ -151,7 +154,7 @@ fn ltlf_monitors_traces() {
         ),
         "{err}"
     );
-    let bad = write(&dir, "bad2.jsonl", "{\"id\": 3, \"steps\": [{\"output\": \"x\"}]}\n");
+    let bad = write(dir.path(), "bad2.jsonl", "{\"id\": 3, \"steps\": [{\"output\": \"x\"}]}\n");
     let (code, _, err) = enap(&["check", TCP, "--ltlf", "true", "--traces", &bad]);
     assert_eq!(code, 2);
     assert!(err.contains("episode 3, step 0: expected `input`"), "{err}");
@@ -159,8 +162,7 @@ fn ltlf_monitors_traces() {
 
 #[test]
 fn dot_counterexample_highlights_the_path() {
-    let dir = std::env::temp_dir().join(format!("enap-check-dot-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = support::TempDir::new("check-dot");
     let dot = dir.join("cex.dot");
     let (code, _, _) = enap(&[
         "check",

@@ -242,6 +242,21 @@ fn frozenlake_witness_names_the_demonstrations() {
     assert_eq!(s[3]["evidence"], json!([{"episode": 1, "step": 3, "id": "tau2"}]));
 }
 
+/// A goal about a step is shown at that step, also when the state before it has no other step:
+/// the path to `in = c15` ends with the c15 step (it used to stop in the state before it).
+#[test]
+fn a_step_goal_path_ends_with_the_step() {
+    let (code, v) =
+        json_of(&["check", "examples/models/frozenlake.json", "--prob", "Pmax=? [ F in = c15 ]", "--witness"]);
+    assert_eq!(code, 0);
+    let w = &v["witness"];
+    let inputs: Vec<&str> = w["path"]["inputs"].as_array().unwrap().iter().map(|i| i.as_str().unwrap()).collect();
+    assert_eq!(inputs.last(), Some(&"c15"), "{w}");
+    assert_eq!(inputs.len(), 7, "{w}");
+    assert_eq!(w["path"]["ends"], "goal-step");
+    assert_eq!(w["path"]["explanation"], "in = c15 holds at the last step");
+}
+
 #[test]
 fn deterministic_machines_get_witnesses_too() {
     let (_, v) = json_of(&[
@@ -433,13 +448,11 @@ fn schedulers_of_random_mdps_attain_the_optimum() {
 
 #[test]
 fn dot_highlights_the_witness_path() {
-    let dir = std::env::temp_dir().join(format!("enap-witness-dot-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = support::TempDir::new("witness-dot");
     let dot = dir.join("w.dot");
     let (code, _, _) = enap(&["check", TRAP, "--prob", "P<=0.5 [ F \"goal\" ]", "--dot", dot.to_str().unwrap()]);
     assert_eq!(code, 1);
     let text = std::fs::read_to_string(&dot).unwrap();
-    std::fs::remove_dir_all(&dir).unwrap();
     let red: Vec<&str> = text.lines().filter(|l| l.contains("color=red, fontcolor=red")).collect();
     assert_eq!(
         red,

@@ -96,8 +96,7 @@ fn known_counts_and_minimal_forms() {
 
 #[test]
 fn convert_writes_stdout_or_file_and_round_trips() {
-    let dir = std::env::temp_dir().join(format!("enap-cli-convert-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = support::TempDir::new("cli-convert");
     let json = dir.join("angluin.json");
     let (code, _, err) = enap(&["convert", "Angluin_Mealy.dot", "--to", "json", "-o", json.to_str().unwrap()]);
     assert_eq!(code, 0, "{err}");
@@ -109,7 +108,6 @@ fn convert_writes_stdout_or_file_and_round_trips() {
     let (code, prism, err) = enap(&["convert", "MDPs/faulty_car_alarm.dot", "--to", "prism"]);
     assert_eq!(code, 0, "{err}");
     support::snapshot_settings().bind(|| insta::assert_snapshot!("prism_faulty_car_alarm", prism));
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]

@@ -3,32 +3,11 @@
 
 mod support;
 
-use std::path::PathBuf;
-
 use serde_json::Value;
 
 use support::run_enap as enap;
 
-struct TempDir(PathBuf);
-
-impl TempDir {
-    fn new(name: &str) -> Self {
-        let d = std::env::temp_dir().join(format!("enap-alergia-{name}-{}", std::process::id()));
-        std::fs::create_dir_all(&d).unwrap();
-        Self(d)
-    }
-    fn file(&self, name: &str, text: &str) -> String {
-        let p = self.0.join(name);
-        std::fs::write(&p, text).unwrap();
-        p.to_str().unwrap().to_string()
-    }
-}
-
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        std::fs::remove_dir_all(&self.0).ok();
-    }
-}
+use support::TempDir;
 
 /// Two FrozenLake paths (0,4,8,9,13,14,15 and 0,4,8,9,10,14,15), alternating, 100 each.
 fn frozen_lake() -> String {
@@ -42,10 +21,23 @@ fn frozen_lake() -> String {
     s
 }
 
+/// With one trace per branch no test can tell two states apart: the two shipped demonstrations
+/// merge into one state (`book/src/pmm-benchmarks.md` says so), for a small and a large ε.
+#[test]
+fn two_demonstrations_merge_into_one_state() {
+    let data = support::root().join("examples/data/frozenlake.jsonl");
+    for eps in ["0.005", "0.9"] {
+        let out = enap(&["learn", "alergia", "--data", data.to_str().unwrap(), "--eps", eps]);
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+        assert_eq!(v["states"].as_array().unwrap().len(), 1, "--eps {eps}");
+    }
+}
+
 #[test]
 fn symbol_traces_give_an_enap_form_pmm_with_the_shared_future_merged() {
     let dir = TempDir::new("fl");
-    let data = dir.file("fl.jsonl", &frozen_lake());
+    let data = dir.write("fl.jsonl", &frozen_lake());
     let out = enap(&["learn", "alergia", "--data", &data]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let again = enap(&["learn", "alergia", "--data", &data]);
@@ -71,7 +63,7 @@ fn symbol_traces_give_an_enap_form_pmm_with_the_shared_future_merged() {
     assert_eq!((ids.len(), &ids[0], &ids[199]), (200, &Value::from("ep0"), &Value::from("ep199")));
     assert_eq!(edge("c10")["provenance"][0], serde_json::json!([1, 4]), "ep1 goes right at step 4");
 
-    let dot = dir.0.join("fl.dot");
+    let dot = dir.join("fl.dot");
     let out = enap(&["learn", "alergia", "--data", &data, "--out", dot.to_str().unwrap()]);
     assert!(out.status.success());
     assert!(
@@ -97,7 +89,7 @@ fn input_output_traces_give_a_stochastic_mealy_machine() {
         s.push_str(&format!("{{\"steps\": [{}]}}\n", steps.join(",")));
     }
     let dir = TempDir::new("io");
-    let data = dir.file("io.jsonl", &s);
+    let data = dir.write("io.jsonl", &s);
     let out = enap(&["learn", "alergia", "--data", &data, "--eps", "0.05"]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let v: Value = serde_json::from_slice(&out.stdout).unwrap();
@@ -115,7 +107,7 @@ fn input_output_traces_give_a_stochastic_mealy_machine() {
 /// Runs on `text` and expects exit 2 with every `needles` in stderr (and the file name).
 fn rejects(name: &str, text: &str, needles: &[&str]) {
     let dir = TempDir::new(name);
-    let data = dir.file(&format!("{name}.jsonl"), text);
+    let data = dir.write(&format!("{name}.jsonl"), text);
     let out = enap(&["learn", "alergia", "--data", &data]);
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{name}: {err}");
@@ -203,14 +195,14 @@ fn other_malformed_episodes_are_rejected() {
 #[test]
 fn bad_arguments_exit_2() {
     let dir = TempDir::new("args");
-    let data = dir.file("ok.jsonl", "{\"steps\": [{\"input\": \"c\"}]}\n");
+    let data = dir.write("ok.jsonl", "{\"steps\": [{\"input\": \"c\"}]}\n");
     let out = enap(&["learn", "alergia", "--data", &data, "--eps", "3"]);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("eps must be a number in (0, 2]"));
-    let out = enap(&["learn", "alergia", "--data", &dir.0.join("missing.jsonl").to_string_lossy()]);
+    let out = enap(&["learn", "alergia", "--data", &dir.join("missing.jsonl").to_string_lossy()]);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("missing.jsonl"));
-    let out = enap(&["learn", "alergia", "--data", &data, "--out", &dir.0.join("m.txt").to_string_lossy()]);
+    let out = enap(&["learn", "alergia", "--data", &data, "--out", &dir.join("m.txt").to_string_lossy()]);
     assert_eq!(out.status.code(), Some(2), "{}", String::from_utf8_lossy(&out.stderr));
 }
 
@@ -219,7 +211,7 @@ fn npz_datasets_are_read_through_the_dataset_reader() {
     use ndarray::{arr1, arr2};
     // Two episodes of symbols 0 1 1 2 (ids become the symbol names).
     let dir = TempDir::new("npz");
-    let p = dir.0.join("d.npz");
+    let p = dir.join("d.npz");
     let mut w = ndarray_npy::NpzWriter::new(std::fs::File::create(&p).unwrap());
     w.add_array("actions", &arr2(&[[0.5f64], [1.0], [1.0], [0.0], [0.5], [1.0], [1.0], [0.0]])).unwrap();
     w.add_array("inputs", &arr1(&[0i64, 1, 1, 2, 0, 1, 1, 2])).unwrap();

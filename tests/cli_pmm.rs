@@ -8,13 +8,10 @@ fn frozenlake() -> String {
     support::root().join("examples/data/frozenlake.jsonl").display().to_string()
 }
 
-fn tmp(name: &str) -> String {
-    support::temp_path("cli-pmm", name)
-}
-
 #[test]
 fn learn_pmm_writes_the_design_schema_and_stats() {
-    let (out, stats) = (tmp("fl.json"), tmp("stats.json"));
+    let dir = support::TempDir::new("cli-pmm");
+    let (out, stats) = (dir.file("fl.json"), dir.file("stats.json"));
     let o = enap(&[
         "learn",
         "pmm",
@@ -30,6 +27,11 @@ fn learn_pmm_writes_the_design_schema_and_stats() {
         &stats,
     ]);
     assert!(o.status.success(), "{:?}", text(&o));
+    // Success says what was learned and where it went.
+    assert_eq!(
+        text(&o).0,
+        format!("learned a PMM with 10 states and 10 edges from 2 episodes (14 steps) in 2 rounds; wrote {out}\n")
+    );
     let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
     assert_eq!(v["format"], "enap.pmm");
     assert_eq!(v["version"], 1);
@@ -53,11 +55,12 @@ fn learn_pmm_writes_the_design_schema_and_stats() {
 
 #[test]
 fn learn_pmm_is_byte_identical_and_writes_dot() {
+    let dir = support::TempDir::new("cli-pmm");
     let a = enap(&["learn", "pmm", "--data", &frozenlake(), "--encoder", "random-rnn", "--seed", "3"]);
     let b = enap(&["learn", "pmm", "--data", &frozenlake(), "--encoder", "random-rnn", "--seed", "3"]);
     assert!(a.status.success());
     assert_eq!(a.stdout, b.stdout);
-    let dot = tmp("fl.dot");
+    let dot = dir.file("fl.dot");
     assert!(enap(&["learn", "pmm", "--data", &frozenlake(), "--out", &dot]).status.success());
     let d = std::fs::read_to_string(&dot).unwrap();
     assert!(d.contains(r#"q3 -> q4 [label="c9 / [0, 1, 0, 0] / 0.5 / {c13}"];"#), "{d}");
@@ -81,7 +84,8 @@ fn learn_pmm_bad_input_exits_2_naming_the_place() {
 
 #[test]
 fn run_pmm_prints_the_controller_trace() {
-    let out = tmp("run.json");
+    let dir = support::TempDir::new("cli-pmm");
+    let out = dir.file("run.json");
     assert!(enap(&["learn", "pmm", "--data", &frozenlake(), "--out", &out]).status.success());
     let o = enap(&["run", "pmm", &out, "--inputs", "c0,c4,c8,c9,c10,c14,c15", "--json"]);
     assert!(o.status.success(), "{:?}", text(&o));
@@ -100,6 +104,34 @@ fn run_pmm_prints_the_controller_trace() {
     assert!(text(&o).1.contains("`c99` is not an input"), "{:?}", text(&o));
 }
 
+/// The trace table keeps its columns aligned whatever the actions' signs and widths, and a
+/// value that rounds to zero prints as `0.000`, never `-0.000`.
+#[test]
+fn run_pmm_table_columns_stay_aligned() {
+    let dir = support::TempDir::new("cli-pmm");
+    let data = dir.write(
+        "neg.jsonl",
+        concat!(
+            r#"{"id": "e0", "steps": [{"input": "a", "action": [-0.25, -0.0001]}, "#,
+            r#"{"input": "long-symbol", "action": [12.5, 0.5]}, {"input": "a", "action": [1.0, -3.0]}]}"#,
+            "\n"
+        ),
+    );
+    let model = dir.file("neg.json");
+    assert!(enap(&["learn", "pmm", "--data", &data, "--encoder", "exact", "--out", &model]).status.success());
+    let o = enap(&["run", "pmm", &model, "--inputs", "a,long-symbol,a"]);
+    assert!(o.status.success(), "{:?}", text(&o));
+    let table = text(&o).0;
+    assert!(!table.contains("-0.000"), "{table}");
+    assert!(table.contains("[-0.250, 0.000]"), "{table}");
+    let lines: Vec<&str> = table.lines().collect();
+    assert_eq!(lines.len(), 4, "{table}");
+    let next_at = lines[0].find("next").unwrap();
+    for l in &lines[1..] {
+        assert!(l.get(next_at..).is_some_and(|rest| rest.starts_with('q')), "`next` moved:\n{table}");
+    }
+}
+
 #[test]
 fn bench_pmm_scale_runs_small_sizes() {
     let o = enap(&["bench", "pmm-scale", "--steps", "2000,4000", "--dim", "16", "--naive-max", "4000", "--json"]);
@@ -114,7 +146,7 @@ fn bench_pmm_scale_runs_small_sizes() {
 
 /// Ten copies of the two FrozenLake episodes and one whose step 3 (from 0) takes an action no
 /// demonstration takes at that cell.
-fn frozenlake_with_an_odd_episode() -> String {
+fn frozenlake_with_an_odd_episode(dir: &support::TempDir) -> String {
     let lines: Vec<String> = std::fs::read_to_string(frozenlake()).unwrap().lines().map(str::to_owned).collect();
     let mut out = String::new();
     for k in 0..5 {
@@ -128,15 +160,19 @@ fn frozenlake_with_an_odd_episode() -> String {
     odd["steps"][3]["action"] = serde_json::json!([1, 0, 0, 0]);
     out += &odd.to_string();
     out.push('\n');
-    let path = tmp("fl11.jsonl");
+    let path = dir.file("fl11.jsonl");
     std::fs::write(&path, out).unwrap();
     path
 }
 
 #[test]
 fn learn_pmm_holdout_reports_the_episodes_it_cannot_explain() {
-    let data = frozenlake_with_an_odd_episode();
-    let stats = tmp("holdout-stats.json");
+    let dir = support::TempDir::new("cli-pmm");
+    let data = frozenlake_with_an_odd_episode(&dir);
+    // The book runs this example on the shipped copy of the dataset.
+    let shipped = support::root().join("tests/data/datasets/frozenlake-odd.jsonl");
+    assert_eq!(std::fs::read_to_string(&data).unwrap(), std::fs::read_to_string(shipped).unwrap());
+    let stats = dir.file("holdout-stats.json");
     let held_out = |seed: &str| {
         let o = enap(&[
             "learn",
@@ -148,7 +184,7 @@ fn learn_pmm_holdout_reports_the_episodes_it_cannot_explain() {
             "--seed",
             seed,
             "--out",
-            &tmp("h.json"),
+            &dir.file("h.json"),
             "--stats",
             &stats,
         ]);
@@ -171,19 +207,20 @@ fn learn_pmm_holdout_reports_the_episodes_it_cannot_explain() {
     assert_eq!(s["held_out"]["failures"], serde_json::json!([{"episode": "odd", "step": 3}]));
     assert_eq!(s["held_out"]["fraction"], 0.3);
     // Same seed, same split and the same model bytes.
-    let model = std::fs::read(tmp("h.json")).unwrap();
+    let model = std::fs::read(dir.file("h.json")).unwrap();
     assert_eq!(held_out("9").1["held_out"], s["held_out"]);
-    assert_eq!(std::fs::read(tmp("h.json")).unwrap(), model);
+    assert_eq!(std::fs::read(dir.file("h.json")).unwrap(), model);
 }
 
 #[test]
 fn learn_pmm_holdout_rejects_bad_fractions_and_single_episodes() {
+    let dir = support::TempDir::new("cli-pmm");
     for bad in ["0", "1", "1.5", "-0.2", "NaN"] {
         let o = enap(&["learn", "pmm", "--data", &frozenlake(), &format!("--holdout={bad}")]);
         assert_eq!(o.status.code(), Some(2), "--holdout {bad}: {:?}", text(&o));
         assert!(text(&o).1.contains("strictly between 0 and 1"), "{:?}", text(&o));
     }
-    let one = tmp("one.jsonl");
+    let one = dir.file("one.jsonl");
     std::fs::write(&one, std::fs::read_to_string(frozenlake()).unwrap().lines().next().unwrap()).unwrap();
     let o = enap(&["learn", "pmm", "--data", &one, "--holdout", "0.5"]);
     assert_eq!(o.status.code(), Some(2));

@@ -8,10 +8,6 @@ fn pick_place() -> String {
     support::root().join("examples/data/pick-place-features.jsonl").display().to_string()
 }
 
-fn tmp(name: &str) -> String {
-    support::temp_path("cli-symbolize", name)
-}
-
 /// The phases of an episode's symbols, runs collapsed: `c0 c0 c1 c2` → `["c0", "c1", "c2"]`.
 fn runs(steps: &[serde_json::Value]) -> Vec<String> {
     let mut out: Vec<String> = Vec::new();
@@ -26,7 +22,8 @@ fn runs(steps: &[serde_json::Value]) -> Vec<String> {
 
 #[test]
 fn symbolize_recovers_the_five_phases_of_every_episode() {
-    let out = tmp("pp.jsonl");
+    let dir = support::TempDir::new("cli-symbolize");
+    let out = dir.file("pp.jsonl");
     let o = enap(&["symbolize", "--data", &pick_place(), "--out", &out, "--json"]);
     assert!(o.status.success(), "{:?}", text(&o));
     let summary: serde_json::Value = serde_json::from_str(text(&o).0.trim()).unwrap();
@@ -64,7 +61,8 @@ fn symbolize_recovers_the_five_phases_of_every_episode() {
 
 #[test]
 fn learn_pmm_symbolizes_features_and_learns_the_retry_loop() {
-    let (dot, stats) = (tmp("pp.dot"), tmp("pp-stats.json"));
+    let dir = support::TempDir::new("cli-symbolize");
+    let (dot, stats) = (dir.file("pp.dot"), dir.file("pp-stats.json"));
     let o = enap(&["learn", "pmm", "--data", &pick_place(), "--out", &dot, "--stats", &stats]);
     assert!(o.status.success(), "{:?}", text(&o));
     assert_eq!(
@@ -105,7 +103,8 @@ fn learn_pmm_symbolizes_features_and_learns_the_retry_loop() {
 
 #[test]
 fn held_out_episodes_are_symbolized_by_the_training_fit() {
-    let stats = tmp("pp-holdout.json");
+    let dir = support::TempDir::new("cli-symbolize");
+    let stats = dir.file("pp-holdout.json");
     let o = enap(&[
         "learn",
         "pmm",
@@ -116,7 +115,7 @@ fn held_out_episodes_are_symbolized_by_the_training_fit() {
         "--seed",
         "1",
         "--out",
-        &tmp("h.json"),
+        &dir.file("h.json"),
         "--stats",
         &stats,
     ]);
@@ -134,6 +133,7 @@ fn held_out_episodes_are_symbolized_by_the_training_fit() {
 
 #[test]
 fn symbolize_bad_input_exits_2_with_the_reason() {
+    let dir = support::TempDir::new("cli-symbolize");
     let frozenlake = support::root().join("examples/data/frozenlake.jsonl").display().to_string();
     let cases: [(&[&str], &str); 6] = [
         (&["symbolize", "--data", &frozenlake], "no `features` to symbolize"),
@@ -162,7 +162,7 @@ fn symbolize_bad_input_exits_2_with_the_reason() {
             "episode a, step 1: ragged features",
         ),
     ] {
-        let path = tmp("bad-features.jsonl");
+        let path = dir.file("bad-features.jsonl");
         std::fs::write(&path, content).unwrap();
         let o = enap(&["symbolize", "--data", &path]);
         assert_eq!(o.status.code(), Some(2), "{:?}", text(&o));
@@ -172,7 +172,8 @@ fn symbolize_bad_input_exits_2_with_the_reason() {
 
 #[test]
 fn run_pmm_symbolizes_new_steps_with_the_saved_symbolizer() {
-    let (model, saved) = (tmp("online.json"), tmp("symbolizer.json"));
+    let dir = support::TempDir::new("cli-symbolize");
+    let (model, saved) = (dir.file("online.json"), dir.file("symbolizer.json"));
     let o = enap(&["learn", "pmm", "--data", &pick_place(), "--out", &model, "--save-symbolizer", &saved]);
     assert!(o.status.success(), "{:?}", text(&o));
     // ep07 fails its first grasp: reach, grasp, reach again, grasp, lift, place, release.
@@ -199,12 +200,12 @@ fn run_pmm_symbolizes_new_steps_with_the_saved_symbolizer() {
     assert_eq!(online, offline);
 
     // A symbolizer for other features, or no symbolizer at all, is bad input.
-    let narrow = tmp("narrow.jsonl");
+    let narrow = dir.file("narrow.jsonl");
     let lines: Vec<String> = (0..24)
         .map(|i| format!(r#"{{"id":"n{i}","steps":[{{"features":[{}.0,0.5],"action":[0]}}]}}"#, (i % 2) * 10 + i % 3))
         .collect();
     std::fs::write(&narrow, lines.join("\n")).unwrap();
-    let narrow_saved = tmp("narrow-symbolizer.json");
+    let narrow_saved = dir.file("narrow-symbolizer.json");
     let o = enap(&[
         "symbolize",
         "--data",
@@ -212,7 +213,7 @@ fn run_pmm_symbolizes_new_steps_with_the_saved_symbolizer() {
         "--min-cluster-size",
         "5",
         "--out",
-        &tmp("n.jsonl"),
+        &dir.file("n.jsonl"),
         "--save-symbolizer",
         &narrow_saved,
     ]);
@@ -220,8 +221,8 @@ fn run_pmm_symbolizes_new_steps_with_the_saved_symbolizer() {
     let o = enap(&["run", "pmm", &model, "--features", &pick_place(), "--symbolizer", &narrow_saved]);
     assert_eq!(o.status.code(), Some(2));
     assert!(text(&o).1.contains("episode ep00, step 0: feature vector: expected 2 values, got 8"), "{:?}", text(&o));
-    std::fs::write(tmp("broken.json"), r#"{"format": "enap.pmm"}"#).unwrap();
-    let o = enap(&["run", "pmm", &model, "--features", &pick_place(), "--symbolizer", &tmp("broken.json")]);
+    std::fs::write(dir.file("broken.json"), r#"{"format": "enap.pmm"}"#).unwrap();
+    let o = enap(&["run", "pmm", &model, "--features", &pick_place(), "--symbolizer", &dir.file("broken.json")]);
     assert_eq!(o.status.code(), Some(2));
     assert!(text(&o).1.contains("not a valid enap.symbolizer file"), "{:?}", text(&o));
     let o = enap(&["run", "pmm", &model, "--features", &pick_place()]);

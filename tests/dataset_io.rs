@@ -1,5 +1,7 @@
 //! Trajectory datasets: JSON Lines and `.npz` reading, and one test per validation error.
 
+mod support;
+
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -37,8 +39,7 @@ fn good_jsonl_reads_columns_in_order() {
     assert_eq!(d.embeddings().unwrap().row(1), &[0.0, 1.0]);
     assert_eq!(d.locate(2), (1, 0));
     // Writing and reading back gives the same dataset.
-    let dir = std::env::temp_dir().join(format!("enap-ds-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = support::TempDir::new("ds");
     let p = dir.join("round.jsonl");
     d.write_jsonl(&p).unwrap();
     let back = Dataset::read(&p).unwrap();
@@ -117,12 +118,6 @@ fn missing_file_is_an_error_not_a_panic() {
 // ---------------------------------------------------------------------------------------------
 // .npz
 
-fn tmp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("enap-npz-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir.join(name)
-}
-
 /// A `.npy` unicode string array (`<U{width}`), as numpy writes `np.array(["c0", ...])`.
 fn npy_strings(names: &[&str]) -> Vec<u8> {
     let width = names.iter().map(|s| s.chars().count()).max().unwrap_or(1).max(1);
@@ -162,8 +157,8 @@ fn good_npz() -> Npz {
     }
 }
 
-fn write_npz(name: &str, z: &Npz) -> PathBuf {
-    let p = tmp(name);
+fn write_npz(dir: &support::TempDir, name: &str, z: &Npz) -> PathBuf {
+    let p = dir.join(name);
     let f = std::fs::File::create(&p).unwrap();
     let mut w = NpzWriter::new(f);
     if let Some(a) = &z.actions {
@@ -192,7 +187,8 @@ fn write_npz(name: &str, z: &Npz) -> PathBuf {
 
 #[test]
 fn good_npz_reads_with_names_and_embeddings() {
-    let p = write_npz("good.npz", &good_npz());
+    let dir = support::TempDir::new("npz");
+    let p = write_npz(&dir, "good.npz", &good_npz());
     let d = Dataset::read(&p).unwrap();
     assert_eq!(d.num_episodes(), 2);
     assert_eq!(d.num_steps(), 4);
@@ -206,14 +202,16 @@ fn good_npz_reads_with_names_and_embeddings() {
 
 #[test]
 fn npz_without_names_uses_ids() {
-    let p = write_npz("nonames.npz", &Npz { names: None, ..good_npz() });
+    let dir = support::TempDir::new("npz");
+    let p = write_npz(&dir, "nonames.npz", &Npz { names: None, ..good_npz() });
     let d = Dataset::read(&p).unwrap();
     assert_eq!(d.inputs().symbols(), &["0".to_string(), "1".into(), "2".into()]);
 }
 
 #[test]
 fn npz_unknown_symbol_names_episode_and_step() {
-    let p = write_npz("unknown.npz", &Npz { inputs: Some(arr1(&[0, 1, 0, 3])), ..good_npz() });
+    let dir = support::TempDir::new("npz");
+    let p = write_npz(&dir, "unknown.npz", &Npz { inputs: Some(arr1(&[0, 1, 0, 3])), ..good_npz() });
     let e = Dataset::read(&p).unwrap_err();
     assert_eq!(at(&e), ("1".into(), Some(1)));
     assert!(e.message().contains("unknown symbol 3: `input_names` has 3 names"), "{e}");
@@ -221,16 +219,18 @@ fn npz_unknown_symbol_names_episode_and_step() {
 
 #[test]
 fn npz_negative_symbol_is_unknown() {
-    let p = write_npz("negative.npz", &Npz { inputs: Some(arr1(&[0, -1, 0, 0])), names: None, ..good_npz() });
+    let dir = support::TempDir::new("npz");
+    let p = write_npz(&dir, "negative.npz", &Npz { inputs: Some(arr1(&[0, -1, 0, 0])), names: None, ..good_npz() });
     let e = Dataset::read(&p).unwrap_err();
     assert_eq!(at(&e), ("0".into(), Some(1)));
 }
 
 #[test]
 fn npz_nan_action_names_episode_and_step() {
+    let dir = support::TempDir::new("npz");
     let mut z = good_npz();
     z.actions.as_mut().unwrap()[[2, 1]] = f64::NAN;
-    let p = write_npz("nan.npz", &z);
+    let p = write_npz(&dir, "nan.npz", &z);
     let e = Dataset::read(&p).unwrap_err();
     assert_eq!(at(&e), ("1".into(), Some(0)));
     assert!(e.message().contains("action[1] is not a finite number"), "{e}");
@@ -238,15 +238,17 @@ fn npz_nan_action_names_episode_and_step() {
 
 #[test]
 fn npz_inf_embedding_is_reported() {
+    let dir = support::TempDir::new("npz");
     let mut z = good_npz();
     z.embeddings.as_mut().unwrap()[[3, 0]] = f32::INFINITY;
-    let e = Dataset::read(write_npz("inf.npz", &z)).unwrap_err();
+    let e = Dataset::read(write_npz(&dir, "inf.npz", &z)).unwrap_err();
     assert_eq!(at(&e), ("1".into(), Some(1)));
 }
 
 #[test]
 fn npz_empty_episode_is_reported() {
-    let p = write_npz("emptyep.npz", &Npz { starts: Some(arr1(&[0, 2, 2])), ..good_npz() });
+    let dir = support::TempDir::new("npz");
+    let p = write_npz(&dir, "emptyep.npz", &Npz { starts: Some(arr1(&[0, 2, 2])), ..good_npz() });
     let e = Dataset::read(&p).unwrap_err();
     assert_eq!(at(&e), ("1".into(), None));
     assert!(e.message().contains("no steps"), "{e}");
@@ -254,32 +256,38 @@ fn npz_empty_episode_is_reported() {
 
 #[test]
 fn npz_missing_actions_is_reported() {
-    let e = Dataset::read(write_npz("noactions.npz", &Npz { actions: None, ..good_npz() })).unwrap_err();
+    let dir = support::TempDir::new("npz");
+    let e = Dataset::read(write_npz(&dir, "noactions.npz", &Npz { actions: None, ..good_npz() })).unwrap_err();
     assert_eq!(e.location(), &Location::File);
     assert!(e.message().contains("missing array `actions`"), "{e}");
 }
 
 #[test]
 fn npz_missing_episode_starts_is_reported() {
-    let e = Dataset::read(write_npz("nostarts.npz", &Npz { starts: None, ..good_npz() })).unwrap_err();
+    let dir = support::TempDir::new("npz");
+    let e = Dataset::read(write_npz(&dir, "nostarts.npz", &Npz { starts: None, ..good_npz() })).unwrap_err();
     assert!(e.message().contains("missing array `episode_starts`"), "{e}");
 }
 
 #[test]
 fn npz_missing_inputs_and_features_is_reported() {
-    let e = Dataset::read(write_npz("noinputs.npz", &Npz { inputs: None, names: None, ..good_npz() })).unwrap_err();
+    let dir = support::TempDir::new("npz");
+    let e =
+        Dataset::read(write_npz(&dir, "noinputs.npz", &Npz { inputs: None, names: None, ..good_npz() })).unwrap_err();
     assert!(e.message().contains("missing array `inputs`"), "{e}");
 }
 
 #[test]
 fn npz_ragged_rows_are_reported() {
-    let p = write_npz("ragged.npz", &Npz { inputs: Some(arr1(&[0, 1, 0])), ..good_npz() });
+    let dir = support::TempDir::new("npz");
+    let p = write_npz(&dir, "ragged.npz", &Npz { inputs: Some(arr1(&[0, 1, 0])), ..good_npz() });
     let e = Dataset::read(&p).unwrap_err();
     assert!(e.message().contains("`inputs` has 3 entries, `actions` has 4 rows"), "{e}");
 }
 
 #[test]
 fn npz_empty_dataset_is_reported() {
+    let dir = support::TempDir::new("npz");
     let z = Npz {
         actions: Some(Array2::zeros((0, 2))),
         inputs: Some(Array1::zeros(0)),
@@ -287,6 +295,6 @@ fn npz_empty_dataset_is_reported() {
         embeddings: None,
         starts: Some(Array1::zeros(0)),
     };
-    let e = Dataset::read(write_npz("empty.npz", &z)).unwrap_err();
+    let e = Dataset::read(write_npz(&dir, "empty.npz", &z)).unwrap_err();
     assert!(e.message().contains("no episodes"), "{e}");
 }

@@ -2,7 +2,6 @@
 
 mod support;
 
-use std::path::PathBuf;
 use std::process::{Command, Output};
 
 use enap::automata::{ops, DetMachine};
@@ -12,19 +11,14 @@ fn enap(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_enap")).args(args).output().expect("enap runs")
 }
 
-fn tmp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("enap-learn-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir.join(name)
-}
-
 fn target(name: &str) -> String {
     support::benchmarks().join(name).display().to_string()
 }
 
 #[test]
 fn stats_json_has_every_field_with_the_right_values() {
-    let stats = tmp("stats.json");
+    let dir = support::TempDir::new("learn-cli");
+    let stats = dir.join("stats.json");
     let out = enap(&[
         "learn",
         "active",
@@ -39,7 +33,7 @@ fn stats_json_has_every_field_with_the_right_values() {
         "--stats",
         stats.to_str().unwrap(),
         "--out",
-        tmp("m.dot").to_str().unwrap(),
+        dir.join("m.dot").to_str().unwrap(),
     ]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&stats).unwrap()).unwrap();
@@ -75,13 +69,14 @@ fn stats_json_has_every_field_with_the_right_values() {
 
 #[test]
 fn the_learned_model_is_written_as_dot_or_json_and_equals_the_target() {
+    let dir = support::TempDir::new("learn-cli");
     for (file, kind) in [
         ("TLS/OpenSSL_1.0.2_server_regular.dot", "mealy"),
         ("car_alarm.dot", "moore"),
         ("tomitaGrammars/tomita_4.dot", "dfa"),
     ] {
         for ext in ["dot", "json"] {
-            let out_path = tmp(&format!("learned-{kind}.{ext}"));
+            let out_path = dir.join(&format!("learned-{kind}.{ext}"));
             let out = enap(&[
                 "learn",
                 "active",
@@ -114,8 +109,9 @@ fn the_learned_model_is_written_as_dot_or_json_and_equals_the_target() {
 
 #[test]
 fn same_seed_same_bytes() {
+    let dir = support::TempDir::new("learn-cli");
     let run = |tag: &str| {
-        let (o, s) = (tmp(&format!("det-{tag}.dot")), tmp(&format!("det-{tag}.json")));
+        let (o, s) = (dir.join(&format!("det-{tag}.dot")), dir.join(&format!("det-{tag}.json")));
         let out = enap(&[
             "learn",
             "active",
@@ -165,7 +161,7 @@ fn show_table_prints_each_round() {
     assert!(out.status.success());
     let text = String::from_utf8(out.stdout).unwrap();
     assert!(text.contains("round 1:\nT1 | ε\n"), "{text}");
-    assert!(text.contains("learned a dfa machine with 4 states"), "{text}");
+    assert!(text.contains("learned a DFA with 4 states"), "{text}");
     assert!(text.contains("digraph"), "the model is printed as DOT without --out");
 }
 
@@ -195,8 +191,9 @@ fn bad_input_exits_with_code_2_and_says_what_was_expected() {
 
 #[test]
 fn a_model_the_oracle_got_wrong_exits_1_and_is_still_written() {
+    let dir = support::TempDir::new("learn-cli");
     // wp:0 tests only the hypothesis' own transitions: the one-state first hypothesis passes.
-    let out_path = tmp("wrong.dot");
+    let out_path = dir.join("wrong.dot");
     let out = enap(&[
         "learn",
         "active",

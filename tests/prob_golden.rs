@@ -405,3 +405,13 @@ fn rare_events_need_clopper_pearson() {
     assert_eq!(h.verdict, Verdict::Unknown, "{h}");
     assert!(h.lower == 0.0 && h.upper > 0.4, "{h}");
 }
+
+/// The book's example (`book/src/probabilistic.md`) checks this model from a file: it is the
+/// one above.
+#[test]
+fn the_books_file_is_two_thirds() {
+    use enap::io::{load_model, to_json_string, AnyModel};
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/witness/two_thirds.json");
+    let AnyModel::Pmm(m) = load_model(&path).unwrap() else { panic!("a PMM") };
+    assert_eq!(to_json_string(&AnyModel::Pmm(m)), to_json_string(&AnyModel::Pmm(two_thirds())));
+}

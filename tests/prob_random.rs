@@ -69,9 +69,8 @@ fn bench_prob_is_deterministic_and_sound() {
     let b: serde_json::Value = serde_json::from_slice(&enap(&args).stdout).unwrap();
     assert_eq!((&v["lower"], &v["upper"], &v["state_updates"]), (&b["lower"], &b["upper"], &b["state_updates"]));
 
-    let dir = std::env::temp_dir().join(format!("enap-prob-bench-{}", std::process::id()));
+    let dir = support::TempDir::new("prob-bench");
     let prefix = dir.join("m");
-    std::fs::create_dir_all(&dir).unwrap();
     let out = enap(&[
         "bench",
         "prob",
@@ -88,12 +87,11 @@ fn bench_prob_is_deterministic_and_sound() {
     assert_eq!(tra.lines().count(), 61);
     let lab = std::fs::read_to_string(dir.join("m.lab")).unwrap();
     assert_eq!(lab, "#DECLARATION\ninit goal fail\n#END\n0 init\n8 goal\n9 fail\n");
-    let out = enap(&["bench", "prob", "--differential", dir.to_str().unwrap(), "--count", "3"]);
+    let out = enap(&["bench", "prob", "--differential", dir.path().to_str().unwrap(), "--count", "3"]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let j: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(dir.join("enap.json")).unwrap()).unwrap();
     assert_eq!(j["cases"].as_array().unwrap().len(), 3);
     assert!(std::fs::read_to_string(dir.join("pmm_0.prism")).unwrap().contains("mdp"));
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]

@@ -59,8 +59,36 @@ pub struct Args {
 fn fmt_action(a: &Option<Vec<f64>>) -> String {
     match a {
         None => "-".into(),
-        Some(v) => format!("[{}]", v.iter().map(|x| format!("{x:.3}")).collect::<Vec<_>>().join(", ")),
+        Some(v) => format!("[{}]", v.iter().map(|&x| fmt_number(x)).collect::<Vec<_>>().join(", ")),
     }
+}
+
+/// `x` with three decimals; a value that rounds to zero is `0.000`, never `-0.000`.
+fn fmt_number(x: f64) -> String {
+    let s = format!("{x:.3}");
+    match s.strip_prefix('-') {
+        Some(rest) if rest.bytes().all(|b| b == b'0' || b == b'.') => rest.to_string(),
+        _ => s,
+    }
+}
+
+/// Rows as columns two spaces apart, each as wide as its widest cell (the last one unpadded).
+fn aligned(rows: &[Vec<String>]) -> String {
+    let columns = rows.iter().map(Vec::len).max().unwrap_or(0);
+    let widths: Vec<usize> = (0..columns)
+        .map(|c| rows.iter().filter_map(|r| r.get(c)).map(|s| s.chars().count()).max().unwrap_or(0))
+        .collect();
+    let mut out = String::new();
+    for row in rows {
+        let mut line = String::new();
+        for (c, cell) in row.iter().enumerate() {
+            line.push_str(cell);
+            line.push_str(&" ".repeat(widths[c] - cell.chars().count() + 2));
+        }
+        out.push_str(line.trim_end());
+        out.push('\n');
+    }
+    out
 }
 
 /// The symbols of one episode of the dataset `features`, by the symbolizer saved in `symbolizer`.
@@ -141,18 +169,18 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
             println!("{line}");
         }
     } else {
-        println!("{:<4} {:<6} {:<8} {:<28} {:<6}", "t", "state", "input", "a_base", "next");
-        for (t, s) in trace.iter().enumerate() {
-            println!(
-                "{:<4} {:<6} {:<8} {:<28} {:<6}{}",
-                t,
+        let header = ["t", "state", "input", "a_base", "next", ""].map(String::from).to_vec();
+        let rows = trace.iter().enumerate().map(|(t, s)| {
+            vec![
+                t.to_string(),
                 label(s.state),
-                pmm.inputs().symbol(s.input),
+                pmm.inputs().symbol(s.input).to_string(),
                 fmt_action(&s.a_base),
                 label(s.next),
-                if s.fallback { " fallback (unseen state/input: re-localised)" } else { "" }
-            );
-        }
+                if s.fallback { "fallback (unseen state/input: re-localised)".into() } else { String::new() },
+            ]
+        });
+        print!("{}", aligned(&std::iter::once(header).chain(rows).collect::<Vec<_>>()));
     }
     Ok(ExitCode::SUCCESS)
 }

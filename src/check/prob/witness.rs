@@ -869,6 +869,11 @@ fn search(
     input_at: impl Fn(u64, u32) -> Option<Vec<u32>>,
 ) -> Option<WitnessPath> {
     let to_hit = p.to_hit();
+    // A goal about a step (`in = x`) is shown at the step: a state whose every step satisfies
+    // it is passed through, so the path ends with the step itself (stuck states still end it).
+    let step_goal = to_hit && p.goal.f.mentions_step();
+    let goal_state = |s: u32| (s as usize) < terminal.len() && terminal[s as usize] == Terminal::Goal;
+    let steps_from = |s: u32| p.pmm.enabled(StateId(s)).map(|i| i.0).collect::<Vec<u32>>();
     let states = p.mdp.num_states() as u64;
     let node = |j: u64, s: u32| j * states + s as u64;
     let layer = |v: u64| if bound.is_some() { v / states } else { 0 };
@@ -877,7 +882,7 @@ fn search(
         if to_hit {
             if s == p.hit() {
                 Some(PathEnd::GoalStep)
-            } else if (s as usize) < terminal.len() && terminal[s as usize] == Terminal::Goal && j < k {
+            } else if goal_state(s) && j < k && !(step_goal && !steps_from(s).is_empty()) {
                 Some(PathEnd::GoalState(StateId(s)))
             } else {
                 None
@@ -912,10 +917,12 @@ fn search(
             found = Some((v, end));
             break;
         }
-        if s >= p.n() || terminal[s as usize] != Terminal::No || bound.is_some_and(|k| j >= k) {
+        let through_goal = step_goal && goal_state(s);
+        if s >= p.n() || (terminal[s as usize] != Terminal::No && !through_goal) || bound.is_some_and(|k| j >= k) {
             continue;
         }
-        let inputs = input_at(j, s);
+        // Every input of a goal state is a goal step: the most probable one is shown.
+        let inputs = if through_goal { Some(steps_from(s)) } else { input_at(j, s) };
         p.edges(s, inputs.as_deref(), &mut edges);
         for e in &edges {
             if (to_hit && e.dest == p.dead()) || (!to_hit && e.dest == p.hit()) {

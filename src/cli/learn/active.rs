@@ -108,8 +108,13 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         AnyModel::Moore(m) => learn(m, &plan, AnyModel::Moore)?,
         AnyModel::Pmm(_) => unreachable!("the kind was checked above"),
     };
+    let what = match kind {
+        MachineKind::Dfa => "DFA",
+        MachineKind::Mealy => "Mealy machine",
+        _ => "Moore machine",
+    };
     println!(
-        "learned a {kind} machine with {} state{} in {} rounds ({} membership queries, {} equivalence queries, {} test \
+        "learned a {what} with {} state{} in {} rounds ({} membership queries, {} equivalence queries, {} test \
          queries); equivalent to the target: {}",
         stats.states,
         if stats.states == 1 { "" } else { "s" },

@@ -100,6 +100,14 @@ fn parse_check(s: &str) -> Result<ActionCheck, String> {
     }
 }
 
+fn plural(n: usize) -> &'static str {
+    if n == 1 {
+        ""
+    } else {
+        "s"
+    }
+}
+
 /// The statistics object written by `--stats`.
 pub fn stats_json(learned: &LearnedPmm, args_tau: f32, args_tol: f64) -> serde_json::Value {
     let s = &learned.stats;
@@ -191,9 +199,28 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     }
     let learned = learned?;
     let model = AnyModel::Pmm(learned.pmm.clone());
+    let s = &learned.stats;
+    let summary = format!(
+        "learned a PMM with {} state{} and {} edge{} from {} episodes ({} steps) in {} round{}",
+        s.states,
+        plural(s.states),
+        s.transitions,
+        plural(s.transitions),
+        s.episodes,
+        s.steps,
+        s.rounds,
+        plural(s.rounds)
+    );
     match &args.out {
-        Some(p) => crate::cli::write_model(&model, p)?,
-        None => println!("{}", to_json_string(&model)),
+        Some(p) => {
+            crate::cli::write_model(&model, p)?;
+            println!("{summary}; wrote {}", p.display());
+        }
+        // The model is standard output: the summary goes to standard error.
+        None => {
+            println!("{}", to_json_string(&model));
+            eprintln!("{summary}");
+        }
     }
     let held_out_report = held_out.as_ref().map(|held| {
         let failures = held_out_failures(&data, held, &learned.hypothesis, &config);
