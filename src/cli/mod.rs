@@ -1,7 +1,7 @@
 //! The clap front end of the `enap` binary. No logic lives here: each command parses its
 //! arguments, calls the library, and prints.
 //!
-//! Exit codes: 0 success, 1 a property is violated or `equiv` found a difference, 2 bad input.
+//! Exit codes: [`EXIT_STATUS`], the one table the README, `enap --help` and the book show.
 
 use std::fmt;
 use std::process::ExitCode;
@@ -21,21 +21,37 @@ pub mod run;
 pub mod run_pmm;
 pub mod symbolize;
 
+// One literal for the constant and for clap's `after_help` (`concat!` takes literals only).
+macro_rules! exit_status {
+    () => {
+        "\
+Exit status (every command):
+  0  success: the command did its work; every property holds; the models are equivalent; the
+     learned model is equivalent to the target
+  1  a negative answer: a property is violated (check); the models differ (equiv); the learned
+     model is not equivalent to the target (learn active)
+  2  bad input: an unreadable or malformed file, a bad argument; the message names the file and
+     the place (line and column, JSON path, or episode and step)
+  3  an output file cannot be written"
+    };
+}
+
 /// enap: learn automata and prove things about them.
 // Help wraps to the terminal, at most `HELP_WIDTH` columns: in a wide terminal or a pipe,
 // `--help` prints exactly the text of the book's CLI reference (`book/src/cli.md`).
 #[derive(Debug, Parser)]
 #[command(name = "enap", version, about, long_about = None, propagate_version = true)]
 #[command(max_term_width = HELP_WIDTH)]
-#[command(after_help = "\
-Exit status: 0 success (every property holds, the models are equivalent), 1 a property is violated
-or the models differ, 2 bad input (the message names the file and the place), 3 an output file
-cannot be written. `enap COMMAND --help` shows a command's options and examples.")]
+#[command(after_help = concat!(exit_status!(), "\n\n`enap COMMAND --help` shows a command's options and examples."))]
 pub struct Cli {
     /// The command to run.
     #[command(subcommand)]
     pub command: Command,
 }
+
+/// The exit status of every command, as `enap --help` prints it and the README and the book
+/// show it (`tests/book_commands.rs` keeps them the same).
+pub const EXIT_STATUS: &str = exit_status!();
 
 /// The widest `--help` text, in columns (`book/src/cli.md` is rendered at this width).
 pub const HELP_WIDTH: usize = 100;
