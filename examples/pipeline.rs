@@ -18,7 +18,7 @@
 //! Each step is one `enap` command (printed before it runs); the example asserts every exit
 //! code. Files go to `target/pipeline/`.
 //!
-//! Run: `cargo run --release --example pipeline`
+//! Run: `cargo run --example pipeline` (the debug build `cargo test` uses; add `--release` for speed)
 
 use std::path::PathBuf;
 use std::process::ExitCode;

@@ -21,17 +21,23 @@ fn frozen_lake() -> String {
     s
 }
 
-/// With one trace per branch no test can tell two states apart: the two shipped demonstrations
-/// merge into one state (`book/src/pmm-benchmarks.md` says so), for a small and a large ε.
+/// With one trace per branch the frequency test cannot tell states apart: the two shipped
+/// demonstrations merge into one state with the default ε, and with a permissive ε the two
+/// branch states still merge into the initial one (`book/src/pmm-benchmarks.md` says so).
 #[test]
-fn two_demonstrations_merge_into_one_state() {
+fn two_demonstrations_are_too_few_for_alergia() {
     let data = support::root().join("examples/data/frozenlake.jsonl");
-    for eps in ["0.005", "0.9"] {
+    let learn = |eps: &str| -> Value {
         let out = enap(&["learn", "alergia", "--data", data.to_str().unwrap(), "--eps", eps]);
         assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-        let v: Value = serde_json::from_slice(&out.stdout).unwrap();
-        assert_eq!(v["states"].as_array().unwrap().len(), 1, "--eps {eps}");
-    }
+        serde_json::from_slice(&out.stdout).unwrap()
+    };
+    assert_eq!(learn("0.005")["states"].as_array().unwrap().len(), 1);
+    let v = learn("0.8");
+    assert_eq!(v["states"].as_array().unwrap().len(), 7);
+    let t = v["transitions"].as_array().unwrap();
+    let to = |input: &str| t.iter().find(|e| e["input"] == input).unwrap()["to"].clone();
+    assert_eq!((to("c10"), to("c13")), (Value::from(0), Value::from(0)));
 }
 
 #[test]
