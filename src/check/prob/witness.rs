@@ -882,7 +882,7 @@ fn search(
         if to_hit {
             if s == p.hit() {
                 Some(PathEnd::GoalStep)
-            } else if goal_state(s) && j < k && !(step_goal && !steps_from(s).is_empty()) {
+            } else if goal_state(s) && j < k && (!step_goal || steps_from(s).is_empty()) {
                 Some(PathEnd::GoalState(StateId(s)))
             } else {
                 None
