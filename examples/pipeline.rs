@@ -17,7 +17,7 @@
 //! Each step is what one `enap` command of the README does (named before it runs). Files go
 //! to `target/pipeline/`.
 //!
-//! Run: `cargo run --release --example pipeline`
+//! Run: `cargo run --example pipeline` (the debug build `cargo test` uses; add `--release` for speed)
 
 use std::path::{Path, PathBuf};
 
