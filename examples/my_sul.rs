@@ -61,12 +61,10 @@ fn main() {
     let inputs: Alphabet<String> =
         ["connect", "subscribe", "publish", "disconnect"].map(String::from).into_iter().collect();
 
-    let mut learner = LSharp::<Mealy>::new(inputs.clone(), LSharpConfig::default());
-    let mut oracle = OracleChain::new().with(RandomWpOracle::per_state(100, 7)).with(WpMethodOracle::new(1));
-    let system = SulOracle::new(Client::default(), inputs.clone());
-    let outcome = Experiment::new("lsharp", "random-wp+wp:1")
-        .run(&mut learner, &mut oracle, system, &inputs)
-        .expect("the client answers every input");
+    let learner = LSharp::<Mealy>::new(inputs.clone(), LSharpConfig::default());
+    let oracle = OracleChain::new().with(RandomWpOracle::per_state(100, 7)).with(WpMethodOracle::new(1));
+    let system = SulOracle::new(Client::default(), inputs);
+    let outcome = Experiment::builder(learner, oracle).run(system).expect("the client answers every input");
 
     let model = outcome.hypothesis;
     println!(
