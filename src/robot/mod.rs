@@ -10,9 +10,12 @@
 //!   tracks the task phase.
 //! - [`env`](mod@env): the [`Env`] / [`Policy`] seam (Gymnasium style) that recording and closed-loop
 //!   evaluation use; plug your own environments and controllers in there.
+//! - [`sim`]: a seeded point-gripper simulator with four tasks, scripted experts and their
+//!   ground-truth phase automata.
 
 pub mod controller;
 pub mod env;
+pub mod sim;
 pub mod symbolizer;
 
 pub use controller::{ControlStep, ControllerError, PmmController};
