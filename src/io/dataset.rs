@@ -42,6 +42,9 @@ pub struct Step {
     pub features: Option<Vec<f64>>,
     /// A history embedding computed elsewhere (of the history up to and including this step).
     pub embedding: Option<Vec<f32>>,
+    /// The ground-truth phase of the step (recorded by a simulator). Only metrics and tests
+    /// read it; no learner does.
+    pub phase: Option<String>,
 }
 
 /// One episode in row form.
@@ -84,6 +87,9 @@ pub struct Dataset {
     symbols: Option<Vec<SymbolIdx>>,
     features: Option<Columns<f64>>,
     embeddings: Option<Columns<f32>>,
+    /// Ground-truth phase names and the phase of every step (never read by learners).
+    phase_names: Alphabet<String>,
+    phases: Option<Vec<SymbolIdx>>,
 }
 
 /// A view of one episode of a [`Dataset`].
@@ -147,6 +153,7 @@ impl Dataset {
             b.begin_episode(ep.id)?;
             for (t, s) in ep.steps.into_iter().enumerate() {
                 b.push_step(t, s.input.as_deref(), &s.action, s.features.as_deref(), s.embedding.as_deref())?;
+                b.push_phase(t, s.phase.as_deref())?;
             }
             b.end_episode()?;
         }
@@ -205,7 +212,18 @@ impl Dataset {
         if symbols.is_none() && features.is_none() {
             return Err(file_err("dataset has neither input symbols nor features".into()));
         }
-        let ds = Self { source: path, inputs, episode_ids, offsets, actions, symbols, features, embeddings };
+        let ds = Self {
+            source: path,
+            inputs,
+            episode_ids,
+            offsets,
+            actions,
+            symbols,
+            features,
+            embeddings,
+            phase_names: Alphabet::default(),
+            phases: None,
+        };
         ds.validate_values()?;
         Ok(ds)
     }
@@ -319,6 +337,19 @@ impl Dataset {
     pub fn take_embeddings(&mut self) -> Option<Columns<f32>> {
         self.embeddings.take()
     }
+    /// The ground-truth phase names and each step's phase (index into the names), when the
+    /// dataset was recorded with them. For metrics and tests: learners must not read it.
+    pub fn phases(&self) -> Option<(&Alphabet<String>, &[SymbolIdx])> {
+        self.phases.as_deref().map(|p| (&self.phase_names, p))
+    }
+
+    /// The dataset without its ground-truth phases.
+    pub fn without_phases(mut self) -> Self {
+        self.phases = None;
+        self.phase_names = Alphabet::default();
+        self
+    }
+
     /// The dataset with the given symbols in place of its own (e.g. after symbolizing features).
     pub fn with_symbols(mut self, inputs: Alphabet<String>, symbols: Vec<SymbolIdx>) -> Result<Self, IoError> {
         if symbols.len() != self.num_steps() {
@@ -356,6 +387,8 @@ impl Dataset {
             symbols: self.symbols.as_ref().map(|s| ranges.iter().flat_map(|r| s[r.clone()].iter().copied()).collect()),
             features: self.features.as_ref().map(|f| rows_of(f, &ranges)),
             embeddings: self.embeddings.as_ref().map(|f| rows_of(f, &ranges)),
+            phase_names: self.phase_names.clone(),
+            phases: self.phases.as_ref().map(|s| ranges.iter().flat_map(|r| s[r.clone()].iter().copied()).collect()),
         }
     }
 
@@ -397,6 +430,7 @@ impl Dataset {
                         action: self.action(r).to_vec(),
                         features: self.features.as_ref().map(|f| f.row(r).to_vec()),
                         embedding: self.embeddings.as_ref().map(|f| f.row(r).to_vec()),
+                        phase: self.phases.as_ref().map(|p| self.phase_names.symbol(p[r]).clone()),
                     })
                     .collect(),
             })
@@ -432,6 +466,9 @@ impl Dataset {
                     if let Some(f) = &s.embedding {
                         m.insert("embedding".into(), f.clone().into());
                     }
+                    if let Some(p) = &s.phase {
+                        m.insert("phase".into(), p.clone().into());
+                    }
                     serde_json::Value::Object(m)
                 })
                 .collect();
@@ -453,6 +490,10 @@ struct ColumnBuilder<'p> {
     symbols: Vec<SymbolIdx>,
     features: Columns<f64>,
     embeddings: Columns<f32>,
+    phase_names: Alphabet<String>,
+    phases: Vec<SymbolIdx>,
+    /// Whether the steps carry a phase, fixed by the first step.
+    has_phase: Option<bool>,
     /// Which optional fields the dataset has, fixed by its first step.
     shape: Option<StepShape>,
     /// Where the shape was fixed (for error messages).
@@ -479,6 +520,9 @@ impl<'p> ColumnBuilder<'p> {
             symbols: Vec::new(),
             features: Columns::default(),
             embeddings: Columns::default(),
+            phase_names: Alphabet::default(),
+            phases: Vec::new(),
+            has_phase: None,
             shape: None,
             shape_origin: String::new(),
             rows: 0,
@@ -558,6 +602,27 @@ impl<'p> ColumnBuilder<'p> {
         Ok(())
     }
 
+    /// Records the ground-truth phase of the step just pushed (all steps or none carry one).
+    fn push_phase(&mut self, t: usize, phase: Option<&str>) -> Result<(), IoError> {
+        match self.has_phase {
+            None => self.has_phase = Some(phase.is_some()),
+            Some(h) if h != phase.is_some() => {
+                let msg = if h {
+                    "missing field `phase` (the first step has one)"
+                } else {
+                    "unexpected field `phase` (the first step has none)"
+                };
+                return Err(err_at(self.path, self.current(), Some(t), msg));
+            }
+            Some(_) => {}
+        }
+        if let Some(p) = phase {
+            let idx = self.phase_names.insert(p.to_string());
+            self.phases.push(idx);
+        }
+        Ok(())
+    }
+
     fn shape_mismatch(&self, first: StepShape, now: StepShape) -> String {
         let origin = &self.shape_origin;
         if first.action_dim != now.action_dim {
@@ -606,6 +671,8 @@ impl<'p> ColumnBuilder<'p> {
             symbols: shape.has_input.then_some(self.symbols),
             features: shape.features.map(|_| self.features),
             embeddings: shape.embedding.map(|_| self.embeddings),
+            phase_names: self.phase_names,
+            phases: (self.has_phase == Some(true)).then_some(self.phases),
         })
     }
 }
@@ -647,6 +714,8 @@ struct RawStep {
     features: Option<Vec<Option<f64>>>,
     #[serde(default)]
     embedding: Option<Vec<Option<f64>>>,
+    #[serde(default)]
+    phase: Option<String>,
 }
 
 /// Replaces the bare tokens `NaN`, `Infinity` and `-Infinity` (outside strings) by `null`, so a
@@ -748,6 +817,7 @@ pub fn parse_jsonl(text: &str, path: impl AsRef<Path>) -> Result<Dataset, IoErro
                 nums("embedding", s.embedding)?.map(|v| v.into_iter().map(|x| x as f32).collect());
             let input = s.input.map(RawName::into_string);
             b.push_step(t, input.as_deref(), &action, features.as_deref(), embedding.as_deref())?;
+            b.push_phase(t, s.phase.as_deref())?;
         }
         b.end_episode()?;
     }
@@ -894,7 +964,115 @@ pub fn read_npz(path: impl AsRef<Path>) -> Result<Dataset, IoError> {
     } else {
         None
     };
-    Dataset::from_columns(path, inputs, ids, offsets, Columns { dim: d, data: actions }, symbols, features, embeddings)
+    let mut ds = Dataset::from_columns(
+        path,
+        inputs,
+        ids,
+        offsets,
+        Columns { dim: d, data: actions },
+        symbols,
+        features,
+        embeddings,
+    )?;
+    if has("phases") {
+        let raw = ints1(&mut npz, "phases").map_err(file_err)?;
+        let names = if has("phase_names") { read_npz_strings(path, "phase_names")? } else { Vec::new() };
+        if raw.len() != n {
+            return Err(file_err(format!("array `phases` has {} entries, `actions` has {n} rows", raw.len())));
+        }
+        if let Some(row) = raw.iter().position(|&x| x < 0 || x as usize >= names.len()) {
+            let (e, t) = ds.locate(row);
+            return Err(err_at(
+                path,
+                &ds.episode_ids[e].clone(),
+                Some(t),
+                format!("phase {} has no name in `phase_names`", raw[row]),
+            ));
+        }
+        ds.phase_names = Alphabet::new(names);
+        ds.phases = Some(raw.into_iter().map(|x| SymbolIdx(x as u32)).collect());
+    }
+    Ok(ds)
+}
+
+/// The bytes of a `.npy` file (format 1.0) with this dtype, shape and raw little-endian data.
+fn npy_bytes(descr: &str, shape: &[usize], data: &[u8]) -> Vec<u8> {
+    let dims = match shape {
+        [n] => format!("({n},)"),
+        _ => format!("({})", shape.iter().map(|d| d.to_string()).collect::<Vec<_>>().join(", ")),
+    };
+    let mut header = format!("{{'descr': '{descr}', 'fortran_order': False, 'shape': {dims}, }}");
+    // Pad with spaces so that magic + length + header + newline is a multiple of 64.
+    while (10 + header.len() + 1) % 64 != 0 {
+        header.push(' ');
+    }
+    header.push('\n');
+    let mut out = Vec::with_capacity(10 + header.len() + data.len());
+    out.extend_from_slice(b"\x93NUMPY\x01\x00");
+    out.extend_from_slice(&(header.len() as u16).to_le_bytes());
+    out.extend_from_slice(header.as_bytes());
+    out.extend_from_slice(data);
+    out
+}
+
+fn f64_bytes(xs: &[f64]) -> Vec<u8> {
+    xs.iter().flat_map(|x| x.to_le_bytes()).collect()
+}
+
+fn i64_bytes(xs: impl Iterator<Item = i64>) -> Vec<u8> {
+    xs.flat_map(|x| x.to_le_bytes()).collect()
+}
+
+fn unicode_npy(names: &[String]) -> Vec<u8> {
+    let width = names.iter().map(|s| s.chars().count()).max().unwrap_or(0).max(1);
+    let mut data = Vec::with_capacity(names.len() * width * 4);
+    for s in names {
+        let n = s.chars().count();
+        data.extend(s.chars().flat_map(|c| (c as u32).to_le_bytes()));
+        data.extend(std::iter::repeat_n(0u8, (width - n) * 4));
+    }
+    npy_bytes(&format!("<U{width}"), &[names.len()], &data)
+}
+
+impl Dataset {
+    /// Writes the dataset as a NumPy `.npz` archive (the arrays of the module docs, plus
+    /// `phases` \[N\] and `phase_names` \[P\] when the dataset has ground-truth phases). The
+    /// archive is stored uncompressed with fixed timestamps: the same dataset gives the same bytes.
+    pub fn write_npz(&self, path: impl AsRef<Path>) -> Result<(), IoError> {
+        let path = path.as_ref();
+        let werr = |e: String| IoError::new(path, Location::File, format!("cannot write: {e}"));
+        let n = self.num_steps();
+        let mut members: Vec<(&str, Vec<u8>)> = Vec::new();
+        members.push(("actions", npy_bytes("<f8", &[n, self.actions.dim], &f64_bytes(&self.actions.data))));
+        let starts = self.offsets[..self.offsets.len() - 1].iter().map(|&o| o as i64);
+        members.push(("episode_starts", npy_bytes("<i8", &[self.num_episodes()], &i64_bytes(starts))));
+        if let Some(f) = &self.features {
+            members.push(("features", npy_bytes("<f8", &[n, f.dim], &f64_bytes(&f.data))));
+        }
+        if let Some(s) = &self.symbols {
+            members.push(("inputs", npy_bytes("<i8", &[n], &i64_bytes(s.iter().map(|x| x.0 as i64)))));
+            members.push(("input_names", unicode_npy(self.inputs.symbols())));
+        }
+        if let Some(e) = &self.embeddings {
+            let data: Vec<u8> = e.data.iter().flat_map(|x| x.to_le_bytes()).collect();
+            members.push(("embeddings", npy_bytes("<f4", &[n, e.dim], &data)));
+        }
+        if let Some(p) = &self.phases {
+            members.push(("phases", npy_bytes("<i8", &[n], &i64_bytes(p.iter().map(|x| x.0 as i64)))));
+            members.push(("phase_names", unicode_npy(self.phase_names.symbols())));
+        }
+        let file = File::create(path).map_err(|e| werr(e.to_string()))?;
+        let mut zip = zip::ZipWriter::new(BufWriter::new(file));
+        let opts = zip::write::SimpleFileOptions::default()
+            .compression_method(zip::CompressionMethod::Stored)
+            .last_modified_time(zip::DateTime::default());
+        for (name, bytes) in members {
+            zip.start_file(format!("{name}.npy"), opts).map_err(|e| werr(e.to_string()))?;
+            zip.write_all(&bytes).map_err(|e| werr(e.to_string()))?;
+        }
+        let mut w = zip.finish().map_err(|e| werr(e.to_string()))?;
+        w.flush().map_err(|e| werr(e.to_string()))
+    }
 }
 
 /// Reads a one-dimensional NumPy string array (`<U…` unicode or `|S…` bytes) from an `.npz`.
@@ -993,12 +1171,55 @@ mod tests {
         );
     }
 
+    #[test]
+    fn phases_round_trip_through_jsonl_and_npz() {
+        let step = |t: usize| Step {
+            action: vec![t as f64, 0.5],
+            features: Some(vec![0.25 * t as f64]),
+            phase: Some(if t < 2 { "reach".to_string() } else { "carry".to_string() }),
+            ..Step::default()
+        };
+        let eps = vec![
+            Episode { id: "a".into(), steps: (0..3).map(step).collect() },
+            Episode { id: "b".into(), steps: (0..2).map(step).collect() },
+        ];
+        let d = Dataset::from_episodes(eps.clone(), "p.jsonl").unwrap();
+        let (names, p) = d.phases().unwrap();
+        assert_eq!(names.symbols(), ["reach", "carry"]);
+        assert_eq!(p.iter().map(|x| x.0).collect::<Vec<_>>(), [0, 0, 1, 0, 0]);
+        let text = d.to_jsonl_string();
+        assert!(
+            text.starts_with(r#"{"id":"a","steps":[{"action":[0.0,0.5],"features":[0.0],"phase":"reach"}"#),
+            "{text}"
+        );
+        assert_eq!(parse_jsonl(&text, "p.jsonl").unwrap().to_episodes(), eps);
+        let dir = std::env::temp_dir().join(format!("enap-phases-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let f = dir.join("p.npz");
+        d.write_npz(&f).unwrap();
+        let bytes = std::fs::read(&f).unwrap();
+        let back = read_npz(&f).unwrap();
+        assert_eq!(back.phases().unwrap().0.symbols(), ["reach", "carry"]);
+        assert_eq!(back.phases().unwrap().1, p);
+        assert_eq!(back.features(), d.features());
+        assert_eq!(back.offsets(), d.offsets());
+        d.write_npz(&f).unwrap();
+        assert_eq!(std::fs::read(&f).unwrap(), bytes, "same dataset, same bytes");
+        // A step without a phase after one with it is an error naming the step.
+        let mut bad = eps;
+        bad[1].steps[1].phase = None;
+        let e = Dataset::from_episodes(bad, "p.jsonl").unwrap_err().to_string();
+        assert!(e.contains("missing field `phase`") && e.contains("step 1"), "{e}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
     fn numbered(n: usize) -> Dataset {
         let step = |i: usize, t: usize| Step {
             input: Some(format!("s{}", (i + t) % 3)),
             action: vec![i as f64, t as f64],
             features: None,
             embedding: Some(vec![i as f32; 2]),
+            phase: None,
         };
         let episodes =
             (0..n).map(|i| Episode { id: format!("e{i}"), steps: (0..1 + i % 3).map(|t| step(i, t)).collect() });

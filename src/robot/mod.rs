@@ -10,11 +10,14 @@
 //!   tracks the task phase.
 //! - [`env`](mod@env): the [`Env`] / [`Policy`] seam (Gymnasium style) that recording and closed-loop
 //!   evaluation use; plug your own environments and controllers in there.
+//! - [`eval`]: closed-loop evaluation (success with a Wilson interval, phases reached,
+//!   retries), recording expert demonstrations, and the PMM controller as a [`Policy`].
 //! - [`sim`]: a seeded point-gripper simulator with four tasks, scripted experts and their
 //!   ground-truth phase automata.
 
 pub mod controller;
 pub mod env;
+pub mod eval;
 pub mod sim;
 pub mod symbolizer;
 

@@ -167,6 +167,7 @@ pub fn to_dataset(truth: &TaskPmm, episodes: &[SampledEpisode], oracle: bool) ->
                         v[ep.states[t].index()] = 1.0;
                         v
                     }),
+                    phase: None,
                 })
                 .collect(),
         })

@@ -90,6 +90,27 @@ impl SimEnv {
         self.state.retries
     }
 
+    /// Pick-place only: whether the block is red, and where it is now: `Some(true)` in the
+    /// bin of its colour, `Some(false)` in the other bin, `None` in neither.
+    pub fn branch_outcome(&self) -> Option<(bool, Option<bool>)> {
+        if self.task != Task::PickPlace {
+            return None;
+        }
+        let b = self.world.block.as_ref()?;
+        let red = b.colour == world::Colour::Red;
+        let on_table = b.state == world::BlockState::Table;
+        let in_bin = |i: usize| on_table && world::in_square(b.pos, self.state.bins[i], world::BIN_HALF);
+        let (own, other) = if red { (0, 1) } else { (1, 0) };
+        let place = if in_bin(own) {
+            Some(true)
+        } else if in_bin(other) {
+            Some(false)
+        } else {
+            None
+        };
+        Some((red, place))
+    }
+
     fn observe(&mut self) -> Observation {
         let mut features = Vec::with_capacity(self.spec.observation_dim);
         task::observe(self.task, &self.world, &self.state, &mut features);
