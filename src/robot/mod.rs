@@ -12,12 +12,15 @@
 //!   evaluation use; plug your own environments and controllers in there.
 //! - [`eval`]: closed-loop evaluation (success with a Wilson interval, phases reached,
 //!   retries), recording expert demonstrations, and the PMM controller as a [`Policy`].
+//! - [`metrics`]: the paper's six structural metrics of a PMM and structure recovery against a
+//!   task's phase automaton.
 //! - [`sim`]: a seeded point-gripper simulator with four tasks, scripted experts and their
 //!   ground-truth phase automata.
 
 pub mod controller;
 pub mod env;
 pub mod eval;
+pub mod metrics;
 pub mod sim;
 pub mod symbolizer;
 
