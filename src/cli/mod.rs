@@ -12,13 +12,16 @@ pub mod bench;
 pub mod check;
 pub mod convert;
 pub mod equiv;
+pub mod eval;
 pub mod info;
 pub mod learn;
+pub mod metrics;
 pub mod minimize;
 pub mod model_args;
 pub mod random;
 pub mod run;
 pub mod run_pmm;
+pub mod sim;
 pub mod symbolize;
 
 /// enap: learn automata and prove things about them.
@@ -63,6 +66,13 @@ pub enum Command {
     /// Run a model on an input word (e.g. a PMM as a reactive controller).
     #[command(subcommand)]
     Run(run::RunCommand),
+    /// The built-in simulator: list its tasks, record expert demonstrations.
+    #[command(subcommand)]
+    Sim(sim::SimCommand),
+    /// Roll a policy (expert, pmm:FILE, a saved policy) out on a simulator task and score it.
+    Eval(eval::Args),
+    /// The paper's six structural metrics of a learned PMM on demonstrations.
+    Metrics(metrics::Args),
     /// Benchmarks: learning suites, PMM recovery and scaling, probabilistic and LTL engines.
     #[command(subcommand)]
     Bench(bench::BenchCommand),
@@ -81,6 +91,9 @@ pub fn run(cli: Cli) -> Result<ExitCode, CliError> {
         Command::Symbolize(a) => symbolize::run(a),
         Command::Run(c) => run::run(c),
         Command::Bench(c) => bench::run(c),
+        Command::Sim(c) => sim::run(c),
+        Command::Eval(a) => eval::run(a),
+        Command::Metrics(a) => metrics::run(a),
     }
 }
 

@@ -276,10 +276,22 @@ pub fn evaluate_task<P: Policy + ?Sized>(
     seed: u64,
     progress: impl FnMut(usize),
 ) -> Result<EvalReport, EvalError> {
+    evaluate_task_with(task, policy, episodes, seed, progress, |_| {})
+}
+
+fn evaluate_task_with<P: Policy + ?Sized>(
+    task: Task,
+    policy: &mut P,
+    episodes: usize,
+    seed: u64,
+    progress: impl FnMut(usize),
+    mut each: impl FnMut(&Rollout),
+) -> Result<EvalReport, EvalError> {
     let mut env = SimEnv::new(task);
     let mut split =
         BranchSplit { either: 0, either_rate: 0.0, matched: 0, matched_rate: 0.0, red: [0, 0], blue: [0, 0] };
     let mut report = evaluate_with(&mut env, policy, episodes, seed, progress, |env, r| {
+        each(r);
         if let Some((red, bin)) = env.branch_outcome() {
             let c = if red { &mut split.red } else { &mut split.blue };
             c[0] += 1;
@@ -294,6 +306,93 @@ pub fn evaluate_task<P: Policy + ?Sized>(
         report.branch = Some(split);
     }
     Ok(report)
+}
+
+/// [`evaluate_task`] for the PMM controller, with structure recovery: the PMM states the
+/// rollouts visited, labelled by the ground-truth phases, give the phase skeleton
+/// ([`crate::robot::metrics::phase_skeleton`]) that is compared with the task's automaton.
+pub fn evaluate_pmm(
+    task: Task,
+    policy: &mut PmmPolicy,
+    episodes: usize,
+    seed: u64,
+    progress: impl FnMut(usize),
+) -> Result<(EvalReport, crate::robot::metrics::Structure), EvalError> {
+    use crate::robot::metrics::{phase_skeleton, structure, LabelledRun};
+    policy.history.clear();
+    let mut labels: Vec<(Vec<usize>, bool)> = Vec::new();
+    let report = evaluate_task_with(task, policy, episodes, seed, progress, |r| {
+        labels.push((r.phases.iter().map(|p| p.unwrap_or(0)).collect(), r.success));
+    })?;
+    policy.finish_episode();
+    let runs: Vec<LabelledRun> = policy
+        .history
+        .iter()
+        .zip(labels)
+        .map(|(states, (phases, success))| LabelledRun { states: states.clone(), phases, success })
+        .collect();
+    let n = policy.pmm.num_states();
+    let skeleton = phase_skeleton(n, task.phases(), &runs);
+    Ok((report, structure(n, &skeleton, &task.automaton())))
+}
+
+/// Where a policy comes from, as `enap eval --policy` names it.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum PolicySource {
+    /// The task's scripted expert (`expert`).
+    Expert,
+    /// The PMM controller of a PMM file (`pmm:FILE`), with a saved symbolizer.
+    Pmm(std::path::PathBuf),
+    /// A saved policy file that names its kind in its `"format"` field.
+    File(std::path::PathBuf),
+}
+
+impl PolicySource {
+    /// Parses `expert`, `pmm:FILE` or `FILE`.
+    pub fn parse(s: &str) -> Self {
+        match s {
+            "expert" => PolicySource::Expert,
+            _ => match s.strip_prefix("pmm:") {
+                Some(f) => PolicySource::Pmm(f.into()),
+                None => PolicySource::File(s.into()),
+            },
+        }
+    }
+}
+
+/// The `"format"` of a saved behaviour-cloning policy.
+pub const BC_POLICY_FORMAT: &str = "enap.policy.bc";
+
+/// Loads a PMM controller policy for `task` from a PMM file and a saved symbolizer file.
+pub fn load_pmm_policy(task: Task, pmm: &std::path::Path, symbolizer: &std::path::Path) -> Result<PmmPolicy, String> {
+    let model = crate::io::load_model(pmm).map_err(|e| e.to_string())?;
+    let crate::io::AnyModel::Pmm(pmm_model) = model else {
+        return Err(format!("{}: not a PMM (a policy of kind pmm: needs a PMM file)", pmm.display()));
+    };
+    let text =
+        std::fs::read_to_string(symbolizer).map_err(|e| format!("{}: cannot read: {e}", symbolizer.display()))?;
+    let sym = Symbolizer::from_json_str(&text).map_err(|e| format!("{}: {e}", symbolizer.display()))?;
+    if sym.feature_dim() != task.observation_dim() {
+        return Err(format!(
+            "{}: the symbolizer takes {}-d features, task {} observes {}",
+            symbolizer.display(),
+            sym.feature_dim(),
+            task.name(),
+            task.observation_dim()
+        ));
+    }
+    PmmPolicy::new(pmm_model, sym, task.action_dim()).map_err(|e| format!("{}: {e}", pmm.display()))
+}
+
+/// The kind a saved policy file declares in its `"format"` field (the file must be JSON).
+pub fn policy_file_format(path: &std::path::Path) -> Result<String, String> {
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
+    let v: serde_json::Value =
+        serde_json::from_str(&text).map_err(|e| format!("{}: not a policy file (not JSON: {e})", path.display()))?;
+    match v.get("format").and_then(|f| f.as_str()) {
+        Some(f) => Ok(f.to_string()),
+        None => Err(format!("{}: not a policy file: no \"format\" field", path.display())),
+    }
 }
 
 /// Records `episodes` expert demonstrations of `task`: features, actions and the ground-truth
@@ -353,6 +452,8 @@ pub struct PmmPolicy {
     last: Vec<f64>,
     unseen: usize,
     visits: Vec<StateId>,
+    /// The visits of every finished episode since the last [`evaluate_pmm`].
+    history: Vec<Vec<StateId>>,
 }
 
 impl PmmPolicy {
@@ -373,7 +474,16 @@ impl PmmPolicy {
             ));
         }
         let state = pmm.initial();
-        Ok(Self { pmm, symbolizer, map, state, last: vec![0.0; action_dim], unseen: 0, visits: Vec::new() })
+        Ok(Self {
+            pmm,
+            symbolizer,
+            map,
+            state,
+            last: vec![0.0; action_dim],
+            unseen: 0,
+            visits: Vec::new(),
+            history: Vec::new(),
+        })
     }
 
     /// The PMM.
@@ -390,6 +500,12 @@ impl PmmPolicy {
     pub fn visits(&self) -> &[StateId] {
         &self.visits
     }
+
+    fn finish_episode(&mut self) {
+        if !self.visits.is_empty() {
+            self.history.push(std::mem::take(&mut self.visits));
+        }
+    }
 }
 
 impl Policy for PmmPolicy {
@@ -398,9 +514,9 @@ impl Policy for PmmPolicy {
     }
 
     fn reset(&mut self, _seed: u64) {
+        self.finish_episode();
         self.state = self.pmm.initial();
         self.last.iter_mut().for_each(|x| *x = 0.0);
-        self.visits.clear();
     }
 
     fn act(&mut self, observation: &Observation) -> Result<Vec<f64>, PolicyError> {

@@ -274,6 +274,39 @@ pub fn structure(pmm_states: usize, skeleton: &Dfa<String>, truth: &Dfa<String>)
     }
 }
 
+/// Structure recovery on recorded demonstrations that carry ground-truth phases: each episode
+/// is replayed through the PMM, its steps labelled with their recorded phases (an episode
+/// counts as successful when it ends in the task's final phase). `Ok(None)` when the dataset
+/// has no phases.
+pub fn data_structure(pmm: &Pmm, data: &Dataset, task: crate::robot::sim::Task) -> Result<Option<Structure>, String> {
+    let Some((names, phases)) = data.phases() else { return Ok(None) };
+    let index: Vec<usize> = names
+        .symbols()
+        .iter()
+        .map(|n| {
+            task.phases()
+                .iter()
+                .position(|p| p == n)
+                .ok_or_else(|| format!("phase `{n}` is not a phase of {}", task.name()))
+        })
+        .collect::<Result<_, _>>()?;
+    let replay = replay_states(pmm, data)?;
+    let mut runs = Vec::new();
+    for (ep, states) in data.episodes().zip(&replay) {
+        let mut run = LabelledRun { states: Vec::new(), phases: Vec::new(), success: false };
+        let mut last = pmm.initial();
+        for (r, s) in ep.rows().zip(states) {
+            last = s.map_or(last, |(q, _)| q);
+            run.states.push(last);
+            run.phases.push(index[phases[r].index()]);
+        }
+        run.success = run.phases.last() == Some(&task.final_phase());
+        runs.push(run);
+    }
+    let skeleton = phase_skeleton(pmm.num_states(), task.phases(), &runs);
+    Ok(Some(structure(pmm.num_states(), &skeleton, &task.automaton())))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

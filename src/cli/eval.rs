@@ -1,0 +1,132 @@
+//! `enap eval`: closed-loop rollouts of a policy on a simulator task.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use serde_json::json;
+
+use crate::cli::sim::{progress_bar, task_arg};
+use crate::cli::CliError;
+use crate::robot::eval::{
+    evaluate_pmm, evaluate_task, load_pmm_policy, policy_file_format, EvalReport, PolicySource, BC_POLICY_FORMAT,
+};
+use crate::robot::sim::Expert;
+
+/// Arguments of `enap eval`.
+#[derive(Debug, clap::Args)]
+#[command(after_help = "\
+--policy takes `expert` (the task's scripted expert), `pmm:FILE` (the PMM controller alone: a_base
+of each step, features symbolized by --symbolizer, the symbolizer saved by `learn pmm
+--save-symbolizer`), or a saved policy FILE, whose \"format\" field names its kind.
+
+Reports the success rate with its 95% Wilson interval, mean episode length, how many episodes
+reached each phase, retries, for pick-place the either/matched bin split, and for a PMM policy the
+structure: its state count and whether its phase skeleton is isomorphic to the task's automaton.
+Episode e is seeded from (--seed, e): the same command gives the same report.
+
+Exit status: 0 evaluated, 2 bad input (unknown task, a policy file of the wrong kind, a policy
+that returns a NaN action, zero episodes).
+
+Examples:
+  enap eval --task pick-place --policy expert --episodes 100 --seed 1
+  enap eval --task peg-insert --policy pmm:peg.json --symbolizer peg-sym.json --json")]
+pub struct Args {
+    /// The task (see `enap sim list`).
+    #[arg(long, value_name = "NAME")]
+    pub task: String,
+    /// `expert`, `pmm:FILE` or a saved policy file.
+    #[arg(long, value_name = "POLICY")]
+    pub policy: String,
+    /// With `pmm:FILE`: the saved symbolizer that turns features into the PMM's symbols.
+    #[arg(long, value_name = "FILE")]
+    pub symbolizer: Option<PathBuf>,
+    /// How many episodes.
+    #[arg(long, default_value_t = 100, value_name = "N")]
+    pub episodes: usize,
+    /// The seed of the evaluation.
+    #[arg(long, default_value_t = 0, value_name = "S")]
+    pub seed: u64,
+    /// Print one JSON object instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+fn print_text(r: &EvalReport, policy: &str, structure: Option<&crate::robot::metrics::Structure>) {
+    println!("task {}, policy {policy}: {} episodes", r.task, r.episodes);
+    println!(
+        "success {}/{} = {:.3}  (95% Wilson [{:.3}, {:.3}])",
+        r.successes, r.episodes, r.success_rate, r.interval[0], r.interval[1]
+    );
+    println!("mean length {:.1} steps; retries {} in {} episodes", r.mean_length, r.retries, r.episodes_with_retries);
+    for p in &r.phases {
+        println!("  phase {:<14} reached in {:>5} episodes ({:.3})", p.phase, p.episodes, p.rate);
+    }
+    if let Some(b) = &r.branch {
+        println!(
+            "branch: either bin {:.3}, matched bin {:.3}; red {}/{}, blue {}/{}",
+            b.either_rate, b.matched_rate, b.red[1], b.red[0], b.blue[1], b.blue[0]
+        );
+    }
+    if let Some(s) = structure {
+        println!(
+            "structure: {} states (truth {}), minimised skeleton {} states, isomorphic: {}",
+            s.states, s.truth_states, s.skeleton_states, s.isomorphic
+        );
+    }
+}
+
+/// Runs `enap eval`.
+pub fn run(a: Args) -> Result<ExitCode, CliError> {
+    let task = task_arg(&a.task)?;
+    if a.episodes == 0 {
+        return Err(CliError::bad_input("--episodes 0: evaluate at least one episode"));
+    }
+    let bar = progress_bar(a.episodes, a.json, "episodes");
+    let tick = |n: usize| {
+        if let Some(b) = &bar {
+            b.set_position(n as u64);
+        }
+    };
+    let (report, structure) = match PolicySource::parse(&a.policy) {
+        PolicySource::Expert => (evaluate_task(task, &mut Expert::new(task), a.episodes, a.seed, tick), None),
+        PolicySource::Pmm(file) => {
+            let sym = a.symbolizer.as_ref().ok_or_else(|| {
+                CliError::bad_input(
+                    "--policy pmm:FILE needs --symbolizer S.json (saved by `enap learn pmm --save-symbolizer`)",
+                )
+            })?;
+            let mut p = load_pmm_policy(task, &file, sym).map_err(CliError::bad_input)?;
+            match evaluate_pmm(task, &mut p, a.episodes, a.seed, tick) {
+                Ok((r, s)) => (Ok(r), Some(s)),
+                Err(e) => (Err(e), None),
+            }
+        }
+        PolicySource::File(file) => {
+            let format = policy_file_format(&file).map_err(CliError::bad_input)?;
+            return Err(CliError::bad_input(match format.as_str() {
+                "enap.pmm" => {
+                    format!("{}: this is a PMM, not a saved policy: pass it as pmm:{}", file.display(), file.display())
+                }
+                BC_POLICY_FORMAT => {
+                    format!("{}: behaviour-cloning policies cannot be evaluated by this build", file.display())
+                }
+                other => format!("{}: `{other}` is not a policy format enap can evaluate", file.display()),
+            }));
+        }
+    };
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    let report = report.map_err(CliError::bad_input)?;
+    if a.json {
+        let mut v = serde_json::to_value(&report).expect("JSON");
+        v["policy"] = json!(a.policy);
+        if let Some(s) = &structure {
+            v["structure"] = serde_json::to_value(s).expect("JSON");
+        }
+        println!("{}", serde_json::to_string_pretty(&v).expect("JSON"));
+    } else {
+        print_text(&report, &a.policy, structure.as_ref());
+    }
+    Ok(ExitCode::SUCCESS)
+}
