@@ -45,11 +45,15 @@ pub struct StructuralMetrics {
     pub ASD: Option<f64>,
 }
 
+/// One replayed episode: per step, the PMM state it is taken from and its input (`None` for a
+/// symbol the PMM never saw).
+pub type Replay = Vec<Option<(StateId, SymbolIdx)>>;
+
 /// The PMM state each step of every episode is taken from, replaying the dataset's symbols
 /// through the controller (the next symbol chooses the successor, as in `run pmm`). Symbols are
 /// matched to the PMM's inputs by name; a step whose symbol the PMM never saw keeps the
 /// previous state and gets `None`.
-pub fn replay_states(pmm: &Pmm, data: &Dataset) -> Result<Vec<Vec<Option<(StateId, SymbolIdx)>>>, String> {
+pub fn replay_states(pmm: &Pmm, data: &Dataset) -> Result<Vec<Replay>, String> {
     let symbols = data.symbols().ok_or("the dataset has no input symbols (symbolize its features first)")?;
     let map: Vec<Option<SymbolIdx>> = data.inputs().symbols().iter().map(|s| pmm.inputs().index_of(s)).collect();
     let mut out = Vec::with_capacity(data.num_episodes());
@@ -132,7 +136,7 @@ fn similarity(a: &[f64], b: &[f64]) -> f64 {
 
 /// CSS over the replayed states (module docs); `None` without features or with fewer than two
 /// populated states.
-pub fn css(data: &Dataset, replay: &[Vec<Option<(StateId, SymbolIdx)>>], num_states: usize) -> Option<f64> {
+pub fn css(data: &Dataset, replay: &[Replay], num_states: usize) -> Option<f64> {
     let f = data.features()?;
     let n = data.num_steps();
     let d = f.dim;
@@ -231,8 +235,8 @@ pub fn phase_skeleton(num_states: usize, phases: &[&str], runs: &[LabelledRun]) 
     let name = |s: usize| if s == start { "start".to_string() } else { format!("q{s}") };
     let mut b = DfaBuilder::with_alphabet(Alphabet::new(phases.iter().map(|s| s.to_string())));
     b.add_state("start");
-    for s in 0..num_states {
-        b.set_accepting(&name(s), accepting[s]);
+    for (s, &acc) in accepting.iter().enumerate().take(num_states) {
+        b.set_accepting(&name(s), acc);
     }
     for ((from, p), to) in counts {
         let best = to.iter().max_by(|a, b| a.1.cmp(b.1).then(b.0.cmp(a.0))).map(|(t, _)| *t).expect("non-empty");

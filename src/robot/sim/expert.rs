@@ -143,7 +143,7 @@ impl Expert {
         if lost {
             return Some(Mode::Reopen);
         }
-        let m = match self.mode {
+        match self.mode {
             Mode::HandleAbove => {
                 let h = at(o, 5);
                 (xy_err(g, h) < 0.006 && dz(h[2] + self.approach_z) < 0.015).then_some(Mode::HandleDown)
@@ -201,8 +201,7 @@ impl Expert {
             }
             Mode::PegLift => (g[2] >= 0.04).then_some(Mode::PegAbove),
             Mode::PegInsert => None,
-        };
-        m
+        }
     }
 
     fn peg_target(&self) -> Vec3 {
