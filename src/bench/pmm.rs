@@ -98,6 +98,7 @@ pub fn to_dataset(truth: &TaskPmm, episodes: &[SampledEpisode], oracle: bool) ->
                     input: Some(truth.pmm.inputs().symbol(ep.symbols[t]).clone()),
                     action: ep.actions[t].clone(),
                     features: None,
+                    phase: None,
                     embedding: oracle.then(|| {
                         let mut v = vec![0.0f32; n];
                         v[ep.states[t].index()] = 1.0;

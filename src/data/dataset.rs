@@ -27,6 +27,9 @@ pub struct Step {
     pub features: Option<Vec<f64>>,
     /// A history embedding computed elsewhere (of the history up to and including this step).
     pub embedding: Option<Vec<f32>>,
+    /// The ground-truth phase of the step (recorded by a simulator). Only metrics and tests
+    /// read it; no learner does.
+    pub phase: Option<String>,
 }
 
 /// One episode in row form.
@@ -61,14 +64,17 @@ impl<T> Columns<T> {
 /// rows [`Dataset::episode_range`]`(e)`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Dataset {
-    source: PathBuf,
-    inputs: Alphabet<String>,
-    episode_ids: Vec<String>,
-    offsets: Vec<usize>,
-    actions: Columns<f64>,
-    symbols: Option<Vec<SymbolIdx>>,
-    features: Option<Columns<f64>>,
-    embeddings: Option<Columns<f32>>,
+    pub(crate) source: PathBuf,
+    pub(crate) inputs: Alphabet<String>,
+    pub(crate) episode_ids: Vec<String>,
+    pub(crate) offsets: Vec<usize>,
+    pub(crate) actions: Columns<f64>,
+    pub(crate) symbols: Option<Vec<SymbolIdx>>,
+    pub(crate) features: Option<Columns<f64>>,
+    pub(crate) embeddings: Option<Columns<f32>>,
+    /// Ground-truth phase names and the phase of every step (never read by learners).
+    pub(crate) phase_names: Alphabet<String>,
+    pub(crate) phases: Option<Vec<SymbolIdx>>,
 }
 
 /// A view of one episode of a [`Dataset`].
@@ -123,6 +129,7 @@ impl Dataset {
             b.begin_episode(ep.id)?;
             for (t, s) in ep.steps.into_iter().enumerate() {
                 b.push_step(t, s.input.as_deref(), &s.action, s.features.as_deref(), s.embedding.as_deref())?;
+                b.push_phase(t, s.phase.as_deref())?;
             }
             b.end_episode()?;
         }
@@ -181,7 +188,18 @@ impl Dataset {
         if symbols.is_none() && features.is_none() {
             return Err(file_err("dataset has neither input symbols nor features".into()));
         }
-        let ds = Self { source: path, inputs, episode_ids, offsets, actions, symbols, features, embeddings };
+        let ds = Self {
+            source: path,
+            inputs,
+            episode_ids,
+            offsets,
+            actions,
+            symbols,
+            features,
+            embeddings,
+            phase_names: Alphabet::default(),
+            phases: None,
+        };
         ds.validate_values()?;
         Ok(ds)
     }
@@ -295,6 +313,25 @@ impl Dataset {
     pub fn take_embeddings(&mut self) -> Option<Columns<f32>> {
         self.embeddings.take()
     }
+    /// The ground-truth phase names and each step's phase (index into the names), when the
+    /// dataset was recorded with them. For metrics and tests: learners must not read it.
+    pub fn phases(&self) -> Option<(&Alphabet<String>, &[SymbolIdx])> {
+        self.phases.as_deref().map(|p| (&self.phase_names, p))
+    }
+
+    /// Sets the ground-truth phases (readers of recorded files call this).
+    pub(crate) fn set_phases(&mut self, names: Alphabet<String>, phases: Vec<SymbolIdx>) {
+        self.phase_names = names;
+        self.phases = Some(phases);
+    }
+
+    /// The dataset without its ground-truth phases.
+    pub fn without_phases(mut self) -> Self {
+        self.phases = None;
+        self.phase_names = Alphabet::default();
+        self
+    }
+
     /// The dataset with the given symbols in place of its own (e.g. after symbolizing features).
     pub fn with_symbols(mut self, inputs: Alphabet<String>, symbols: Vec<SymbolIdx>) -> Result<Self, IoError> {
         if symbols.len() != self.num_steps() {
@@ -332,6 +369,8 @@ impl Dataset {
             symbols: self.symbols.as_ref().map(|s| ranges.iter().flat_map(|r| s[r.clone()].iter().copied()).collect()),
             features: self.features.as_ref().map(|f| rows_of(f, &ranges)),
             embeddings: self.embeddings.as_ref().map(|f| rows_of(f, &ranges)),
+            phase_names: self.phase_names.clone(),
+            phases: self.phases.as_ref().map(|s| ranges.iter().flat_map(|r| s[r.clone()].iter().copied()).collect()),
         }
     }
 
@@ -373,6 +412,7 @@ impl Dataset {
                         action: self.action(r).to_vec(),
                         features: self.features.as_ref().map(|f| f.row(r).to_vec()),
                         embedding: self.embeddings.as_ref().map(|f| f.row(r).to_vec()),
+                        phase: self.phases.as_ref().map(|p| self.phase_names.symbol(p[r]).clone()),
                     })
                     .collect(),
             })
@@ -390,6 +430,10 @@ pub(crate) struct ColumnBuilder<'p> {
     symbols: Vec<SymbolIdx>,
     features: Columns<f64>,
     embeddings: Columns<f32>,
+    phase_names: Alphabet<String>,
+    phases: Vec<SymbolIdx>,
+    /// Whether the steps carry a phase, fixed by the first step.
+    has_phase: Option<bool>,
     /// Which optional fields the dataset has, fixed by its first step.
     shape: Option<StepShape>,
     /// Where the shape was fixed (for error messages).
@@ -416,6 +460,9 @@ impl<'p> ColumnBuilder<'p> {
             symbols: Vec::new(),
             features: Columns::default(),
             embeddings: Columns::default(),
+            phase_names: Alphabet::default(),
+            phases: Vec::new(),
+            has_phase: None,
             shape: None,
             shape_origin: String::new(),
             rows: 0,
@@ -495,6 +542,27 @@ impl<'p> ColumnBuilder<'p> {
         Ok(())
     }
 
+    /// Records the ground-truth phase of the step just pushed (all steps or none carry one).
+    pub(crate) fn push_phase(&mut self, t: usize, phase: Option<&str>) -> Result<(), IoError> {
+        match self.has_phase {
+            None => self.has_phase = Some(phase.is_some()),
+            Some(h) if h != phase.is_some() => {
+                let msg = if h {
+                    "missing field `phase` (the first step has one)"
+                } else {
+                    "unexpected field `phase` (the first step has none)"
+                };
+                return Err(err_at(self.path, self.current(), Some(t), msg));
+            }
+            Some(_) => {}
+        }
+        if let Some(p) = phase {
+            let idx = self.phase_names.insert(p.to_string());
+            self.phases.push(idx);
+        }
+        Ok(())
+    }
+
     fn shape_mismatch(&self, first: StepShape, now: StepShape) -> String {
         let origin = &self.shape_origin;
         if first.action_dim != now.action_dim {
@@ -543,6 +611,8 @@ impl<'p> ColumnBuilder<'p> {
             symbols: shape.has_input.then_some(self.symbols),
             features: shape.features.map(|_| self.features),
             embeddings: shape.embedding.map(|_| self.embeddings),
+            phase_names: self.phase_names,
+            phases: (self.has_phase == Some(true)).then_some(self.phases),
         })
     }
 }

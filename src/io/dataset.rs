@@ -72,6 +72,9 @@ impl Dataset {
                     if let Some(f) = &s.embedding {
                         m.insert("embedding".into(), f.clone().into());
                     }
+                    if let Some(p) = &s.phase {
+                        m.insert("phase".into(), p.clone().into());
+                    }
                     serde_json::Value::Object(m)
                 })
                 .collect();
@@ -120,6 +123,8 @@ struct RawStep {
     features: Option<Vec<Option<f64>>>,
     #[serde(default)]
     embedding: Option<Vec<Option<f64>>>,
+    #[serde(default)]
+    phase: Option<String>,
 }
 
 /// Replaces the bare tokens `NaN`, `Infinity` and `-Infinity` (outside strings) by `null`, so a
@@ -221,6 +226,7 @@ pub fn parse_jsonl(text: &str, path: impl AsRef<Path>) -> Result<Dataset, IoErro
                 nums("embedding", s.embedding)?.map(|v| v.into_iter().map(|x| x as f32).collect());
             let input = s.input.map(RawName::into_string);
             b.push_step(t, input.as_deref(), &action, features.as_deref(), embedding.as_deref())?;
+            b.push_phase(t, s.phase.as_deref())?;
         }
         b.end_episode()?;
     }
@@ -367,7 +373,114 @@ pub fn read_npz(path: impl AsRef<Path>) -> Result<Dataset, IoError> {
     } else {
         None
     };
-    Dataset::from_columns(path, inputs, ids, offsets, Columns { dim: d, data: actions }, symbols, features, embeddings)
+    let mut ds = Dataset::from_columns(
+        path,
+        inputs,
+        ids,
+        offsets,
+        Columns { dim: d, data: actions },
+        symbols,
+        features,
+        embeddings,
+    )?;
+    if has("phases") {
+        let raw = ints1(&mut npz, "phases").map_err(file_err)?;
+        let names = if has("phase_names") { read_npz_strings(path, "phase_names")? } else { Vec::new() };
+        if raw.len() != n {
+            return Err(file_err(format!("array `phases` has {} entries, `actions` has {n} rows", raw.len())));
+        }
+        if let Some(row) = raw.iter().position(|&x| x < 0 || x as usize >= names.len()) {
+            let (e, t) = ds.locate(row);
+            return Err(err_at(
+                path,
+                &ds.episode_ids()[e].clone(),
+                Some(t),
+                format!("phase {} has no name in `phase_names`", raw[row]),
+            ));
+        }
+        ds.set_phases(Alphabet::new(names), raw.into_iter().map(|x| SymbolIdx(x as u32)).collect());
+    }
+    Ok(ds)
+}
+
+/// The bytes of a `.npy` file (format 1.0) with this dtype, shape and raw little-endian data.
+fn npy_bytes(descr: &str, shape: &[usize], data: &[u8]) -> Vec<u8> {
+    let dims = match shape {
+        [n] => format!("({n},)"),
+        _ => format!("({})", shape.iter().map(|d| d.to_string()).collect::<Vec<_>>().join(", ")),
+    };
+    let mut header = format!("{{'descr': '{descr}', 'fortran_order': False, 'shape': {dims}, }}");
+    // Pad with spaces so that magic + length + header + newline is a multiple of 64.
+    while (10 + header.len() + 1) % 64 != 0 {
+        header.push(' ');
+    }
+    header.push('\n');
+    let mut out = Vec::with_capacity(10 + header.len() + data.len());
+    out.extend_from_slice(b"\x93NUMPY\x01\x00");
+    out.extend_from_slice(&(header.len() as u16).to_le_bytes());
+    out.extend_from_slice(header.as_bytes());
+    out.extend_from_slice(data);
+    out
+}
+
+fn f64_bytes(xs: &[f64]) -> Vec<u8> {
+    xs.iter().flat_map(|x| x.to_le_bytes()).collect()
+}
+
+fn i64_bytes(xs: impl Iterator<Item = i64>) -> Vec<u8> {
+    xs.flat_map(|x| x.to_le_bytes()).collect()
+}
+
+fn unicode_npy(names: &[String]) -> Vec<u8> {
+    let width = names.iter().map(|s| s.chars().count()).max().unwrap_or(0).max(1);
+    let mut data = Vec::with_capacity(names.len() * width * 4);
+    for s in names {
+        let n = s.chars().count();
+        data.extend(s.chars().flat_map(|c| (c as u32).to_le_bytes()));
+        data.extend(std::iter::repeat_n(0u8, (width - n) * 4));
+    }
+    npy_bytes(&format!("<U{width}"), &[names.len()], &data)
+}
+
+impl Dataset {
+    /// Writes the dataset as a NumPy `.npz` archive (the arrays of the module docs, plus
+    /// `phases` \[N\] and `phase_names` \[P\] when the dataset has ground-truth phases). The
+    /// archive is stored uncompressed with fixed timestamps: the same dataset gives the same bytes.
+    pub fn write_npz(&self, path: impl AsRef<Path>) -> Result<(), IoError> {
+        let path = path.as_ref();
+        let werr = |e: String| IoError::new(path, Location::File, format!("cannot write: {e}"));
+        let n = self.num_steps();
+        let mut members: Vec<(&str, Vec<u8>)> = Vec::new();
+        members.push(("actions", npy_bytes("<f8", &[n, self.actions().dim], &f64_bytes(&self.actions().data))));
+        let starts = self.offsets()[..self.offsets().len() - 1].iter().map(|&o| o as i64);
+        members.push(("episode_starts", npy_bytes("<i8", &[self.num_episodes()], &i64_bytes(starts))));
+        if let Some(f) = self.features() {
+            members.push(("features", npy_bytes("<f8", &[n, f.dim], &f64_bytes(&f.data))));
+        }
+        if let Some(s) = self.symbols() {
+            members.push(("inputs", npy_bytes("<i8", &[n], &i64_bytes(s.iter().map(|x| x.0 as i64)))));
+            members.push(("input_names", unicode_npy(self.inputs().symbols())));
+        }
+        if let Some(e) = self.embeddings() {
+            let data: Vec<u8> = e.data.iter().flat_map(|x| x.to_le_bytes()).collect();
+            members.push(("embeddings", npy_bytes("<f4", &[n, e.dim], &data)));
+        }
+        if let Some((names, p)) = self.phases() {
+            members.push(("phases", npy_bytes("<i8", &[n], &i64_bytes(p.iter().map(|x| x.0 as i64)))));
+            members.push(("phase_names", unicode_npy(names.symbols())));
+        }
+        let file = File::create(path).map_err(|e| werr(e.to_string()))?;
+        let mut zip = zip::ZipWriter::new(BufWriter::new(file));
+        let opts = zip::write::SimpleFileOptions::default()
+            .compression_method(zip::CompressionMethod::Stored)
+            .last_modified_time(zip::DateTime::default());
+        for (name, bytes) in members {
+            zip.start_file(format!("{name}.npy"), opts).map_err(|e| werr(e.to_string()))?;
+            zip.write_all(&bytes).map_err(|e| werr(e.to_string()))?;
+        }
+        let mut w = zip.finish().map_err(|e| werr(e.to_string()))?;
+        w.flush().map_err(|e| werr(e.to_string()))
+    }
 }
 
 /// Reads a one-dimensional NumPy string array (`<U…` unicode or `|S…` bytes) from an `.npz`.
@@ -463,6 +576,7 @@ mod tests {
             action: vec![i as f64, t as f64],
             features: None,
             embedding: Some(vec![i as f32; 2]),
+            phase: None,
         };
         let episodes =
             (0..n).map(|i| Episode { id: format!("e{i}"), steps: (0..1 + i % 3).map(|t| step(i, t)).collect() });
