@@ -19,6 +19,7 @@
 
 pub mod controller;
 pub mod env;
+#[cfg(feature = "robot")]
 pub mod eval;
 pub mod metrics;
 pub mod sim;
