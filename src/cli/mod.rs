@@ -20,6 +20,7 @@ pub mod random;
 pub mod run;
 pub mod run_pmm;
 pub mod symbolize;
+pub mod train;
 
 /// enap: learn automata and prove things about them.
 // Help wraps to the terminal, at most `HELP_WIDTH` columns: in a wide terminal or a pipe,
@@ -63,6 +64,9 @@ pub enum Command {
     /// Run a model on an input word (e.g. a PMM as a reactive controller).
     #[command(subcommand)]
     Run(run::RunCommand),
+    /// Train a policy from demonstrations (behaviour cloning).
+    #[command(subcommand)]
+    Train(train::TrainCommand),
     /// Benchmarks: learning suites, PMM recovery and scaling, probabilistic and LTL engines.
     #[command(subcommand)]
     Bench(bench::BenchCommand),
@@ -80,6 +84,7 @@ pub fn run(cli: Cli) -> Result<ExitCode, CliError> {
         Command::Random(a) => random::run(a),
         Command::Symbolize(a) => symbolize::run(a),
         Command::Run(c) => run::run(c),
+        Command::Train(c) => train::run(c),
         Command::Bench(c) => bench::run(c),
     }
 }

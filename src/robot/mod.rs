@@ -8,8 +8,14 @@
 //! - [`PmmController`]: run a PMM learned by [`crate::learn::extended`] online: feed it the
 //!   grounded input symbol of each time step; it returns the coarse action prior a_base and
 //!   tracks the task phase.
+//! - [`bc`] (feature `neural`): the behaviour-cloning baseline, an MLP or GRU from observation
+//!   features to actions, on the small training layer [`nn`] (candle on the CPU).
 
+#[cfg(feature = "neural")]
+pub mod bc;
 pub mod controller;
+#[cfg(feature = "neural")]
+pub mod nn;
 pub mod symbolizer;
 
 pub use controller::{ControlStep, ControllerError, PmmController};

@@ -1,0 +1,59 @@
+//! Benchmarks of the behaviour-cloning baseline: `cargo bench --bench bc`.
+//!
+//! - `act_*`: one policy step (standardise, forward, un-standardise) of the default-sized MLP
+//!   (20 → 256 → 256 → 4) and GRU (20 → GRU 128 → 128 → 4); the budget is 50 µs.
+//! - `train_mlp_epoch`: one epoch of the default MLP over 40,000 steps (400 demonstrations of
+//!   100 steps), batch 256 — the figure `scripts/bc_torch_compare.py` sets beside PyTorch's.
+
+use divan::Bencher;
+use enap::io::dataset::{Episode, Step};
+use enap::io::dataset::Dataset;
+use enap::robot::bc::{train_bc, BcArch, BcConfig, BcPolicy};
+use rand::{Rng, SeedableRng};
+
+fn main() {
+    divan::main();
+}
+
+const OBS: usize = 20;
+const ACT: usize = 4;
+
+fn synthetic(episodes: usize, steps: usize) -> Dataset {
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+    let eps = (0..episodes)
+        .map(|e| Episode {
+            id: format!("ep{e}"),
+            steps: (0..steps)
+                .map(|_| {
+                    let x: Vec<f64> = (0..OBS).map(|_| rng.random_range(-1.0..1.0)).collect();
+                    let a: Vec<f64> = (0..ACT).map(|k| (x[k] - 0.5 * x[k + ACT]).tanh()).collect();
+                    Step { action: a, features: Some(x), ..Step::default() }
+                })
+                .collect(),
+        })
+        .collect();
+    Dataset::from_episodes(eps, "synthetic").unwrap()
+}
+
+fn policy(arch: BcArch) -> BcPolicy {
+    let config = BcConfig { epochs: 1, held_out: 0.0, ..BcConfig::new(arch) };
+    train_bc(&synthetic(4, 20), &config, |_| {}).unwrap().policy
+}
+
+#[divan::bench(args = [BcArch::Mlp, BcArch::Gru])]
+fn act(bencher: Bencher, arch: BcArch) {
+    let mut p = policy(arch);
+    let obs: Vec<f64> = (0..OBS).map(|i| (i as f64 * 0.3).sin()).collect();
+    let mut action = vec![0.0; ACT];
+    bencher.bench_local(|| {
+        p.act_into(divan::black_box(&obs), &mut action).unwrap();
+        divan::black_box(&action);
+    });
+}
+
+#[divan::bench(sample_count = 3, sample_size = 1)]
+fn train_mlp_epoch(bencher: Bencher) {
+    let data = synthetic(400, 100);
+    let config = BcConfig { epochs: 1, held_out: 0.0, ..BcConfig::new(BcArch::Mlp) };
+    bencher.bench(|| train_bc(&data, &config, |_| {}).unwrap());
+}

@@ -1,0 +1,175 @@
+//! `enap train`: train a policy from demonstrations (`enap train bc`).
+
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use serde_json::json;
+
+use crate::cli::CliError;
+use crate::io::dataset::Dataset;
+use crate::robot::bc::{train_bc, BcArch, BcConfig, BcError};
+
+/// The training commands.
+#[derive(Debug, clap::Subcommand)]
+pub enum TrainCommand {
+    /// Behaviour cloning: an MLP (or a GRU over the history) from observation features to action.
+    Bc(BcArgs),
+}
+
+/// Runs `enap train ...`.
+pub fn run(cmd: TrainCommand) -> Result<ExitCode, CliError> {
+    match cmd {
+        TrainCommand::Bc(a) => run_bc(a),
+    }
+}
+
+/// Arguments of `enap train bc`.
+#[derive(Debug, clap::Args)]
+#[command(after_help = "\
+Regresses each step's `action` on its `features` (mean squared error of the standardised action,
+Adam), on the CPU. The MLP sees the current observation; the GRU the episode so far (trained on
+whole episodes, unrolled in chunks of --chunk steps). A share of the episodes (--held-out) is kept
+back for early stopping: the weights of the epoch with the lowest held-out error are saved.
+Defaults (MLP / GRU): hidden 256 / 128, layers 2 / 1, epochs 100 / 60, batch 256 steps / 16
+episodes, lr 1e-3, held-out 0.1, patience 10.
+
+The policy file is JSON (\"format\": \"enap.policy.bc\", the normalisation, the training
+settings, and the weights as base64 safetensors); `enap eval --policy FILE` runs it. The same
+data, options and seed give the same policy bytes (--json adds the wall-clock `train_seconds`).
+
+Exit status: 0 written, 2 bad input (no features, non-finite values, bad options), 3 the output
+cannot be written.
+
+Examples:
+  enap train bc --data demos.jsonl --out bc.policy
+  enap train bc --data demos.npz --arch gru --epochs 40 --seed 1 --out gru.policy --json")]
+pub struct BcArgs {
+    /// Demonstrations (.jsonl or .npz) with `features` and `action` on every step.
+    #[arg(long, value_name = "FILE")]
+    pub data: PathBuf,
+    /// Where to write the policy file.
+    #[arg(long, value_name = "FILE")]
+    pub out: PathBuf,
+    /// The network: an MLP on the current observation, or a GRU over the history.
+    #[arg(long, default_value = "mlp", value_name = "mlp|gru")]
+    pub arch: BcArch,
+    /// Most passes over the training data [default: 100 (mlp), 60 (gru)].
+    #[arg(long, value_name = "N")]
+    pub epochs: Option<usize>,
+    /// Seed of the initial weights, the held-out split and the batch order.
+    #[arg(long, default_value_t = 0, value_name = "S")]
+    pub seed: u64,
+    /// Width of the hidden layers (and of the GRU state) [default: 256 (mlp), 128 (gru)].
+    #[arg(long, value_name = "H")]
+    pub hidden: Option<usize>,
+    /// Hidden ReLU layers (the GRU's are in its head) [default: 2 (mlp), 1 (gru)].
+    #[arg(long, value_name = "N")]
+    pub layers: Option<usize>,
+    /// Minibatch: steps for the MLP, episodes for the GRU [default: 256 (mlp), 16 (gru)].
+    #[arg(long, value_name = "N")]
+    pub batch: Option<usize>,
+    /// GRU: steps per truncated back-propagation chunk.
+    #[arg(long, default_value_t = 32, value_name = "N")]
+    pub chunk: usize,
+    /// Adam's learning rate.
+    #[arg(long, default_value_t = 1e-3, value_name = "F")]
+    pub lr: f64,
+    /// Decoupled weight decay (AdamW); 0 is plain Adam.
+    #[arg(long, default_value_t = 0.0, value_name = "F")]
+    pub weight_decay: f64,
+    /// Share of the episodes held out for early stopping; 0 trains on all and keeps the last epoch.
+    #[arg(long, default_value_t = 0.1, value_name = "F")]
+    pub held_out: f64,
+    /// Stop after this many epochs without a better held-out error.
+    #[arg(long, default_value_t = 10, value_name = "N")]
+    pub patience: usize,
+    /// Print a JSON summary of the run on standard output.
+    #[arg(long)]
+    pub json: bool,
+}
+
+impl BcArgs {
+    /// The library configuration these options describe.
+    pub fn config(&self) -> BcConfig {
+        let d = BcConfig::new(self.arch);
+        BcConfig {
+            hidden: self.hidden.unwrap_or(d.hidden),
+            layers: self.layers.unwrap_or(d.layers),
+            epochs: self.epochs.unwrap_or(d.epochs),
+            batch_size: self.batch.unwrap_or(d.batch_size),
+            chunk: self.chunk,
+            adam: crate::robot::nn::Adam { lr: self.lr, weight_decay: self.weight_decay, ..d.adam },
+            held_out: self.held_out,
+            patience: self.patience,
+            seed: self.seed,
+            ..d
+        }
+    }
+}
+
+fn run_bc(args: BcArgs) -> Result<ExitCode, CliError> {
+    let config = args.config();
+    let data = Dataset::read(&args.data).map_err(CliError::bad_input)?;
+    let bar = (std::io::stderr().is_terminal() && !args.json).then(|| {
+        let b = indicatif::ProgressBar::new(config.epochs as u64);
+        b.set_style(
+            indicatif::ProgressStyle::with_template("{bar:30} epoch {pos}/{len} {msg}")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        b
+    });
+    let started = std::time::Instant::now();
+    let result = train_bc(&data, &config, |r| {
+        if let Some(b) = &bar {
+            b.set_position(r.epoch as u64);
+            b.set_message(match r.held_out_loss {
+                Some(h) => format!("train {:.4}, held-out {h:.4}", r.train_loss),
+                None => format!("train {:.4}", r.train_loss),
+            });
+        }
+    });
+    let train_seconds = started.elapsed().as_secs_f64();
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    let run = result.map_err(|e| match e {
+        BcError::Backend(_) => CliError::failure(e),
+        _ => CliError::bad_input(e),
+    })?;
+    run.policy.save(&args.out).map_err(CliError::failure)?;
+    let best = &run.history[run.best_epoch - 1];
+    if args.json {
+        let summary = json!({
+            "policy": args.out.display().to_string(),
+            "kind": config.arch.name(),
+            "observation_dim": run.policy.observation_dim(),
+            "action_dim": run.policy.action_dim(),
+            "parameters": run.parameters,
+            "train_episodes": run.train_episodes,
+            "held_out_episodes": run.held_out_episodes,
+            "epochs_run": run.history.len(),
+            "best_epoch": run.best_epoch,
+            "train_loss": best.train_loss,
+            "held_out_loss": best.held_out_loss,
+            "train_seconds": train_seconds,
+        });
+        println!("{}", serde_json::to_string_pretty(&summary).expect("summary serialises"));
+    } else {
+        eprintln!(
+            "trained BC-{} ({} parameters) on {} episodes ({} held out): {} epochs{}, kept epoch {} \
+             (train MSE {:.4}{}); wrote {}",
+            config.arch,
+            run.parameters,
+            run.train_episodes,
+            run.held_out_episodes,
+            run.history.len(),
+            if run.stopped_early(&config) { " (stopped early)" } else { "" },
+            run.best_epoch,
+            best.train_loss,
+            best.held_out_loss.map_or(String::new(), |h| format!(", held-out MSE {h:.4}")),
+            args.out.display()
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
