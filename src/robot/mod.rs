@@ -8,15 +8,19 @@
 //! - [`PmmController`]: run a PMM learned by [`crate::learn::extended`] online: feed it the
 //!   grounded input symbol of each time step; it returns the coarse action prior a_base and
 //!   tracks the task phase.
+//! - [`env`](mod@env): the [`Env`] / [`Policy`] seam (Gymnasium style) that recording and closed-loop
+//!   evaluation use; plug your own environments and controllers in there.
 //! - [`bc`] (feature `neural`): the behaviour-cloning baseline, an MLP or GRU from observation
 //!   features to actions, on the small training layer [`nn`] (candle on the CPU).
 
 #[cfg(feature = "neural")]
 pub mod bc;
 pub mod controller;
+pub mod env;
 #[cfg(feature = "neural")]
 pub mod nn;
 pub mod symbolizer;
 
 pub use controller::{ControlStep, ControllerError, PmmController};
+pub use env::{check_action, Env, EnvError, EnvSpec, Image, Observation, Policy, PolicyError, StepInfo, Transition};
 pub use symbolizer::{symbolize_dataset, NoisePolicy, Symbolization, SymbolizeError, Symbolizer, SymbolizerConfig};
