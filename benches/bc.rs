@@ -6,8 +6,8 @@
 //!   100 steps), batch 256 — the figure `scripts/bc_torch_compare.py` sets beside PyTorch's.
 
 use divan::Bencher;
-use enap::io::dataset::{Episode, Step};
 use enap::io::dataset::Dataset;
+use enap::io::dataset::{Episode, Step};
 use enap::robot::bc::{train_bc, BcArch, BcConfig, BcPolicy};
 use rand::{Rng, SeedableRng};
 

@@ -374,12 +374,7 @@ impl DenseWeights {
                 bias.dims()
             ));
         }
-        Ok(Self {
-            input: dims[1],
-            output: dims[0],
-            weight: flat(weight)?,
-            bias: flat(bias)?,
-        })
+        Ok(Self { input: dims[1], output: dims[0], weight: flat(weight)?, bias: flat(bias)? })
     }
 
     /// `out = W x + b`.
@@ -410,7 +405,11 @@ impl GruWeights {
             let bias = get(tensors, &format!("{name}.{b}"))?;
             let dims = weight.dims().to_vec();
             if dims.len() != 2 || bias.dims() != [dims[0]] || dims[0] % 3 != 0 {
-                return Err(format!("tensors `{name}.{w}` {:?} and `{name}.{b}` {:?} do not form a GRU", dims, bias.dims()));
+                return Err(format!(
+                    "tensors `{name}.{w}` {:?} and `{name}.{b}` {:?} do not form a GRU",
+                    dims,
+                    bias.dims()
+                ));
             }
             Ok(DenseWeights { input: dims[1], output: dims[0], weight: flat(weight)?, bias: flat(bias)? })
         };
@@ -418,7 +417,10 @@ impl GruWeights {
         let recurrent = part("weight_hh", "bias_hh")?;
         let hidden = recurrent.input;
         if input.output != 3 * hidden || recurrent.output != 3 * hidden {
-            return Err(format!("GRU `{name}`: gate widths {} and {} are not 3 × {hidden}", input.output, recurrent.output));
+            return Err(format!(
+                "GRU `{name}`: gate widths {} and {} are not 3 × {hidden}",
+                input.output, recurrent.output
+            ));
         }
         Ok(Self { input, recurrent, hidden })
     }

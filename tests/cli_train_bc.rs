@@ -1,0 +1,81 @@
+//! `enap train bc` end to end: a policy file is written and loads back, the same command gives
+//! the same bytes, and bad input exits 2 naming the file with nothing written.
+
+use std::path::Path;
+use std::process::Command;
+
+fn enap(dir: &Path, args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_enap")).args(args).current_dir(dir).output().unwrap();
+    let s = |b: &[u8]| String::from_utf8_lossy(b).into_owned();
+    (out.status.code().unwrap_or(-1), s(&out.stdout), s(&out.stderr))
+}
+
+/// Eight episodes of six steps whose action is a fixed linear map of two features.
+fn demos() -> String {
+    let mut text = String::new();
+    for e in 0..8 {
+        let steps: Vec<String> = (0..6)
+            .map(|t| {
+                let (x, y) = ((e as f64 * 0.3 + t as f64 * 0.1).sin(), (t as f64 * 0.7 - e as f64).cos());
+                format!(r#"{{"features": [{x}, {y}], "action": [{}, {}]}}"#, x - y, 0.5 * x)
+            })
+            .collect();
+        text.push_str(&format!("{{\"id\": \"ep{e}\", \"steps\": [{}]}}\n", steps.join(", ")));
+    }
+    text
+}
+
+#[test]
+fn trains_writes_a_policy_and_repeats_it_byte_for_byte() {
+    let dir = tempfile_dir("train_ok");
+    std::fs::write(dir.join("demos.jsonl"), demos()).unwrap();
+    for arch in ["mlp", "gru"] {
+        let args =
+            ["train", "bc", "--data", "demos.jsonl", "--arch", arch, "--epochs", "3", "--hidden", "8", "--seed", "4"];
+        let (code, _, err) = enap(&dir, &[&args[..], &["--out", "a.policy"]].concat());
+        assert_eq!(code, 0, "{err}");
+        assert!(err.contains(&format!("trained BC-{arch}")), "{err}");
+        let (code, out, err) = enap(&dir, &[&args[..], &["--out", "b.policy", "--json"]].concat());
+        assert_eq!(code, 0, "{err}");
+        let summary: serde_json::Value = serde_json::from_str(&out).unwrap();
+        assert_eq!(summary["kind"], arch);
+        assert_eq!(summary["observation_dim"], 2);
+        assert_eq!((summary["train_episodes"].as_u64(), summary["held_out_episodes"].as_u64()), (Some(7), Some(1)));
+        let a = std::fs::read(dir.join("a.policy")).unwrap();
+        assert_eq!(a, std::fs::read(dir.join("b.policy")).unwrap());
+        let policy = enap::robot::bc::BcPolicy::load(dir.join("a.policy")).unwrap();
+        assert_eq!((policy.kind().name(), policy.observation_dim(), policy.action_dim()), (arch, 2, 2));
+    }
+}
+
+#[test]
+fn bad_input_exits_2_and_writes_nothing() {
+    let dir = tempfile_dir("train_bad");
+    std::fs::write(dir.join("symbols.jsonl"), "{\"id\": \"e\", \"steps\": [{\"input\": \"c0\", \"action\": [1.0]}]}\n")
+        .unwrap();
+    std::fs::write(dir.join("nan.jsonl"), "{\"id\": \"e\", \"steps\": [{\"features\": [NaN], \"action\": [1.0]}]}\n")
+        .unwrap();
+    std::fs::write(dir.join("demos.jsonl"), demos()).unwrap();
+    let cases: [(&[&str], &str); 4] = [
+        (&["--data", "symbols.jsonl"], "symbols.jsonl: the dataset has no `features`"),
+        (&["--data", "nan.jsonl"], "nan.jsonl: episode e, step 0: features[0] is not a finite number"),
+        (&["--data", "missing.jsonl"], "missing.jsonl"),
+        (&["--data", "demos.jsonl", "--epochs", "0"], "the number of epochs must be at least 1"),
+    ];
+    for (args, want) in cases {
+        let (code, _, err) = enap(&dir, &[&["train", "bc", "--out", "out.policy"], args].concat());
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(err.contains(want), "{args:?}: {err}");
+        assert!(!dir.join("out.policy").exists(), "{args:?} left a file");
+    }
+    let (code, _, err) = enap(&dir, &["train", "bc", "--data", "demos.jsonl", "--arch", "lstm", "--out", "o"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("unknown architecture `lstm`: expected mlp or gru"), "{err}");
+}
+
+fn tempfile_dir(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("enap-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
