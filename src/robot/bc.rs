@@ -168,6 +168,9 @@ impl BcConfig {
         if !(self.adam.weight_decay >= 0.0 && self.adam.weight_decay.is_finite()) {
             return bad(format!("the weight decay must be a non-negative number, got {}", self.adam.weight_decay));
         }
+        if self.patience == 0 {
+            return bad("the patience must be at least 1 epoch".into());
+        }
         if !(0.0..1.0).contains(&self.held_out) {
             return bad(format!("the held-out share must be in [0, 1), got {}", self.held_out));
         }
