@@ -515,9 +515,8 @@ impl Net {
             let mask = Tensor::from_vec(mask, (b * k, 1), &Device::Cpu)?;
             let sum = err.broadcast_mul(&mask)?.sum_all()?;
             let loss = (sum / (valid * d) as f64)?;
-            match opt.as_deref_mut() {
-                Some(opt) => opt.backward_step(&loss)?,
-                None => {}
+            if let Some(opt) = opt.as_deref_mut() {
+                opt.backward_step(&loss)?;
             }
             total += f64::from(loss.to_scalar::<f32>()?) * valid as f64;
             h = h.detach();
@@ -808,8 +807,8 @@ impl BcPolicy {
                             at(
                                 &format!("{p}[{i}]"),
                                 format!(
-                                    "expected a finite {} number, got {v}",
-                                    if field == "mean" { "" } else { "positive" }
+                                    "expected a finite{} number, got {v}",
+                                    if field == "mean" { "" } else { " positive" }
                                 ),
                             )
                         })
@@ -1041,8 +1040,8 @@ mod tests {
         policy.reset(0);
         let minus = run(&mut policy, -1.0);
         // Steps 4 and 5 lie past the first chunk: the state carried across chunks holds the cue.
-        for t in 0..6 {
-            assert!(plus[t] > 0.7 && minus[t] < -0.7, "step {t}: {} / {}", plus[t], minus[t]);
+        for (t, (p, m)) in plus.iter().zip(&minus).enumerate() {
+            assert!(*p > 0.7 && *m < -0.7, "step {t}: {p} / {m}");
         }
         // Reset makes the episode replay bit for bit; without it the old state leaks in.
         policy.reset(0);

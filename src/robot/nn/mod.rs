@@ -47,7 +47,7 @@ const MIN_STD: f64 = 1e-6;
 impl Standardizer {
     /// Fits the mean and standard deviation of each of the `dim` columns of row-major `data`.
     pub fn fit(data: &[f64], dim: usize) -> Self {
-        let rows = if dim == 0 { 0 } else { data.len() / dim };
+        let rows = data.len().checked_div(dim).unwrap_or(0);
         let mut mean = vec![0.0; dim];
         for row in data.chunks_exact(dim.max(1)).take(rows) {
             for (m, x) in mean.iter_mut().zip(row) {
@@ -432,11 +432,11 @@ impl GruWeights {
         let (gi, gh) = scratch.split_at_mut(3 * hs);
         self.input.apply(x, gi);
         self.recurrent.apply(h, gh);
-        for j in 0..hs {
+        for (j, hj) in h.iter_mut().enumerate().take(hs) {
             let r = sigmoid(gi[j] + gh[j]);
             let z = sigmoid(gi[hs + j] + gh[hs + j]);
             let n = (gi[2 * hs + j] + r * gh[2 * hs + j]).tanh();
-            h[j] = n + z * (h[j] - n);
+            *hj = n + z * (*hj - n);
         }
     }
 }
@@ -450,15 +450,16 @@ fn sigmoid(x: f32) -> f32 {
 fn dot(a: &[f32], b: &[f32]) -> f32 {
     // Four accumulators let the compiler vectorise without reassociating a single sum.
     let mut acc = [0.0f32; 4];
-    let chunks = a.len() / 4;
-    for i in 0..chunks {
-        for k in 0..4 {
-            acc[k] += a[4 * i + k] * b[4 * i + k];
+    let (ca, cb) = (a.chunks_exact(4), b.chunks_exact(4));
+    let (ra, rb) = (ca.remainder(), cb.remainder());
+    for (x, y) in ca.zip(cb) {
+        for ((s, p), q) in acc.iter_mut().zip(x).zip(y) {
+            *s += p * q;
         }
     }
     let mut s = (acc[0] + acc[1]) + (acc[2] + acc[3]);
-    for i in 4 * chunks..a.len() {
-        s += a[i] * b[i];
+    for (p, q) in ra.iter().zip(rb) {
+        s += p * q;
     }
     s
 }
