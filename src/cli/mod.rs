@@ -23,6 +23,7 @@ pub mod run;
 pub mod run_pmm;
 pub mod sim;
 pub mod symbolize;
+pub mod train;
 
 // One literal for the constant and for clap's `after_help` (`concat!` takes literals only).
 macro_rules! exit_status {
@@ -89,6 +90,9 @@ pub enum Command {
     Eval(eval::Args),
     /// The paper's six structural metrics of a learned PMM on demonstrations.
     Metrics(metrics::Args),
+    /// Train a policy from demonstrations (behaviour cloning).
+    #[command(subcommand)]
+    Train(train::TrainCommand),
     /// Benchmarks: learning suites, PMM recovery and scaling, probabilistic and LTL engines.
     #[command(subcommand)]
     Bench(bench::BenchCommand),
@@ -106,6 +110,7 @@ pub fn run(cli: Cli) -> Result<ExitCode, CliError> {
         Command::Random(a) => random::run(a),
         Command::Symbolize(a) => symbolize::run(a),
         Command::Run(c) => run::run(c),
+        Command::Train(c) => train::run(c),
         Command::Bench(c) => bench::run(c),
         Command::Sim(c) => sim::run(c),
         Command::Eval(a) => eval::run(a),

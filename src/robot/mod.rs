@@ -16,13 +16,19 @@
 //!   task's phase automaton.
 //! - [`sim`]: a seeded point-gripper simulator with four tasks, scripted experts and their
 //!   ground-truth phase automata.
+//! - [`bc`] (feature `neural`): the behaviour-cloning baseline, an MLP or GRU from observation
+//!   features to actions, on the small training layer [`nn`] (candle on the CPU).
 
+#[cfg(feature = "neural")]
+pub mod bc;
 pub mod controller;
 pub mod env;
 #[cfg(feature = "robot")]
 pub mod eval;
 pub mod metrics;
 pub mod sim;
+#[cfg(feature = "neural")]
+pub mod nn;
 #[cfg(feature = "robot")]
 pub mod symbolizer;
 
