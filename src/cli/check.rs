@@ -119,6 +119,11 @@ pub struct Args {
 
 /// Runs `enap check`.
 pub fn run(args: Args) -> Result<ExitCode, CliError> {
+    let mut inputs: Vec<(&str, &std::path::Path)> = vec![("MODEL", &args.model)];
+    inputs.extend(args.spec.iter().map(|p| ("--spec", p.as_path())));
+    inputs.extend(args.input_dist.iter().map(|p| ("--input-dist", p.as_path())));
+    inputs.extend(args.traces.iter().map(|p| ("--traces", p.as_path())));
+    crate::cli::refuse_clobber(&inputs, &[("--dot", args.dot.as_deref())])?;
     let model = crate::io::load_model(&args.model).map_err(CliError::bad_input)?;
     let mut properties: Vec<Property> = Vec::new();
     for path in &args.spec {
@@ -193,15 +198,16 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
             },
         };
         if args.json {
-            println!("{}", report.to_json());
+            outln!("{}", report.to_json());
         } else {
-            println!("{report}");
+            outln!("{report}");
         }
         reports.push(report);
     }
     if let (Some(path), Some(run)) = (&args.dot, &first_cex) {
         let dot = counterexample::to_dot(&checker.system, run, 200);
-        std::fs::write(path, dot).map_err(|e| CliError::failure(format!("{}: cannot write: {e}", path.display())))?;
+        crate::io::write_atomic(path, dot)
+            .map_err(|e| CliError::failure(format!("{}: cannot write: {e}", path.display())))?;
     }
     let unknown = reports.iter().filter(|r| r.result == Verdict::Unknown).count();
     if unknown > 0 {

@@ -44,6 +44,7 @@ pub struct Args {
 
 /// Runs `enap convert`.
 pub fn run(args: Args) -> Result<ExitCode, CliError> {
+    crate::cli::refuse_clobber(&[("MODEL", &args.input.model)], &[("-o", args.output.as_deref())])?;
     let model = args.input.load()?;
     let format = match args.to {
         Target::Dot => ModelFormat::Dot,
@@ -52,9 +53,9 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     };
     let text = to_format_string(&model, format);
     match &args.output {
-        Some(path) => std::fs::write(path, text)
+        Some(path) => crate::io::write_atomic(path, text)
             .map_err(|e| CliError::failure(format!("{}: cannot write the file: {e}", path.display())))?,
-        None => print!("{text}"),
+        None => out!("{text}"),
     }
     Ok(ExitCode::SUCCESS)
 }

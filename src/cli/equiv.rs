@@ -60,7 +60,7 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
             )));
         }
     }?;
-    print!("{}", report.text);
+    out!("{}", report.text);
     Ok(if report.equivalent { ExitCode::SUCCESS } else { ExitCode::from(1) })
 }
 

@@ -156,9 +156,9 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         let mut obj = Map::new();
         obj.insert("model".into(), json!(path));
         obj.extend(describe(&model));
-        println!("{}", serde_json::to_string_pretty(&Value::Object(obj)).expect("JSON values serialise"));
+        outln!("{}", serde_json::to_string_pretty(&Value::Object(obj)).expect("JSON values serialise"));
     } else {
-        print!("{}", render_text(&model, &path));
+        out!("{}", render_text(&model, &path));
     }
     Ok(ExitCode::SUCCESS)
 }

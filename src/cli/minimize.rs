@@ -1,6 +1,5 @@
 //! `enap minimize`: the minimal equivalent of a deterministic model.
 
-use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -33,6 +32,7 @@ pub struct Args {
 
 /// Runs `enap minimize`.
 pub fn run(args: Args) -> Result<ExitCode, CliError> {
+    crate::cli::refuse_clobber(&[("MODEL", &args.model)], &[("-o", args.output.as_deref())])?;
     let model = load_model(&args.model).map_err(CliError::bad_input)?;
     let (before, min) = match &model {
         AnyModel::Dfa(m) => (m.num_states(), AnyModel::Dfa(minimize(m))),
@@ -62,9 +62,7 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
             );
         }
         None => {
-            std::io::stdout()
-                .write_all(to_dot_string(&min).as_bytes())
-                .map_err(|e| CliError::failure(format!("cannot write to standard output: {e}")))?;
+            out!("{}", to_dot_string(&min));
         }
     }
     Ok(ExitCode::SUCCESS)

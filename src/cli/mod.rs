@@ -8,6 +8,24 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+/// `outln!` for the CLI: standard output through [`stdout_write`], so a closed pipe or a full
+/// device never panics.
+macro_rules! outln {
+    () => {
+        $crate::cli::stdout_write(b"\n")
+    };
+    ($($arg:tt)*) => {
+        $crate::cli::stdout_write(format!("{}\n", format_args!($($arg)*)).as_bytes())
+    };
+}
+
+/// `out!` for the CLI (see [`outln!`]).
+macro_rules! out {
+    ($($arg:tt)*) => {
+        $crate::cli::stdout_write(format!($($arg)*).as_bytes())
+    };
+}
+
 pub mod bench;
 pub mod check;
 pub mod convert;
@@ -106,6 +124,51 @@ impl CliError {
     pub fn exit_code(&self) -> u8 {
         self.code
     }
+}
+
+/// Writes `bytes` to standard output and flushes. Every command prints through here (the
+/// [`outln!`]/[`out!`] macros): a reader that went away (`| head -1`, a broken pipe) ends the
+/// process quietly with exit 0, as Unix tools do; any other write error (`> /dev/full`) ends it
+/// with exit 3 and a message. Nothing is half-written to a file meanwhile: files go through
+/// [`crate::io::write_atomic`].
+pub fn stdout_write(bytes: &[u8]) {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    if let Err(e) = out.write_all(bytes).and_then(|()| out.flush()) {
+        if e.kind() == std::io::ErrorKind::BrokenPipe {
+            std::process::exit(0);
+        }
+        // Standard error may be closed too: nothing more to report then.
+        let _ = writeln!(std::io::stderr(), "error: cannot write to standard output: {e}");
+        std::process::exit(3);
+    }
+}
+
+/// Refuses (bad input, exit 2) a command whose output file is one of its inputs, or the same
+/// file as another of its outputs: writing it would destroy the input before (or while) it is
+/// read. `inputs` and `outputs` pair each path with the option that gave it; paths are compared
+/// after resolving links and `..` ([`crate::io::same_file`]).
+pub(crate) fn refuse_clobber(
+    inputs: &[(&str, &std::path::Path)],
+    outputs: &[(&str, Option<&std::path::Path>)],
+) -> Result<(), CliError> {
+    let outs: Vec<(&str, &std::path::Path)> = outputs.iter().filter_map(|(o, p)| p.map(|p| (*o, p))).collect();
+    for (i, (opt, out)) in outs.iter().enumerate() {
+        if let Some((iopt, _)) = inputs.iter().find(|(_, p)| crate::io::same_file(p, out)) {
+            return Err(CliError::bad_input(format!(
+                "{opt} {}: this file is also the input ({iopt}); enap does not overwrite an input of the same \
+                 command, choose another output file",
+                out.display()
+            )));
+        }
+        if let Some((o2, _)) = outs[..i].iter().find(|(_, p)| crate::io::same_file(p, out)) {
+            return Err(CliError::bad_input(format!(
+                "{opt} {}: {o2} writes the same file; give each output its own file",
+                out.display()
+            )));
+        }
+    }
+    Ok(())
 }
 
 /// Writes `model` to `path` in the format its extension names. An extension enap does not know

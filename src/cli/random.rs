@@ -1,6 +1,5 @@
 //! `enap random`: a seeded random model.
 
-use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -93,9 +92,7 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     .map_err(CliError::bad_input)?;
     match &args.output {
         Some(path) => crate::cli::write_model(&model, path)?,
-        None => std::io::stdout()
-            .write_all(to_dot_string(&model).as_bytes())
-            .map_err(|e| CliError::failure(format!("cannot write to standard output: {e}")))?,
+        None => out!("{}", to_dot_string(&model)),
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -138,12 +138,12 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
                 "next": label(s.next),
                 "fallback": s.fallback,
             });
-            println!("{line}");
+            outln!("{line}");
         }
     } else {
-        println!("{:<4} {:<6} {:<8} {:<28} {:<6}", "t", "state", "input", "a_base", "next");
+        outln!("{:<4} {:<6} {:<8} {:<28} {:<6}", "t", "state", "input", "a_base", "next");
         for (t, s) in trace.iter().enumerate() {
-            println!(
+            outln!(
                 "{:<4} {:<6} {:<8} {:<28} {:<6}{}",
                 t,
                 label(s.state),

@@ -57,7 +57,7 @@ impl SymbolizerArgs {
     /// Writes the fitted symbolizer where `--save-symbolizer` says, if it says.
     pub fn save(&self, fit: &Symbolization) -> Result<(), CliError> {
         match &self.save_symbolizer {
-            Some(p) => std::fs::write(p, fit.symbolizer.to_json_string())
+            Some(p) => crate::io::write_atomic(p, fit.symbolizer.to_json_string())
                 .map_err(|e| CliError::failure(format!("{}: cannot write the symbolizer: {e}", p.display()))),
             None => Ok(()),
         }
@@ -139,6 +139,10 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
             "--json prints the summary on standard output: give the dataset an --out FILE",
         ));
     }
+    crate::cli::refuse_clobber(
+        &[("--data", &args.data)],
+        &[("--out", args.out.as_deref()), ("--save-symbolizer", args.symbolizer.save_symbolizer.as_deref())],
+    )?;
     let data = Dataset::read(&args.data).map_err(CliError::bad_input)?;
     let config = args.symbolizer.config();
     let (data, fit) =
@@ -146,10 +150,10 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     args.symbolizer.save(&fit)?;
     match &args.out {
         Some(p) => data.write_jsonl(p).map_err(CliError::failure)?,
-        None => print!("{}", data.to_jsonl_string()),
+        None => out!("{}", data.to_jsonl_string()),
     }
     if args.json {
-        println!("{}", summary_json(&fit, &config));
+        outln!("{}", summary_json(&fit, &config));
     } else {
         eprintln!("{}", summary_line(&fit));
     }

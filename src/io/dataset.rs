@@ -23,7 +23,7 @@
 
 use std::collections::BTreeMap;
 use std::fs::File;
-use std::io::{BufWriter, Read, Write};
+use std::io::Read;
 use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
@@ -408,9 +408,7 @@ impl Dataset {
     pub fn write_jsonl(&self, path: impl AsRef<Path>) -> Result<(), IoError> {
         let path = path.as_ref();
         let werr = |e: std::io::Error| IoError::new(path, Location::File, format!("cannot write: {e}"));
-        let mut w = BufWriter::new(File::create(path).map_err(werr)?);
-        w.write_all(self.to_jsonl_string().as_bytes()).map_err(werr)?;
-        w.flush().map_err(werr)
+        crate::io::write_atomic(path, self.to_jsonl_string()).map_err(werr)
     }
 
     /// The dataset as JSON Lines text.
@@ -686,6 +684,8 @@ pub fn read_jsonl(path: impl AsRef<Path>) -> Result<Dataset, IoError> {
 
 /// Parses JSON Lines text; `path` names the source in error messages.
 pub fn parse_jsonl(text: &str, path: impl AsRef<Path>) -> Result<Dataset, IoError> {
+    // A UTF-8 byte-order mark (Windows editors write one) is not part of the text.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let path = path.as_ref();
     let mut b = ColumnBuilder::new(path);
     for (lineno, line) in text.lines().enumerate() {
@@ -758,62 +758,48 @@ pub fn parse_jsonl(text: &str, path: impl AsRef<Path>) -> Result<Dataset, IoErro
 // NumPy .npz
 
 /// Reads a NumPy `.npz` dataset (arrays as described in the module docs).
+///
+/// Every array's header is checked against the data the archive actually holds before anything
+/// is allocated for it: a shape that needs more bytes than are there is "truncated", bytes past
+/// it are "extra data"; bad magic bytes and unknown header versions are named as such.
 pub fn read_npz(path: impl AsRef<Path>) -> Result<Dataset, IoError> {
-    use ndarray_npy::NpzReader;
-
     let path = path.as_ref();
     let file_err = |m: String| IoError::new(path, Location::File, m);
-    let open = || File::open(path).map_err(|e| file_err(format!("cannot read dataset: {e}")));
-    let mut npz = NpzReader::new(open()?).map_err(|e| file_err(format!("not a NumPy .npz archive: {e}")))?;
-    let names: Vec<String> = npz.names().map_err(|e| file_err(format!("cannot list arrays: {e}")))?;
+    let f = File::open(path).map_err(|e| file_err(format!("cannot read dataset: {e}")))?;
+    let mut zip = zip::ZipArchive::new(f).map_err(|e| file_err(format!("not a NumPy .npz archive: {e}")))?;
+    let names: Vec<String> =
+        zip.file_names().filter_map(Result::ok).map(|n| n.strip_suffix(".npy").unwrap_or(&n).to_string()).collect();
     let has = |n: &str| names.iter().any(|x| x == n);
-
-    fn floats2<R: Read + std::io::Seek>(
-        npz: &mut NpzReader<R>,
-        name: &str,
-    ) -> Result<(usize, usize, Vec<f64>), String> {
-        if let Ok(a) = npz.by_name::<ndarray::OwnedRepr<f64>, ndarray::Ix2>(name) {
-            let (r, c) = a.dim();
-            return Ok((r, c, a.as_standard_layout().iter().copied().collect()));
+    let mut read = |name: &str| -> Result<NpyArray, IoError> {
+        let npy = format!("{name}.npy");
+        let member = if zip.index_for_name(&npy).is_some() { npy } else { name.to_string() };
+        let entry = zip.by_name(&member).map_err(|e| file_err(format!("cannot read array `{name}`: {e}")))?;
+        read_npy(entry).map_err(|m| file_err(format!("array `{name}`: {m}")))
+    };
+    let floats2 = |a: NpyArray, name: &str| -> Result<(usize, usize, Vec<f64>), String> {
+        match a.shape[..] {
+            [r, c] => Ok((
+                r,
+                c,
+                a.floats().ok_or_else(|| format!("array `{name}` must be float32 or float64, is {}", a.descr))?,
+            )),
+            _ => Err(format!("array `{name}` must be two-dimensional [N, d], has shape {:?}", a.shape)),
         }
-        if let Ok(a) = npz.by_name::<ndarray::OwnedRepr<f32>, ndarray::Ix2>(name) {
-            let (r, c) = a.dim();
-            return Ok((r, c, a.as_standard_layout().iter().map(|&x| x as f64).collect()));
+    };
+    let ints1 = |a: NpyArray, name: &str| -> Result<Vec<i128>, String> {
+        if a.shape.len() != 1 {
+            return Err(format!("array `{name}` must be one-dimensional, has shape {:?}", a.shape));
         }
-        if let Ok(a) = npz.by_name::<ndarray::OwnedRepr<f64>, ndarray::Ix1>(name) {
-            return Ok((a.len(), 1, a.to_vec()));
-        }
-        if let Ok(a) = npz.by_name::<ndarray::OwnedRepr<f32>, ndarray::Ix1>(name) {
-            return Ok((a.len(), 1, a.iter().map(|&x| x as f64).collect()));
-        }
-        Err(format!("array `{name}` must be a float32/float64 array of shape [N, d]"))
-    }
-    fn ints1<R: Read + std::io::Seek>(npz: &mut NpzReader<R>, name: &str) -> Result<Vec<i64>, String> {
-        macro_rules! try_int {
-            ($t:ty) => {
-                if let Ok(a) = npz.by_name::<ndarray::OwnedRepr<$t>, ndarray::Ix1>(name) {
-                    return Ok(a.iter().map(|&x| x as i64).collect());
-                }
-            };
-        }
-        try_int!(i64);
-        try_int!(i32);
-        try_int!(u32);
-        try_int!(u64);
-        try_int!(i16);
-        try_int!(u16);
-        try_int!(i8);
-        try_int!(u8);
-        Err(format!("array `{name}` must be a one-dimensional integer array"))
-    }
+        a.ints().ok_or_else(|| format!("array `{name}` must be an integer array, is {}", a.descr))
+    };
     if !has("actions") {
         return Err(file_err("missing array `actions` ([N, d] float)".into()));
     }
     if !has("episode_starts") {
         return Err(file_err("missing array `episode_starts` ([E] int, index of each episode's first step)".into()));
     }
-    let (n, d, actions) = floats2(&mut npz, "actions").map_err(file_err)?;
-    let starts = ints1(&mut npz, "episode_starts").map_err(file_err)?;
+    let (n, d, actions) = floats2(read("actions")?, "actions").map_err(file_err)?;
+    let starts = ints1(read("episode_starts")?, "episode_starts").map_err(file_err)?;
     if starts.is_empty() || n == 0 {
         return Err(file_err("dataset has no episodes".into()));
     }
@@ -823,8 +809,8 @@ pub fn read_npz(path: impl AsRef<Path>) -> Result<Dataset, IoError> {
     let ids: Vec<String> = (0..starts.len()).map(|e| e.to_string()).collect();
     let mut offsets = Vec::with_capacity(starts.len() + 1);
     for (e, &s) in starts.iter().enumerate() {
-        let next = starts.get(e + 1).copied().unwrap_or(n as i64);
-        if next > n as i64 {
+        let next = starts.get(e + 1).copied().unwrap_or(n as i128);
+        if next > n as i128 {
             return Err(file_err(format!("episode_starts[{}] = {next} is past the last step ({n} steps)", e + 1)));
         }
         if next < s {
@@ -838,24 +824,52 @@ pub fn read_npz(path: impl AsRef<Path>) -> Result<Dataset, IoError> {
     offsets.push(n);
 
     let (inputs, symbols) = if has("inputs") {
-        let raw = ints1(&mut npz, "inputs").map_err(file_err)?;
+        let raw = ints1(read("inputs")?, "inputs").map_err(file_err)?;
         if raw.len() != n {
             return Err(file_err(format!("array `inputs` has {} entries, `actions` has {n} rows", raw.len())));
         }
-        let names = if has("input_names") { Some(read_npz_strings(path, "input_names")?) } else { None };
+        let names = if has("input_names") {
+            let a = read("input_names")?;
+            Some(a.strings().map_err(|m| file_err(format!("array `input_names`: {m}")))?)
+        } else {
+            None
+        };
         let locate = |row: usize| {
             let e = offsets.partition_point(|&o| o <= row) - 1;
             (e, row - offsets[e])
         };
+        // Without names the alphabet is 0..=max id; it cannot need more symbols than the
+        // file has steps (or a small fixed number), so a lone huge id is an error, not a
+        // gigabyte alphabet.
+        let max_k = n.max(MAX_UNNAMED_SYMBOLS) as i128;
+        if let Some(row) = raw.iter().position(|&x| x < 0) {
+            let (e, t) = locate(row);
+            return Err(err_at(path, &ids[e], Some(t), format!("symbol id {} is negative", raw[row])));
+        }
         let k = match &names {
-            Some(v) => v.len() as i64,
-            None => raw.iter().copied().max().unwrap_or(0) + 1,
+            Some(v) => v.len() as i128,
+            None => {
+                if let Some(row) = raw.iter().position(|&x| x >= max_k) {
+                    let (e, t) = locate(row);
+                    return Err(err_at(
+                        path,
+                        &ids[e],
+                        Some(t),
+                        format!(
+                            "symbol id {} is too large: without `input_names` the ids must be below {max_k} (the \
+                             number of steps, or {MAX_UNNAMED_SYMBOLS}); add `input_names` or number the symbols densely",
+                            raw[row]
+                        ),
+                    ));
+                }
+                raw.iter().copied().max().unwrap_or(0) + 1
+            }
         };
-        if let Some(row) = raw.iter().position(|&x| x < 0 || x >= k) {
+        if let Some(row) = raw.iter().position(|&x| x >= k) {
             let (e, t) = locate(row);
             let msg = match &names {
                 Some(v) => format!("unknown symbol {}: `input_names` has {} names", raw[row], v.len()),
-                None => format!("unknown symbol {}: symbol ids must be non-negative", raw[row]),
+                None => unreachable!("k is one past the largest id"),
             };
             return Err(err_at(path, &ids[e], Some(t), msg));
         }
@@ -874,7 +888,7 @@ pub fn read_npz(path: impl AsRef<Path>) -> Result<Dataset, IoError> {
         (Alphabet::default(), None)
     };
     let features = if has("features") {
-        let (r, c, data) = floats2(&mut npz, "features").map_err(file_err)?;
+        let (r, c, data) = floats2(read("features")?, "features").map_err(file_err)?;
         if r != n {
             return Err(file_err(format!("array `features` has {r} rows, `actions` has {n}")));
         }
@@ -886,7 +900,7 @@ pub fn read_npz(path: impl AsRef<Path>) -> Result<Dataset, IoError> {
         return Err(file_err("missing array `inputs` ([N] int symbol ids) or `features` ([N, f] float)".into()));
     }
     let embeddings = if has("embeddings") {
-        let (r, c, data) = floats2(&mut npz, "embeddings").map_err(file_err)?;
+        let (r, c, data) = floats2(read("embeddings")?, "embeddings").map_err(file_err)?;
         if r != n {
             return Err(file_err(format!("array `embeddings` has {r} rows, `actions` has {n}")));
         }
@@ -897,78 +911,196 @@ pub fn read_npz(path: impl AsRef<Path>) -> Result<Dataset, IoError> {
     Dataset::from_columns(path, inputs, ids, offsets, Columns { dim: d, data: actions }, symbols, features, embeddings)
 }
 
-/// Reads a one-dimensional NumPy string array (`<U…` unicode or `|S…` bytes) from an `.npz`.
-fn read_npz_strings(path: &Path, name: &str) -> Result<Vec<String>, IoError> {
-    let file_err = |m: String| IoError::new(path, Location::File, m);
-    let f = File::open(path).map_err(|e| file_err(format!("cannot read dataset: {e}")))?;
-    let mut zip = zip::ZipArchive::new(f).map_err(|e| file_err(format!("not a NumPy .npz archive: {e}")))?;
-    let mut bytes = Vec::new();
-    {
-        let npy = format!("{name}.npy");
-        let member = if zip.index_for_name(&npy).is_some() { npy } else { name.to_string() };
-        let mut entry = zip.by_name(&member).map_err(|e| file_err(format!("cannot read `{name}`: {e}")))?;
-        entry.read_to_end(&mut bytes).map_err(|e| file_err(format!("cannot read `{name}`: {e}")))?;
-    }
-    parse_npy_strings(&bytes).map_err(|m| file_err(format!("array `{name}`: {m}")))
+/// Without `input_names`, symbol ids up to this many are accepted however few steps there are.
+pub const MAX_UNNAMED_SYMBOLS: usize = 1 << 16;
+
+/// One `.npy` array: its dtype, shape and raw bytes (row-major).
+struct NpyArray {
+    descr: String,
+    /// `f`, `i`, `u`, `U` (UTF-32 strings) or `S` (byte strings).
+    kind: char,
+    item: usize,
+    big_endian: bool,
+    shape: Vec<usize>,
+    data: Vec<u8>,
 }
 
-fn parse_npy_strings(bytes: &[u8]) -> Result<Vec<String>, String> {
-    if bytes.len() < 10 || &bytes[..6] != b"\x93NUMPY" {
-        return Err("not a .npy array".into());
+/// Reads one `.npy` member: magic bytes, version, header, then exactly the bytes the header's
+/// shape needs, read as they arrive (so a header that lies about its size allocates nothing).
+fn read_npy(mut r: impl Read) -> Result<NpyArray, String> {
+    let io = |e: std::io::Error| format!("cannot read: {e}");
+    let mut pre = [0u8; 8];
+    let got = read_up_to(&mut r, &mut pre).map_err(io)?;
+    if got < 8 || &pre[..6] != b"\x93NUMPY" {
+        return Err("not a .npy array (bad magic bytes; expected \\x93NUMPY)".into());
     }
-    let (hlen, hstart) = match bytes[6] {
-        1 => (u16::from_le_bytes([bytes[8], bytes[9]]) as usize, 10),
-        _ if bytes.len() >= 12 => (u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]) as usize, 12),
-        _ => return Err("truncated header".into()),
+    let (major, minor) = (pre[6], pre[7]);
+    let len_bytes = match major {
+        1 => 2,
+        2 | 3 => 4,
+        _ => return Err(format!(".npy format version {major}.{minor} is not supported (1.0, 2.0 and 3.0 are)")),
     };
-    let header = std::str::from_utf8(bytes.get(hstart..hstart + hlen).ok_or("truncated header")?)
-        .map_err(|_| "header is not text")?;
+    let mut lb = [0u8; 4];
+    if read_up_to(&mut r, &mut lb[..len_bytes]).map_err(io)? < len_bytes {
+        return Err("truncated header".into());
+    }
+    let hlen = u32::from_le_bytes(lb) as usize;
+    if hlen > 1 << 20 {
+        return Err(format!("header of {hlen} bytes is implausibly long"));
+    }
+    let mut hb = vec![0u8; hlen];
+    if read_up_to(&mut r, &mut hb).map_err(io)? < hlen {
+        return Err("truncated header".into());
+    }
+    let header = String::from_utf8(hb).map_err(|_| "header is not text")?;
     let field = |key: &str| -> Option<&str> {
         let i = header.find(&format!("'{key}'"))?;
-        let rest = header[i + key.len() + 2..].trim_start().strip_prefix(':')?.trim_start();
-        Some(rest)
+        Some(header[i + key.len() + 2..].trim_start().strip_prefix(':')?.trim_start())
     };
     let descr = field("descr").ok_or("header has no descr")?;
-    let descr = descr.strip_prefix('\'').and_then(|d| d.split('\'').next()).ok_or("bad descr")?;
+    let descr = descr.strip_prefix('\'').and_then(|d| d.split('\'').next()).ok_or("bad descr")?.to_string();
+    let fortran = field("fortran_order").is_some_and(|f| f.starts_with("True"));
     let shape = field("shape").ok_or("header has no shape")?;
     let shape = shape.strip_prefix('(').and_then(|s| s.split(')').next()).ok_or("bad shape")?;
-    let dims: Vec<usize> = shape
+    let shape: Vec<usize> = shape
         .split(',')
         .filter(|s| !s.trim().is_empty())
-        .map(|s| s.trim().parse().map_err(|_| "bad shape"))
+        .map(|s| s.trim().parse().map_err(|_| format!("bad shape ({shape})")))
         .collect::<Result<_, _>>()?;
-    if dims.len() != 1 {
-        return Err(format!("must be one-dimensional, has shape {dims:?}"));
-    }
-    let k = dims[0];
-    let data = &bytes[hstart + hlen..];
-    let (unicode, width) = if let Some(w) = descr.strip_prefix("<U") {
-        (true, w.parse::<usize>().map_err(|_| "bad descr")?)
-    } else if let Some(w) = descr.strip_prefix("|S") {
-        (false, w.parse::<usize>().map_err(|_| "bad descr")?)
-    } else {
-        return Err(format!("must be a string array (dtype <U or S), found dtype {descr}"));
+    let (order, rest) = descr.split_at(descr.chars().next().map_or(0, |c| if "<>|=".contains(c) { 1 } else { 0 }));
+    let mut chars = rest.chars();
+    let kind = chars.next().ok_or("bad descr")?;
+    let width: usize = chars.as_str().parse().map_err(|_| format!("unsupported dtype {descr}"))?;
+    let item = if kind == 'U' { width.checked_mul(4).ok_or("bad descr")? } else { width };
+    let supported = match kind {
+        'f' => matches!(width, 4 | 8),
+        'i' | 'u' => matches!(width, 1 | 2 | 4 | 8),
+        'U' | 'S' => true,
+        _ => false,
     };
-    let item = if unicode { width * 4 } else { width };
-    if data.len() < k * item {
-        return Err("truncated data".into());
+    if !supported || item == 0 {
+        return Err(format!("unsupported dtype {descr} (float32/64, integers, or strings)"));
     }
-    let mut out = Vec::with_capacity(k);
-    for i in 0..k {
-        let raw = &data[i * item..(i + 1) * item];
-        let s = if unicode {
-            raw.chunks_exact(4)
-                .map(|c| u32::from_le_bytes([c[0], c[1], c[2], c[3]]))
-                .take_while(|&c| c != 0)
-                .map(|c| char::from_u32(c).ok_or("invalid character"))
-                .collect::<Result<String, _>>()?
-        } else {
-            let end = raw.iter().position(|&c| c == 0).unwrap_or(raw.len());
-            String::from_utf8(raw[..end].to_vec()).map_err(|_| "names are not UTF-8")?
-        };
-        out.push(s);
+    let bytes = shape
+        .iter()
+        .try_fold(item, |acc, &d| acc.checked_mul(d))
+        .ok_or_else(|| format!("the header declares shape {shape:?} of {descr}, more bytes than any file holds"))?;
+    // Read what is there, up to one byte more than the shape needs (to tell extra data).
+    let mut data = Vec::new();
+    r.by_ref().take(bytes as u64 + 1).read_to_end(&mut data).map_err(io)?;
+    if data.len() < bytes {
+        return Err(format!(
+            "truncated data: the header declares shape {shape:?} of {descr} ({bytes} bytes), the file holds {}",
+            data.len()
+        ));
     }
-    Ok(out)
+    if data.len() > bytes {
+        return Err(format!("extra data after the {bytes} bytes that the header's shape {shape:?} of {descr} needs"));
+    }
+    let mut a = NpyArray { descr: descr.clone(), kind, item, big_endian: order == ">", shape, data };
+    if fortran && a.shape.len() == 2 {
+        a.transpose();
+    }
+    Ok(a)
+}
+
+/// Reads until `buf` is full or the input ends; the count read.
+fn read_up_to(r: &mut impl Read, buf: &mut [u8]) -> std::io::Result<usize> {
+    let mut n = 0;
+    while n < buf.len() {
+        match r.read(&mut buf[n..])? {
+            0 => break,
+            k => n += k,
+        }
+    }
+    Ok(n)
+}
+
+impl NpyArray {
+    fn items(&self) -> impl Iterator<Item = [u8; 8]> + '_ {
+        self.data.chunks_exact(self.item.max(1)).map(|c| {
+            let mut b = [0u8; 8];
+            let n = c.len().min(8);
+            if self.big_endian {
+                for (i, x) in c[..n].iter().rev().enumerate() {
+                    b[i] = *x;
+                }
+            } else {
+                b[..n].copy_from_slice(&c[..n]);
+            }
+            b
+        })
+    }
+
+    fn floats(&self) -> Option<Vec<f64>> {
+        match (self.kind, self.item) {
+            ('f', 8) => Some(self.items().map(f64::from_le_bytes).collect()),
+            ('f', 4) => Some(self.items().map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]) as f64).collect()),
+            _ => None,
+        }
+    }
+
+    /// Integers, widened so every value is shown as stored (no `u64::MAX` as `-1`).
+    fn ints(&self) -> Option<Vec<i128>> {
+        let w = self.item as u32 * 8;
+        match self.kind {
+            'u' => Some(self.items().map(|b| u64::from_le_bytes(b) as i128).collect()),
+            'i' => Some(
+                self.items()
+                    .map(|b| {
+                        let v = u64::from_le_bytes(b);
+                        // Sign-extend from the item's width.
+                        ((v << (64 - w)) as i64 >> (64 - w)) as i128
+                    })
+                    .collect(),
+            ),
+            _ => None,
+        }
+    }
+
+    fn strings(&self) -> Result<Vec<String>, String> {
+        if self.shape.len() != 1 {
+            return Err(format!("must be one-dimensional, has shape {:?}", self.shape));
+        }
+        let mut out = Vec::new();
+        for raw in self.data.chunks_exact(self.item.max(1)).take(self.shape[0]) {
+            let s = match self.kind {
+                'U' => raw
+                    .chunks_exact(4)
+                    .map(|c| {
+                        if self.big_endian {
+                            u32::from_be_bytes([c[0], c[1], c[2], c[3]])
+                        } else {
+                            u32::from_le_bytes([c[0], c[1], c[2], c[3]])
+                        }
+                    })
+                    .take_while(|&c| c != 0)
+                    .map(|c| char::from_u32(c).ok_or("invalid character"))
+                    .collect::<Result<String, _>>()?,
+                'S' => {
+                    let end = raw.iter().position(|&c| c == 0).unwrap_or(raw.len());
+                    String::from_utf8(raw[..end].to_vec()).map_err(|_| "names are not UTF-8")?
+                }
+                _ => return Err(format!("must be a string array (dtype <U or S), found dtype {}", self.descr)),
+            };
+            out.push(s);
+        }
+        Ok(out)
+    }
+
+    fn transpose(&mut self) {
+        let (r, c) = (self.shape[0], self.shape[1]);
+        let it = self.item;
+        let mut out = vec![0u8; self.data.len()];
+        for i in 0..r {
+            for j in 0..c {
+                let src = (j * r + i) * it;
+                let dst = (i * c + j) * it;
+                out[dst..dst + it].copy_from_slice(&self.data[src..src + it]);
+            }
+        }
+        self.data = out;
+    }
 }
 
 /// Counts of each input symbol (sorted by symbol index), for summaries.
@@ -1054,6 +1186,14 @@ mod tests {
                 b.extend_from_slice(&c.to_le_bytes());
             }
         }
-        assert_eq!(parse_npy_strings(&b).unwrap(), vec!["c0".to_string(), "d".to_string()]);
+        let a = read_npy(&b[..]).unwrap();
+        assert_eq!(a.strings().unwrap(), vec!["c0".to_string(), "d".to_string()]);
+        let mut extra = b.clone();
+        extra.push(0);
+        assert!(read_npy(&extra[..]).err().unwrap().starts_with("extra data after the 16 bytes"));
+        assert!(read_npy(&b[..b.len() - 1]).err().unwrap().starts_with("truncated data"));
+        let mut v9 = b.clone();
+        v9[6] = 9;
+        assert_eq!(read_npy(&v9[..]).err().unwrap(), ".npy format version 9.0 is not supported (1.0, 2.0 and 3.0 are)");
     }
 }

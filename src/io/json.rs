@@ -320,6 +320,8 @@ fn state_ref(r: &Reader, st: &States, v: &Value, at: &str) -> Result<StateId, Io
 
 /// Reads a model from JSON text; `path` only names the source in errors.
 pub fn read_json(src: &str, path: &Path) -> Result<AnyModel, IoError> {
+    // A UTF-8 byte-order mark (Windows editors write one) is not part of the text.
+    let src = src.strip_prefix('\u{feff}').unwrap_or(src);
     let value: Value = serde_json::from_str(src).map_err(|e| {
         let what = if e.is_eof() { "the file ends too early (is it truncated?)" } else { "invalid JSON" };
         IoError::new(path, Location::Line { line: e.line(), column: e.column() }, format!("{what}: {e}"))
@@ -348,6 +350,7 @@ pub fn read_json(src: &str, path: &Path) -> Result<AnyModel, IoError> {
     let (tv, tp) = r.field(doc, "transitions", "$")?;
     let trans = r.array(tv, &tp)?;
     let (n, k) = (states.labels.len(), inputs.len());
+    crate::io::check_table_size(n, k, trans.len()).map_err(|m| r.err("$", m))?;
     let model_err = |e: crate::automata::ModelError| IoError::new(path, Location::File, e.to_string());
 
     if kind == "enap.pmm" {

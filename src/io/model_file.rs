@@ -94,5 +94,6 @@ pub fn to_format_string(model: &AnyModel, format: ModelFormat) -> String {
 /// Saves a model; the format follows the extension of `path`.
 pub fn save_model(model: &AnyModel, path: &Path) -> Result<(), IoError> {
     let text = to_format_string(model, ModelFormat::from_path(path)?);
-    std::fs::write(path, text).map_err(|e| IoError::new(path, Location::File, format!("cannot write the file: {e}")))
+    crate::io::write_atomic(path, text)
+        .map_err(|e| IoError::new(path, Location::File, format!("cannot write the file: {e}")))
 }

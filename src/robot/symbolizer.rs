@@ -173,10 +173,32 @@ impl SymbolizerConfig {
         if self.pca_dims == 0 {
             return Err(SymbolizeError::BadConfig("at least one principal component is needed".into()));
         }
+        // HDBSCAN (the crate) panics when there are no more points than min_samples; too few
+        // steps for one cluster is the same answer as no cluster.
+        if n < mcs || n <= ms {
+            return Err(SymbolizeError::NoClusters { steps: n, min_cluster_size: mcs, min_samples: ms });
+        }
         let (mean, inv_std) = moments(features, n);
+        // Huge values (±1e308) overflow the z-score; PCA and the crate would see infinities.
+        let z_ok =
+            |r: usize| features.row(r).iter().zip(&mean).zip(&inv_std).all(|((x, m), s)| ((x - m) * s).is_finite());
+        let bad_row =
+            if mean.iter().chain(&inv_std).all(|x| x.is_finite()) { (0..n).find(|&r| !z_ok(r)) } else { Some(0) };
+        if let Some(row) = bad_row {
+            return Err(SymbolizeError::BadFeatures(format!(
+                "the features are too large to standardise (row {row} overflows to infinity; keep values within \
+                 about ±1e150)"
+            )));
+        }
         let components = principal_axes(features, n, &mean, &inv_std, self.pca_dims);
         let mut partial = Symbolizer { mean, inv_std, components, centroids: Vec::new(), inputs: Alphabet::default() };
         let points: Vec<Vec<f64>> = (0..n).map(|r| partial.project_unchecked(features.row(r))).collect();
+        if let Some(row) = points.iter().position(|p| p.iter().any(|x| !x.is_finite())) {
+            return Err(SymbolizeError::BadFeatures(format!(
+                "the features are too large to standardise (row {row} overflows to infinity; keep values within \
+                 about ±1e150)"
+            )));
+        }
 
         let params =
             hdbscan::HdbscanHyperParams::builder().min_cluster_size(mcs).min_samples(ms).epsilon(self.epsilon).build();
@@ -310,6 +332,8 @@ impl Symbolizer {
     /// [`SymbolizeError::BadFile`] naming what is wrong: not JSON of that shape, another format
     /// or version, sizes that do not fit together, non-finite numbers.
     pub fn from_json_str(text: &str) -> Result<Self, SymbolizeError> {
+        // A UTF-8 byte-order mark (Windows editors write one) is not part of the text.
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
         let bad = |m: String| SymbolizeError::BadFile(m);
         let f: SymbolizerFile = serde_json::from_str(text).map_err(|e| bad(e.to_string()))?;
         if f.format != "enap.symbolizer" {

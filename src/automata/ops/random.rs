@@ -66,12 +66,20 @@ fn reachable_structure(rng: &mut ChaCha8Rng, n: usize, k: usize) -> (Vec<u32>, V
     (succ, tree)
 }
 
+/// The most transitions (states × inputs; × branching for a PMM) a random machine may have.
+pub const MAX_RANDOM_CELLS: usize = 1 << 26;
+
+/// The largest action dimension of a random PMM's edges.
+pub const MAX_RANDOM_ACTION_DIM: usize = 4096;
+
 fn check_shape(kind: &str, states: usize, inputs: usize, outputs: usize) -> Result<(), RandomError> {
     if states == 0 {
         return Err(RandomError::new(format!("a random {kind} needs at least 1 state")));
     }
-    if states > u32::MAX as usize / inputs.max(1) {
-        return Err(RandomError::new(format!("{states} states × {inputs} inputs is too large")));
+    if states.checked_mul(inputs.max(1)).is_none_or(|c| c > MAX_RANDOM_CELLS) {
+        return Err(RandomError::new(format!(
+            "{states} states × {inputs} inputs is too large (at most {MAX_RANDOM_CELLS} transitions)"
+        )));
     }
     if states > 1 && inputs == 0 {
         return Err(RandomError::new(format!(
@@ -340,8 +348,17 @@ pub fn random_pmm(config: &RandomPmmConfig) -> Result<Pmm<String, String>, Rando
     };
     let spread = deviation(config.action_spread, "action_spread")?;
     let std = deviation(config.action_std, "action_std")?;
-    if n > u32::MAX as usize / k {
-        return Err(RandomError::new(format!("{n} states × {k} inputs is too large")));
+    if action_dim > MAX_RANDOM_ACTION_DIM {
+        return Err(RandomError::new(format!(
+            "action dimension {action_dim} is too large (at most {MAX_RANDOM_ACTION_DIM})"
+        )));
+    }
+    let edges = n.checked_mul(k).and_then(|c| c.checked_mul(branching));
+    if edges.is_none_or(|e| e > MAX_RANDOM_CELLS || e.saturating_mul(action_dim) > MAX_RANDOM_CELLS * 4) {
+        return Err(RandomError::new(format!(
+            "{n} states × {k} inputs × branching {branching} (action dimension {action_dim}) is too large \
+             (at most {MAX_RANDOM_CELLS} edges, and 4 action numbers per allowed edge)"
+        )));
     }
     let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
     let (tree_succ, tree) = reachable_structure(&mut rng, n, k);

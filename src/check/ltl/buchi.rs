@@ -53,61 +53,133 @@ impl Buchi {
     }
 }
 
-/// Too many until subformulas for the `u64` acceptance masks.
+/// Why a formula has no automaton here.
 #[derive(Clone, Debug, PartialEq, Eq)]
-pub struct TooManyUntils(pub usize);
-
-const INIT: u32 = u32::MAX;
-
-struct Tableau<'a> {
-    arena: &'a NnfArena,
-    /// Finished nodes: (old, next) -> index; with incoming sets.
-    index: HashMap<(BTreeSet<u32>, BTreeSet<u32>), usize>,
-    nodes: Vec<(BTreeSet<u32>, BTreeSet<u32>, BTreeSet<u32>)>,
+pub enum TranslateError {
+    /// More until subformulas (the count) than the `u64` acceptance masks hold (64).
+    TooManyUntils(usize),
+    /// The tableau grew past [`TABLEAU_LIMIT`] nodes (states or partial expansions).
+    TooLarge,
 }
 
+/// The most tableau nodes (finished states plus partial expansions) a translation may build: the
+/// construction is exponential in the formula in the worst case, and a formula past this is
+/// refused with an error instead of running for minutes.
+pub const TABLEAU_LIMIT: usize = 100_000;
+
+/// A partial expansion: formulas still to expand, those already taken, those promised next.
+#[derive(Clone, PartialEq, Eq, Hash)]
 struct Pending {
-    incoming: BTreeSet<u32>,
     new: BTreeSet<u32>,
     old: BTreeSet<u32>,
     next: BTreeSet<u32>,
 }
 
+/// What of a finished tableau node the automaton sees: the literals it reads, the acceptance
+/// sets it is in, and what it promises next (its successors depend on that alone). Nodes that
+/// agree on these are the same state.
+#[derive(Clone, PartialEq, Eq, Hash)]
+struct StateKey {
+    pos: u64,
+    neg: u64,
+    accepting: u64,
+    next: BTreeSet<u32>,
+}
+
+/// The GPVW expansion, memoised: a state's successors are the covers of its `next` set, which
+/// depend on that set alone, so each distinct set is expanded once (the original algorithm
+/// expands it again for every predecessor); identical partial expansions are merged, and
+/// finished nodes that agree on [`StateKey`] are one state.
+struct Tableau<'a> {
+    arena: &'a NnfArena,
+    /// The until subformulas, one acceptance set each.
+    untils: &'a [u32],
+    /// Covers already computed: set of formulas -> the states that fulfil it.
+    covers: HashMap<BTreeSet<u32>, Vec<u32>>,
+    /// States -> index.
+    index: HashMap<StateKey, u32>,
+    states: Vec<StateKey>,
+    /// Nodes built so far, against [`TABLEAU_LIMIT`].
+    work_done: usize,
+}
+
 impl Tableau<'_> {
-    fn expand(&mut self, mut node: Pending, work: &mut Vec<Pending>) {
+    /// The states whose literals and obligations fulfil every formula of `set`.
+    fn covers(&mut self, set: &BTreeSet<u32>) -> Result<Vec<u32>, TranslateError> {
+        if let Some(c) = self.covers.get(set) {
+            return Ok(c.clone());
+        }
+        let mut seen: std::collections::HashSet<Pending> = std::collections::HashSet::new();
+        let mut work = vec![Pending { new: set.clone(), old: BTreeSet::new(), next: BTreeSet::new() }];
+        let mut found: Vec<u32> = Vec::new();
+        while let Some(p) = work.pop() {
+            if !seen.insert(p.clone()) {
+                continue;
+            }
+            self.work_done += 1;
+            if self.work_done > TABLEAU_LIMIT {
+                return Err(TranslateError::TooLarge);
+            }
+            if let Some((old, next)) = self.expand(p, &mut work) {
+                let key = self.key(&old, next);
+                let id = match self.index.get(&key) {
+                    Some(&i) => i,
+                    None => {
+                        let i = self.states.len() as u32;
+                        self.index.insert(key.clone(), i);
+                        self.states.push(key);
+                        i
+                    }
+                };
+                found.push(id);
+            }
+        }
+        found.sort_unstable();
+        found.dedup();
+        self.covers.insert(set.clone(), found.clone());
+        Ok(found)
+    }
+
+    fn key(&self, old: &BTreeSet<u32>, next: BTreeSet<u32>) -> StateKey {
+        let mut k = StateKey { pos: 0, neg: 0, accepting: 0, next };
+        for &o in old {
+            if let Nnf::Lit(a, p) = self.arena.get(o) {
+                if p {
+                    k.pos |= 1 << a;
+                } else {
+                    k.neg |= 1 << a;
+                }
+            }
+        }
+        for (j, &u) in self.untils.iter().enumerate() {
+            let Nnf::Until(_, rhs) = self.arena.get(u) else { unreachable!("only untils are listed") };
+            if !old.contains(&u) || old.contains(&rhs) {
+                k.accepting |= 1 << j;
+            }
+        }
+        k
+    }
+
+    /// Expands `node` until it is a state (returned) or contradictory (`None`); each split pushes
+    /// its second branch on `work`.
+    fn expand(&self, mut node: Pending, work: &mut Vec<Pending>) -> Option<(BTreeSet<u32>, BTreeSet<u32>)> {
         loop {
             let Some(&eta) = node.new.iter().next() else {
-                let key = (node.old, node.next);
-                if let Some(&i) = self.index.get(&key) {
-                    self.nodes[i].2.extend(node.incoming);
-                    return;
-                }
-                let id = self.nodes.len();
-                self.index.insert(key.clone(), id);
-                let next = key.1.clone();
-                self.nodes.push((key.0, key.1, node.incoming));
-                let succ = Pending {
-                    incoming: BTreeSet::from([id as u32]),
-                    new: next,
-                    old: BTreeSet::new(),
-                    next: BTreeSet::new(),
-                };
-                work.push(succ);
-                return;
+                return Some((node.old, node.next));
             };
             node.new.remove(&eta);
             if node.old.contains(&eta) {
                 continue;
             }
             match self.arena.get(eta) {
-                Nnf::False => return,
+                Nnf::False => return None,
                 Nnf::True => {
                     node.old.insert(eta);
                 }
                 Nnf::Lit(a, pos) => {
                     let contradiction = node.old.iter().any(|&o| self.arena.get(o) == Nnf::Lit(a, !pos));
                     if contradiction {
-                        return;
+                        return None;
                     }
                     node.old.insert(eta);
                 }
@@ -130,12 +202,7 @@ impl Tableau<'_> {
                         _ => (vec![r], Some(eta), vec![l, r]),
                     };
                     node.old.insert(eta);
-                    let mut second = Pending {
-                        incoming: node.incoming.clone(),
-                        new: node.new.clone(),
-                        old: node.old.clone(),
-                        next: node.next.clone(),
-                    };
+                    let mut second = node.clone();
                     for c in new2 {
                         if !second.old.contains(&c) {
                             second.new.insert(c);
@@ -157,55 +224,39 @@ impl Tableau<'_> {
 }
 
 /// Translates the NNF formula `root` of `arena` into a generalised Büchi automaton.
-pub fn translate(arena: &NnfArena, root: u32) -> Result<Buchi, TooManyUntils> {
+///
+/// # Errors
+/// [`TranslateError`] for more than 64 until subformulas, or a tableau past [`TABLEAU_LIMIT`].
+pub fn translate(arena: &NnfArena, root: u32) -> Result<Buchi, TranslateError> {
     let untils: Vec<u32> =
         arena.closure(root).into_iter().filter(|&x| matches!(arena.get(x), Nnf::Until(..))).collect();
     if untils.len() > 64 {
-        return Err(TooManyUntils(untils.len()));
+        return Err(TranslateError::TooManyUntils(untils.len()));
     }
-    let mut t = Tableau { arena, index: HashMap::new(), nodes: Vec::new() };
-    let mut work = vec![Pending {
-        incoming: BTreeSet::from([INIT]),
-        new: BTreeSet::from([root]),
-        old: BTreeSet::new(),
-        next: BTreeSet::new(),
-    }];
-    while let Some(p) = work.pop() {
-        t.expand(p, &mut work);
+    let mut t = Tableau {
+        arena,
+        untils: &untils,
+        covers: HashMap::new(),
+        index: HashMap::new(),
+        states: Vec::new(),
+        work_done: 0,
+    };
+    let initial = t.covers(&BTreeSet::from([root]))?;
+    let mut succ: Vec<Vec<u32>> = Vec::new();
+    let mut i = 0;
+    while i < t.states.len() {
+        let next = t.states[i].next.clone();
+        succ.push(t.covers(&next)?);
+        i += 1;
     }
-    let n = t.nodes.len();
     let mut b = Buchi {
-        pos: vec![0; n],
-        neg: vec![0; n],
-        succ: vec![Vec::new(); n],
-        initial: Vec::new(),
-        accepting: vec![0; n],
+        pos: t.states.iter().map(|k| k.pos).collect(),
+        neg: t.states.iter().map(|k| k.neg).collect(),
+        succ,
+        initial,
+        accepting: t.states.iter().map(|k| k.accepting).collect(),
         num_sets: untils.len() as u32,
     };
-    for (i, (old, _next, incoming)) in t.nodes.iter().enumerate() {
-        for &o in old {
-            if let Nnf::Lit(a, p) = arena.get(o) {
-                if p {
-                    b.pos[i] |= 1 << a;
-                } else {
-                    b.neg[i] |= 1 << a;
-                }
-            }
-        }
-        for &from in incoming {
-            if from == INIT {
-                b.initial.push(i as u32);
-            } else {
-                b.succ[from as usize].push(i as u32);
-            }
-        }
-        for (j, &u) in untils.iter().enumerate() {
-            let Nnf::Until(_, rhs) = arena.get(u) else { unreachable!("filtered above") };
-            if !old.contains(&u) || old.contains(&rhs) {
-                b.accepting[i] |= 1 << j;
-            }
-        }
-    }
     for s in &mut b.succ {
         s.sort_unstable();
         s.dedup();

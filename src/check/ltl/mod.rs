@@ -50,10 +50,17 @@ pub fn check_ltl_labelled(
     let bit_of = |a: &Atom| labeller.bit_of(a).expect("every atom is resolved");
     let root = arena.build(&formula.formula, true, false, &bit_of);
     let aut = buchi::translate(&arena, root).map_err(|e| {
-        formula.error_at(
-            Span { start: 0, end: formula.text.len() },
-            format!("the formula has {} until/eventually operators; at most 64 are supported", e.0),
-        )
+        let why = match e {
+            buchi::TranslateError::TooManyUntils(n) => {
+                format!("the formula has {n} until/eventually operators; at most 64 are supported")
+            }
+            buchi::TranslateError::TooLarge => format!(
+                "the formula's Büchi automaton passes {} tableau nodes (the translation is exponential in the \
+                 formula); split it into smaller properties",
+                buchi::TABLEAU_LIMIT
+            ),
+        };
+        formula.error_at(Span { start: 0, end: formula.text.len() }, why)
     })?;
     let result = product::find_accepting_lasso(system, labeller, &aut);
     let counterexample = result.lasso.map(|(prefix, cycle)| Run::lasso(system, prefix, cycle));

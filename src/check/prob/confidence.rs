@@ -369,12 +369,30 @@ fn robust_unbounded(
     }
 }
 
-fn robust_bounded(mdp: &SparseMdp, lo: &[f64], hi: &[f64], target: &[bool], opt: Opt, steps: u64) -> (f64, f64) {
+/// Robust backward induction over `steps` rounds, stopping at a fixed point or after
+/// `max_rounds` rounds. Returns the bounds after the rounds done, the rounds and whether they are
+/// the answer for the full bound (else the bounds are lower bounds: values only grow with it).
+fn robust_bounded(
+    mdp: &SparseMdp,
+    lo: &[f64],
+    hi: &[f64],
+    target: &[bool],
+    opt: Opt,
+    steps: u64,
+    max_rounds: u64,
+) -> (f64, f64, u64, bool) {
     let n = mdp.num_states();
     let mut cur: Vec<[f64; 2]> = target.iter().map(|&t| if t { [1.0, 1.0] } else { [0.0, 0.0] }).collect();
     let mut next = cur.clone();
     let mut scratch = Vec::new();
-    for _ in 0..steps {
+    let mut rounds = 0;
+    while rounds < steps {
+        if rounds >= max_rounds {
+            let r = cur[mdp.initial as usize];
+            return (r[0], r[1], rounds, false);
+        }
+        rounds += 1;
+        let mut changed = false;
         for s in 0..n {
             if target[s] {
                 continue;
@@ -396,11 +414,15 @@ fn robust_bounded(mdp: &SparseMdp, lo: &[f64], hi: &[f64], target: &[bool], opt:
                 best = [0.0, 0.0];
             }
             next[s] = [best[0].clamp(0.0, 1.0), best[1].clamp(0.0, 1.0)];
+            changed |= next[s] != cur[s];
         }
         std::mem::swap(&mut cur, &mut next);
+        if !changed {
+            break;
+        }
     }
     let r = cur[mdp.initial as usize];
-    (r[0], r[1])
+    (r[0], r[1], rounds, true)
 }
 
 /// Checks a reduced reachability problem as an interval MDP of confidence intervals (after
@@ -424,8 +446,16 @@ pub(crate) fn check(
     };
     let (lower, upper, sweeps, converged) = match steps {
         Some(k) => {
-            let (l, u) = robust_bounded(mdp, &lo, &hi, &reduced.target, opt, k);
-            (l, u, k * mdp.num_states() as u64, true)
+            let n = (mdp.num_states() as u64).max(1);
+            let (l, u, rounds, settled) = robust_bounded(mdp, &lo, &hi, &reduced.target, opt, k, max_sweeps / n);
+            if settled {
+                (l, u, rounds.saturating_mul(n), true)
+            } else {
+                // Stopped early: the bounded value lies between the rounds done and the
+                // unbounded value (bounded reachability only grows with the bound).
+                let (_, ub, s, _) = robust_unbounded(mdp, &lo, &hi, &reduced.target, opt, precision, max_sweeps);
+                (l, ub.max(u), rounds.saturating_mul(n).saturating_add(s), false)
+            }
         }
         None => robust_unbounded(mdp, &lo, &hi, &reduced.target, opt, precision, max_sweeps),
     };

@@ -66,6 +66,8 @@ fn parse_one(path: &Path, jp: &str, v: &Value) -> Result<Vec<(String, f64)>, IoE
 impl InputDist {
     /// Parses the JSON text of an input distribution; `path` is used in error messages.
     pub fn from_json_str(text: &str, path: impl AsRef<Path>) -> Result<Self, IoError> {
+        // A UTF-8 byte-order mark (Windows editors write one) is not part of the text.
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
         let path = path.as_ref();
         let v: Value = serde_json::from_str(text).map_err(|e| {
             IoError::new(path, Location::Line { line: e.line(), column: e.column() }, format!("invalid JSON: {e}"))

@@ -190,12 +190,31 @@ pub fn reach_exact(mdp: &SparseMdp, target: &[bool], opt: Opt) -> BigRational {
     }
 }
 
-/// Exact `Pmax`/`Pmin` of reaching `target` within `steps` steps.
+/// Exact `Pmax`/`Pmin` of reaching `target` within `steps` steps. Stops early at a fixed point
+/// (a round that changes no value); without one the numbers grow with every round, so callers
+/// with a user-supplied bound use [`reach_bounded_exact_capped`].
 pub fn reach_bounded_exact(mdp: &SparseMdp, target: &[bool], opt: Opt, steps: u64) -> BigRational {
+    reach_bounded_exact_capped(mdp, target, opt, steps, steps).expect("the cap is the bound")
+}
+
+/// [`reach_bounded_exact`] doing at most `max_rounds` rounds: `None` when the values still change
+/// after `max_rounds` rounds and the bound asks for more.
+pub fn reach_bounded_exact_capped(
+    mdp: &SparseMdp,
+    target: &[bool],
+    opt: Opt,
+    steps: u64,
+    max_rounds: u64,
+) -> Option<BigRational> {
     let probs = rational_probs(mdp);
     let mut cur: Vec<BigRational> =
         target.iter().map(|&t| if t { BigRational::one() } else { BigRational::zero() }).collect();
-    for _ in 0..steps {
+    let mut rounds = 0;
+    while rounds < steps {
+        if rounds >= max_rounds {
+            return None;
+        }
+        rounds += 1;
         let mut next = cur.clone();
         for (s, slot) in next.iter_mut().enumerate() {
             if target[s] {
@@ -221,11 +240,15 @@ pub fn reach_bounded_exact(mdp: &SparseMdp, target: &[bool], opt: Opt, steps: u6
             }
             *slot = best.unwrap_or_else(BigRational::zero);
         }
+        let settled = next == cur;
         cur = next;
+        if settled {
+            break;
+        }
     }
     let v = cur.swap_remove(mdp.initial as usize);
     debug_assert!(!v.is_negative());
-    v
+    Some(v)
 }
 
 #[cfg(test)]

@@ -607,13 +607,40 @@ fn iterate_quotient_opt<const MAX: bool>(
     (ReachBounds { lower: r[0], upper: r[1], sweeps, converged, numeric_states: nodes }, x)
 }
 
-/// `Pmax`/`Pmin` of reaching `target` within `steps` steps, by backward induction (exactly
-/// `steps` rounds). Returns the value at the initial state.
+/// `Pmax`/`Pmin` of reaching `target` within `steps` steps, by backward induction. Returns the
+/// value at the initial state. Stops early once a round changes no value (a fixed point: every
+/// further round gives the same values), so a huge bound costs no more than the rounds that
+/// change something.
 pub fn reach_bounded(mdp: &SparseMdp, target: &[bool], opt: Opt, steps: u64) -> f64 {
+    reach_bounded_capped(mdp, target, opt, steps, steps).value
+}
+
+/// The outcome of [`reach_bounded_capped`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BoundedReach {
+    /// The value at the initial state after `rounds` rounds.
+    pub value: f64,
+    /// The rounds of backward induction done.
+    pub rounds: u64,
+    /// Whether `value` is the answer for the full bound: every round was done, or the last one
+    /// changed nothing.
+    pub settled: bool,
+}
+
+/// [`reach_bounded`] doing at most `max_rounds` rounds. When it stops before `steps` rounds
+/// without a fixed point, `value` is a lower bound of the `steps`-step value for `Pmax` and
+/// `Pmin` alike (bounded reachability only grows with the bound).
+pub fn reach_bounded_capped(mdp: &SparseMdp, target: &[bool], opt: Opt, steps: u64, max_rounds: u64) -> BoundedReach {
     let n = mdp.num_states();
     let mut cur: Vec<f64> = target.iter().map(|&t| if t { 1.0 } else { 0.0 }).collect();
     let mut next = cur.clone();
-    for _ in 0..steps {
+    let mut rounds = 0;
+    while rounds < steps {
+        if rounds >= max_rounds {
+            return BoundedReach { value: cur[mdp.initial as usize], rounds, settled: false };
+        }
+        rounds += 1;
+        let mut changed = false;
         for s in 0..n {
             if target[s] {
                 continue;
@@ -637,10 +664,14 @@ pub fn reach_bounded(mdp: &SparseMdp, target: &[bool], opt: Opt, steps: u64) -> 
                 };
             }
             next[s] = best.min(1.0);
+            changed |= next[s] != cur[s];
         }
         std::mem::swap(&mut cur, &mut next);
+        if !changed {
+            break;
+        }
     }
-    cur[mdp.initial as usize]
+    BoundedReach { value: cur[mdp.initial as usize], rounds, settled: true }
 }
 
 /// Plain value iteration that stops when no value changes by more than `epsilon` between two
@@ -719,6 +750,14 @@ mod tests {
         // Bounded: at least 5 steps are needed.
         assert_eq!(reach_bounded(&m, &target, Opt::Max, 4), 0.0);
         assert!((reach_bounded(&m, &target, Opt::Max, 5) - 0.4f64.powi(5)).abs() < 1e-15);
+        // A huge bound stops at the fixed point: the values stop changing long before.
+        let r = reach_bounded_capped(&m, &target, Opt::Max, u64::MAX, u64::MAX);
+        assert!(r.settled && r.rounds < 10_000, "{r:?}");
+        assert_eq!(r.value, reach_bounded(&m, &target, Opt::Max, r.rounds));
+        // Out of rounds before the bound and the fixed point: not settled, a lower bound.
+        let r = reach_bounded_capped(&m, &target, Opt::Max, 1_000, 6);
+        assert_eq!((r.rounds, r.settled), (6, false));
+        assert_eq!(r.value, reach_bounded(&m, &target, Opt::Max, 6));
     }
 
     #[test]

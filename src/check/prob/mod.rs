@@ -177,6 +177,10 @@ pub enum ProbError {
     Model(String),
 }
 
+/// The most rounds of exact (rational) bounded reachability: without a fixed point the
+/// numerators and denominators grow with every round, so a larger bound is refused.
+pub const EXACT_BOUNDED_ROUNDS: u64 = 1_000;
+
 /// A state formula compiled against a PMM: evaluates a position (state, input, output).
 struct Compiled {
     f: StateFormula,
@@ -438,8 +442,9 @@ pub fn evaluate(pmm: &Pmm, query: &ProbQuery, options: &ProbOptions) -> Result<P
         (false, Opt::Min) => "Pmin",
     };
     let quantity = format!("{q_name}({})", query.path);
-    // Position i <= k of the goal means reaching HIT within k + 1 steps.
-    let bounded_steps = steps.map(|k| k + 1);
+    // Position i <= k of the goal means reaching HIT within k + 1 steps (the parser keeps
+    // k below u64::MAX).
+    let bounded_steps = steps.map(|k| k.saturating_add(1));
     let wants_witness = options.witness != WitnessWhen::Never;
     // Per-state bounds of the reduced MDP, kept for the witness when they were computed anyway.
     let mut state_values: Option<ReachValues> = None;
@@ -459,14 +464,33 @@ pub fn evaluate(pmm: &Pmm, query: &ProbQuery, options: &ProbOptions) -> Result<P
         };
         if options.exact {
             let v = match bounded_steps {
-                Some(k) => exact::reach_bounded_exact(model, &reduced.target, reach_opt, k),
+                Some(k) => {
+                    exact::reach_bounded_exact_capped(model, &reduced.target, reach_opt, k, EXACT_BOUNDED_ROUNDS)
+                        .ok_or_else(|| {
+                            ProbError::Unsupported(format!(
+                                "{text}: exact bounded reachability still changes after {EXACT_BOUNDED_ROUNDS} steps \
+                             and the bound asks for {k}; the exact numbers would keep growing (drop --exact for \
+                             sound floating-point bounds)"
+                            ))
+                        })?
+                }
                 None => exact::reach_exact(model, &reduced.target, reach_opt),
             };
             let f = rational_to_f64(&v);
             (f, f, Some(v), "exact", 0, true, None)
         } else if let Some(k) = bounded_steps {
-            let v = interval::reach_bounded(model, &reduced.target, reach_opt, k);
-            (v, v, None, "backward-induction", k * model.num_states() as u64, true, None)
+            let n = (model.num_states() as u64).max(1);
+            let r = interval::reach_bounded_capped(model, &reduced.target, reach_opt, k, options.max_sweeps / n);
+            if r.settled {
+                (r.value, r.value, None, "backward-induction", r.rounds.saturating_mul(n), true, None)
+            } else {
+                // Out of sweeps before the bound and before a fixed point: the k-step value lies
+                // between the value after the rounds done and the unbounded value.
+                let u =
+                    interval::reach_interval(model, &reduced.target, reach_opt, options.precision, options.max_sweeps);
+                let sweeps = r.rounds.saturating_mul(n).saturating_add(u.sweeps);
+                (r.value, u.upper.max(r.value), None, "backward-induction", sweeps, false, None)
+            }
         } else if wants_witness && !p.chain {
             let r = interval::reach_interval_values(
                 model,

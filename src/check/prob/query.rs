@@ -22,6 +22,8 @@ use std::fmt;
 use num_bigint::BigInt;
 use num_rational::BigRational;
 
+use crate::check::spec::MAX_FORMULA_DEPTH;
+
 /// Which probability a query asks about.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Quantifier {
@@ -427,9 +429,21 @@ struct Parser<'a> {
     text: &'a str,
     toks: Vec<(Tok, usize)>,
     pos: usize,
+    /// Nesting levels open, against [`MAX_FORMULA_DEPTH`].
+    depth: usize,
 }
 
 impl Parser<'_> {
+    /// Opens one nesting level; an error past [`MAX_FORMULA_DEPTH`].
+    fn deeper(&mut self) -> Result<(), QueryError> {
+        self.depth += 1;
+        if self.depth > MAX_FORMULA_DEPTH {
+            return self.err(format!(
+                "the state formula nests deeper than {MAX_FORMULA_DEPTH} levels (parentheses, operators)"
+            ));
+        }
+        Ok(())
+    }
     fn peek(&self) -> &Tok {
         &self.toks[self.pos].0
     }
@@ -495,13 +509,22 @@ impl Parser<'_> {
                     ))
                 }
             };
-            let exact = parse_decimal(&text)
-                .ok_or_else(|| QueryError::new(self.text, col, format!("`{text}` is not a number")))?;
+            // The float first: its range check is cheap, the exact rational is not.
             let value: f64 =
                 text.parse().map_err(|_| QueryError::new(self.text, col, format!("`{text}` is not a number")))?;
             if !(0.0..=1.0).contains(&value) {
                 return Err(QueryError::new(self.text, col, format!("probability bound {text} is not in [0, 1]")));
             }
+            let exact = parse_decimal(&text).ok_or_else(|| {
+                QueryError::new(
+                    self.text,
+                    col,
+                    format!(
+                        "probability bound `{text}` has more than {MAX_DECIMAL_DIGITS} digits or a power of ten \
+                         beyond 1e±{MAX_DECIMAL_DIGITS}; write it with fewer digits"
+                    ),
+                )
+            })?;
             QueryKind::Threshold { cmp, bound: Bound { text, value, exact } }
         };
         self.expect_sym("[", "`[` before the path formula")?;
@@ -526,6 +549,13 @@ impl Parser<'_> {
                 let k: u64 = n.parse().map_err(|_| {
                     QueryError::new(self.text, col, format!("step bound `{n}` is not a non-negative integer"))
                 })?;
+                if !strict && k == u64::MAX {
+                    return Err(QueryError::new(
+                        self.text,
+                        col,
+                        format!("step bound `{n}` is too large (at most {})", u64::MAX - 1),
+                    ));
+                }
                 if strict {
                     if k == 0 {
                         return Err(QueryError::new(self.text, col, "`<0` allows no step; use `<=0` or more"));
@@ -574,30 +604,41 @@ impl Parser<'_> {
     fn state(&mut self) -> Result<StateFormula, QueryError> {
         let lhs = self.or()?;
         if self.eat_sym("=>") {
+            self.deeper()?;
             let rhs = self.state()?;
+            self.depth -= 1;
             return Ok(StateFormula::Implies(Box::new(lhs), Box::new(rhs)));
         }
         Ok(lhs)
     }
     fn or(&mut self) -> Result<StateFormula, QueryError> {
         let mut lhs = self.and()?;
+        let depth = self.depth;
         while self.eat_sym("|") {
+            self.deeper()?;
             let rhs = self.and()?;
             lhs = StateFormula::Or(Box::new(lhs), Box::new(rhs));
         }
+        self.depth = depth;
         Ok(lhs)
     }
     fn and(&mut self) -> Result<StateFormula, QueryError> {
         let mut lhs = self.not()?;
+        let depth = self.depth;
         while self.eat_sym("&") {
+            self.deeper()?;
             let rhs = self.not()?;
             lhs = StateFormula::And(Box::new(lhs), Box::new(rhs));
         }
+        self.depth = depth;
         Ok(lhs)
     }
     fn not(&mut self) -> Result<StateFormula, QueryError> {
         if self.eat_sym("!") {
-            return Ok(StateFormula::Not(Box::new(self.not()?)));
+            self.deeper()?;
+            let a = self.not()?;
+            self.depth -= 1;
+            return Ok(StateFormula::Not(Box::new(a)));
         }
         self.atom()
     }
@@ -606,7 +647,9 @@ impl Parser<'_> {
         match self.peek().clone() {
             Tok::Sym("(") => {
                 self.bump();
+                self.deeper()?;
                 let f = self.state()?;
+                self.depth -= 1;
                 self.expect_sym(")", "`)`")?;
                 Ok(f)
             }
@@ -659,7 +702,13 @@ impl Parser<'_> {
     }
 }
 
-/// Reads a decimal (`0.25`, `1e-3`, `.5`) as an exact rational.
+/// The most digits, and the largest power of ten, that [`parse_decimal`] reads: the exact
+/// rational of a longer number costs time and memory without bound (`1e-9999999` needs a
+/// ten-million-digit denominator).
+pub const MAX_DECIMAL_DIGITS: usize = 1000;
+
+/// Reads a decimal (`0.25`, `1e-3`, `.5`) as an exact rational; `None` when it is not one, or has
+/// more than [`MAX_DECIMAL_DIGITS`] digits or a power of ten beyond that.
 pub fn parse_decimal(text: &str) -> Option<BigRational> {
     let (mantissa, exp) = match text.find(['e', 'E']) {
         Some(p) => (&text[..p], text[p + 1..].parse::<i64>().ok()?),
@@ -672,8 +721,14 @@ pub fn parse_decimal(text: &str) -> Option<BigRational> {
     if int.is_empty() && frac.is_empty() || !int.chars().chain(frac.chars()).all(|c| c.is_ascii_digit()) {
         return None;
     }
+    if int.len() + frac.len() > MAX_DECIMAL_DIGITS {
+        return None;
+    }
+    let scale = exp.checked_sub(frac.len() as i64)?;
+    if scale.unsigned_abs() > MAX_DECIMAL_DIGITS as u64 {
+        return None;
+    }
     let digits: BigInt = format!("{int}{frac}").parse().ok()?;
-    let scale = exp - frac.len() as i64;
     let ten = BigInt::from(10);
     let pow = num_traits::pow(ten, scale.unsigned_abs() as usize);
     Some(if scale >= 0 { BigRational::from_integer(digits * pow) } else { BigRational::new(digits, pow) })
@@ -695,7 +750,7 @@ pub fn parse_decimal(text: &str) -> Option<BigRational> {
 /// ```
 pub fn parse_query(text: &str) -> Result<ProbQuery, QueryError> {
     let toks = tokenize(text)?;
-    Parser { text, toks, pos: 0 }.query()
+    Parser { text, toks, pos: 0, depth: 0 }.query()
 }
 
 #[cfg(test)]

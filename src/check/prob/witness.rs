@@ -522,7 +522,7 @@ pub(super) fn derive(
         (None, Some(k)) => {
             w.kind = SchedulerKind::StepDependent;
             let n = p.mdp.num_states() as u64;
-            if (k + 1).saturating_mul(n) > BOUNDED_WITNESS_LIMIT {
+            if k.saturating_add(1).saturating_mul(n) > BOUNDED_WITNESS_LIMIT {
                 w.note = Some(format!(
                     "witness: none, the step-dependent scheduler of {} steps on {n} states is too large to keep \
                      (at most {BOUNDED_WITNESS_LIMIT} step-states)",

@@ -17,7 +17,7 @@ mod parse;
 use std::fmt;
 
 pub use formula::{Atom, Formula};
-pub use parse::{parse_formula, ParsedFormula, Span};
+pub use parse::{parse_formula, ParsedFormula, Span, MAX_FORMULA_DEPTH};
 
 /// A formula or specification file could not be read: where, and what was expected.
 ///
@@ -174,6 +174,10 @@ pub struct Origin {
 impl Origin {
     /// Moves an error from formula coordinates to this origin's coordinates.
     pub fn place(&self, err: SpecError) -> SpecError {
+        // An error that already names its origin (`--ends-in`) is about that text, not this one.
+        if err.origin.is_some() {
+            return err;
+        }
         err.in_file(self.source.clone(), self.line, &self.line_text, self.column_offset)
     }
 }
@@ -213,6 +217,8 @@ impl Property {
 /// assert_eq!(props[1].kind, PropertyKind::Ltlf);
 /// ```
 pub fn parse_spec_file(origin: &str, text: &str) -> Result<Vec<Property>, SpecError> {
+    // A UTF-8 byte-order mark (Windows editors write one) is not part of the text.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let mut out: Vec<Property> = Vec::new();
     for (lineno, line) in text.lines().enumerate() {
         let lineno = lineno + 1;

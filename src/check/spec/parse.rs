@@ -194,11 +194,18 @@ const UNARY: &[&str] = &["X", "WX", "N", "F", "G"];
 const BINARY: &[&str] = &["U", "R", "W"];
 const RESERVED: &[&str] = &["X", "WX", "N", "F", "G", "U", "R", "W", "true", "false", "in", "out", "state"];
 
+/// The deepest formula [`parse_formula`] reads: nested parentheses and unary operators, and
+/// chained binary operators, each count one level. Deeper formulas are refused instead of
+/// overflowing the stack (here or in the checkers, which recurse over the formula).
+pub const MAX_FORMULA_DEPTH: usize = 500;
+
 struct Parser<'a> {
     text: &'a str,
     toks: Vec<(Tok, Span)>,
     pos: usize,
     atoms: Vec<(Atom, Span)>,
+    /// Nesting levels open, against [`MAX_FORMULA_DEPTH`].
+    depth: usize,
 }
 
 /// Parses an LTL/LTLf formula.
@@ -213,7 +220,7 @@ struct Parser<'a> {
 /// ```
 pub fn parse_formula(text: &str) -> Result<ParsedFormula, SpecError> {
     let toks = lex(text)?;
-    let mut p = Parser { text, toks, pos: 0, atoms: Vec::new() };
+    let mut p = Parser { text, toks, pos: 0, atoms: Vec::new(), depth: 0 };
     if p.peek() == &Tok::End {
         return Err(SpecError::at(text, 0, text.len(), "empty formula"));
     }
@@ -253,51 +260,78 @@ impl Parser<'_> {
             format!("expected {expected}, found {}", tok.describe()),
         )
     }
+    /// Opens `levels` nesting levels; an error past [`MAX_FORMULA_DEPTH`].
+    fn deeper(&mut self, levels: usize) -> Result<(), SpecError> {
+        self.depth += levels;
+        if self.depth > MAX_FORMULA_DEPTH {
+            let span = self.span();
+            return Err(SpecError::at(
+                self.text,
+                span.start,
+                span.end.max(span.start + 1),
+                format!("the formula nests deeper than {MAX_FORMULA_DEPTH} levels (parentheses, operators)"),
+            ));
+        }
+        Ok(())
+    }
     fn is_ident(&self, names: &[&str]) -> bool {
         matches!(self.peek(), Tok::Ident(s) if names.contains(&s.as_str()))
     }
 
     fn iff(&mut self) -> Result<Formula, SpecError> {
         let mut lhs = self.implies()?;
+        let depth = self.depth;
         while self.peek() == &Tok::Iff {
             self.bump();
+            self.deeper(1)?;
             let rhs = self.implies()?;
             lhs = Formula::Iff(Box::new(lhs), Box::new(rhs));
         }
+        self.depth = depth;
         Ok(lhs)
     }
     fn implies(&mut self) -> Result<Formula, SpecError> {
         let lhs = self.or()?;
         if self.peek() == &Tok::Implies {
             self.bump();
+            self.deeper(1)?;
             let rhs = self.implies()?;
+            self.depth -= 1;
             return Ok(Formula::Implies(Box::new(lhs), Box::new(rhs)));
         }
         Ok(lhs)
     }
     fn or(&mut self) -> Result<Formula, SpecError> {
         let mut lhs = self.and()?;
+        let depth = self.depth;
         while self.peek() == &Tok::Or {
             self.bump();
+            self.deeper(1)?;
             let rhs = self.and()?;
             lhs = Formula::Or(Box::new(lhs), Box::new(rhs));
         }
+        self.depth = depth;
         Ok(lhs)
     }
     fn and(&mut self) -> Result<Formula, SpecError> {
         let mut lhs = self.until()?;
+        let depth = self.depth;
         while self.peek() == &Tok::And {
             self.bump();
+            self.deeper(1)?;
             let rhs = self.until()?;
             lhs = Formula::And(Box::new(lhs), Box::new(rhs));
         }
+        self.depth = depth;
         Ok(lhs)
     }
     fn until(&mut self) -> Result<Formula, SpecError> {
         let lhs = self.unary()?;
         if self.is_ident(BINARY) {
             let (Tok::Ident(op), _) = self.bump() else { unreachable!("checked by is_ident") };
+            self.deeper(1)?;
             let rhs = self.until()?;
+            self.depth -= 1;
             let (a, b) = (Box::new(lhs), Box::new(rhs));
             return Ok(match op.as_str() {
                 "U" => Formula::Until(a, b),
@@ -310,11 +344,16 @@ impl Parser<'_> {
     fn unary(&mut self) -> Result<Formula, SpecError> {
         if self.peek() == &Tok::Not {
             self.bump();
-            return Ok(Formula::Not(Box::new(self.unary()?)));
+            self.deeper(1)?;
+            let a = self.unary()?;
+            self.depth -= 1;
+            return Ok(Formula::Not(Box::new(a)));
         }
         if self.is_ident(UNARY) {
             let (Tok::Ident(op), _) = self.bump() else { unreachable!("checked by is_ident") };
+            self.deeper(1)?;
             let a = Box::new(self.unary()?);
+            self.depth -= 1;
             return Ok(match op.as_str() {
                 "X" => Formula::Next(a),
                 "WX" | "N" => Formula::WeakNext(a),
@@ -329,7 +368,9 @@ impl Parser<'_> {
         match tok {
             Tok::LParen => {
                 self.bump();
+                self.deeper(1)?;
                 let f = self.iff()?;
+                self.depth -= 1;
                 if self.peek() != &Tok::RParen {
                     let here = self.span();
                     let (tok, _) = &self.toks[self.pos];

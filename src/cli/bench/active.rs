@@ -168,12 +168,12 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     if let Some(b) = bar {
         b.finish_and_clear();
     }
-    print!("{}", table(&rows));
+    out!("{}", table(&rows));
     for s in &skipped {
         eprintln!("skipped {s}");
     }
     if let Some(path) = &args.csv {
-        std::fs::write(path, csv(&rows))
+        crate::io::write_atomic(path, csv(&rows))
             .map_err(|e| CliError::failure(format!("cannot write {}: {e}", path.display())))?;
     }
     Ok(ExitCode::SUCCESS)

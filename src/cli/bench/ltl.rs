@@ -62,7 +62,7 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     let t1 = Instant::now();
     let sys = TransitionSystem::from_det(&m);
     let build = t1.elapsed().as_secs_f64();
-    println!(
+    outln!(
         "{}",
         json!({"machine": {"states": args.states, "inputs": args.inputs, "outputs": args.outputs, "seed": args.seed,
                "generate_seconds": gen, "support_graph_seconds": build}})
@@ -75,13 +75,13 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         let secs = t.elapsed().as_secs_f64();
         total += secs;
         let cex_len = out.counterexample.as_ref().map(|r| (r.prefix.len(), r.cycle.len()));
-        println!(
+        outln!(
             "{}",
             json!({"formula": f, "result": if out.holds { "holds" } else { "violated" }, "seconds": secs,
                    "buchi_states": out.buchi_states, "product_states": out.product_states,
                    "lasso_prefix_cycle": cex_len})
         );
     }
-    println!("{}", json!({"total_check_seconds": total}));
+    outln!("{}", json!({"total_check_seconds": total}));
     Ok(ExitCode::SUCCESS)
 }

@@ -16,7 +16,7 @@
 pub mod task;
 
 use std::fmt::Write as _;
-use std::io::{IsTerminal, Write as _};
+use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
@@ -460,14 +460,11 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         b.finish_and_clear();
     }
     if let Some(path) = &args.csv {
-        std::fs::write(path, csv(&rows, args.timing))
+        crate::io::write_atomic(path, csv(&rows, args.timing))
             .map_err(|e| CliError::failure(format!("{}: cannot write the CSV: {e}", path.display())))?;
     }
-    let mut stdout = std::io::stdout().lock();
-    match stdout.write_all(markdown(&rows, args.timing).as_bytes()) {
-        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(CliError::failure(format!("cannot write: {e}"))),
-        _ => Ok(ExitCode::SUCCESS),
-    }
+    out!("{}", markdown(&rows, args.timing));
+    Ok(ExitCode::SUCCESS)
 }
 
 #[cfg(test)]

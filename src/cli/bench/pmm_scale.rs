@@ -153,9 +153,16 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     }
     let tty = std::io::stdout().is_terminal() && !args.json;
     if !args.json {
-        println!(
+        outln!(
             "{:>9} {:>9} {:>7} {:>7} {:>7} {:>10} {:>10} {:>10}",
-            "steps", "episodes", "states", "reps", "rounds", "learn_s", "naive_s", "peak_MB"
+            "steps",
+            "episodes",
+            "states",
+            "reps",
+            "rounds",
+            "learn_s",
+            "naive_s",
+            "peak_MB"
         );
     }
     for &n in &args.steps {
@@ -181,7 +188,7 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
             );
         }
         if args.json {
-            println!(
+            outln!(
                 "{}",
                 json!({"steps": n, "episodes": data.num_episodes(), "dim": args.dim, "states": s.states,
                        "representatives": s.representatives, "rounds": s.rounds, "eq_passed": s.eq_passed,
@@ -189,7 +196,7 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
                        "peak_rss_mb": peak})
             );
         } else {
-            println!(
+            outln!(
                 "{:>9} {:>9} {:>7} {:>7} {:>7} {:>10.3} {:>10} {:>10}",
                 n,
                 data.num_episodes(),

@@ -88,14 +88,15 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     if let Some(prefix) = &args.export_explicit {
         let tra_path = prefix.with_extension("tra");
         let lab_path = prefix.with_extension("lab");
-        let open = |p: &PathBuf| {
-            std::fs::File::create(p).map_err(|e| CliError::failure(format!("{}: cannot write: {e}", p.display())))
-        };
-        let (mut tra, mut lab) = (open(&tra_path)?, open(&lab_path)?);
+        let (mut tra, mut lab) = (Vec::new(), Vec::new());
         r.mdp
             .write_prism_explicit(&mut tra, &mut lab, &[("goal", vec![r.goal]), ("fail", vec![r.fail])])
             .map_err(|e| CliError::failure(format!("{}: cannot write: {e}", tra_path.display())))?;
-        println!("wrote {} and {}", tra_path.display(), lab_path.display());
+        for (p, bytes) in [(&tra_path, tra), (&lab_path, lab)] {
+            crate::io::write_atomic(p, bytes)
+                .map_err(|e| CliError::failure(format!("{}: cannot write: {e}", p.display())))?;
+        }
+        outln!("wrote {} and {}", tra_path.display(), lab_path.display());
         return Ok(ExitCode::SUCCESS);
     }
     let opt = if args.min { Opt::Min } else { Opt::Max };
@@ -106,7 +107,7 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     let check_s = t1.elapsed().as_secs_f64();
     let query = if args.min { "Pmin=? [ F \"goal\" ]" } else { "Pmax=? [ F \"goal\" ]" };
     if args.json {
-        println!(
+        outln!(
             "{}",
             json!({
                 "query": query,
@@ -125,17 +126,18 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
             })
         );
     } else {
-        println!(
+        outln!(
             "random MDP: {} states, {} choices, {} transitions (seed {})",
             r.mdp.num_states(),
             r.mdp.num_choices(),
             r.mdp.num_branches(),
             args.seed
         );
-        println!("{query} ∈ [{:.9}, {:.9}] (width {:.2e})", b.lower, b.upper, b.upper - b.lower);
-        println!(
+        outln!("{query} ∈ [{:.9}, {:.9}] (width {:.2e})", b.lower, b.upper, b.upper - b.lower);
+        outln!(
             "generate {generate_s:.3} s, check {check_s:.3} s ({} numeric states, {} state updates)",
-            b.numeric_states, b.sweeps
+            b.numeric_states,
+            b.sweeps
         );
     }
     Ok(ExitCode::SUCCESS)
@@ -159,7 +161,7 @@ fn differential(args: &Args, dir: &PathBuf) -> Result<ExitCode, CliError> {
         let pmm = random_goal_pmm(&cfg).map_err(CliError::failure)?;
         let name = format!("pmm_{i}.prism");
         let text = crate::io::prism::to_prism(&AnyModel::Pmm(pmm.clone()));
-        std::fs::write(dir.join(&name), text).map_err(|e| CliError::failure(format!("{name}: {e}")))?;
+        crate::io::write_atomic(dir.join(&name), text).map_err(|e| CliError::failure(format!("{name}: {e}")))?;
         let k = args.steps;
         let mut results = Vec::new();
         for q in [
@@ -175,8 +177,8 @@ fn differential(args: &Args, dir: &PathBuf) -> Result<ExitCode, CliError> {
         cases.push(json!({"file": name, "states": pmm.num_states(), "inputs": pmm.inputs().len(), "results": results}));
     }
     let out = dir.join("enap.json");
-    std::fs::write(&out, serde_json::to_string_pretty(&json!({"cases": cases})).expect("json"))
+    crate::io::write_atomic(&out, serde_json::to_string_pretty(&json!({"cases": cases})).expect("json"))
         .map_err(|e| CliError::failure(format!("{}: {e}", out.display())))?;
-    println!("wrote {} PMMs and {}", args.count, out.display());
+    outln!("wrote {} PMMs and {}", args.count, out.display());
     Ok(ExitCode::SUCCESS)
 }

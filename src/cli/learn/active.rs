@@ -85,6 +85,10 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         None => OracleSpec::Default,
         Some(s) => s.parse().map_err(|e| CliError::bad_input(format!("--oracle: {e}")))?,
     };
+    crate::cli::refuse_clobber(
+        &[("--target", &args.target)],
+        &[("--stats", args.stats.as_deref()), ("--out", args.out.as_deref())],
+    )?;
     let model = load_model(&args.target).map_err(CliError::bad_input)?;
     if model.kind() != kind {
         return Err(CliError::bad_input(format!(
@@ -108,7 +112,7 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         AnyModel::Moore(m) => learn(m, &plan, AnyModel::Moore)?,
         AnyModel::Pmm(_) => unreachable!("the kind was checked above"),
     };
-    println!(
+    outln!(
         "learned a {kind} machine with {} state{} in {} rounds ({} membership queries, {} equivalence queries, {} test \
          queries); equivalent to the target: {}",
         stats.states,
@@ -121,12 +125,12 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     );
     if let Some(path) = &args.stats {
         let text = serde_json::to_string_pretty(&stats).expect("statistics serialise");
-        std::fs::write(path, text + "\n")
+        crate::io::write_atomic(path, text + "\n")
             .map_err(|e| CliError::failure(format!("{}: cannot write the statistics: {e}", path.display())))?;
     }
     match &args.out {
         Some(path) => crate::cli::write_model(&learned, path)?,
-        None => print!("{}", to_dot_string(&learned)),
+        None => out!("{}", to_dot_string(&learned)),
     }
     if stats.equivalent_to_target == Some(false) {
         eprintln!(
@@ -151,7 +155,7 @@ where
     let outcome = Experiment::new(plan.algorithm.name(), plan.oracle.describe())
         .run_observed(&mut *learner, &mut *oracle, system, &inputs, |l, round| {
             if show {
-                println!("round {round}:\n{}", l.show_table());
+                outln!("round {round}:\n{}", l.show_table());
             }
         })
         .map_err(|e| CliError::bad_input(format!("{}: learning failed: {e}", plan.target_name)))?;

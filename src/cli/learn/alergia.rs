@@ -17,7 +17,6 @@
 //! fields, non-finite numbers, empty episodes and steps with `features` but no `input`.
 
 use std::collections::BTreeSet;
-use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -189,6 +188,8 @@ pub fn read_discrete_episodes(path: &Path) -> Result<Vec<DiscreteEpisode>, IoErr
 
 /// [`read_discrete_episodes`] on text; `path` names the source in errors.
 pub fn parse_discrete_episodes(text: &str, path: &Path) -> Result<Vec<DiscreteEpisode>, IoError> {
+    // A UTF-8 byte-order mark (Windows editors write one) is not part of the text.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let mut episodes: Vec<DiscreteEpisode> = Vec::new();
     // Where the first step with an output was, and the first step without one.
     let mut with_output: Option<(String, usize)> = None;
@@ -444,6 +445,7 @@ impl TestArg {
 
 /// Runs `enap learn alergia`.
 pub fn run(args: Args) -> Result<ExitCode, CliError> {
+    crate::cli::refuse_clobber(&[("--data", &args.data)], &[("--out", args.out.as_deref())])?;
     let episodes = read_discrete_episodes(&args.data).map_err(CliError::bad_input)?;
     let (model, summary) =
         learn(&episodes, &args).map_err(|e| CliError::bad_input(format!("{}: {e}", args.data.display())))?;
@@ -454,12 +456,8 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         }
         None => crate::io::to_json_string(&model),
     };
-    let mut stdout = std::io::stdout().lock();
-    match writeln!(stdout, "{text}") {
-        // A closed pipe (`| head`) is the reader's choice, not an error.
-        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(CliError::failure(format!("cannot write: {e}"))),
-        _ => Ok(ExitCode::SUCCESS),
-    }
+    outln!("{text}");
+    Ok(ExitCode::SUCCESS)
 }
 
 #[cfg(test)]

@@ -127,6 +127,14 @@ pub fn stats_json(learned: &LearnedPmm, args_tau: f32, args_tol: f64) -> serde_j
 
 /// Runs `enap learn pmm`.
 pub fn run(args: Args) -> Result<ExitCode, CliError> {
+    crate::cli::refuse_clobber(
+        &[("--data", &args.data)],
+        &[
+            ("--out", args.out.as_deref()),
+            ("--stats", args.stats.as_deref()),
+            ("--save-symbolizer", args.symbolizer.save_symbolizer.as_deref()),
+        ],
+    )?;
     let data = Dataset::read(&args.data).map_err(CliError::bad_input)?;
     let (data, held_out) = match args.holdout {
         Some(fraction) => {
@@ -193,7 +201,7 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     let model = AnyModel::Pmm(learned.pmm.clone());
     match &args.out {
         Some(p) => crate::cli::write_model(&model, p)?,
-        None => println!("{}", to_json_string(&model)),
+        None => outln!("{}", to_json_string(&model)),
     }
     let held_out_report = held_out.as_ref().map(|held| {
         let failures = held_out_failures(&data, held, &learned.hypothesis, &config);
@@ -230,7 +238,7 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
             stats["symbolizer"] = s;
         }
         let text = serde_json::to_string_pretty(&stats).expect("stats serialise");
-        std::fs::write(p, text + "\n")
+        crate::io::write_atomic(p, text + "\n")
             .map_err(|e| CliError::failure(format!("{}: cannot write stats: {e}", p.display())))?;
     }
     if !learned.stats.eq_passed {

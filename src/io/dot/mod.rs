@@ -125,6 +125,8 @@ impl DotOptions {
 
 /// Reads a model from DOT text; `path` only names the source in errors.
 pub fn read_dot(src: &str, path: &Path, opts: &DotReadOptions) -> Result<AnyModel, IoError> {
+    // A UTF-8 byte-order mark (Windows editors write one) is not part of the text.
+    let src = src.strip_prefix('\u{feff}').unwrap_or(src);
     read::read(src, path, opts)
 }
 

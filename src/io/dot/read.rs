@@ -131,6 +131,15 @@ impl Scan {
                     let attrs = ctx.attrs(&e.attributes, edge_defaults);
                     for w in ids.windows(2) {
                         let (from, to) = (&w[0], &w[1]);
+                        if to.starts_with(START_PREFIX) {
+                            return Err(ctx.err_at(
+                                text::edge_line(ctx.src, from, to, ""),
+                                format!(
+                                    "an edge {from} -> {to} leads into the start marker `{to}`: names starting with \
+                                     `{START_PREFIX}` mark the initial state (`{to} -> STATE`) and take no edges"
+                                ),
+                            ));
+                        }
                         if from.starts_with(START_PREFIX) {
                             self.node_attrs.entry(from.clone()).or_default();
                             self.starts.push((from.clone(), to.clone()));
@@ -152,6 +161,66 @@ impl Scan {
         }
         Ok(())
     }
+}
+
+/// The deepest nesting of `{ ... }` (subgraphs) the reader accepts; the parser recurses per
+/// level, so deeper files are refused before parsing instead of overflowing the stack.
+pub const MAX_DOT_NESTING: usize = 100;
+
+/// The line of the first `{` nested deeper than [`MAX_DOT_NESTING`] in `src`, outside quoted
+/// strings and comments.
+fn too_deep(src: &str) -> Option<usize> {
+    let (mut depth, mut line) = (0usize, 1usize);
+    let mut chars = src.chars().peekable();
+    while let Some(c) = chars.next() {
+        match c {
+            '\n' => line += 1,
+            '"' => {
+                while let Some(c) = chars.next() {
+                    match c {
+                        '\\' => {
+                            if chars.next() == Some('\n') {
+                                line += 1;
+                            }
+                        }
+                        '\n' => line += 1,
+                        '"' => break,
+                        _ => {}
+                    }
+                }
+            }
+            '/' if chars.peek() == Some(&'/') => {
+                for c in chars.by_ref() {
+                    if c == '\n' {
+                        line += 1;
+                        break;
+                    }
+                }
+            }
+            '/' if chars.peek() == Some(&'*') => {
+                chars.next();
+                let mut prev = ' ';
+                for c in chars.by_ref() {
+                    if c == '\n' {
+                        line += 1;
+                    }
+                    if prev == '*' && c == '/' {
+                        break;
+                    }
+                    prev = c;
+                }
+            }
+            '{' => {
+                depth += 1;
+                if depth > MAX_DOT_NESTING {
+                    return Some(line);
+                }
+            }
+            '}' => depth = depth.saturating_sub(1),
+            _ => {}
+        }
+    }
+    None
 }
 
 /// Turns graphviz-rust's (pest's) error text into a line, column and the expectation.
@@ -298,6 +367,27 @@ fn detect(ctx: &Ctx, scan: &Scan) -> Result<DotModelType, IoError> {
         ));
     }
     let nodes = || scan.states.iter().filter_map(|s| scan.node_attrs.get(s).map(|a| (s, a)));
+    // A label ending in `:NUMBER` (or a bare `:`) is probabilistic; then every label must carry
+    // a probability, and a bad one is an error here, not a hint that the file is deterministic.
+    let tail = |l: &str| l.rsplit_once(':').map(|(_, t)| t.trim().to_string());
+    let prob_like = |l: &str| tail(l).is_some_and(|t| t.is_empty() || t.parse::<f64>().is_ok());
+    if labels.iter().any(|(_, l)| prob_like(l)) {
+        if let Some((e, l)) = labels.iter().find(|(_, l)| split_prob(l).is_none()) {
+            let why = match tail(l) {
+                Some(t) if t.is_empty() => "nothing follows `:`".to_string(),
+                Some(t) if t.parse::<f64>().is_ok() => format!("`{t}` is not a probability (a finite number)"),
+                _ => "it has no `:probability`".to_string(),
+            };
+            return Err(ctx.edge_err(
+                e,
+                format!(
+                    "edge label \"{l}\": {why}; other edges are labelled `input:probability` (MDP) or \
+                     `input/output:probability` (stochastic Mealy), so every edge needs a probability \
+                     (pass --type to read the file as another model type)"
+                ),
+            ));
+        }
+    }
     if !labels.is_empty() && labels.iter().all(|(_, l)| split_prob(l).is_some()) {
         let with_out = labels.iter().filter(|(_, l)| split_prob(l).is_some_and(|(h, _)| h.contains('/'))).count();
         if with_out == labels.len() {
@@ -369,7 +459,14 @@ fn parse_label(ctx: &Ctx, e: &RawEdge, ty: DotModelType) -> Result<EdgeLabel, Io
     let (head, prob) = match ty {
         DotModelType::Mdp | DotModelType::Smm => match split_prob(label) {
             Some((h, p)) => (h, Some(p)),
-            None => return Err(wrong("no probability after `:`")),
+            None => {
+                return Err(match label.rsplit_once(':') {
+                    Some((_, t)) if t.trim().parse::<f64>().is_ok() => {
+                        wrong(&format!("`{}` is not a probability (a finite number)", t.trim()))
+                    }
+                    _ => wrong("no probability after `:`"),
+                })
+            }
         },
         _ => (label.as_str(), None),
     };
@@ -410,6 +507,12 @@ pub(crate) fn read(src: &str, path: &Path, opts: &DotReadOptions) -> Result<AnyM
         )
     })?;
     let ctx = Ctx { path, src, html };
+    if let Some(line) = too_deep(&rewritten) {
+        return Err(ctx.err_at(
+            Some(line),
+            format!("subgraphs `{{ ... }}` nest deeper than {MAX_DOT_NESTING} levels; enap reads at most that many"),
+        ));
+    }
     let graph = graphviz_rust::parse(&rewritten).map_err(|e| parse_error(&ctx, &e))?;
     let stmts = match &graph {
         Graph::DiGraph { stmts, .. } => stmts,
@@ -455,6 +558,7 @@ pub(crate) fn read(src: &str, path: &Path, opts: &DotReadOptions) -> Result<AnyM
     let inputs = sorted_alphabet(labels.iter().flat_map(|l| l.inputs.iter()));
     let n = scan.states.len();
     let k = inputs.len();
+    crate::io::check_table_size(n, k, scan.edges.len()).map_err(|m| ctx.err_at(None, m))?;
     let sid = |name: &str| StateId(scan.state_index[name] as u32);
     let model_err = |e: crate::automata::ModelError| ctx.err_at(None, e.to_string());
     let node_label = |s: &str| scan.node_attrs.get(s).and_then(|a| a.get("label")).cloned();

@@ -204,9 +204,23 @@ impl HistoryEncoder for WindowEncoder {
     }
     fn encode(&self, data: &Dataset) -> Result<HistoryEmbeddings, ExtendedError> {
         let symbols = symbols_of(data)?;
-        let k = self.k.max(1);
+        // Slots before an episode's start stay zero, so a window longer than the longest
+        // episode encodes exactly what that episode's length does (cosines are unchanged).
+        let longest = data.episodes().map(|ep| ep.rows().len()).max().unwrap_or(1);
+        let k = self.k.clamp(1, longest.max(1));
         let d = data.action_dim();
-        let dim = 1 + k * d;
+        let dim = k
+            .checked_mul(d)
+            .and_then(|x| x.checked_add(1))
+            .filter(|&dim| dim.checked_mul(data.num_steps()).is_some_and(|c| c <= MAX_WINDOW_FLOATS))
+            .ok_or_else(|| {
+                ExtendedError::BadConfig(format!(
+                    "encoder window:{}: {} steps × {k} actions of {d} dimensions is more than {MAX_WINDOW_FLOATS} \
+                     numbers; use a shorter window",
+                    self.k,
+                    data.num_steps()
+                ))
+            })?;
         let mut ids: HashMap<Vec<u32>, u32> = HashMap::new();
         let mut groups = Vec::with_capacity(data.num_steps());
         let mut vecs = vec![0.0f32; data.num_steps() * dim];
@@ -234,6 +248,9 @@ impl HistoryEncoder for WindowEncoder {
         Ok(HistoryEmbeddings::grouped(groups, dim, vecs))
     }
 }
+
+/// The most numbers (steps × (1 + window × action dimension)) the window encoder builds.
+pub const MAX_WINDOW_FLOATS: usize = 1 << 28;
 
 /// Shape and seed of the untrained RNN encoder.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

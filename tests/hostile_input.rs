@@ -1,0 +1,220 @@
+//! Hostile input (issue 17): one regression test per class of attack that used to give a wrong
+//! verdict, crash, hang or mislead. Each asserts the exact exit code and the words of the
+//! message; none may panic.
+
+mod support;
+
+use std::fs;
+use std::io::Read;
+use std::process::{Command, Stdio};
+
+use support::{output_text, temp_path};
+
+const CHAIN: &str = "examples/models/req_ack_chain.json";
+
+/// Runs `enap ARGS` in the repository root: (exit code, stdout, stderr).
+fn enap(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_enap")).args(args).current_dir(support::root()).output().unwrap();
+    let (o, e) = output_text(&out);
+    assert!(!e.contains("panicked"), "{args:?} panicked: {e}");
+    (out.status.code().unwrap_or(-1), o, e)
+}
+
+fn assert_bad(args: &[&str], words: &str) {
+    let (code, _, err) = enap(args);
+    assert_eq!(code, 2, "{args:?}: {err}");
+    assert!(err.contains(words), "{args:?}: expected `{words}` in: {err}");
+}
+
+fn write(tag: &str, name: &str, text: &str) -> String {
+    let p = temp_path(tag, name);
+    fs::write(&p, text).unwrap();
+    p
+}
+
+// --- wrong verdicts ---
+
+#[test]
+fn huge_step_bounds_are_checked_not_wrapped() {
+    // F<=2 gives 0.75; every larger bound gives more, up to 1 — never the wrapped "P = 0".
+    let (code, out, err) = enap(&["check", CHAIN, "--prob", r#"P<=0.5 [ F<=18446744073709551614 "ack" ]"#]);
+    assert_eq!(code, 1, "{out}{err}");
+    assert!(out.contains(r#"P(F<=18446744073709551614 "ack") = 1 "#), "{out}");
+    assert_bad(&["check", CHAIN, "--prob", r#"P<=0.5 [ F<=18446744073709551615 "ack" ]"#], "is too large");
+    for q in [r#"P>=0.5 [ G<=10000000000 "req" ]"#, r#"P<=0.5 [ "req" U<=10000000000 "ack" ]"#] {
+        let (code, out, err) = enap(&["check", CHAIN, "--prob", q, "--json"]);
+        assert_eq!(code, 1, "{q}: {out}{err}");
+        assert!(out.contains(r#""converged":true"#) || out.contains("\"result\":\"violated\""), "{out}");
+    }
+    // The G query's value is exactly 0 (s0 is left with probability 1), the U query's 1.
+    let (_, out, _) = enap(&["check", CHAIN, "--prob", r#"P=? [ G<=10000000000 "req" ]"#]);
+    assert!(out.contains(r#"P(G<=10000000000 "req") = 0 "#), "{out}");
+    // Exact rationals without a fixed point grow each step: a huge bound is refused, a small
+    // one answered exactly.
+    assert_bad(&["check", CHAIN, "--exact", "--prob", r#"P<=0.5 [ F<=10000000000 "ack" ]"#], "drop --exact");
+    let (code, out, _) = enap(&["check", CHAIN, "--exact", "--prob", r#"P=? [ F<=2 "ack" ]"#]);
+    assert_eq!(code, 0);
+    assert!(out.contains("= 3/4"), "{out}");
+}
+
+#[test]
+fn dot_detection_does_not_read_a_bad_mdp_as_a_moore_machine() {
+    for bad in ["go:NaN", "go:inf", "go:", "go:-inf"] {
+        let src = format!(
+            "digraph m {{\nq0 [label=\"init\"];\nq1 [label=\"goal\"];\nq0 -> q1 [label=\"go:1.0\"];\n\
+             q1 -> q1 [label=\"{bad}\"];\n__start0 [label=\"\", shape=none];\n__start0 -> q0 [label=\"\"];\n}}\n"
+        );
+        let p = write("mdp", "bad.dot", &src);
+        assert_bad(&["info", &p], ":5: ");
+        let (_, _, err) = enap(&["info", &p]);
+        assert!(err.contains("every edge needs a probability"), "{bad}: {err}");
+    }
+    // Half the edges with a probability: still an MDP with a bad label, not Moore.
+    let src = "digraph m {\nq0 [label=\"init\"];\nq1 [label=\"goal\"];\nq0 -> q1 [label=\"go:0.5\"];\n\
+               q1 -> q1 [label=\"stay\"];\n__start0 [label=\"\", shape=none];\n__start0 -> q0 [label=\"\"];\n}\n";
+    assert_bad(&["info", &write("mdp", "half.dot", src)], "\"stay\": it has no `:probability`");
+    // A stochastic Mealy edge with NaN is about the probability, not non-determinism.
+    let src = "digraph m {\nq0 [label=\"q0\"];\nq1 [label=\"q1\"];\nq0 -> q1 [label=\"go/x:NaN\"];\n\
+               q0 -> q0 [label=\"go/y:0.5\"];\nq1 -> q1 [label=\"go/y:1.0\"];\n__start0 [label=\"\", shape=none];\n\
+               __start0 -> q0;\n}\n";
+    let p = write("mdp", "smm.dot", src);
+    assert_bad(&["info", &p], "`NaN` is not a probability");
+    assert_bad(&["info", "--type", "smm", &p], "`NaN` is not a probability");
+}
+
+#[test]
+fn an_output_that_is_an_input_is_refused() {
+    let model = temp_path("clobber", "m.dot");
+    fs::copy(support::root().join("examples/models/tcp_linux_client.dot"), &model).unwrap();
+    let before = fs::read(&model).unwrap();
+    let dir = std::path::Path::new(&model).parent().unwrap().display().to_string();
+    let dotted = format!("{dir}/./m.dot");
+    let ltl = "G (in = CONNECT -> F out = \"SYN(FRESH,ZERO,0)\")";
+    assert_bad(&["check", &model, "--ltl", ltl, "--dot", &dotted], "also the input (MODEL)");
+    assert_bad(&["convert", &model, "--to", "json", "-o", &model], "also the input (MODEL)");
+    assert_bad(&["minimize", &model, "-o", &dotted], "also the input (MODEL)");
+    assert_bad(
+        &["learn", "active", "--target", &model, "--type", "mealy", "--algorithm", "lstar", "--out", &model],
+        "also the input",
+    );
+    assert_eq!(fs::read(&model).unwrap(), before, "the model is untouched");
+    let data = temp_path("clobber", "d.jsonl");
+    fs::copy(support::root().join("examples/data/frozenlake.jsonl"), &data).unwrap();
+    assert_bad(&["learn", "pmm", "--data", &data, "--out", &data], "also the input (--data)");
+    assert_bad(&["learn", "alergia", "--data", &data, "--out", &data], "also the input (--data)");
+    let stats = temp_path("clobber", "s.json");
+    assert_bad(&["learn", "pmm", "--data", &data, "--out", &stats, "--stats", &stats], "writes the same file");
+    let spec = write("clobber", "p.spec", "ltl: G true\n");
+    assert_bad(&["check", &model, "--spec", &spec, "--dot", &spec], "also the input (--spec)");
+}
+
+// --- crashes ---
+
+#[test]
+fn deep_formulas_are_refused_with_the_limit() {
+    let parens = format!("{}\"req\"{}", "(".repeat(5200), ")".repeat(5200));
+    assert_bad(&["check", CHAIN, "--ltl", &parens], "nests deeper than 500 levels");
+    assert_bad(&["check", CHAIN, "--ltlf", &format!("{}\"req\"", "! ".repeat(40_000))], "nests deeper than 500");
+    assert_bad(&["check", CHAIN, "--ltl", &format!("{}\"req\"", "X ".repeat(40_000))], "nests deeper than 500");
+    assert_bad(&["check", CHAIN, "--ltl", &vec!["\"req\""; 10_000].join(" -> ")], "nests deeper than 500");
+    assert_bad(&["check", CHAIN, "--ltl", &vec!["\"req\""; 10_000].join(" | ")], "nests deeper than 500");
+    let prob = format!("P>=0.5 [ F {}\"ack\"{} ]", "(".repeat(5200), ")".repeat(5200));
+    assert_bad(&["check", CHAIN, "--prob", &prob], "nests deeper than 500 levels");
+    let prob = format!("P>=0.5 [ F {}\"ack\" ]", "!".repeat(40_000));
+    assert_bad(&["check", CHAIN, "--prob", &prob], "nests deeper than 500 levels");
+    let spec = write("deep", "deep.spec", &format!("ltl: {parens}\n"));
+    assert_bad(&["check", CHAIN, "--spec", &spec], "nests deeper than 500 levels");
+    // 400 levels are fine.
+    let ok = format!("{}\"req\"{}", "(".repeat(400), ")".repeat(400));
+    assert_eq!(enap(&["check", CHAIN, "--ltl", &format!("G F {ok}")]).0, 0);
+}
+
+#[test]
+fn dot_nesting_and_edges_into_the_start_marker_are_errors() {
+    let deep = format!(
+        "digraph g {{\n{}\n{}\ns0 -> s0 [label=\"a/b\"];\n__start0 -> s0;\n}}\n",
+        "subgraph {".repeat(5000),
+        "}".repeat(5000)
+    );
+    assert_bad(&["info", &write("dot", "deep.dot", &deep)], "nest deeper than 100 levels");
+    let into = "digraph g {\ns0 -> s0 [label=\"a/b\"];\ns0 -> __start0 [label=\"a/b\"];\n__start0 -> s0;\n}\n";
+    assert_bad(&["info", &write("dot", "into.dot", into)], ":3: an edge s0 -> __start0 leads into the start marker");
+}
+
+#[test]
+fn a_closed_pipe_ends_quietly_and_a_full_device_exits_3() {
+    let args = ["random", "--type", "mealy", "--states", "3000", "--inputs", "3", "--outputs", "2", "--seed", "1"];
+    let mut child = Command::new(env!("CARGO_BIN_EXE_enap"))
+        .args(args)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut first = [0u8; 16];
+    child.stdout.as_mut().unwrap().read_exact(&mut first).unwrap();
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{err}");
+    assert!(err.is_empty(), "{err}");
+    for cmd in
+        [&args[..], &["info", CHAIN], &["convert", CHAIN, "--to", "dot"], &["check", CHAIN, "--ltl", "G F \"req\""]]
+    {
+        let out = Command::new(env!("CARGO_BIN_EXE_enap"))
+            .args(cmd)
+            .current_dir(support::root())
+            .stdout(fs::File::create("/dev/full").unwrap())
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(3), "{cmd:?}: {err}");
+        assert!(err.contains("cannot write to standard output: No space left on device"), "{cmd:?}: {err}");
+    }
+}
+
+// --- hangs ---
+
+#[test]
+fn long_probability_bounds_and_big_ltl_formulas_end_quickly() {
+    assert_bad(&["check", CHAIN, "--prob", r#"P<=1e-9999999 [ F "ack" ]"#], "more than 1000 digits");
+    let (code, _, _) = enap(&["check", CHAIN, "--prob", r#"P<=1e-300 [ F "ack" ]"#]);
+    assert_eq!(code, 1);
+    let chain = vec!["\"req\""; 15].join(" U ");
+    assert_bad(&["check", CHAIN, "--ltl", &chain], "tableau nodes");
+}
+
+// --- output and messages ---
+
+#[test]
+fn empty_trace_files_are_errors() {
+    let p = write("traces", "empty.jsonl", "\n\n");
+    assert_bad(&["check", CHAIN, "--ltlf", "F \"ack\"", "--traces", &p], "the trace file has no traces");
+}
+
+#[test]
+fn a_byte_order_mark_is_accepted_everywhere() {
+    let bom = "\u{feff}";
+    let json = fs::read_to_string(support::root().join(CHAIN)).unwrap();
+    let m = write("bom", "m.json", &format!("{bom}{json}"));
+    let dot = fs::read_to_string(support::root().join("examples/models/tcp_linux_client.dot")).unwrap();
+    let d = write("bom", "m.dot", &format!("{bom}{dot}"));
+    let spec = write("bom", "s.spec", &format!("{bom}ltl: G F \"req\"\n"));
+    let jsonl = fs::read_to_string(support::root().join("examples/data/frozenlake.jsonl")).unwrap();
+    let data = write("bom", "d.jsonl", &format!("{bom}{jsonl}"));
+    let traces = write("bom", "t.jsonl", &format!("{bom}{{\"id\": \"t\", \"steps\": [{{\"input\": \"step\"}}]}}\n"));
+    assert_eq!(enap(&["info", &m]).0, 0);
+    assert_eq!(enap(&["info", &d]).0, 0);
+    assert_eq!(enap(&["check", &m, "--spec", &spec]).0, 0);
+    // Read past the mark: the error is about the trace's content, not its syntax.
+    assert_bad(&["check", &m, "--ltlf", "true", "--traces", &traces], "the trace does not determine the model's state");
+    let out = temp_path("bom", "a.json");
+    assert_eq!(enap(&["learn", "alergia", "--data", &data, "--out", &out]).0, 0);
+}
+
+#[test]
+fn a_bad_ends_in_is_blamed_on_ends_in() {
+    let (code, _, err) = enap(&["check", CHAIN, "--ltlf", "F \"ack\"", "--ends-in", "nope"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("--ends-in") && err.contains("unknown proposition `nope`"), "{err}");
+    assert!(!err.contains("--ltlf"), "{err}");
+}
