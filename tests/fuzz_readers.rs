@@ -226,7 +226,10 @@ fn npy(descr: &str, shape: &str, data: &[u8]) -> Vec<u8> {
     b
 }
 
-fn good_arrays() -> Vec<(&'static str, Vec<u8>)> {
+/// The members of an `.npz`: name and `.npy` bytes.
+type Arrays = Vec<(&'static str, Vec<u8>)>;
+
+fn good_arrays() -> Arrays {
     let actions: Vec<u8> = [0.0f64, 1.0, 1.0, 0.0, 0.5, 0.5].iter().flat_map(|x| x.to_le_bytes()).collect();
     let inputs: Vec<u8> = [0i64, 1, 0].iter().flat_map(|x| x.to_le_bytes()).collect();
     let starts: Vec<u8> = [0i64, 2].iter().flat_map(|x| x.to_le_bytes()).collect();
@@ -261,7 +264,7 @@ fn the_good_npz_of_the_fuzzer_reads() {
 
 #[test]
 fn npz_headers_are_checked_against_the_data() {
-    let cases: Vec<(Vec<(&str, Vec<u8>)>, &str)> = {
+    let cases: Vec<(Arrays, &str)> = {
         let good = good_arrays;
         let mut v = Vec::new();
         let mut a = good();

@@ -26,6 +26,11 @@ fn assert_bad(args: &[&str], words: &str) {
     assert!(err.contains(words), "{args:?}: expected `{words}` in: {err}");
 }
 
+/// `"req" OP "req" OP ...` with `n` operands.
+fn chain_of(n: usize, op: &str) -> String {
+    std::iter::repeat_n("\"req\"", n).collect::<Vec<_>>().join(op)
+}
+
 fn write(tag: &str, name: &str, text: &str) -> String {
     let p = temp_path(tag, name);
     fs::write(&p, text).unwrap();
@@ -116,8 +121,8 @@ fn deep_formulas_are_refused_with_the_limit() {
     assert_bad(&["check", CHAIN, "--ltl", &parens], "nests deeper than 500 levels");
     assert_bad(&["check", CHAIN, "--ltlf", &format!("{}\"req\"", "! ".repeat(40_000))], "nests deeper than 500");
     assert_bad(&["check", CHAIN, "--ltl", &format!("{}\"req\"", "X ".repeat(40_000))], "nests deeper than 500");
-    assert_bad(&["check", CHAIN, "--ltl", &vec!["\"req\""; 10_000].join(" -> ")], "nests deeper than 500");
-    assert_bad(&["check", CHAIN, "--ltl", &vec!["\"req\""; 10_000].join(" | ")], "nests deeper than 500");
+    assert_bad(&["check", CHAIN, "--ltl", &chain_of(10_000, " -> ")], "nests deeper than 500");
+    assert_bad(&["check", CHAIN, "--ltl", &chain_of(10_000, " | ")], "nests deeper than 500");
     let prob = format!("P>=0.5 [ F {}\"ack\"{} ]", "(".repeat(5200), ")".repeat(5200));
     assert_bad(&["check", CHAIN, "--prob", &prob], "nests deeper than 500 levels");
     let prob = format!("P>=0.5 [ F {}\"ack\" ]", "!".repeat(40_000));
@@ -179,7 +184,7 @@ fn long_probability_bounds_and_big_ltl_formulas_end_quickly() {
     assert_bad(&["check", CHAIN, "--prob", r#"P<=1e-9999999 [ F "ack" ]"#], "more than 1000 digits");
     let (code, _, _) = enap(&["check", CHAIN, "--prob", r#"P<=1e-300 [ F "ack" ]"#]);
     assert_eq!(code, 1);
-    let chain = vec!["\"req\""; 15].join(" U ");
+    let chain = chain_of(15, " U ");
     assert_bad(&["check", CHAIN, "--ltl", &chain], "tableau nodes");
 }
 

@@ -127,7 +127,7 @@ impl CliError {
 }
 
 /// Writes `bytes` to standard output and flushes. Every command prints through here (the
-/// [`outln!`]/[`out!`] macros): a reader that went away (`| head -1`, a broken pipe) ends the
+/// `outln!`/`out!` macros): a reader that went away (`| head -1`, a broken pipe) ends the
 /// process quietly with exit 0, as Unix tools do; any other write error (`> /dev/full`) ends it
 /// with exit 3 and a message. Nothing is half-written to a file meanwhile: files go through
 /// [`crate::io::write_atomic`].

@@ -178,11 +178,8 @@ fn too_deep(src: &str) -> Option<usize> {
             '"' => {
                 while let Some(c) = chars.next() {
                     match c {
-                        '\\' => {
-                            if chars.next() == Some('\n') {
-                                line += 1;
-                            }
-                        }
+                        // An escape consumes the next character (an escaped newline too).
+                        '\\' if chars.next() == Some('\n') => line += 1,
                         '\n' => line += 1,
                         '"' => break,
                         _ => {}

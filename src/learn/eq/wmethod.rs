@@ -78,8 +78,7 @@ impl WpMethodOracle {
 
     /// A Wp-method oracle whose bound is derived from each hypothesis: the largest number of
     /// extra states, from 1 up to `max_extra_states`, whose test suite is estimated to need
-    /// at most `budget` tests (small hypotheses are tested deeper than large ones); 0 extra
-    /// states when even one is over the budget.
+    /// at most `budget` tests (small hypotheses are tested deeper than large ones).
     pub fn budgeted(budget: usize, max_extra_states: usize) -> Self {
         Self { extra_states: max_extra_states.max(1), budget: Some(budget) }
     }
@@ -97,9 +96,7 @@ impl WpMethodOracle {
 
     fn bound_within(&self, budget: usize, n: usize, k: usize, family: &[Vec<Vec<SymbolIdx>>]) -> usize {
         let mean_ids = family.iter().map(|f| f.len().max(1)).sum::<usize>() as f64 / n.max(1) as f64;
-        // When even one extra state is over the budget (large alphabets: the suite grows with
-        // k² per state), test without extra states rather than ignore the budget.
-        let mut best = 0;
+        let mut best = 1;
         for extra in 1..=self.extra_states {
             let middles: f64 = (0..=extra).map(|i| (k as f64).powi(i as i32)).sum();
             let estimate = n as f64 * (k as f64 + 1.0) * middles * mean_ids;
