@@ -1,7 +1,7 @@
 //! The clap front end of the `enap` binary. No logic lives here: each command parses its
 //! arguments, calls the library, and prints.
 //!
-//! Exit codes: 0 success, 1 a property is violated or `equiv` found a difference, 2 bad input.
+//! Exit codes: [`EXIT_STATUS`], the one table the README, `enap --help` and the book show.
 
 use std::fmt;
 use std::process::ExitCode;
@@ -30,14 +30,32 @@ pub mod bench;
 pub mod check;
 pub mod convert;
 pub mod equiv;
+pub mod eval;
 pub mod info;
 pub mod learn;
+pub mod metrics;
 pub mod minimize;
 pub mod model_args;
 pub mod random;
 pub mod run;
 pub mod run_pmm;
+pub mod sim;
 pub mod symbolize;
+
+// One literal for the constant and for clap's `after_help` (`concat!` takes literals only).
+macro_rules! exit_status {
+    () => {
+        "\
+Exit status (every command):
+  0  success: the command did its work; every property holds; the models are equivalent; the
+     learned model is equivalent to the target
+  1  a negative answer: a property is violated (check); the models differ (equiv); the learned
+     model is not equivalent to the target (learn active)
+  2  bad input: an unreadable or malformed file, a bad argument; the message names the file and
+     the place (line and column, JSON path, or episode and step)
+  3  an output file cannot be written"
+    };
+}
 
 /// enap: learn automata and prove things about them.
 // Help wraps to the terminal, at most `HELP_WIDTH` columns: in a wide terminal or a pipe,
@@ -45,15 +63,16 @@ pub mod symbolize;
 #[derive(Debug, Parser)]
 #[command(name = "enap", version, about, long_about = None, propagate_version = true)]
 #[command(max_term_width = HELP_WIDTH)]
-#[command(after_help = "\
-Exit status: 0 success (every property holds, the models are equivalent), 1 a property is violated
-or the models differ, 2 bad input (the message names the file and the place), 3 an output file
-cannot be written. `enap COMMAND --help` shows a command's options and examples.")]
+#[command(after_help = concat!(exit_status!(), "\n\n`enap COMMAND --help` shows a command's options and examples."))]
 pub struct Cli {
     /// The command to run.
     #[command(subcommand)]
     pub command: Command,
 }
+
+/// The exit status of every command, as `enap --help` prints it and the README and the book
+/// show it (`tests/book_commands.rs` keeps them the same).
+pub const EXIT_STATUS: &str = exit_status!();
 
 /// The widest `--help` text, in columns (`book/src/cli.md` is rendered at this width).
 pub const HELP_WIDTH: usize = 100;
@@ -81,6 +100,13 @@ pub enum Command {
     /// Run a model on an input word (e.g. a PMM as a reactive controller).
     #[command(subcommand)]
     Run(run::RunCommand),
+    /// The built-in simulator: list its tasks, record expert demonstrations.
+    #[command(subcommand)]
+    Sim(sim::SimCommand),
+    /// Roll a policy (expert, pmm:FILE, a saved policy) out on a simulator task and score it.
+    Eval(eval::Args),
+    /// The paper's six structural metrics of a learned PMM on demonstrations.
+    Metrics(metrics::Args),
     /// Benchmarks: learning suites, PMM recovery and scaling, probabilistic and LTL engines.
     #[command(subcommand)]
     Bench(bench::BenchCommand),
@@ -99,6 +125,9 @@ pub fn run(cli: Cli) -> Result<ExitCode, CliError> {
         Command::Symbolize(a) => symbolize::run(a),
         Command::Run(c) => run::run(c),
         Command::Bench(c) => bench::run(c),
+        Command::Sim(c) => sim::run(c),
+        Command::Eval(a) => eval::run(a),
+        Command::Metrics(a) => metrics::run(a),
     }
 }
 
