@@ -23,7 +23,7 @@
 
 use std::collections::BTreeMap;
 use std::fs::File;
-use std::io::Read;
+use std::io::{BufWriter, Read, Write};
 use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
@@ -989,8 +989,12 @@ pub fn read_npz(path: impl AsRef<Path>) -> Result<Dataset, IoError> {
         embeddings,
     )?;
     if has("phases") {
-        let raw = ints1(&mut npz, "phases").map_err(file_err)?;
-        let names = if has("phase_names") { read_npz_strings(path, "phase_names")? } else { Vec::new() };
+        let raw = ints1(read("phases")?, "phases").map_err(file_err)?;
+        let names = if has("phase_names") {
+            read("phase_names")?.strings().map_err(|m| file_err(format!("array `phase_names`: {m}")))?
+        } else {
+            Vec::new()
+        };
         if raw.len() != n {
             return Err(file_err(format!("array `phases` has {} entries, `actions` has {n} rows", raw.len())));
         }
