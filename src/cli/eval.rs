@@ -52,23 +52,23 @@ pub struct Args {
 }
 
 fn print_text(r: &EvalReport, policy: &str, structure: Option<&crate::robot::metrics::Structure>) {
-    println!("task {}, policy {policy}: {} episodes", r.task, r.episodes);
-    println!(
+    outln!("task {}, policy {policy}: {} episodes", r.task, r.episodes);
+    outln!(
         "success {}/{} = {:.3}  (95% Wilson [{:.3}, {:.3}])",
         r.successes, r.episodes, r.success_rate, r.interval[0], r.interval[1]
     );
-    println!("mean length {:.1} steps; retries {} in {} episodes", r.mean_length, r.retries, r.episodes_with_retries);
+    outln!("mean length {:.1} steps; retries {} in {} episodes", r.mean_length, r.retries, r.episodes_with_retries);
     for p in &r.phases {
-        println!("  phase {:<14} reached in {:>5} episodes ({:.3})", p.phase, p.episodes, p.rate);
+        outln!("  phase {:<14} reached in {:>5} episodes ({:.3})", p.phase, p.episodes, p.rate);
     }
     if let Some(b) = &r.branch {
-        println!(
+        outln!(
             "branch: either bin {:.3}, matched bin {:.3}; red {}/{}, blue {}/{}",
             b.either_rate, b.matched_rate, b.red[1], b.red[0], b.blue[1], b.blue[0]
         );
     }
     if let Some(s) = structure {
-        println!(
+        outln!(
             "structure: {} states (truth {}), minimised skeleton {} states, isomorphic: {}",
             s.states, s.truth_states, s.skeleton_states, s.isomorphic
         );
@@ -124,7 +124,7 @@ pub fn run(a: Args) -> Result<ExitCode, CliError> {
         if let Some(s) = &structure {
             v["structure"] = serde_json::to_value(s).expect("JSON");
         }
-        println!("{}", serde_json::to_string_pretty(&v).expect("JSON"));
+        outln!("{}", serde_json::to_string_pretty(&v).expect("JSON"));
     } else {
         print_text(&report, &a.policy, structure.as_ref());
     }

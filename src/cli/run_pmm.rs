@@ -166,7 +166,7 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
                 "next": label(s.next),
                 "fallback": s.fallback,
             });
-            println!("{line}");
+            outln!("{line}");
         }
     } else {
         let header = ["t", "state", "input", "a_base", "next", ""].map(String::from).to_vec();
@@ -180,7 +180,7 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
                 if s.fallback { "fallback (unseen state/input: re-localised)".into() } else { String::new() },
             ]
         });
-        print!("{}", aligned(&std::iter::once(header).chain(rows).collect::<Vec<_>>()));
+        out!("{}", aligned(&std::iter::once(header).chain(rows).collect::<Vec<_>>()));
     }
     Ok(ExitCode::SUCCESS)
 }

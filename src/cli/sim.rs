@@ -100,11 +100,11 @@ pub fn run(cmd: SimCommand) -> Result<ExitCode, CliError> {
                                "features": t.feature_names(), "description": t.description()})
                     })
                     .collect();
-                println!("{}", serde_json::to_string_pretty(&v).expect("JSON"));
+                outln!("{}", serde_json::to_string_pretty(&v).expect("JSON"));
             } else {
-                println!("{:<16} {:>4} {:>4} {:>6}  phases", "task", "obs", "act", "steps");
+                outln!("{:<16} {:>4} {:>4} {:>6}  phases", "task", "obs", "act", "steps");
                 for t in Task::ALL {
-                    println!(
+                    outln!(
                         "{:<16} {:>4} {:>4} {:>6}  {}",
                         t.name(),
                         t.observation_dim(),

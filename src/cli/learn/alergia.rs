@@ -9,7 +9,6 @@
 //!   `learn pmm`: the symbol is the input, output null, δ = 1 per (state, symbol), and
 //!   `count` holds how often the symbol was seen there.
 
-use std::io::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -82,6 +81,7 @@ impl Args {
 
 /// Runs `enap learn alergia`.
 pub fn run(args: Args) -> Result<ExitCode, CliError> {
+    crate::cli::refuse_clobber(&[("--data", &args.data)], &[("--out", args.out.as_deref())])?;
     let episodes = read_discrete_episodes(&args.data).map_err(CliError::bad_input)?;
     let (model, summary) = learn_episodes(&episodes, &args.config())
         .map_err(|e| CliError::bad_input(format!("{}: {e}", args.data.display())))?;
@@ -93,10 +93,6 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         }
         None => crate::io::to_json_string(&model),
     };
-    let mut stdout = std::io::stdout().lock();
-    match writeln!(stdout, "{text}") {
-        // A closed pipe (`| head`) is the reader's choice, not an error.
-        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(CliError::failure(format!("cannot write: {e}"))),
-        _ => Ok(ExitCode::SUCCESS),
-    }
+    outln!("{text}");
+    Ok(ExitCode::SUCCESS)
 }

@@ -131,6 +131,14 @@ pub fn stats_json(learned: &LearnedPmm, args_tau: f32, args_tol: f64) -> serde_j
 
 /// Runs `enap learn pmm`.
 pub fn run(args: Args) -> Result<ExitCode, CliError> {
+    crate::cli::refuse_clobber(
+        &[("--data", &args.data)],
+        &[
+            ("--out", args.out.as_deref()),
+            ("--stats", args.stats.as_deref()),
+            ("--save-symbolizer", args.symbolizer.save_symbolizer.as_deref()),
+        ],
+    )?;
     let data = Dataset::read(&args.data).map_err(CliError::bad_input)?;
     let pipeline = PmmPipeline {
         holdout: args.holdout,
@@ -189,11 +197,11 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     match &args.out {
         Some(p) => {
             crate::cli::write_model(&model, p)?;
-            println!("{summary}; wrote {}", p.display());
+            outln!("{summary}; wrote {}", p.display());
         }
         // The model is standard output: the summary goes to standard error.
         None => {
-            println!("{}", to_json_string(&model));
+            outln!("{}", to_json_string(&model));
             eprintln!("{summary}");
         }
     }
@@ -231,7 +239,7 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
             stats["symbolizer"] = s;
         }
         let text = serde_json::to_string_pretty(&stats).expect("stats serialise");
-        std::fs::write(p, text + "\n")
+        crate::io::write_atomic(p, text + "\n")
             .map_err(|e| CliError::failure(format!("{}: cannot write stats: {e}", p.display())))?;
     }
     if !learned.stats.eq_passed {
