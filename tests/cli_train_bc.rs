@@ -4,6 +4,8 @@
 use std::path::Path;
 use std::process::Command;
 
+mod support;
+
 fn enap(dir: &Path, args: &[&str]) -> (i32, String, String) {
     let out = Command::new(env!("CARGO_BIN_EXE_enap")).args(args).current_dir(dir).output().unwrap();
     let s = |b: &[u8]| String::from_utf8_lossy(b).into_owned();
@@ -27,7 +29,8 @@ fn demos() -> String {
 
 #[test]
 fn trains_writes_a_policy_and_repeats_it_byte_for_byte() {
-    let dir = tempfile_dir("train_ok");
+    let tmp = support::TempDir::new("train_ok");
+    let dir = tmp.path().to_path_buf();
     std::fs::write(dir.join("demos.jsonl"), demos()).unwrap();
     for arch in ["mlp", "gru"] {
         let args =
@@ -50,7 +53,8 @@ fn trains_writes_a_policy_and_repeats_it_byte_for_byte() {
 
 #[test]
 fn bad_input_exits_2_and_writes_nothing() {
-    let dir = tempfile_dir("train_bad");
+    let tmp = support::TempDir::new("train_bad");
+    let dir = tmp.path().to_path_buf();
     std::fs::write(dir.join("symbols.jsonl"), "{\"id\": \"e\", \"steps\": [{\"input\": \"c0\", \"action\": [1.0]}]}\n")
         .unwrap();
     std::fs::write(dir.join("nan.jsonl"), "{\"id\": \"e\", \"steps\": [{\"features\": [NaN], \"action\": [1.0]}]}\n")
@@ -73,9 +77,32 @@ fn bad_input_exits_2_and_writes_nothing() {
     assert!(err.contains("unknown architecture `lstm`: expected mlp or gru"), "{err}");
 }
 
-fn tempfile_dir(name: &str) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("enap-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+/// A BC policy trained on recorded expert demonstrations runs in closed loop through
+/// `enap eval --policy FILE`; a policy for another task's observation width is refused.
+#[test]
+fn eval_runs_a_trained_bc_policy_and_refuses_a_width_mismatch() {
+    let tmp = support::TempDir::new("train_eval");
+    let dir = tmp.path().to_path_buf();
+    let (code, _, err) =
+        enap(&dir, &["sim", "record", "--task", "grasp-retry", "--episodes", "6", "--seed", "3", "--out", "d.jsonl"]);
+    assert_eq!(code, 0, "{err}");
+    let (code, _, err) = enap(
+        &dir,
+        &["train", "bc", "--data", "d.jsonl", "--epochs", "2", "--hidden", "16", "--seed", "1", "--out", "bc.policy"],
+    );
+    assert_eq!(code, 0, "{err}");
+    let args = ["eval", "--task", "grasp-retry", "--policy", "bc.policy", "--episodes", "3", "--seed", "5", "--json"];
+    let (code, out, err) = enap(&dir, &args);
+    assert_eq!(code, 0, "{err}");
+    let report: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(report["episodes"], 3);
+    assert_eq!(report["policy"], "bc.policy");
+    let successes = report["successes"].as_u64().unwrap();
+    assert!(successes <= 3);
+    // Same command, same seed: the same report, byte for byte.
+    assert_eq!(enap(&dir, &args).1, out);
+    let (code, _, err) =
+        enap(&dir, &["eval", "--task", "peg-insert", "--policy", "bc.policy", "--episodes", "1", "--seed", "5"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("maps 11-d observations") && err.contains("task `peg-insert` has 9-d observations"), "{err}");
 }

@@ -167,7 +167,7 @@ proptest! {
 
     #[test]
     fn trace_reader(src in text(vec![corpus("traces.jsonl")])) {
-        let _ = enap::check::ltlf::traces::parse_traces(Path::new("fuzz.jsonl"), &src);
+        let _ = enap::io::traces::parse_traces(Path::new("fuzz.jsonl"), &src);
     }
 
     #[test]
@@ -206,9 +206,9 @@ proptest! {
             let keep = cut % (bytes.len() + 1);
             bytes.truncate(keep);
         }
-        let path = write_npz(&arrays);
+        let dir = support::TempDir::new("fuzz");
+        let path = write_npz(&dir, &arrays);
         let _ = read_npz(&path);
-        let _ = std::fs::remove_file(&path);
     }
 }
 
@@ -240,10 +240,10 @@ fn good_arrays() -> Arrays {
     ]
 }
 
-fn write_npz(arrays: &[(&str, Vec<u8>)]) -> PathBuf {
+fn write_npz(dir: &support::TempDir, arrays: &[(&str, Vec<u8>)]) -> PathBuf {
     use std::sync::atomic::{AtomicUsize, Ordering};
     static N: AtomicUsize = AtomicUsize::new(0);
-    let p = PathBuf::from(support::temp_path("fuzz", &format!("{}.npz", N.fetch_add(1, Ordering::Relaxed))));
+    let p = dir.join(&format!("{}.npz", N.fetch_add(1, Ordering::Relaxed)));
     let mut z = zip::ZipWriter::new(std::fs::File::create(&p).unwrap());
     let opts = zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Stored);
     for (name, bytes) in arrays {
@@ -256,7 +256,8 @@ fn write_npz(arrays: &[(&str, Vec<u8>)]) -> PathBuf {
 
 #[test]
 fn the_good_npz_of_the_fuzzer_reads() {
-    let p = write_npz(&good_arrays());
+    let dir = support::TempDir::new("fuzz");
+    let p = write_npz(&dir, &good_arrays());
     let d = read_npz(&p).unwrap();
     assert_eq!((d.num_episodes(), d.num_steps()), (2, 3));
     std::fs::remove_file(&p).unwrap();
@@ -293,8 +294,9 @@ fn npz_headers_are_checked_against_the_data() {
         v.push((a, "array `input_names`: the header declares shape [4611686018427387904] of <U2, more bytes than any file holds"));
         v
     };
+    let dir = support::TempDir::new("fuzz");
     for (arrays, words) in cases {
-        let p = write_npz(&arrays);
+        let p = write_npz(&dir, &arrays);
         let err = read_npz(&p).unwrap_err().to_string();
         assert!(err.contains(words), "expected `{words}` in: {err}");
         std::fs::remove_file(&p).unwrap();

@@ -8,7 +8,7 @@ use std::fs;
 use std::io::Read;
 use std::process::{Command, Stdio};
 
-use support::{output_text, temp_path};
+use support::output_text;
 
 const CHAIN: &str = "examples/models/req_ack_chain.json";
 
@@ -31,11 +31,6 @@ fn chain_of(n: usize, op: &str) -> String {
     std::iter::repeat_n("\"req\"", n).collect::<Vec<_>>().join(op)
 }
 
-fn write(tag: &str, name: &str, text: &str) -> String {
-    let p = temp_path(tag, name);
-    fs::write(&p, text).unwrap();
-    p
-}
 
 // --- wrong verdicts ---
 
@@ -64,12 +59,13 @@ fn huge_step_bounds_are_checked_not_wrapped() {
 
 #[test]
 fn dot_detection_does_not_read_a_bad_mdp_as_a_moore_machine() {
+    let dir = support::TempDir::new("t");
     for bad in ["go:NaN", "go:inf", "go:", "go:-inf"] {
         let src = format!(
             "digraph m {{\nq0 [label=\"init\"];\nq1 [label=\"goal\"];\nq0 -> q1 [label=\"go:1.0\"];\n\
              q1 -> q1 [label=\"{bad}\"];\n__start0 [label=\"\", shape=none];\n__start0 -> q0 [label=\"\"];\n}}\n"
         );
-        let p = write("mdp", "bad.dot", &src);
+        let p = dir.write("bad.dot", &src);
         assert_bad(&["info", &p], ":5: ");
         let (_, _, err) = enap(&["info", &p]);
         assert!(err.contains("every edge needs a probability"), "{bad}: {err}");
@@ -77,23 +73,24 @@ fn dot_detection_does_not_read_a_bad_mdp_as_a_moore_machine() {
     // Half the edges with a probability: still an MDP with a bad label, not Moore.
     let src = "digraph m {\nq0 [label=\"init\"];\nq1 [label=\"goal\"];\nq0 -> q1 [label=\"go:0.5\"];\n\
                q1 -> q1 [label=\"stay\"];\n__start0 [label=\"\", shape=none];\n__start0 -> q0 [label=\"\"];\n}\n";
-    assert_bad(&["info", &write("mdp", "half.dot", src)], "\"stay\": it has no `:probability`");
+    assert_bad(&["info", &dir.write("half.dot", src)], "\"stay\": it has no `:probability`");
     // A stochastic Mealy edge with NaN is about the probability, not non-determinism.
     let src = "digraph m {\nq0 [label=\"q0\"];\nq1 [label=\"q1\"];\nq0 -> q1 [label=\"go/x:NaN\"];\n\
                q0 -> q0 [label=\"go/y:0.5\"];\nq1 -> q1 [label=\"go/y:1.0\"];\n__start0 [label=\"\", shape=none];\n\
                __start0 -> q0;\n}\n";
-    let p = write("mdp", "smm.dot", src);
+    let p = dir.write("smm.dot", src);
     assert_bad(&["info", &p], "`NaN` is not a probability");
     assert_bad(&["info", "--type", "smm", &p], "`NaN` is not a probability");
 }
 
 #[test]
 fn an_output_that_is_an_input_is_refused() {
-    let model = temp_path("clobber", "m.dot");
+    let dir = support::TempDir::new("t");
+    let model = dir.file("m.dot");
     fs::copy(support::root().join("examples/models/tcp_linux_client.dot"), &model).unwrap();
     let before = fs::read(&model).unwrap();
-    let dir = std::path::Path::new(&model).parent().unwrap().display().to_string();
-    let dotted = format!("{dir}/./m.dot");
+    let parent = std::path::Path::new(&model).parent().unwrap().display().to_string();
+    let dotted = format!("{parent}/./m.dot");
     let ltl = "G (in = CONNECT -> F out = \"SYN(FRESH,ZERO,0)\")";
     assert_bad(&["check", &model, "--ltl", ltl, "--dot", &dotted], "also the input (MODEL)");
     assert_bad(&["convert", &model, "--to", "json", "-o", &model], "also the input (MODEL)");
@@ -103,13 +100,13 @@ fn an_output_that_is_an_input_is_refused() {
         "also the input",
     );
     assert_eq!(fs::read(&model).unwrap(), before, "the model is untouched");
-    let data = temp_path("clobber", "d.jsonl");
+    let data = dir.file("d.jsonl");
     fs::copy(support::root().join("examples/data/frozenlake.jsonl"), &data).unwrap();
     assert_bad(&["learn", "pmm", "--data", &data, "--out", &data], "also the input (--data)");
     assert_bad(&["learn", "alergia", "--data", &data, "--out", &data], "also the input (--data)");
-    let stats = temp_path("clobber", "s.json");
+    let stats = dir.file("s.json");
     assert_bad(&["learn", "pmm", "--data", &data, "--out", &stats, "--stats", &stats], "writes the same file");
-    let spec = write("clobber", "p.spec", "ltl: G true\n");
+    let spec = dir.write("p.spec", "ltl: G true\n");
     assert_bad(&["check", &model, "--spec", &spec, "--dot", &spec], "also the input (--spec)");
 }
 
@@ -117,6 +114,7 @@ fn an_output_that_is_an_input_is_refused() {
 
 #[test]
 fn deep_formulas_are_refused_with_the_limit() {
+    let dir = support::TempDir::new("t");
     let parens = format!("{}\"req\"{}", "(".repeat(5200), ")".repeat(5200));
     assert_bad(&["check", CHAIN, "--ltl", &parens], "nests deeper than 500 levels");
     assert_bad(&["check", CHAIN, "--ltlf", &format!("{}\"req\"", "! ".repeat(40_000))], "nests deeper than 500");
@@ -127,7 +125,7 @@ fn deep_formulas_are_refused_with_the_limit() {
     assert_bad(&["check", CHAIN, "--prob", &prob], "nests deeper than 500 levels");
     let prob = format!("P>=0.5 [ F {}\"ack\" ]", "!".repeat(40_000));
     assert_bad(&["check", CHAIN, "--prob", &prob], "nests deeper than 500 levels");
-    let spec = write("deep", "deep.spec", &format!("ltl: {parens}\n"));
+    let spec = dir.write("deep.spec", &format!("ltl: {parens}\n"));
     assert_bad(&["check", CHAIN, "--spec", &spec], "nests deeper than 500 levels");
     // 400 levels are fine.
     let ok = format!("{}\"req\"{}", "(".repeat(400), ")".repeat(400));
@@ -136,14 +134,15 @@ fn deep_formulas_are_refused_with_the_limit() {
 
 #[test]
 fn dot_nesting_and_edges_into_the_start_marker_are_errors() {
+    let dir = support::TempDir::new("t");
     let deep = format!(
         "digraph g {{\n{}\n{}\ns0 -> s0 [label=\"a/b\"];\n__start0 -> s0;\n}}\n",
         "subgraph {".repeat(5000),
         "}".repeat(5000)
     );
-    assert_bad(&["info", &write("dot", "deep.dot", &deep)], "nest deeper than 100 levels");
+    assert_bad(&["info", &dir.write("deep.dot", &deep)], "nest deeper than 100 levels");
     let into = "digraph g {\ns0 -> s0 [label=\"a/b\"];\ns0 -> __start0 [label=\"a/b\"];\n__start0 -> s0;\n}\n";
-    assert_bad(&["info", &write("dot", "into.dot", into)], ":3: an edge s0 -> __start0 leads into the start marker");
+    assert_bad(&["info", &dir.write("into.dot", into)], ":3: an edge s0 -> __start0 leads into the start marker");
 }
 
 #[test]
@@ -192,27 +191,29 @@ fn long_probability_bounds_and_big_ltl_formulas_end_quickly() {
 
 #[test]
 fn empty_trace_files_are_errors() {
-    let p = write("traces", "empty.jsonl", "\n\n");
+    let dir = support::TempDir::new("t");
+    let p = dir.write("empty.jsonl", "\n\n");
     assert_bad(&["check", CHAIN, "--ltlf", "F \"ack\"", "--traces", &p], "the trace file has no traces");
 }
 
 #[test]
 fn a_byte_order_mark_is_accepted_everywhere() {
+    let dir = support::TempDir::new("t");
     let bom = "\u{feff}";
     let json = fs::read_to_string(support::root().join(CHAIN)).unwrap();
-    let m = write("bom", "m.json", &format!("{bom}{json}"));
+    let m = dir.write("m.json", &format!("{bom}{json}"));
     let dot = fs::read_to_string(support::root().join("examples/models/tcp_linux_client.dot")).unwrap();
-    let d = write("bom", "m.dot", &format!("{bom}{dot}"));
-    let spec = write("bom", "s.spec", &format!("{bom}ltl: G F \"req\"\n"));
+    let d = dir.write("m.dot", &format!("{bom}{dot}"));
+    let spec = dir.write("s.spec", &format!("{bom}ltl: G F \"req\"\n"));
     let jsonl = fs::read_to_string(support::root().join("examples/data/frozenlake.jsonl")).unwrap();
-    let data = write("bom", "d.jsonl", &format!("{bom}{jsonl}"));
-    let traces = write("bom", "t.jsonl", &format!("{bom}{{\"id\": \"t\", \"steps\": [{{\"input\": \"step\"}}]}}\n"));
+    let data = dir.write("d.jsonl", &format!("{bom}{jsonl}"));
+    let traces = dir.write("t.jsonl", &format!("{bom}{{\"id\": \"t\", \"steps\": [{{\"input\": \"step\"}}]}}\n"));
     assert_eq!(enap(&["info", &m]).0, 0);
     assert_eq!(enap(&["info", &d]).0, 0);
     assert_eq!(enap(&["check", &m, "--spec", &spec]).0, 0);
     // Read past the mark: the error is about the trace's content, not its syntax.
     assert_bad(&["check", &m, "--ltlf", "true", "--traces", &traces], "the trace does not determine the model's state");
-    let out = temp_path("bom", "a.json");
+    let out = dir.file("a.json");
     assert_eq!(enap(&["learn", "alergia", "--data", &data, "--out", &out]).0, 0);
 }
 

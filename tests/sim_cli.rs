@@ -3,7 +3,7 @@
 
 mod support;
 
-use support::{output_text, run_enap, temp_path};
+use support::{output_text, run_enap};
 
 #[test]
 fn sim_list_json_names_every_task_with_its_sizes() {
@@ -19,8 +19,9 @@ fn sim_list_json_names_every_task_with_its_sizes() {
 
 #[test]
 fn recording_is_deterministic_and_carries_the_phases() {
-    let a = temp_path("sim-record", "a.jsonl");
-    let b = temp_path("sim-record", "b.jsonl");
+    let dir = support::TempDir::new("t");
+    let a = dir.file("a.jsonl");
+    let b = dir.file("b.jsonl");
     for f in [&a, &b] {
         let o = run_enap(&["sim", "record", "--task", "grasp-retry", "--episodes", "6", "--seed", "4", "--out", f]);
         assert!(o.status.success(), "{:?}", output_text(&o));
@@ -31,7 +32,7 @@ fn recording_is_deterministic_and_carries_the_phases() {
     assert_eq!(data.num_episodes(), 6);
     assert_eq!(data.features().unwrap().dim, 11);
     assert_eq!(data.phases().unwrap().0.symbols()[0], "reach");
-    let npz = temp_path("sim-record", "a.npz");
+    let npz = dir.file("a.npz");
     let o = run_enap(&["sim", "record", "--task", "grasp-retry", "--episodes", "6", "--seed", "4", "--out", &npz]);
     assert!(o.status.success());
     let back = enap::io::dataset::Dataset::read(&npz).unwrap();
@@ -60,7 +61,8 @@ fn eval_json_reports_the_contract_keys() {
 
 #[test]
 fn bad_input_exits_2_and_writes_nothing() {
-    let out = temp_path("sim-bad", "never.jsonl");
+    let dir = support::TempDir::new("t");
+    let out = dir.file("never.jsonl");
     let cases: Vec<Vec<&str>> = vec![
         vec!["sim", "record", "--task", "stack", "--episodes", "3", "--out", &out],
         vec!["sim", "record", "--task", "peg-insert", "--episodes", "0", "--out", &out],

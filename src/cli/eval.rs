@@ -10,6 +10,7 @@ use crate::cli::CliError;
 use crate::robot::eval::{
     evaluate_pmm, evaluate_task, load_pmm_policy, policy_file_format, EvalReport, PolicySource, BC_POLICY_FORMAT,
 };
+use crate::robot::bc::BcPolicy;
 use crate::robot::sim::Expert;
 
 /// Arguments of `enap eval`.
@@ -103,15 +104,37 @@ pub fn run(a: Args) -> Result<ExitCode, CliError> {
         }
         PolicySource::File(file) => {
             let format = policy_file_format(&file).map_err(CliError::bad_input)?;
-            return Err(CliError::bad_input(match format.as_str() {
-                "enap.pmm" => {
-                    format!("{}: this is a PMM, not a saved policy: pass it as pmm:{}", file.display(), file.display())
-                }
+            match format.as_str() {
                 BC_POLICY_FORMAT => {
-                    format!("{}: behaviour-cloning policies cannot be evaluated by this build", file.display())
+                    let mut p = BcPolicy::load(&file).map_err(CliError::bad_input)?;
+                    if (p.observation_dim(), p.action_dim()) != (task.observation_dim(), task.action_dim()) {
+                        return Err(CliError::bad_input(format!(
+                            "{}: the policy maps {}-d observations to {}-d actions; task `{}` has {}-d observations \
+                             and {}-d actions",
+                            file.display(),
+                            p.observation_dim(),
+                            p.action_dim(),
+                            a.task,
+                            task.observation_dim(),
+                            task.action_dim()
+                        )));
+                    }
+                    (evaluate_task(task, &mut p, a.episodes, a.seed, tick), None)
                 }
-                other => format!("{}: `{other}` is not a policy format enap can evaluate", file.display()),
-            }));
+                "enap.pmm" => {
+                    return Err(CliError::bad_input(format!(
+                        "{}: this is a PMM, not a saved policy: pass it as pmm:{}",
+                        file.display(),
+                        file.display()
+                    )))
+                }
+                other => {
+                    return Err(CliError::bad_input(format!(
+                        "{}: `{other}` is not a policy format enap can evaluate",
+                        file.display()
+                    )))
+                }
+            }
         }
     };
     if let Some(b) = bar {

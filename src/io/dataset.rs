@@ -407,7 +407,7 @@ pub fn read_npz(path: impl AsRef<Path>) -> Result<Dataset, IoError> {
         if raw.len() != n {
             return Err(file_err(format!("array `phases` has {} entries, `actions` has {n} rows", raw.len())));
         }
-        if let Some(row) = raw.iter().position(|&x| x < 0 || x as usize >= names.len()) {
+        if let Some(row) = raw.iter().position(|&x| x < 0 || x >= names.len() as i128) {
             let (e, t) = ds.locate(row);
             return Err(err_at(
                 path,

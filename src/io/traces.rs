@@ -116,6 +116,8 @@ pub fn read_discrete_episodes(path: &Path) -> Result<Vec<DiscreteEpisode>, IoErr
 
 /// [`read_discrete_episodes`] on text; `path` names the source in errors.
 pub fn parse_discrete_episodes(text: &str, path: &Path) -> Result<Vec<DiscreteEpisode>, IoError> {
+    // A UTF-8 byte-order mark (Windows editors write one) is not part of the text.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let mut episodes: Vec<DiscreteEpisode> = Vec::new();
     // Where the first step with an output was, and the first step without one.
     let mut with_output: Option<(String, usize)> = None;
@@ -287,6 +289,8 @@ pub fn read_traces(path: &Path) -> Result<Vec<Trace>, IoError> {
 
 /// Parses JSON Lines trace text; `path` names it in errors.
 pub fn parse_traces(path: &Path, text: &str) -> Result<Vec<Trace>, IoError> {
+    // A UTF-8 byte-order mark (Windows editors write one) is not part of the text.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let mut out = Vec::new();
     for (n, line) in text.lines().enumerate() {
         if line.trim().is_empty() {
@@ -331,6 +335,10 @@ pub fn parse_traces(path: &Path, text: &str) -> Result<Vec<Trace>, IoError> {
             trace.steps.push(TraceStep { input, output, props });
         }
         out.push(trace);
+    }
+    if out.is_empty() {
+        // As the dataset reader: "0 of 0 traces satisfy it" would read as a passed check.
+        return Err(IoError::new(path, Location::File, "the trace file has no traces (no non-empty line)"));
     }
     Ok(out)
 }

@@ -722,7 +722,7 @@ impl BcPolicy {
     /// failed write leaves no partial file).
     pub fn save(&self, path: impl AsRef<Path>) -> Result<(), IoError> {
         let path = path.as_ref();
-        crate::io::write_atomically(path, self.to_json_string().as_bytes())
+        crate::io::write_atomic(path, self.to_json_string())
             .map_err(|e| IoError::new(path, Location::File, format!("cannot write the policy: {e}")))
     }
 
