@@ -11,8 +11,8 @@ use crate::cli::CliError;
 use crate::io::dataset::Dataset;
 use crate::io::{to_json_string, AnyModel};
 use crate::learn::extended::{
-    held_out_failures, learn_from_embeddings, learn_pmm, ActionCheck, EncoderSpec, ExtendedConfig, HistoryEmbeddings,
-    LearnedPmm,
+    held_out_failures, learn_from_embeddings, learn_pmm, ActionCheck, CexRows, Closedness, EncoderSpec, EqOrder,
+    ExtendedConfig, HistoryEmbeddings, LearnedPmm, NisScope, PruneRule, Rules, Support,
 };
 use crate::robot::symbolize_dataset;
 
@@ -50,10 +50,39 @@ pub struct Args {
     /// explains a step's action.
     #[arg(long, default_value_t = 0.3, value_name = "F")]
     pub action_tol: f64,
+    /// Which reading of the paper's Algorithm 1: `enap` (default), `paper` (reproduces the
+    /// FrozenLake walkthrough of the appendix), `algorithm1` (the text taken literally). The
+    /// options below override single switches of the set; the book's "Departures" page lists them.
+    #[arg(long, default_value = "enap", value_name = "enap|paper|algorithm1")]
+    pub rules: Rules,
     /// Equivalence check: compare a step's action with the `nearest` action stored on the edge
-    /// (the authors' code) or with the edge's `mean` action (the paper's text).
-    #[arg(long, default_value = "nearest", value_parser = parse_check, value_name = "nearest|mean")]
-    pub action_check: ActionCheck,
+    /// (the authors' code; enap, paper) or with the edge's `mean` action (the paper's text; algorithm1).
+    #[arg(long, value_parser = parse_check, value_name = "nearest|mean")]
+    pub action_check: Option<ActionCheck>,
+    /// Closedness examines `all` reachable histories (enap, algorithm1) or only the first step of
+    /// each episode, `initial` (paper).
+    #[arg(long, value_parser = parse_closedness, value_name = "all|initial")]
+    pub closedness: Option<Closedness>,
+    /// The hypothesis is built from every step, leaving its `nearest` node (enap), or from the
+    /// steps `similar` (cosine ≥ τ_sim) to a representative, as in Eq. 2 (paper, algorithm1).
+    #[arg(long, value_parser = parse_support, value_name = "nearest|similar")]
+    pub support: Option<Support>,
+    /// The counterexample is the `shortest` failing prefix over all episodes (enap) or that of the
+    /// `first-episode` that fails (paper, algorithm1).
+    #[arg(long, value_parser = parse_eq_order, value_name = "shortest|first-episode")]
+    pub eq_order: Option<EqOrder>,
+    /// A counterexample adds every `new` history (enap, algorithm1) or only those `dissimilar`
+    /// (cosine < τ_sim) to every representative (paper; the authors' code).
+    #[arg(long, value_parser = parse_cex_rows, value_name = "new|dissimilar")]
+    pub cex_rows: Option<CexRows>,
+    /// An edge's next-input set: the inputs seen after that `edge` (enap) or those its target
+    /// `node` accepts (paper, algorithm1).
+    #[arg(long, value_parser = parse_nis, value_name = "edge|node")]
+    pub nis: Option<NisScope>,
+    /// Stable-phase pruning merges on a self-loop when both edges have NIS exactly {c}, `nis`
+    /// (enap; the authors' code), or on any `self-loop` (paper, algorithm1).
+    #[arg(long, value_parser = parse_prune_rule, value_name = "nis|self-loop")]
+    pub prune_rule: Option<PruneRule>,
     /// History encoder: exact, window:K, random-rnn or embeddings (see below). Default:
     /// embeddings when the dataset has them, window:1 otherwise.
     #[arg(long, value_parser = parse_encoder, value_name = "ENCODER")]
@@ -100,9 +129,60 @@ fn parse_check(s: &str) -> Result<ActionCheck, String> {
     }
 }
 
+fn parse_closedness(s: &str) -> Result<Closedness, String> {
+    match s {
+        "all" => Ok(Closedness::All),
+        "initial" => Ok(Closedness::Initial),
+        _ => Err(format!("unknown closedness `{s}`: expected all or initial")),
+    }
+}
+
+fn parse_support(s: &str) -> Result<Support, String> {
+    match s {
+        "nearest" => Ok(Support::Nearest),
+        "similar" => Ok(Support::Similar),
+        _ => Err(format!("unknown support `{s}`: expected nearest or similar")),
+    }
+}
+
+fn parse_eq_order(s: &str) -> Result<EqOrder, String> {
+    match s {
+        "shortest" => Ok(EqOrder::Shortest),
+        "first-episode" => Ok(EqOrder::FirstEpisode),
+        _ => Err(format!("unknown EQ order `{s}`: expected shortest or first-episode")),
+    }
+}
+
+fn parse_cex_rows(s: &str) -> Result<CexRows, String> {
+    match s {
+        "new" => Ok(CexRows::New),
+        "dissimilar" => Ok(CexRows::Dissimilar),
+        _ => Err(format!("unknown counterexample rows `{s}`: expected new or dissimilar")),
+    }
+}
+
+fn parse_nis(s: &str) -> Result<NisScope, String> {
+    match s {
+        "edge" => Ok(NisScope::Edge),
+        "node" => Ok(NisScope::Node),
+        _ => Err(format!("unknown NIS scope `{s}`: expected edge or node")),
+    }
+}
+
+fn parse_prune_rule(s: &str) -> Result<PruneRule, String> {
+    match s {
+        "nis" => Ok(PruneRule::NisOnly),
+        "self-loop" => Ok(PruneRule::SelfLoop),
+        _ => Err(format!("unknown prune rule `{s}`: expected nis or self-loop")),
+    }
+}
+
 /// The statistics object written by `--stats`.
-pub fn stats_json(learned: &LearnedPmm, args_tau: f32, args_tol: f64) -> serde_json::Value {
+pub fn stats_json(learned: &LearnedPmm, config: &ExtendedConfig) -> serde_json::Value {
+    let (args_tau, args_tol) = (config.tau_sim, config.action_tol);
     let s = &learned.stats;
+    let reading: serde_json::Map<String, serde_json::Value> =
+        config.reading().iter().map(|(k, v)| (k.to_string(), json!(v))).collect();
     json!({
         "algorithm": "extended-lstar",
         "encoder": s.encoder,
@@ -110,7 +190,9 @@ pub fn stats_json(learned: &LearnedPmm, args_tau: f32, args_tol: f64) -> serde_j
         "action_tol": args_tol,
         "episodes": s.episodes,
         "steps": s.steps,
+        "reading": reading,
         "rounds": s.rounds,
+        "hypotheses": s.hypotheses,
         "counterexamples": s.counterexamples,
         "representatives": s.representatives,
         "eq_passed": s.eq_passed,
@@ -155,16 +237,20 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     } else {
         EncoderSpec::Window(1)
     });
-    let config = ExtendedConfig {
-        tau_sim: args.tau_sim,
-        action_tol: args.action_tol,
-        action_check: args.action_check,
-        max_rounds: args.max_rounds.max(1),
-        prune: !args.no_prune,
-        record_iterations: false,
-        encoder,
-        seed: args.seed,
-    };
+    let mut config = ExtendedConfig::with_rules(args.rules);
+    config.tau_sim = args.tau_sim;
+    config.action_tol = args.action_tol;
+    config.max_rounds = args.max_rounds.max(1);
+    config.prune = !args.no_prune;
+    config.encoder = encoder;
+    config.seed = args.seed;
+    config.action_check = args.action_check.unwrap_or(config.action_check);
+    config.closedness = args.closedness.unwrap_or(config.closedness);
+    config.support = args.support.unwrap_or(config.support);
+    config.eq_order = args.eq_order.unwrap_or(config.eq_order);
+    config.cex_rows = args.cex_rows.unwrap_or(config.cex_rows);
+    config.nis = args.nis.unwrap_or(config.nis);
+    config.prune_rule = args.prune_rule.unwrap_or(config.prune_rule);
     let spinner = std::io::stderr().is_terminal().then(|| {
         let pb = indicatif::ProgressBar::new_spinner();
         pb.set_message(format!("extended L* on {} steps ({encoder})", data.num_steps()));
@@ -222,7 +308,7 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         })
     });
     if let Some(p) = &args.stats {
-        let mut stats = stats_json(&learned, args.tau_sim, args.action_tol);
+        let mut stats = stats_json(&learned, &config);
         if let Some(h) = held_out_report {
             stats["held_out"] = h;
         }

@@ -213,6 +213,79 @@ impl EmbeddingDatabase {
         self.reps.len() - before
     }
 
+    /// The closedness scan restricted to `rows` (ascending): each row whose best cosine is below
+    /// `tau` becomes a representative, in order. Ends with every row up to date. Returns how many
+    /// representatives were added. ([`Closedness::Initial`](super::Closedness::Initial) passes
+    /// the first row of every episode.)
+    pub fn close_rows(&mut self, tau: f32, rows: &[usize]) -> usize {
+        let before = self.reps.len();
+        for &r in rows {
+            self.update_row(r);
+            if self.best[r] < tau {
+                self.add_representative(r);
+            }
+        }
+        self.refresh();
+        self.reps.len() - before
+    }
+
+    /// Best cosine of `row` with any representative of its group, brought up to date first
+    /// (−∞ when its group has none).
+    pub fn best_similarity_now(&mut self, row: usize) -> f32 {
+        self.update_row(row);
+        self.best[row]
+    }
+
+    /// Cosine of `row` with representative `rep` (0 across groups).
+    fn cosine_with(&self, row: usize, rep: RepId) -> f32 {
+        let u = self.reps[rep as usize] as usize;
+        if self.groups[u] != self.groups[row] {
+            0.0
+        } else if u == row {
+            1.0
+        } else {
+            dot(self.vector(row), self.vector(u))
+        }
+    }
+
+    /// The representatives whose cosine with `row` is at least `tau` (rows of different groups
+    /// have cosine 0), ascending: the nodes whose MQ_D (Eq. 2) contains the step after `row`.
+    pub fn similar_reps(&self, row: usize, tau: f32) -> Vec<RepId> {
+        (0..self.reps.len() as RepId).filter(|&id| self.cosine_with(row, id) >= tau).collect()
+    }
+
+    /// Nearest representative of every row over *all* representatives (cosine 0 across groups;
+    /// ties: the earlier one), whatever the threshold; `NO_REP` only when 𝒰 is empty. Unlike
+    /// [`nearest_all`](Self::nearest_all) a row whose group has no representative still gets one.
+    pub fn nearest_any(&mut self) -> Vec<RepId> {
+        self.refresh();
+        if self.reps.is_empty() {
+            return vec![NO_REP; self.len()];
+        }
+        let g0 = self.groups[self.reps[0] as usize];
+        // The earliest representative outside group g: 0 unless g is rep 0's group.
+        let other = (0..self.reps.len() as RepId).find(|&id| self.groups[self.reps[id as usize] as usize] != g0);
+        (0..self.len())
+            .map(|r| {
+                let g = self.groups[r];
+                let out = if g != g0 { Some(0) } else { other };
+                let inside = (self.best_rep[r] != NO_REP).then_some((self.best[r], self.best_rep[r]));
+                match (inside, out) {
+                    (Some((b, i)), Some(o)) => {
+                        if b > 0.0 || (b == 0.0 && i < o) {
+                            i
+                        } else {
+                            o
+                        }
+                    }
+                    (Some((_, i)), None) => i,
+                    (None, Some(o)) => o,
+                    (None, None) => NO_REP,
+                }
+            })
+            .collect()
+    }
+
     /// MQ_D(u): the rows whose cosine with representative `rep` is at least `tau` (ascending).
     pub fn similar_rows(&self, rep: RepId, tau: f32) -> Vec<usize> {
         let row = self.reps[rep as usize] as usize;

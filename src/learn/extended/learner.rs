@@ -8,7 +8,7 @@ use rayon::prelude::*;
 
 use super::database::EmbeddingDatabase;
 use super::encoder::HistoryEmbeddings;
-use super::{ActionCheck, ExtendedConfig, ExtendedError};
+use super::{ActionCheck, CexRows, Closedness, EqOrder, ExtendedConfig, ExtendedError, NisScope, PruneRule, Support};
 use crate::automata::{Alphabet, EdgeStats, Pmm, PmmBranch, PmmState, Provenance, StateId, SymbolIdx};
 use crate::io::dataset::Dataset;
 
@@ -41,13 +41,49 @@ pub struct Hypothesis {
     index: HashMap<(u32, u32), (u32, u32)>,
     /// Node reached by each step (global row).
     row_node: Vec<u32>,
+    /// With [`Support::Similar`]: the nodes each step leaves (CSR over rows); `None`: each step
+    /// leaves the node its previous step reached (q0 for a first step).
+    sources: Option<StepSources>,
+    /// What the edges' next-input sets hold.
+    nis: NisScope,
+}
+
+/// The nodes each step leaves, as one flat list with per-row offsets.
+#[derive(Clone, Debug, PartialEq)]
+struct StepSources {
+    start: Vec<u32>,
+    nodes: Vec<u32>,
+}
+
+impl StepSources {
+    fn of(&self, r: usize) -> &[u32] {
+        &self.nodes[self.start[r] as usize..self.start[r + 1] as usize]
+    }
+    fn from_lists(lists: impl Iterator<Item = Vec<u32>>) -> Self {
+        let mut start = vec![0u32];
+        let mut nodes = Vec::new();
+        for mut l in lists {
+            l.sort_unstable();
+            l.dedup();
+            nodes.extend(l);
+            start.push(nodes.len() as u32);
+        }
+        Self { start, nodes }
+    }
 }
 
 impl Hypothesis {
     /// Builds the hypothesis of a node assignment (`raw[r]` = node after step `r`; any ids, node 0
-    /// reserved for the empty history): δ by normalised frequency, action statistics, NIS,
-    /// provenance. Nodes are renumbered in order of first appearance (0 first).
+    /// reserved for the empty history): each step leaves the node of the previous step (q0 for a
+    /// first step); δ by normalised frequency, action statistics, per-edge NIS, provenance. Nodes
+    /// are renumbered breadth-first from q0.
     pub fn from_assignment(data: &Dataset, raw: &[u32]) -> Self {
+        Self::build(data, raw, None, NisScope::Edge)
+    }
+
+    /// Builds a hypothesis in which step `r` leaves every node of `sources[r]` (Eq. 2 support)
+    /// or, without `sources`, the node of the previous step; `raw[r]` is the node it reaches.
+    fn build(data: &Dataset, raw: &[u32], sources: Option<&StepSources>, nis_scope: NisScope) -> Self {
         let symbols = data.symbols().expect("checked by the learner");
         let n = data.num_steps();
         let mut renum: HashMap<u32, u32> = HashMap::new();
@@ -57,6 +93,17 @@ impl Hypothesis {
             let next = renum.len() as u32;
             row_node.push(*renum.entry(x).or_insert(next));
         }
+        let sources: Option<StepSources> = sources.map(|s| {
+            StepSources::from_lists((0..n).map(|r| {
+                s.of(r)
+                    .iter()
+                    .map(|x| {
+                        let next = renum.len() as u32;
+                        *renum.entry(*x).or_insert(next)
+                    })
+                    .collect()
+            }))
+        });
         let num_nodes = renum.len();
         let d = data.action_dim();
         let mut slot: HashMap<(u32, u32, u32), usize> = HashMap::new();
@@ -65,35 +112,41 @@ impl Hypothesis {
         for ep in data.episodes() {
             let rows = ep.rows();
             for r in rows.clone() {
-                let from = if r == rows.start { 0 } else { row_node[r - 1] };
-                let key = (from, symbols[r].0, row_node[r]);
-                let i = *slot.entry(key).or_insert_with(|| {
-                    acc.push((
-                        HypothesisEdge {
-                            from,
-                            input: symbols[r],
-                            to: row_node[r],
-                            rows: Vec::new(),
-                            mean: vec![0.0; d],
-                            var: vec![0.0; d],
-                            nis: Vec::new(),
-                        },
-                        vec![0.0; d],
-                    ));
-                    nis.push(BTreeSet::new());
-                    acc.len() - 1
-                });
-                let (e, m2) = &mut acc[i];
-                e.rows.push(r as u32);
-                // Welford: numerically stable, and sequential in row order, hence deterministic.
-                let k = e.rows.len() as f64;
-                for (j, &a) in data.action(r).iter().enumerate() {
-                    let delta = a - e.mean[j];
-                    e.mean[j] += delta / k;
-                    m2[j] += delta * (a - e.mean[j]);
-                }
-                if r + 1 < rows.end {
-                    nis[i].insert(symbols[r + 1].0);
+                let prev = [if r == rows.start { 0 } else { row_node[r - 1] }];
+                let from_nodes: &[u32] = match &sources {
+                    Some(s) => s.of(r),
+                    None => &prev,
+                };
+                for &from in from_nodes {
+                    let key = (from, symbols[r].0, row_node[r]);
+                    let i = *slot.entry(key).or_insert_with(|| {
+                        acc.push((
+                            HypothesisEdge {
+                                from,
+                                input: symbols[r],
+                                to: row_node[r],
+                                rows: Vec::new(),
+                                mean: vec![0.0; d],
+                                var: vec![0.0; d],
+                                nis: Vec::new(),
+                            },
+                            vec![0.0; d],
+                        ));
+                        nis.push(BTreeSet::new());
+                        acc.len() - 1
+                    });
+                    let (e, m2) = &mut acc[i];
+                    e.rows.push(r as u32);
+                    // Welford: numerically stable, and sequential in row order, hence deterministic.
+                    let k = e.rows.len() as f64;
+                    for (j, &a) in data.action(r).iter().enumerate() {
+                        let delta = a - e.mean[j];
+                        e.mean[j] += delta / k;
+                        m2[j] += delta * (a - e.mean[j]);
+                    }
+                    if r + 1 < rows.end {
+                        nis[i].insert(symbols[r + 1].0);
+                    }
                 }
             }
         }
@@ -130,7 +183,13 @@ impl Hypothesis {
                 i += 1;
             }
         }
-        debug_assert_eq!(next_id as usize, num_nodes, "every node is reached by some episode");
+        // Every node is reached when each step leaves the node of its previous step; with Eq. 2
+        // support a node might not be (no case is known): it is numbered after the reached ones.
+        debug_assert!(sources.is_some() || next_id as usize == num_nodes, "every node is reached by some episode");
+        for o in order.iter_mut().filter(|o| **o == u32::MAX) {
+            *o = next_id;
+            next_id += 1;
+        }
         for e in &mut edges {
             e.from = order[e.from as usize];
             e.to = order[e.to as usize];
@@ -138,6 +197,8 @@ impl Hypothesis {
         for q in &mut row_node {
             *q = order[*q as usize];
         }
+        let sources = sources
+            .map(|s| StepSources { start: s.start, nodes: s.nodes.into_iter().map(|q| order[q as usize]).collect() });
         edges.sort_by_key(|e| (e.from, e.input, e.to));
         let mut index = HashMap::new();
         let mut i = 0;
@@ -149,7 +210,31 @@ impl Hypothesis {
             index.insert((edges[i].from, edges[i].input.0), (i as u32, j as u32));
             i = j;
         }
-        Self { num_nodes, edges, index, row_node }
+        if nis_scope == NisScope::Node {
+            // NIS(q′): the inputs q′ accepts (its outgoing edges), on every edge into q′.
+            let mut accepts: Vec<Vec<SymbolIdx>> = vec![Vec::new(); num_nodes];
+            for e in &edges {
+                let a = &mut accepts[e.from as usize];
+                if a.last() != Some(&e.input) {
+                    a.push(e.input);
+                }
+            }
+            for e in &mut edges {
+                e.nis = accepts[e.to as usize].clone();
+                e.nis.sort_unstable();
+            }
+        }
+        Self { num_nodes, edges, index, row_node, sources, nis: nis_scope }
+    }
+
+    /// The same steps with nodes renamed by `map` (merged nodes share a name): rebuilt, so
+    /// distributions, statistics and NIS are recomputed and empty edges disappear.
+    fn remap(&self, data: &Dataset, map: impl Fn(u32) -> u32) -> Self {
+        let raw: Vec<u32> = self.row_node.iter().map(|&q| map(q)).collect();
+        let sources = self.sources.as_ref().map(|s| {
+            StepSources::from_lists((0..self.row_node.len()).map(|r| s.of(r).iter().map(|&q| map(q)).collect()))
+        });
+        Self::build(data, &raw, sources.as_ref(), self.nis)
     }
 
     /// Number of nodes.
@@ -310,14 +395,20 @@ fn failures(
     v
 }
 
-/// The non-deterministic EQ over every episode: the shortest failing prefix (ties: lowest episode).
+/// The non-deterministic EQ over every episode: the counterexample [`ExtendedConfig::eq_order`]
+/// picks (by default the shortest failing prefix, ties: lowest episode).
 pub fn equivalence_query(data: &Dataset, hyp: &Hypothesis, config: &ExtendedConfig) -> Option<EqFailure> {
     equivalence_failures(data, hyp, config).into_iter().next()
 }
 
-/// Every episode the hypothesis fails, shortest failing prefix first (ties: lowest episode).
+/// Every episode the hypothesis fails, in the order of [`ExtendedConfig::eq_order`]: shortest
+/// failing prefix first (ties: lowest episode), or by episode.
 pub fn equivalence_failures(data: &Dataset, hyp: &Hypothesis, config: &ExtendedConfig) -> Vec<EqFailure> {
-    failures(data, data, true, hyp, config)
+    let mut v = failures(data, data, true, hyp, config);
+    if config.eq_order == EqOrder::FirstEpisode {
+        v.sort_by_key(|f| f.episode);
+    }
+    v
 }
 
 /// A counterexample returned by the EQ and what it added to 𝒰.
@@ -361,8 +452,10 @@ pub struct LearnStats {
     pub rounds: usize,
     /// Final |𝒰|.
     pub representatives: usize,
-    /// Counterexamples processed.
-    pub counterexamples: usize,
+    /// Node count of the hypothesis of every round, in order (before pruning).
+    pub hypotheses: Vec<usize>,
+    /// The counterexample of every round that failed the EQ, in order, as its input symbols.
+    pub counterexamples: Vec<Vec<String>>,
     /// Whether the last hypothesis before pruning passed the EQ on every episode.
     pub eq_passed: bool,
     /// Whether the loop stopped because a counterexample added no new representative.
@@ -446,16 +539,46 @@ impl<'d> ExtendedLStar<'d> {
 
     /// Phase 1, closedness: every history reachable from 𝒰 (its source history is τ-similar to a
     /// representative) must itself be τ-similar to one; a dissimilar one joins 𝒰. Scanning rows
-    /// in dataset order visits each history after its source, so one pass closes 𝒰.
+    /// in dataset order visits each history after its source, so one pass closes 𝒰. With
+    /// [`Closedness::Initial`] only the first step of each episode is examined.
     /// Returns how many representatives were added.
     pub fn close(&mut self) -> usize {
-        self.db.close(self.config.tau_sim)
+        match self.config.closedness {
+            Closedness::All => self.db.close(self.config.tau_sim),
+            Closedness::Initial => {
+                let starts: Vec<usize> =
+                    (0..self.data.num_episodes()).map(|e| self.data.episode_range(e).start).collect();
+                self.db.close_rows(self.config.tau_sim, &starts)
+            }
+        }
     }
 
-    /// The hypothesis of the current (closed) 𝒰: each step goes to its nearest representative.
+    /// The hypothesis of the current (closed) 𝒰: each step goes to its nearest representative and
+    /// leaves the node of its previous step ([`Support::Nearest`]) or every node whose
+    /// representative its previous history is τ-similar to ([`Support::Similar`], Eq. 2).
     pub fn hypothesis(&mut self) -> Hypothesis {
-        let raw: Vec<u32> = self.db.nearest_all().into_iter().map(|x| x.wrapping_add(1)).collect();
-        Hypothesis::from_assignment(self.data, &raw)
+        match self.config.support {
+            Support::Nearest => {
+                let raw: Vec<u32> = self.db.nearest_all().into_iter().map(|x| x.wrapping_add(1)).collect();
+                Hypothesis::build(self.data, &raw, None, self.config.nis)
+            }
+            Support::Similar => {
+                let raw: Vec<u32> = self.db.nearest_any().into_iter().map(|x| x.wrapping_add(1)).collect();
+                let (db, data, tau) = (&self.db, self.data, self.config.tau_sim);
+                let lists: Vec<Vec<u32>> = (0..data.num_steps())
+                    .into_par_iter()
+                    .map(|r| {
+                        if data.locate(r).1 == 0 {
+                            vec![0]
+                        } else {
+                            db.similar_reps(r - 1, tau).into_iter().map(|id| id + 1).collect()
+                        }
+                    })
+                    .collect();
+                let sources = StepSources::from_lists(lists.into_iter());
+                Hypothesis::build(self.data, &raw, Some(&sources), self.config.nis)
+            }
+        }
     }
 
     /// Phase 2: the non-deterministic EQ over every episode.
@@ -468,13 +591,18 @@ impl<'d> ExtendedLStar<'d> {
         equivalence_failures(self.data, hyp, &self.config)
     }
 
-    /// Adds the histories h(τ\[:j\]), j = 1 … step + 1, of a counterexample to 𝒰 (those not already
-    /// represented by an identical direction). Returns how many were added.
+    /// Adds the histories h(τ\[:j\]), j = 1 … step + 1, of a counterexample to 𝒰: those not already
+    /// represented by an identical direction ([`CexRows::New`]) or those with cosine < τ_sim to
+    /// every representative ([`CexRows::Dissimilar`]), in order. Returns how many were added.
     pub fn add_counterexample(&mut self, cex: &EqFailure) -> usize {
         let start = self.data.episode_range(cex.episode).start;
         let mut added = 0;
         for r in start..=start + cex.step {
-            if !self.db.is_duplicate(r) {
+            let new = match self.config.cex_rows {
+                CexRows::New => !self.db.is_duplicate(r),
+                CexRows::Dissimilar => self.db.best_similarity_now(r) < self.config.tau_sim,
+            };
+            if new {
                 self.db.add_representative(r);
                 added += 1;
             }
@@ -504,8 +632,8 @@ impl<'d> ExtendedLStar<'d> {
             // hypothesis, so the next failing episode is tried.
             let mut info = None;
             let mut stop = true;
+            stats.hypotheses.push(hyp.num_nodes());
             if let Some(first) = failures.first() {
-                stats.counterexamples += 1;
                 let chosen = failures.iter().find_map(|f| {
                     let added = self.add_counterexample(f);
                     (added > 0).then_some((f, added))
@@ -513,11 +641,14 @@ impl<'d> ExtendedLStar<'d> {
                 let (f, added) = chosen.unwrap_or((first, 0));
                 let syms = self.data.symbols().expect("checked");
                 let start = self.data.episode_range(f.episode).start;
+                let prefix: Vec<String> =
+                    (start..=start + f.step).map(|r| self.data.inputs().symbol(syms[r]).clone()).collect();
+                stats.counterexamples.push(prefix.clone());
                 info = Some(CounterexampleInfo {
                     episode: f.episode,
                     episode_id: self.data.episode_ids()[f.episode].clone(),
                     step: f.step,
-                    prefix: (start..=start + f.step).map(|r| self.data.inputs().symbol(syms[r]).clone()).collect(),
+                    prefix,
                     added,
                 });
                 stats.stalled = added == 0;
@@ -540,7 +671,7 @@ impl<'d> ExtendedLStar<'d> {
         stats.representatives = self.db.representatives().len();
         stats.states_before_pruning = hyp.num_nodes();
         let t = Instant::now();
-        let hyp = if self.config.prune { prune(self.data, hyp) } else { hyp };
+        let hyp = if self.config.prune { prune(self.data, hyp, self.config.prune_rule) } else { hyp };
         stats.prune_seconds = t.elapsed().as_secs_f64();
         stats.merged_by_pruning = stats.states_before_pruning - hyp.num_nodes();
         stats.states = hyp.num_nodes();
@@ -550,11 +681,12 @@ impl<'d> ExtendedLStar<'d> {
 }
 
 /// Phase 3, stable-phase pruning: when node q has a self-loop on c and an edge q –c→ q′ (q′ ≠ q),
-/// and both have next-input set exactly {c}, q′ is a continuation of the same stable phase and
-/// is merged into q. Merges are applied to the step assignment and the episodes replayed (which
-/// recomputes every distribution, drops edges no step takes and nodes no step reaches), until no
-/// merge applies.
-pub fn prune(data: &Dataset, mut hyp: Hypothesis) -> Hypothesis {
+/// q′ is a continuation of the same stable phase and is merged into q — with
+/// [`PruneRule::NisOnly`] only when both edges have next-input set exactly {c}. Merges are applied
+/// to the steps (the node each reaches and, with Eq. 2 support, the nodes each leaves) and the
+/// hypothesis rebuilt (which recomputes every distribution, drops edges no step takes and nodes no
+/// step reaches), until no merge applies.
+pub fn prune(data: &Dataset, mut hyp: Hypothesis, rule: PruneRule) -> Hypothesis {
     loop {
         let mut parent: Vec<u32> = (0..hyp.num_nodes() as u32).collect();
         fn find(p: &mut [u32], mut x: u32) -> u32 {
@@ -565,7 +697,7 @@ pub fn prune(data: &Dataset, mut hyp: Hypothesis) -> Hypothesis {
             x
         }
         let mut merged = false;
-        let only = |e: &HypothesisEdge| e.nis.len() == 1 && e.nis[0] == e.input;
+        let only = |e: &HypothesisEdge| rule == PruneRule::SelfLoop || (e.nis.len() == 1 && e.nis[0] == e.input);
         let mut i = 0;
         let edges = hyp.edges();
         while i < edges.len() {
@@ -589,8 +721,8 @@ pub fn prune(data: &Dataset, mut hyp: Hypothesis) -> Hypothesis {
         if !merged {
             return hyp;
         }
-        let raw: Vec<u32> = hyp.row_nodes().iter().map(|&q| find(&mut parent, q)).collect();
-        hyp = Hypothesis::from_assignment(data, &raw);
+        let map: Vec<u32> = (0..hyp.num_nodes() as u32).map(|q| find(&mut parent, q)).collect();
+        hyp = hyp.remap(data, |q| map[q as usize]);
     }
 }
 

@@ -71,7 +71,119 @@ pub enum ActionCheck {
     Mean,
 }
 
-/// Thresholds and switches of the extended L*. Defaults are the authors' (see `DESIGN.md`).
+/// Which next-step histories the closedness loop (Algorithm 1, lines 7–14) examines.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Closedness {
+    /// Every history reachable from 𝒰 through the database, until none is left dissimilar to
+    /// all of 𝒰 (Algorithm 1 as written; enap's default). With every history reachable, a closed
+    /// 𝒰 covers every step, so the training episodes always have a path.
+    #[default]
+    All,
+    /// Only the successors of the empty history (the first step of every episode); every other
+    /// representative comes from a counterexample. The reading under which the paper's FrozenLake
+    /// walkthrough can happen (its first counterexample is impossible under [`Closedness::All`]).
+    Initial,
+}
+
+/// Which steps build the hypothesis (Algorithm 1, line 15: "from ℋ supported by 𝒰").
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Support {
+    /// Every step, leaving the node its previous history is nearest to (ties: the earlier
+    /// representative): the nodes partition the steps (enap's default).
+    #[default]
+    Nearest,
+    /// MQ_D of Eq. 2: a step leaves node u when its previous history has cosine ≥ τ_sim with u,
+    /// so a step may leave several nodes, and a step similar to no representative builds no edge.
+    /// Its destination is the nearest representative of its own history.
+    Similar,
+}
+
+/// Which failing episode the EQ turns into the counterexample.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum EqOrder {
+    /// The shortest failing prefix over all episodes; ties: the lower episode (enap's default).
+    #[default]
+    Shortest,
+    /// The first failing episode in dataset order (Algorithm 1, lines 17–22: `break` at the first).
+    FirstEpisode,
+}
+
+/// Which histories of a counterexample join 𝒰 (Algorithm 1, line 20).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum CexRows {
+    /// Every history h(τ\[:j\]) not already in 𝒰 as an identical direction (𝒰 is a set; enap's
+    /// default, Algorithm 1 as written).
+    #[default]
+    New,
+    /// Only those with cosine < τ_sim to every representative (the authors' released code: "a
+    /// prefix becomes a new state only if its representative embedding has cosine < τ_sim with
+    /// every existing one").
+    Dissimilar,
+}
+
+/// What the next-input set of an edge q –c→ q′ holds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum NisScope {
+    /// The inputs seen right after the steps of this edge (enap's default).
+    #[default]
+    Edge,
+    /// NIS(q′): the inputs node q′ accepts, i.e. those of its outgoing edges (the paper's
+    /// definition, "all the valid input symbols accepted by node q").
+    Node,
+}
+
+/// When stable-phase pruning merges q′ into q (q has a self-loop on c and an edge q –c→ q′).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum PruneRule {
+    /// Only when both edges have next-input set exactly {c} (the authors' released code; enap's
+    /// default).
+    #[default]
+    NisOnly,
+    /// Always (the paper's text).
+    SelfLoop,
+}
+
+/// Named sets of the reading switches of [`ExtendedConfig`] (`--rules` on the command line).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Rules {
+    /// enap's defaults: full closedness, nearest support, shortest counterexample, nearest action,
+    /// per-edge NIS, the released code's pruning condition.
+    #[default]
+    Enap,
+    /// The reading that reproduces the paper's FrozenLake walkthrough round by round: initial-row
+    /// closedness, Eq. 2 support, first failing episode, nearest action, dissimilar counterexample
+    /// histories only, per-node NIS, pruning on a self-loop.
+    Paper,
+    /// Algorithm 1 and the text taken literally: full closedness, Eq. 2 support, first failing
+    /// episode, *mean* action, every new counterexample history, per-node NIS, pruning on a
+    /// self-loop.
+    Algorithm1,
+}
+
+impl std::str::FromStr for Rules {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "enap" => Ok(Rules::Enap),
+            "paper" => Ok(Rules::Paper),
+            "algorithm1" => Ok(Rules::Algorithm1),
+            _ => Err(format!("unknown rules `{s}`: expected enap, paper or algorithm1")),
+        }
+    }
+}
+
+impl std::fmt::Display for Rules {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Rules::Enap => "enap",
+            Rules::Paper => "paper",
+            Rules::Algorithm1 => "algorithm1",
+        })
+    }
+}
+
+/// Thresholds and switches of the extended L*. Defaults are the authors' (see `DESIGN.md`) and
+/// enap's reading of Algorithm 1 ([`Rules::Enap`]); the book's "Departures" page lists every switch.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ExtendedConfig {
     /// Cosine threshold τ_sim for "the same history" (default 0.6).
@@ -80,6 +192,18 @@ pub struct ExtendedConfig {
     pub action_tol: f64,
     /// Which actions of an edge the EQ compares with (default [`ActionCheck::Nearest`]).
     pub action_check: ActionCheck,
+    /// Which histories closedness examines (default [`Closedness::All`]).
+    pub closedness: Closedness,
+    /// Which steps build the hypothesis (default [`Support::Nearest`]).
+    pub support: Support,
+    /// Which failing episode becomes the counterexample (default [`EqOrder::Shortest`]).
+    pub eq_order: EqOrder,
+    /// Which counterexample histories join 𝒰 (default [`CexRows::New`]).
+    pub cex_rows: CexRows,
+    /// What an edge's next-input set holds (default [`NisScope::Edge`]).
+    pub nis: NisScope,
+    /// When pruning merges (default [`PruneRule::NisOnly`]).
+    pub prune_rule: PruneRule,
     /// Upper bound on main-loop rounds (default 100).
     pub max_rounds: usize,
     /// Apply stable-phase pruning (default true).
@@ -98,12 +222,91 @@ impl Default for ExtendedConfig {
             tau_sim: 0.6,
             action_tol: 0.3,
             action_check: ActionCheck::Nearest,
+            closedness: Closedness::All,
+            support: Support::Nearest,
+            eq_order: EqOrder::Shortest,
+            cex_rows: CexRows::New,
+            nis: NisScope::Edge,
+            prune_rule: PruneRule::NisOnly,
             max_rounds: 100,
             prune: true,
             record_iterations: false,
             encoder: EncoderSpec::Window(1),
             seed: 0,
         }
+    }
+}
+
+impl ExtendedConfig {
+    /// The default configuration with the reading switches of `rules`.
+    pub fn with_rules(rules: Rules) -> Self {
+        Self::default().rules(rules)
+    }
+
+    /// [`Rules::Paper`]: the reading that reproduces the paper's FrozenLake walkthrough.
+    pub fn paper() -> Self {
+        Self::with_rules(Rules::Paper)
+    }
+
+    /// [`Rules::Algorithm1`]: Algorithm 1 and the paper's text taken literally.
+    pub fn algorithm1() -> Self {
+        Self::with_rules(Rules::Algorithm1)
+    }
+
+    /// The reading switches as (name, value) pairs, spelled as on the command line
+    /// (`closedness`, `support`, `eq_order`, `action_check`, `cex_rows`, `nis`, `prune_rule`).
+    pub fn reading(&self) -> [(&'static str, &'static str); 7] {
+        [
+            ("closedness", if self.closedness == Closedness::All { "all" } else { "initial" }),
+            ("support", if self.support == Support::Nearest { "nearest" } else { "similar" }),
+            ("eq_order", if self.eq_order == EqOrder::Shortest { "shortest" } else { "first-episode" }),
+            ("action_check", if self.action_check == ActionCheck::Nearest { "nearest" } else { "mean" }),
+            ("cex_rows", if self.cex_rows == CexRows::New { "new" } else { "dissimilar" }),
+            ("nis", if self.nis == NisScope::Edge { "edge" } else { "node" }),
+            ("prune_rule", if self.prune_rule == PruneRule::NisOnly { "nis" } else { "self-loop" }),
+        ]
+    }
+
+    /// Sets every reading switch (action check, closedness, support, EQ order, counterexample
+    /// histories, NIS, pruning rule) to those of `rules`; thresholds, encoder and seed stay.
+    pub fn rules(mut self, rules: Rules) -> Self {
+        let (action_check, closedness, support, eq_order, cex_rows, nis, prune_rule) = match rules {
+            Rules::Enap => (
+                ActionCheck::Nearest,
+                Closedness::All,
+                Support::Nearest,
+                EqOrder::Shortest,
+                CexRows::New,
+                NisScope::Edge,
+                PruneRule::NisOnly,
+            ),
+            Rules::Paper => (
+                ActionCheck::Nearest,
+                Closedness::Initial,
+                Support::Similar,
+                EqOrder::FirstEpisode,
+                CexRows::Dissimilar,
+                NisScope::Node,
+                PruneRule::SelfLoop,
+            ),
+            Rules::Algorithm1 => (
+                ActionCheck::Mean,
+                Closedness::All,
+                Support::Similar,
+                EqOrder::FirstEpisode,
+                CexRows::New,
+                NisScope::Node,
+                PruneRule::SelfLoop,
+            ),
+        };
+        self.action_check = action_check;
+        self.closedness = closedness;
+        self.support = support;
+        self.eq_order = eq_order;
+        self.cex_rows = cex_rows;
+        self.nis = nis;
+        self.prune_rule = prune_rule;
+        self
     }
 }
 
