@@ -30,7 +30,9 @@ tanh RNN, hidden 64, the paper's FrozenLake setting), embeddings (the dataset's 
 column).
 
 Without --out the PMM is printed as JSON on stdout. --out FILE.dot writes DOT with edge labels
-`input / mean action / probability / NIS`.
+`input / mean action / probability / NIS`. --stats records the learning history too: the node
+count of every round's hypothesis (`hypotheses`) and every counterexample as its input symbols
+(`counterexamples`), with the reading switches used (`reading`).
 
 Exit status: 0 learned (a warning on standard error if the final hypothesis still fails the
 equivalence check), 2 bad input (unreadable dataset, with the episode and step).
@@ -38,7 +40,9 @@ equivalence check), 2 bad input (unreadable dataset, with the episode and step).
 Examples:
   enap learn pmm --data examples/data/frozenlake.jsonl --encoder window:1 --out frozenlake.json
   enap learn pmm --data examples/data/frozenlake.jsonl --encoder random-rnn --action-check mean \\
-                 --out fl.dot --stats fl-stats.json")]
+                 --out fl.dot --stats fl-stats.json
+  enap learn pmm --data examples/data/frozenlake-paper.jsonl --rules paper --encoder random-rnn \\
+                 --seed 13 --stats fl-paper.json   # the paper's walkthrough: 4 hypotheses")]
 pub struct Args {
     /// Trajectory dataset (.jsonl or .npz).
     #[arg(long, value_name = "FILE")]
@@ -53,7 +57,7 @@ pub struct Args {
     /// Which reading of the paper's Algorithm 1: `enap` (default), `paper` (reproduces the
     /// FrozenLake walkthrough of the appendix), `algorithm1` (the text taken literally). The
     /// options below override single switches of the set; the book's "Departures" page lists them.
-    #[arg(long, default_value = "enap", value_name = "enap|paper|algorithm1")]
+    #[arg(long, default_value = "enap", value_name = "SET")]
     pub rules: Rules,
     /// Equivalence check: compare a step's action with the `nearest` action stored on the edge
     /// (the authors' code; enap, paper) or with the edge's `mean` action (the paper's text; algorithm1).
@@ -69,7 +73,7 @@ pub struct Args {
     pub support: Option<Support>,
     /// The counterexample is the `shortest` failing prefix over all episodes (enap) or that of the
     /// `first-episode` that fails (paper, algorithm1).
-    #[arg(long, value_parser = parse_eq_order, value_name = "shortest|first-episode")]
+    #[arg(long, value_parser = parse_eq_order, value_name = "ORDER")]
     pub eq_order: Option<EqOrder>,
     /// A counterexample adds every `new` history (enap, algorithm1) or only those `dissimilar`
     /// (cosine < τ_sim) to every representative (paper; the authors' code).
@@ -93,8 +97,8 @@ pub struct Args {
     /// The most rounds of hypothesis and equivalence check (each failed check adds histories).
     #[arg(long, default_value_t = 100, value_name = "N")]
     pub max_rounds: usize,
-    /// Skip stable-phase pruning, which merges q' into q when q loops on an input c, q -c-> q',
-    /// and only c is ever seen after either edge.
+    /// Skip stable-phase pruning, which merges q' into q when q loops on an input c and
+    /// q -c-> q' (see --prune-rule for when).
     #[arg(long)]
     pub no_prune: bool,
     /// Write the PMM here (.json or .dot); without it, JSON goes to standard output.

@@ -13,30 +13,40 @@
 //!
 //! # How the paper's Algorithm 1 is read here
 //!
+//! By default ([`Rules::Enap`]) as listed below. Each reading switch of [`ExtendedConfig`]
+//! (closedness, support, EQ order, action check, counterexample rows, NIS scope, pruning rule)
+//! gives the paper's reading instead; [`ExtendedConfig::paper`] sets those under which the
+//! appendix's FrozenLake walkthrough happens round by round, [`ExtendedConfig::algorithm1`] the
+//! text taken literally. The book's page "Departures from the paper" lists every difference.
+//!
 //! - **Database ℋ.** A [`HistoryEncoder`] maps the history through every step to an embedding
 //!   (row `r` = the state after step `r`); the empty history is node 0 (`q0`), shared by all
 //!   episodes. Representatives 𝒰 are rows; node `i + 1` is representative `i`.
 //! - **Generalised MQ_D(u)** ([`EmbeddingDatabase::similar_rows`]): the steps whose history is
-//!   τ_sim-cosine-similar to u. A step is *assigned* to its nearest representative (ties: the
-//!   earlier one) if that cosine is ≥ τ_sim, so nodes partition the steps.
+//!   τ_sim-cosine-similar to u. By default a step is *assigned* to its nearest representative
+//!   (ties: the earlier one), so nodes partition the steps; [`Support::Similar`] uses Eq. 2
+//!   itself ([`EmbeddingDatabase::similar_reps`]): a step leaves every node it is similar to.
 //! - **Closedness** ([`ExtendedLStar::close`]): a reachable next-step embedding that has cosine
 //!   < τ_sim with every representative joins 𝒰 (the authors' rule). Rows are visited in dataset
-//!   order, so every history is checked after its source; one pass closes 𝒰.
+//!   order, so every history is checked after its source; one pass closes 𝒰
+//!   ([`Closedness::Initial`]: only the first step of each episode is examined).
 //! - **Hypothesis** ([`Hypothesis::from_assignment`]): edge (q, c, q′) for every step whose source
 //!   history is in q, whose symbol is c and whose history lands in q′; δ by normalised frequency,
 //!   Welford mean/variance of the actions (a_base(q, c) is the count-weighted mean over q′), NIS =
-//!   the symbols seen right after the edge.
+//!   the symbols seen right after the edge ([`NisScope::Node`]: the inputs q′ accepts).
 //! - **Non-deterministic EQ** ([`equivalence_query`]): every episode is tracked along *all* paths
 //!   consistent with its symbols; an edge admits a step if the action is within `action_tol` (L2)
 //!   of an action stored on the edge ([`ActionCheck::Nearest`], the authors' code) or of the edge
 //!   mean ([`ActionCheck::Mean`], the paper's text). The shortest failing prefix over all episodes
-//!   is the counterexample (the next one if it teaches nothing); all its histories h(τ\[:j\]), j ≤ t + 1, join 𝒰 (unless an identical
-//!   direction is already there). With `Nearest` a hypothesis built from the same episodes always
+//!   ([`EqOrder::FirstEpisode`]: the first failing episode) is the counterexample (the next one if
+//!   it teaches nothing); all its histories h(τ\[:j\]), j ≤ t + 1, join 𝒰 (unless an identical
+//!   direction is already there; [`CexRows::Dissimilar`]: unless one with cosine ≥ τ_sim is).
+//!   Under full closedness and nearest support, with `Nearest` a hypothesis built from the same episodes always
 //!   passes, so the loop ends after one round; `Mean` splits edges whose actions disagree.
 //!   A counterexample that adds nothing stops the loop (reported as `stalled`).
 //! - **Stable-phase pruning** ([`prune`]): a self-loop q –c→ q and an edge q –c→ q′ whose
-//!   next-input sets are both exactly {c} merge q′ into q; then the episodes are replayed, which
-//!   drops empty edges and unreachable nodes.
+//!   next-input sets are both exactly {c} ([`PruneRule::SelfLoop`]: whatever their NIS) merge q′
+//!   into q; then the episodes are replayed, which drops empty edges and unreachable nodes.
 //!
 //! Everything is deterministic: the same dataset, encoder, seed and configuration give the same
 //! PMM, byte for byte.
