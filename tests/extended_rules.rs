@@ -53,7 +53,7 @@ fn full_closedness_finds_every_phase_in_one_round() {
 #[test]
 fn initial_closedness_with_eq2_support_learns_from_counterexamples() {
     let (d, h) = chain();
-    let mut cfg = ExtendedConfig::default();
+    let mut cfg = ExtendedConfig::with_rules(Rules::Enap);
     cfg.closedness = Closedness::Initial;
     cfg.support = Support::Similar;
     cfg.record_iterations = true;
@@ -72,7 +72,7 @@ fn initial_closedness_with_eq2_support_learns_from_counterexamples() {
 fn initial_closedness_with_nearest_support_never_fails_on_its_own_episodes() {
     // Every step builds an edge from its nearest node, so the single node explains everything.
     let (d, h) = chain();
-    let mut cfg = ExtendedConfig::default();
+    let mut cfg = ExtendedConfig::with_rules(Rules::Enap);
     cfg.closedness = Closedness::Initial;
     let l = learn_from_embeddings(&d, h, "test", &cfg).unwrap();
     assert_eq!(l.stats.hypotheses, [2]);
@@ -86,7 +86,7 @@ fn fan() -> (Dataset, HistoryEmbeddings) {
 
 fn two_representatives(support: Support, cex_rows: CexRows) -> (Dataset, Hypothesis, usize) {
     let (d, h) = fan();
-    let mut cfg = ExtendedConfig::default();
+    let mut cfg = ExtendedConfig::with_rules(Rules::Enap);
     cfg.closedness = Closedness::Initial;
     cfg.support = support;
     cfg.cex_rows = cex_rows;
@@ -121,7 +121,7 @@ fn eq_order_picks_the_shortest_prefix_or_the_first_episode() {
     // which the mean check rejects for both.
     let d = data(&[&[("x", 0.0), ("y", 0.0), ("w", 0.0)], &[("x", 0.0), ("w", 1.0)]]);
     let hyp = Hypothesis::from_assignment(&d, &[1; 5]);
-    let mut cfg = ExtendedConfig::default();
+    let mut cfg = ExtendedConfig::with_rules(Rules::Enap);
     cfg.action_check = ActionCheck::Mean;
     let shortest = equivalence_failures(&d, &hyp, &cfg);
     assert_eq!(shortest, [EqFailure { episode: 1, step: 1 }, EqFailure { episode: 0, step: 2 }]);
@@ -144,7 +144,7 @@ fn pruning_rule_nis_only_or_any_self_loop() {
     let (d, h) = stable_phase();
     let l = learn_from_embeddings(&d, h.clone(), "test", &ExtendedConfig::default()).unwrap();
     assert_eq!((l.stats.states_before_pruning, l.stats.states), (5, 5), "NIS {{e}} ≠ {{c}}: no merge");
-    let mut cfg = ExtendedConfig::default();
+    let mut cfg = ExtendedConfig::with_rules(Rules::Enap);
     cfg.prune_rule = PruneRule::SelfLoop;
     let l = learn_from_embeddings(&d, h, "test", &cfg).unwrap();
     assert_eq!((l.stats.states_before_pruning, l.stats.states), (5, 4), "the paper's rule merges q3 into q2");
@@ -154,7 +154,7 @@ fn pruning_rule_nis_only_or_any_self_loop() {
 #[test]
 fn node_nis_is_what_the_target_accepts() {
     let (d, h) = stable_phase();
-    let mut cfg = ExtendedConfig::default();
+    let mut cfg = ExtendedConfig::with_rules(Rules::Enap);
     cfg.nis = NisScope::Node;
     cfg.prune = false;
     let l = learn_from_embeddings(&d, h, "test", &cfg).unwrap();
