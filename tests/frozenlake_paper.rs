@@ -84,3 +84,22 @@ fn the_cli_records_the_history_in_stats() {
     assert_eq!(v["counterexamples"], serde_json::json!([]));
     assert_eq!(v["reading"]["closedness"], "all");
 }
+
+#[test]
+fn each_switch_of_the_paper_reading_is_needed() {
+    use enap::learn::extended::{learn_pmm, ActionCheck, CexRows, Closedness, Support};
+    let data = walkthrough::paper_data();
+    let run = |change: &dyn Fn(&mut enap::learn::extended::ExtendedConfig)| {
+        let mut cfg = walkthrough::paper_config();
+        change(&mut cfg);
+        let l = learn_pmm(&data, &cfg).unwrap();
+        (l.stats.hypotheses, l.stats.counterexamples.len(), l.stats.eq_passed)
+    };
+    // Full closedness or nearest support: no counterexample at all.
+    assert_eq!(run(&|c| c.closedness = Closedness::All), (vec![8], 0, true));
+    assert_eq!(run(&|c| c.support = Support::Nearest), (vec![2], 0, true));
+    // Every new counterexample history: τ2's history after c9 becomes a ninth node.
+    assert_eq!(run(&|c| c.cex_rows = CexRows::New), (vec![2, 4, 6, 9], 3, true));
+    // The mean-action EQ: iteration 3 fails at c9, whose counterexample adds nothing.
+    assert_eq!(run(&|c| c.action_check = ActionCheck::Mean), (vec![2, 4, 6], 3, false));
+}
