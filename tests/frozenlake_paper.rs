@@ -35,7 +35,8 @@ fn the_walkthrough_example_runs_and_checks_its_result() {
 
 #[test]
 fn the_cli_records_the_history_in_stats() {
-    let stats = support::temp_path("frozenlake-paper", "stats.json");
+    let dir = support::TempDir::new("frozenlake-paper");
+    let stats = dir.file("stats.json");
     let seed = walkthrough::PAPER_SEED.to_string();
     let o = support::run_enap(&[
         "learn",
