@@ -31,7 +31,6 @@ fn chain_of(n: usize, op: &str) -> String {
     std::iter::repeat_n("\"req\"", n).collect::<Vec<_>>().join(op)
 }
 
-
 // --- wrong verdicts ---
 
 #[test]

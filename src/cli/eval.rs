@@ -7,10 +7,10 @@ use serde_json::json;
 
 use crate::cli::sim::{progress_bar, task_arg};
 use crate::cli::CliError;
+use crate::robot::bc::BcPolicy;
 use crate::robot::eval::{
     evaluate_pmm, evaluate_task, load_pmm_policy, policy_file_format, EvalReport, PolicySource, BC_POLICY_FORMAT,
 };
-use crate::robot::bc::BcPolicy;
 use crate::robot::sim::Expert;
 
 /// Arguments of `enap eval`.
@@ -56,7 +56,11 @@ fn print_text(r: &EvalReport, policy: &str, structure: Option<&crate::robot::met
     outln!("task {}, policy {policy}: {} episodes", r.task, r.episodes);
     outln!(
         "success {}/{} = {:.3}  (95% Wilson [{:.3}, {:.3}])",
-        r.successes, r.episodes, r.success_rate, r.interval[0], r.interval[1]
+        r.successes,
+        r.episodes,
+        r.success_rate,
+        r.interval[0],
+        r.interval[1]
     );
     outln!("mean length {:.1} steps; retries {} in {} episodes", r.mean_length, r.retries, r.episodes_with_retries);
     for p in &r.phases {
@@ -65,13 +69,21 @@ fn print_text(r: &EvalReport, policy: &str, structure: Option<&crate::robot::met
     if let Some(b) = &r.branch {
         outln!(
             "branch: either bin {:.3}, matched bin {:.3}; red {}/{}, blue {}/{}",
-            b.either_rate, b.matched_rate, b.red[1], b.red[0], b.blue[1], b.blue[0]
+            b.either_rate,
+            b.matched_rate,
+            b.red[1],
+            b.red[0],
+            b.blue[1],
+            b.blue[0]
         );
     }
     if let Some(s) = structure {
         outln!(
             "structure: {} states (truth {}), minimised skeleton {} states, isomorphic: {}",
-            s.states, s.truth_states, s.skeleton_states, s.isomorphic
+            s.states,
+            s.truth_states,
+            s.skeleton_states,
+            s.isomorphic
         );
     }
 }

@@ -26,9 +26,9 @@ pub mod env;
 #[cfg(feature = "robot")]
 pub mod eval;
 pub mod metrics;
-pub mod sim;
 #[cfg(feature = "neural")]
 pub mod nn;
+pub mod sim;
 #[cfg(feature = "robot")]
 pub mod symbolizer;
 
