@@ -6,7 +6,7 @@
 //! results map back without a lookup table. Edges carry the symbol indices, which name
 //! symbols in the machine's own alphabets.
 //!
-//! - [`to_graph`]: any deterministic machine ([`Dfa`](super::Dfa), [`Mealy`], [`Moore`]), one
+//! - [`to_graph`]: any deterministic machine ([`Dfa`](super::Dfa), [`Mealy`], [`Moore`](super::Moore)), one
 //!   edge per defined transition, with its input and transition output.
 //! - [`pmm_to_graph`]: a [`Pmm`], one edge per branch, with input, output and probability.
 //! - [`mealy_from_graph`]: back from a graph whose edges carry (input, output): the inverse of
