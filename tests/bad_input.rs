@@ -16,15 +16,15 @@ const CASES: &[(&str, &str, &str)] = &[
     ("truncated.dot", ":5:23: ", "ends too early"),
     ("syntax_error.dot", ":3:7: ", "expected a node id"),
     ("unclosed_html.dot", ":3:17: ", "HTML label `<...>` is never closed"),
-    ("mealy_missing_output.dot", ":5: ", "edge label \"b\" has no output"),
-    ("mealy_empty_input.dot", ":4: ", "the input is empty; expected `input/output`"),
-    ("moore_missing_output.dot", ":3: ", "state s1 has no label"),
-    ("duplicate_edge.dot", ":6: ", "state s0 has a second transition on input `a`"),
-    ("dfa_duplicate_edge.dot", ":6: ", "a DFA must be deterministic"),
-    ("mdp_sum.dot", ":4: ", "sum to 0.9, expected 1 (edges on lines 4, 5)"),
-    ("mdp_bad_probability.dot", ":4: ", "probability 1.5 is not in (0, 1]"),
-    ("unknown_start.dot", ":5: ", "unknown start state `s7`"),
-    ("no_start.dot", ":4: ", "no initial state"),
+    ("mealy_missing_output.dot", ":5:1: ", "edge label \"b\" has no output"),
+    ("mealy_empty_input.dot", ":4:1: ", "the input is empty; expected `input/output`"),
+    ("moore_missing_output.dot", ":3:1: ", "state s1 has no label"),
+    ("duplicate_edge.dot", ":6:1: ", "state s0 has a second transition on input `a`"),
+    ("dfa_duplicate_edge.dot", ":6:1: ", "a DFA must be deterministic"),
+    ("mdp_sum.dot", ":4:1: ", "sum to 0.9, expected 1 (edges on lines 4, 5)"),
+    ("mdp_bad_probability.dot", ":4:1: ", "probability 1.5 is not in (0, 1]"),
+    ("unknown_start.dot", ":5:1: ", "unknown start state `s7`"),
+    ("no_start.dot", ":4:1: ", "no initial state"),
     ("truncated.json", ":4:42: ", "ends too early"),
     ("pmm_sum.json", ": at $.transitions[0].prob: ", "sum to 0.75, expected 1"),
     ("unknown_state.json", ": at $.transitions[0].to: ", "unknown state id 3"),
@@ -74,7 +74,7 @@ fn non_deterministic_benchmark_fsm_is_refused_clearly() {
     let path = bench.join("onfsm_4.dot");
     let (code, err) = enap(&["info", path.to_str().unwrap()]);
     assert_eq!(code, 2);
-    assert!(err.contains("onfsm_4.dot:7: state s0 has a second transition on input `a`"), "{err}");
+    assert!(err.contains("onfsm_4.dot:7:1: state s0 has a second transition on input `a`"), "{err}");
     assert!(err.contains("non-deterministic (ONFSM) models are not supported"), "{err}");
 }
 

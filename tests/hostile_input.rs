@@ -65,7 +65,7 @@ fn dot_detection_does_not_read_a_bad_mdp_as_a_moore_machine() {
              q1 -> q1 [label=\"{bad}\"];\n__start0 [label=\"\", shape=none];\n__start0 -> q0 [label=\"\"];\n}}\n"
         );
         let p = dir.write("bad.dot", &src);
-        assert_bad(&["info", &p], ":5: ");
+        assert_bad(&["info", &p], ":5:1: ");
         let (_, _, err) = enap(&["info", &p]);
         assert!(err.contains("every edge needs a probability"), "{bad}: {err}");
     }
@@ -141,7 +141,7 @@ fn dot_nesting_and_edges_into_the_start_marker_are_errors() {
     );
     assert_bad(&["info", &dir.write("deep.dot", &deep)], "nest deeper than 100 levels");
     let into = "digraph g {\ns0 -> s0 [label=\"a/b\"];\ns0 -> __start0 [label=\"a/b\"];\n__start0 -> s0;\n}\n";
-    assert_bad(&["info", &dir.write("into.dot", into)], ":3: an edge s0 -> __start0 leads into the start marker");
+    assert_bad(&["info", &dir.write("into.dot", into)], ":3:1: an edge s0 -> __start0 leads into the start marker");
 }
 
 #[test]

@@ -15,11 +15,18 @@
 //! - stochastic Mealy: edge labels `input/output:probability`.
 //!
 //! The type is detected from these conventions; [`DotReadOptions::kind`] overrides it.
-//! Alphabets are sorted in natural order (`2 < 10`), states keep the order of the file, so
-//! reading what [`to_dot`] wrote gives back an equal model and writing that again gives the
-//! same bytes. graphviz-rust parses the file; HTML labels, which its grammar does not accept,
-//! are swapped for placeholders first without moving any line.
+//! Alphabets are sorted in natural order (`2 < 10`), states keep the order of the file.
+//!
+//! Files enap writes read back exactly: a model that these conventions cannot describe
+//! (symbols containing `/`, `:`, `|`, quotes, line breaks or nothing at all, an input no edge
+//! uses, an alphabet not in natural order, a Mealy machine without transitions, …) is written
+//! with graph attributes `enap_kind="mealy"; enap_inputs="[...]"; enap_outputs="[...]";`
+//! (JSON arrays) that declare it; the reader then takes labels literally against those
+//! alphabets. AALpy and Graphviz ignore the attributes. Writing what was read gives the same
+//! bytes. The parser streams the text (no syntax tree), so reading takes memory in proportion
+//! to the model, not to the file's syntax; `{ ... }` nests at most [`MAX_DOT_NESTING`] deep.
 
+mod parse;
 mod read;
 mod text;
 mod write;
@@ -28,6 +35,7 @@ use std::fmt::{self, Display};
 use std::path::Path;
 use std::str::FromStr;
 
+pub use read::MAX_DOT_NESTING;
 pub use write::{dfa_to_dot, mealy_to_dot, moore_to_dot, pmm_to_dot};
 
 use super::{AnyModel, IoError, Location};

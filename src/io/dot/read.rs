@@ -1,11 +1,13 @@
-//! The DOT reader: graphviz-rust parses, this file interprets AALpy's conventions.
+//! The DOT reader: [`super::parse`] streams the statements, this file keeps what AALpy's
+//! conventions need (interned state names and labels, one small record per edge) and builds
+//! the model.
 
+use std::borrow::Cow;
 use std::collections::HashMap;
 use std::path::Path;
 
-use graphviz_rust::dot_structures::{Attribute, EdgeTy, Graph, GraphAttributes, Id, Stmt, Vertex};
-
-use super::text::{self, HtmlLabel, HTML_MARK};
+use super::parse::{self, Attr, Pos, Sink, SyntaxError};
+use super::text;
 use super::{DotModelType, DotReadOptions};
 use crate::automata::{Alphabet, Dfa, Mealy, Moore, Pmm, PmmBranch, PmmState, StateId, SymbolIdx, PROB_SUM_TOLERANCE};
 use crate::io::{AnyModel, IoError, Location};
@@ -13,279 +15,222 @@ use crate::io::{AnyModel, IoError, Location};
 /// Node ids starting with this mark the initial state (`__start0 -> s0`).
 pub(crate) const START_PREFIX: &str = "__start";
 
-type Attrs = HashMap<String, String>;
+/// Graph attributes the writer adds when AALpy's conventions alone cannot say the model
+/// exactly (see the module docs of [`super`]).
+pub(crate) const META_KIND: &str = "enap_kind";
+pub(crate) const META_INPUTS: &str = "enap_inputs";
+pub(crate) const META_OUTPUTS: &str = "enap_outputs";
+pub(crate) const META_EPISODES: &str = "enap_episodes";
+/// Node attribute: a PMM state's propositions as a JSON array (when `xlabel` cannot hold them).
+pub(crate) const META_PROPS: &str = "enap_props";
+/// Edge attribute: the input of an edge whose `input/output` label splits more than one way.
+pub(crate) const META_INPUT: &str = "enap_input";
 
-#[derive(Debug)]
+const NONE: u32 = u32::MAX;
+
+/// The node attributes the reader uses; the rest are drawing hints.
+#[derive(Clone, Default, Debug)]
+struct NodeAttrs {
+    label: Option<Box<str>>,
+    shape: Option<Box<str>>,
+    xlabel: Option<Box<str>>,
+    props: Option<Box<str>>,
+}
+
+impl NodeAttrs {
+    fn apply(&mut self, attrs: &[Attr<'_>]) {
+        for (k, v) in attrs {
+            let slot = match k.as_ref() {
+                "label" => &mut self.label,
+                "shape" => &mut self.shape,
+                "xlabel" => &mut self.xlabel,
+                META_PROPS => &mut self.props,
+                _ => continue,
+            };
+            *slot = Some(v.as_ref().into());
+        }
+    }
+}
+
+/// Strings seen many times (edge labels) stored once.
+#[derive(Default)]
+struct Interner {
+    strings: Vec<Box<str>>,
+    index: HashMap<Box<str>, u32>,
+}
+
+impl Interner {
+    fn intern(&mut self, s: &str) -> u32 {
+        if let Some(&i) = self.index.get(s) {
+            return i;
+        }
+        let i = self.strings.len() as u32;
+        self.strings.push(s.into());
+        self.index.insert(s.into(), i);
+        i
+    }
+    fn get(&self, i: u32) -> Option<&str> {
+        (i != NONE).then(|| &*self.strings[i as usize])
+    }
+}
+
+#[derive(Clone, Copy, Debug)]
+struct EdgeDefaults {
+    label: u32,
+    input: u32,
+}
+
+#[derive(Clone, Copy, Debug)]
 struct RawEdge {
-    from: String,
-    to: String,
-    attrs: Attrs,
+    from: u32,
+    to: u32,
+    label: u32,
+    /// `enap_input`, interned with the labels.
+    input: u32,
+    pos: Pos,
 }
 
-#[derive(Default, Debug)]
-struct Scan {
+/// A graph attribute the reader honours, with its place.
+type Meta = Option<(String, Pos)>;
+
+struct Scan<'p> {
+    path: &'p Path,
     /// State names in order of first appearance (start markers excluded).
-    states: Vec<String>,
-    state_index: HashMap<String, usize>,
-    /// Attributes of every node, start markers included.
-    node_attrs: HashMap<String, Attrs>,
+    states: Vec<Box<str>>,
+    state_index: HashMap<Box<str>, u32>,
+    nodes: Vec<NodeAttrs>,
+    /// Where each state is declared (its first node statement), else first mentioned.
+    node_pos: Vec<(Pos, bool)>,
     edges: Vec<RawEdge>,
-    /// `(start marker, target)` pairs.
-    starts: Vec<(String, String)>,
+    labels: Interner,
+    /// `(start marker, target, place)`.
+    starts: Vec<(String, String, Pos)>,
+    defaults: Vec<(NodeAttrs, EdgeDefaults)>,
+    kind: Meta,
+    inputs: Meta,
+    outputs: Meta,
+    episodes: Meta,
+    /// The last `}` seen (where a missing start edge is reported).
+    closing: Pos,
 }
 
-struct Ctx<'a> {
-    path: &'a Path,
-    src: &'a str,
-    html: Vec<HtmlLabel>,
-}
-
-impl Ctx<'_> {
-    fn err_at(&self, line: Option<usize>, msg: impl Into<String>) -> IoError {
-        match line {
-            Some(line) => IoError::new(self.path, Location::Line { line, column: 0 }, msg),
-            None => IoError::new(self.path, Location::File, msg),
-        }
-    }
-    fn edge_err(&self, e: &RawEdge, msg: impl Into<String>) -> IoError {
-        let frag = e.attrs.get("label").map(|l| l.lines().next().unwrap_or("").to_string()).unwrap_or_default();
-        self.err_at(text::edge_line(self.src, &e.from, &e.to, &frag), msg)
-    }
-    fn node_err(&self, id: &str, msg: impl Into<String>) -> IoError {
-        self.err_at(text::node_line(self.src, id), msg)
-    }
-
-    fn id_text(&self, id: &Id) -> String {
-        match id {
-            Id::Plain(s) | Id::Anonymous(s) => s.clone(),
-            Id::Escaped(s) => {
-                let t = text::unquote(s);
-                if let Some(n) = t.strip_prefix(HTML_MARK).and_then(|n| n.parse::<usize>().ok()) {
-                    if let Some(h) = self.html.get(n) {
-                        return h.text.clone();
-                    }
-                }
-                t
-            }
-            Id::Html(s) => {
-                let inner = s.strip_prefix('<').and_then(|s| s.strip_suffix('>')).unwrap_or(s);
-                text::decode_html(inner)
-            }
-        }
-    }
-
-    fn attrs(&self, list: &[Attribute], base: &Attrs) -> Attrs {
-        let mut m = base.clone();
-        for Attribute(k, v) in list {
-            m.insert(self.id_text(k), self.id_text(v));
-        }
-        m
+impl From<SyntaxError> for IoError {
+    fn from(e: SyntaxError) -> Self {
+        // Only the parse entry point builds these, and it sets the path afterwards.
+        IoError::new(Path::new(""), line_at(e.pos), e.msg)
     }
 }
 
-impl Scan {
-    fn touch_state(&mut self, id: &str) {
-        if !self.state_index.contains_key(id) {
-            self.state_index.insert(id.to_string(), self.states.len());
-            self.states.push(id.to_string());
-        }
+fn line_at(p: Pos) -> Location {
+    Location::Line { line: p.line as usize, column: p.col as usize }
+}
+
+impl Scan<'_> {
+    fn err(&self, pos: Pos, msg: impl Into<String>) -> IoError {
+        IoError::new(self.path, line_at(pos), msg)
     }
-    fn touch_node(&mut self, id: &str, defaults: &Attrs) {
-        self.node_attrs.entry(id.to_string()).or_insert_with(|| defaults.clone());
-        if !id.starts_with(START_PREFIX) {
-            self.touch_state(id);
+    fn state(&mut self, id: &str, pos: Pos) -> u32 {
+        if let Some(&i) = self.state_index.get(id) {
+            return i;
+        }
+        let i = self.states.len() as u32;
+        self.states.push(id.into());
+        self.state_index.insert(id.into(), i);
+        let defaults = self.defaults.last().map(|d| d.0.clone()).unwrap_or_default();
+        self.nodes.push(defaults);
+        self.node_pos.push((pos, false));
+        i
+    }
+}
+
+impl Sink for Scan<'_> {
+    type Error = IoError;
+
+    fn graph_attr(&mut self, key: &str, value: &str, pos: Pos) -> Result<(), IoError> {
+        let slot = match key {
+            META_KIND => &mut self.kind,
+            META_INPUTS => &mut self.inputs,
+            META_OUTPUTS => &mut self.outputs,
+            META_EPISODES => &mut self.episodes,
+            _ => return Ok(()),
+        };
+        *slot = Some((value.to_string(), pos));
+        Ok(())
+    }
+
+    fn defaults(&mut self, edge: bool, attrs: &[Attr<'_>]) -> Result<(), IoError> {
+        let (n, e) = self.defaults.last_mut().expect("the graph's defaults are always there");
+        if edge {
+            for (k, v) in attrs {
+                match k.as_ref() {
+                    "label" => e.label = self.labels.intern(v),
+                    META_INPUT => e.input = self.labels.intern(v),
+                    _ => {}
+                }
+            }
+        } else {
+            n.apply(attrs);
+        }
+        Ok(())
+    }
+
+    fn subgraph(&mut self, open: bool) {
+        if open {
+            let top = self.defaults.last().cloned().expect("the graph's defaults are always there");
+            self.defaults.push(top);
+        } else {
+            self.defaults.pop();
         }
     }
 
-    fn walk(
-        &mut self,
-        ctx: &Ctx,
-        stmts: &[Stmt],
-        node_defaults: &mut Attrs,
-        edge_defaults: &mut Attrs,
-    ) -> Result<(), IoError> {
-        for stmt in stmts {
-            match stmt {
-                Stmt::Node(n) => {
-                    let id = ctx.id_text(&n.id.0);
-                    let existing = self.node_attrs.get(&id).cloned().unwrap_or_else(|| node_defaults.clone());
-                    let attrs = ctx.attrs(&n.attributes, &existing);
-                    self.touch_node(&id, node_defaults);
-                    self.node_attrs.insert(id, attrs);
-                }
-                Stmt::Edge(e) => {
-                    let vertices: Vec<&Vertex> = match &e.ty {
-                        EdgeTy::Pair(a, b) => vec![a, b],
-                        EdgeTy::Chain(v) => v.iter().collect(),
-                    };
-                    let mut ids = Vec::with_capacity(vertices.len());
-                    for v in vertices {
-                        match v {
-                            Vertex::N(nid) => ids.push(ctx.id_text(&nid.0)),
-                            Vertex::S(_) => return Err(ctx.err_at(
-                                None,
-                                "an edge has a subgraph as an end point; enap reads edges between single states only",
-                            )),
-                        }
-                    }
-                    let attrs = ctx.attrs(&e.attributes, edge_defaults);
-                    for w in ids.windows(2) {
-                        let (from, to) = (&w[0], &w[1]);
-                        if to.starts_with(START_PREFIX) {
-                            return Err(ctx.err_at(
-                                text::edge_line(ctx.src, from, to, ""),
-                                format!(
-                                    "an edge {from} -> {to} leads into the start marker `{to}`: names starting with \
-                                     `{START_PREFIX}` mark the initial state (`{to} -> STATE`) and take no edges"
-                                ),
-                            ));
-                        }
-                        if from.starts_with(START_PREFIX) {
-                            self.node_attrs.entry(from.clone()).or_default();
-                            self.starts.push((from.clone(), to.clone()));
-                            continue;
-                        }
-                        self.touch_node(from, node_defaults);
-                        self.touch_node(to, node_defaults);
-                        self.edges.push(RawEdge { from: from.clone(), to: to.clone(), attrs: attrs.clone() });
-                    }
-                }
-                Stmt::Subgraph(s) => {
-                    let (mut nd, mut ed) = (node_defaults.clone(), edge_defaults.clone());
-                    self.walk(ctx, &s.stmts, &mut nd, &mut ed)?;
-                }
-                Stmt::GAttribute(GraphAttributes::Node(a)) => *node_defaults = ctx.attrs(a, node_defaults),
-                Stmt::GAttribute(GraphAttributes::Edge(a)) => *edge_defaults = ctx.attrs(a, edge_defaults),
-                Stmt::GAttribute(GraphAttributes::Graph(_)) | Stmt::Attribute(_) => {}
+    fn node(&mut self, id: &str, attrs: &[Attr<'_>], pos: Pos) -> Result<(), IoError> {
+        if id.starts_with(START_PREFIX) {
+            return Ok(());
+        }
+        let s = self.state(id, pos) as usize;
+        if !self.node_pos[s].1 {
+            self.node_pos[s] = (pos, true);
+        }
+        self.nodes[s].apply(attrs);
+        Ok(())
+    }
+
+    fn edge(&mut self, ends: &[(Cow<'_, str>, Pos)], attrs: &[Attr<'_>]) -> Result<(), IoError> {
+        let d = self.defaults.last().expect("the graph's defaults are always there").1;
+        let (mut label, mut input) = (d.label, d.input);
+        for (k, v) in attrs {
+            match k.as_ref() {
+                "label" => label = self.labels.intern(v),
+                META_INPUT => input = self.labels.intern(v),
+                _ => {}
             }
+        }
+        for w in ends.windows(2) {
+            let ((from, pos), (to, to_pos)) = (&w[0], &w[1]);
+            if to.starts_with(START_PREFIX) {
+                return Err(self.err(
+                    *pos,
+                    format!(
+                        "an edge {from} -> {to} leads into the start marker `{to}`: names starting with \
+                         `{START_PREFIX}` mark the initial state (`{to} -> STATE`) and take no edges"
+                    ),
+                ));
+            }
+            if from.starts_with(START_PREFIX) {
+                self.starts.push((from.to_string(), to.to_string(), *pos));
+                continue;
+            }
+            let f = self.state(from, *pos);
+            let t = self.state(to, *to_pos);
+            self.edges.push(RawEdge { from: f, to: t, label, input, pos: *pos });
         }
         Ok(())
     }
 }
 
-/// The deepest nesting of `{ ... }` (subgraphs) the reader accepts; the parser recurses per
-/// level, so deeper files are refused before parsing instead of overflowing the stack.
+/// The deepest nesting of `{ ... }` (the graph's body and its subgraphs) the reader accepts;
+/// the parser recurses per level, so deeper files are refused instead of overflowing the stack.
 pub const MAX_DOT_NESTING: usize = 100;
-
-/// The line of the first `{` nested deeper than [`MAX_DOT_NESTING`] in `src`, outside quoted
-/// strings and comments.
-fn too_deep(src: &str) -> Option<usize> {
-    let (mut depth, mut line) = (0usize, 1usize);
-    let mut chars = src.chars().peekable();
-    while let Some(c) = chars.next() {
-        match c {
-            '\n' => line += 1,
-            '"' => {
-                while let Some(c) = chars.next() {
-                    match c {
-                        // An escape consumes the next character (an escaped newline too).
-                        '\\' if chars.next() == Some('\n') => line += 1,
-                        '\n' => line += 1,
-                        '"' => break,
-                        _ => {}
-                    }
-                }
-            }
-            '/' if chars.peek() == Some(&'/') => {
-                for c in chars.by_ref() {
-                    if c == '\n' {
-                        line += 1;
-                        break;
-                    }
-                }
-            }
-            '/' if chars.peek() == Some(&'*') => {
-                chars.next();
-                let mut prev = ' ';
-                for c in chars.by_ref() {
-                    if c == '\n' {
-                        line += 1;
-                    }
-                    if prev == '*' && c == '/' {
-                        break;
-                    }
-                    prev = c;
-                }
-            }
-            '{' => {
-                depth += 1;
-                if depth > MAX_DOT_NESTING {
-                    return Some(line);
-                }
-            }
-            '}' => depth = depth.saturating_sub(1),
-            _ => {}
-        }
-    }
-    None
-}
-
-/// Turns graphviz-rust's (pest's) error text into a line, column and the expectation.
-fn parse_error(ctx: &Ctx, err: &str) -> IoError {
-    let pos = err.lines().find_map(|l| {
-        let rest = l.trim_start().strip_prefix("--> ")?;
-        let (a, b) = rest.split_once(':')?;
-        Some((a.trim().parse::<usize>().ok()?, b.trim().parse::<usize>().ok()?))
-    });
-    let expected = err
-        .lines()
-        .find_map(|l| l.trim_start().strip_prefix("= ").map(friendly_expectation))
-        .unwrap_or_else(|| "syntax error".to_string());
-    let truncated = pos.is_some_and(|(l, c)| {
-        let last_line = ctx.src.lines().count().max(1);
-        let tail = ctx.src.lines().nth(l.saturating_sub(1)).map(|s| s.chars().count() + 1).unwrap_or(1);
-        l >= last_line && c >= tail
-    }) || ctx.src.trim_end().is_empty();
-    let what = if ctx.src.trim().is_empty() {
-        "the file is empty: expected `digraph NAME { ... }`".to_string()
-    } else if truncated {
-        format!("the file ends too early (is it truncated? a `}}` or `]` may be missing): {expected}")
-    } else {
-        format!("DOT syntax error: {expected}")
-    };
-    match pos {
-        Some((line, column)) => IoError::new(ctx.path, Location::Line { line, column }, what),
-        None => IoError::new(ctx.path, Location::File, what),
-    }
-}
-
-/// pest names grammar rules (`expected bare_attr`); say what they mean instead.
-fn friendly_expectation(pest_text: &str) -> String {
-    let meaning = |rule: &str| -> Option<&'static str> {
-        Some(match rule {
-            "bare_attr" => "an attribute `name=value`",
-            "edge_tail" => "`->` and a node",
-            "attr_list" => "an attribute list `[...]`",
-            "attr_stmt" => "a `graph`/`node`/`edge` attribute statement",
-            "node_id" | "vertex" => "a node id",
-            "graph_ty" => "`digraph`",
-            "graph" => "`digraph NAME { ... }`",
-            "body" => "`{`",
-            "string_qt" => "a quoted string",
-            "plain" => "an identifier",
-            "stmt" => "a statement",
-            "EOI" => "end of file",
-            "id" => "an identifier or a quoted string",
-            "port" => "a port",
-            _ => return None,
-        })
-    };
-    let mut result = String::with_capacity(pest_text.len());
-    let mut token = String::new();
-    for c in pest_text.chars().map(Some).chain(std::iter::once(None)) {
-        match c {
-            Some(c) if c.is_alphanumeric() || c == '_' => token.push(c),
-            _ => {
-                result.push_str(meaning(&token).unwrap_or(&token));
-                token.clear();
-                if let Some(c) = c {
-                    result.push(c);
-                }
-            }
-        }
-    }
-    result
-}
 
 /// What the label of an edge says, once the model type is known.
 struct EdgeLabel {
@@ -304,37 +249,46 @@ fn is_mealy_label(label: &str) -> bool {
     label.contains('/') || label.contains('\n')
 }
 
-fn is_record_label(attrs: &Attrs) -> bool {
-    attrs.get("shape").is_some_and(|s| s.eq_ignore_ascii_case("record") || s.eq_ignore_ascii_case("Mrecord"))
-        || attrs.get("label").is_some_and(|l| split_record(l).is_some())
+fn is_record(n: &NodeAttrs) -> bool {
+    n.shape.as_deref().is_some_and(|s| s.eq_ignore_ascii_case("record") || s.eq_ignore_ascii_case("Mrecord"))
+        || n.label.as_deref().is_some_and(|l| split_record(l, false).is_some())
 }
 
-fn is_accepting(attrs: &Attrs) -> bool {
-    attrs.get("shape").is_some_and(|s| s.eq_ignore_ascii_case("doublecircle"))
+fn is_accepting(n: &NodeAttrs) -> bool {
+    n.shape.as_deref().is_some_and(|s| s.eq_ignore_ascii_case("doublecircle"))
 }
 
-/// `name|output` or `{ name | output }` → `(name, output)`; `\|` escapes a bar.
-fn split_record(label: &str) -> Option<(String, String)> {
-    let t = label.trim();
-    let t = t.strip_prefix('{').and_then(|s| s.strip_suffix('}')).unwrap_or(t);
-    let mut prev_backslash = false;
+/// Characters a record label escapes with a backslash.
+pub(crate) const RECORD_SPECIAL: [char; 6] = ['\\', '|', '{', '}', '<', '>'];
+
+/// `name|output` or `{ name | output }` → `(name, output)`; a backslash escapes the next of
+/// [`RECORD_SPECIAL`]. `exact` (files enap wrote with `enap_kind`) keeps white space and the
+/// braces; otherwise both parts are trimmed, as AALpy's files are spaced.
+fn split_record(label: &str, exact: bool) -> Option<(String, String)> {
+    let t = if exact { label } else { label.trim() };
+    let t = if exact { t } else { t.strip_prefix('{').and_then(|s| s.strip_suffix('}')).unwrap_or(t) };
+    let unescape = |s: &str| {
+        let mut out = String::new();
+        let mut it = s.chars().peekable();
+        while let Some(c) = it.next() {
+            if c == '\\' && it.peek().is_some_and(|n| RECORD_SPECIAL.contains(n)) {
+                out.push(it.next().unwrap_or('\\'));
+            } else {
+                out.push(c);
+            }
+        }
+        if exact {
+            out
+        } else {
+            out.trim().to_string()
+        }
+    };
+    let mut escaped = false;
     for (p, c) in t.char_indices() {
-        if c == '|' && !prev_backslash {
-            let unescape = |s: &str| {
-                let mut out = String::new();
-                let mut it = s.chars().peekable();
-                while let Some(c) = it.next() {
-                    if c == '\\' && matches!(it.peek(), Some('|' | '{' | '}' | '<' | '>')) {
-                        out.push(it.next().unwrap_or('\\'));
-                    } else {
-                        out.push(c);
-                    }
-                }
-                out.trim().to_string()
-            };
+        if c == '|' && !escaped {
             return Some((unescape(&t[..p]), unescape(&t[p + 1..])));
         }
-        prev_backslash = c == '\\' && !prev_backslash;
+        escaped = c == '\\' && !escaped;
     }
     None
 }
@@ -352,18 +306,33 @@ fn is_learned_label(label: &str) -> bool {
         && parts[n - 3].ends_with(']')
 }
 
+/// The distinct edge labels in order of first use, each with the first edge that has it
+/// (a missing label counts as the empty one).
+fn distinct_labels<'s>(scan: &'s Scan) -> Vec<(&'s RawEdge, &'s str)> {
+    let mut seen = vec![false; scan.labels.strings.len() + 1];
+    let mut out = Vec::new();
+    for e in &scan.edges {
+        let slot = if e.label == NONE { scan.labels.strings.len() } else { e.label as usize };
+        if !seen[slot] {
+            seen[slot] = true;
+            out.push((e, scan.labels.get(e.label).unwrap_or("")));
+        }
+    }
+    out
+}
+
 /// Picks the model type from the file's conventions (see [`DotModelType`]).
-fn detect(ctx: &Ctx, scan: &Scan) -> Result<DotModelType, IoError> {
-    let labels: Vec<(&RawEdge, &str)> =
-        scan.edges.iter().map(|e| (e, e.attrs.get("label").map(String::as_str).unwrap_or(""))).collect();
+fn detect(scan: &Scan) -> Result<DotModelType, IoError> {
+    let labels = distinct_labels(scan);
+    let edge_err = |e: &RawEdge, msg: String| scan.err(e.pos, msg);
     if let Some((e, _)) = labels.iter().find(|(_, l)| is_learned_label(l)) {
-        return Err(ctx.edge_err(
+        return Err(edge_err(
             e,
             "this edge has the label of a learned PMM (`input / mean action / probability / NIS`): such DOT \
-             files are pictures with rounded numbers; load the model's JSON file instead",
+             files are pictures with rounded numbers; load the model's JSON file instead"
+                .into(),
         ));
     }
-    let nodes = || scan.states.iter().filter_map(|s| scan.node_attrs.get(s).map(|a| (s, a)));
     // A label ending in `:NUMBER` (or a bare `:`) is probabilistic; then every label must carry
     // a probability, and a bad one is an error here, not a hint that the file is deterministic.
     let tail = |l: &str| l.rsplit_once(':').map(|(_, t)| t.trim().to_string());
@@ -375,7 +344,7 @@ fn detect(ctx: &Ctx, scan: &Scan) -> Result<DotModelType, IoError> {
                 Some(t) if t.parse::<f64>().is_ok() => format!("`{t}` is not a probability (a finite number)"),
                 _ => "it has no `:probability`".to_string(),
             };
-            return Err(ctx.edge_err(
+            return Err(edge_err(
                 e,
                 format!(
                     "edge label \"{l}\": {why}; other edges are labelled `input:probability` (MDP) or \
@@ -386,31 +355,32 @@ fn detect(ctx: &Ctx, scan: &Scan) -> Result<DotModelType, IoError> {
         }
     }
     if !labels.is_empty() && labels.iter().all(|(_, l)| split_prob(l).is_some()) {
-        let with_out = labels.iter().filter(|(_, l)| split_prob(l).is_some_and(|(h, _)| h.contains('/'))).count();
+        let has_out = |l: &str| split_prob(l).is_some_and(|(h, _)| h.contains('/'));
+        let with_out = labels.iter().filter(|(_, l)| has_out(l)).count();
         if with_out == labels.len() {
             return Ok(DotModelType::Smm);
         }
         if with_out == 0 {
             return Ok(DotModelType::Mdp);
         }
-        let (e, _) = labels
-            .iter()
-            .find(|(_, l)| split_prob(l).is_some_and(|(h, _)| !h.contains('/')))
-            .expect("some label lacks an output");
-        return Err(ctx.edge_err(
+        let (e, _) = labels.iter().find(|(_, l)| !has_out(l)).expect("some label lacks an output");
+        return Err(edge_err(
             e,
-            "edge labels mix `input/output:probability` (stochastic Mealy) and `input:probability` (MDP); use one form",
+            "edge labels mix `input/output:probability` (stochastic Mealy) and `input:probability` (MDP); use one form"
+                .into(),
         ));
     }
-    let with_prob = labels.iter().filter(|(_, l)| split_prob(l).is_some()).count();
-    if with_prob * 2 > labels.len() {
-        let (bad, _) = labels.iter().find(|(_, l)| split_prob(l).is_none()).expect("some label has no probability");
-        return Err(ctx.edge_err(
-            bad,
-            "expected a label `input:probability` (MDP) or `input/output:probability` like the other edges",
-        ));
+    if let Some((bad, _)) = labels.iter().find(|(_, l)| split_prob(l).is_some()) {
+        let with_prob = scan.edges.iter().filter(|e| split_prob(scan.labels.get(e.label).unwrap_or("")).is_some());
+        if with_prob.count() * 2 > scan.edges.len() {
+            let bad = labels.iter().find(|(_, l)| split_prob(l).is_none()).map_or(*bad, |(e, _)| *e);
+            return Err(edge_err(
+                bad,
+                "expected a label `input:probability` (MDP) or `input/output:probability` like the other edges".into(),
+            ));
+        }
     }
-    if nodes().any(|(_, a)| is_record_label(a)) {
+    if scan.nodes.iter().any(is_record) {
         return Ok(DotModelType::Moore);
     }
     let mealy = labels.iter().filter(|(_, l)| is_mealy_label(l)).count();
@@ -419,7 +389,7 @@ fn detect(ctx: &Ctx, scan: &Scan) -> Result<DotModelType, IoError> {
     }
     if mealy > 0 {
         let (bad, l) = labels.iter().find(|(_, l)| !is_mealy_label(l)).expect("some label is plain");
-        return Err(ctx.edge_err(
+        return Err(edge_err(
             bad,
             format!(
                 "edge label \"{l}\" has no output, but other edges use `input/output`: expected `input/output` \
@@ -428,31 +398,55 @@ fn detect(ctx: &Ctx, scan: &Scan) -> Result<DotModelType, IoError> {
             ),
         ));
     }
-    if nodes().any(|(_, a)| is_accepting(a)) {
+    if scan.nodes.iter().any(is_accepting) {
         return Ok(DotModelType::Dfa);
     }
-    if nodes().any(|(id, a)| a.get("label").is_some_and(|l| l != id)) {
+    if scan.states.iter().zip(&scan.nodes).any(|(id, n)| n.label.as_deref().is_some_and(|l| l != &**id)) {
         return Ok(DotModelType::Moore);
     }
     Ok(DotModelType::Dfa)
 }
 
-fn parse_label(ctx: &Ctx, e: &RawEdge, ty: DotModelType) -> Result<EdgeLabel, IoError> {
-    let Some(label) = e.attrs.get("label") else {
-        return Err(
-            ctx.edge_err(e, format!("edge {} -> {} has no label; expected {}", e.from, e.to, ty.label_syntax()))
-        );
+/// The alphabets an enap-written file declares (`enap_inputs`, `enap_outputs`).
+pub(crate) struct Declared {
+    pub(crate) inputs: Alphabet<String>,
+    pub(crate) outputs: Alphabet<String>,
+}
+
+impl Declared {
+    /// The split of `head` into `input/output` with both parts declared (`input` given by
+    /// `enap_input` when the label splits several ways).
+    pub(crate) fn split_io(&self, head: &str, input: Option<&str>) -> Result<(String, String), String> {
+        if let Some(i) = input {
+            return match head.strip_prefix(i).and_then(|r| r.strip_prefix('/')) {
+                Some(o) if self.outputs.contains(&o.to_string()) => Ok((i.to_string(), o.to_string())),
+                _ => Err(format!("`{META_INPUT}` \"{i}\" and a declared output do not make up the label")),
+            };
+        }
+        let mut found = None;
+        for (p, _) in head.match_indices('/') {
+            let (i, o) = (&head[..p], &head[p + 1..]);
+            if self.inputs.contains(&i.to_string()) && self.outputs.contains(&o.to_string()) {
+                if found.is_some() {
+                    return Err(format!(
+                        "it splits into `input/output` of the declared alphabets in more than one way; \
+                         give the input as `{META_INPUT}`"
+                    ));
+                }
+                found = Some((i.to_string(), o.to_string()));
+            }
+        }
+        found.ok_or_else(|| "it is not `input/output` of the declared alphabets".to_string())
+    }
+}
+
+fn parse_label(scan: &Scan, e: &RawEdge, ty: DotModelType, declared: Option<&Declared>) -> Result<EdgeLabel, IoError> {
+    let Some(label) = scan.labels.get(e.label) else {
+        let (f, t) = (&scan.states[e.from as usize], &scan.states[e.to as usize]);
+        return Err(scan.err(e.pos, format!("edge {f} -> {t} has no label; expected {}", ty.label_syntax())));
     };
     let wrong =
-        |why: &str| ctx.edge_err(e, format!("wrong edge label \"{label}\": {why}; expected {}", ty.label_syntax()));
-    let nonempty = |s: &str, what: &str| {
-        let t = s.trim();
-        if t.is_empty() {
-            Err(wrong(&format!("the {what} is empty")))
-        } else {
-            Ok(t.to_string())
-        }
-    };
+        |why: &str| scan.err(e.pos, format!("wrong edge label \"{label}\": {why}; expected {}", ty.label_syntax()));
     let (head, prob) = match ty {
         DotModelType::Mdp | DotModelType::Smm => match split_prob(label) {
             Some((h, p)) => (h, Some(p)),
@@ -465,26 +459,42 @@ fn parse_label(ctx: &Ctx, e: &RawEdge, ty: DotModelType) -> Result<EdgeLabel, Io
                 })
             }
         },
-        _ => (label.as_str(), None),
+        _ => (label, None),
     };
-    match ty {
-        DotModelType::Dfa | DotModelType::Moore | DotModelType::Mdp => {
-            Ok(EdgeLabel { inputs: vec![nonempty(head, "input")?], output: None, prob })
+    let mealy_like = matches!(ty, DotModelType::Mealy | DotModelType::Smm);
+    if let Some(d) = declared {
+        // A file enap wrote: symbols are exact and must be declared.
+        if mealy_like {
+            let (i, o) = d.split_io(head, scan.labels.get(e.input)).map_err(|why| wrong(&why))?;
+            return Ok(EdgeLabel { inputs: vec![i], output: Some(o), prob });
         }
-        DotModelType::Mealy | DotModelType::Smm => {
-            // `in/out`, or (StateLearner/LearnLib HTML labels) `in1 | in2<br/>out`.
-            let (ins, out): (Vec<&str>, &str) = if let Some((i, o)) = head.split_once('\n') {
-                (i.split('|').collect(), o)
-            } else if let Some((i, o)) = head.split_once('/') {
-                (vec![i], o)
-            } else {
-                return Err(wrong("no `/` between input and output"));
-            };
-            let inputs = ins.into_iter().map(|i| nonempty(i, "input")).collect::<Result<Vec<_>, _>>()?;
-            let output = out.split('\n').map(str::trim).collect::<Vec<_>>().join(" ");
-            Ok(EdgeLabel { inputs, output: Some(nonempty(&output, "output")?), prob })
+        if !d.inputs.contains(&head.to_string()) {
+            return Err(wrong(&format!("`{head}` is not one of the inputs declared in `{META_INPUTS}`")));
         }
+        return Ok(EdgeLabel { inputs: vec![head.to_string()], output: None, prob });
     }
+    let nonempty = |s: &str, what: &str| {
+        let t = s.trim();
+        if t.is_empty() {
+            Err(wrong(&format!("the {what} is empty")))
+        } else {
+            Ok(t.to_string())
+        }
+    };
+    if !mealy_like {
+        return Ok(EdgeLabel { inputs: vec![nonempty(head, "input")?], output: None, prob });
+    }
+    // `in/out`, or (StateLearner/LearnLib HTML labels) `in1 | in2<br/>out`.
+    let (ins, out): (Vec<&str>, &str) = if let Some((i, o)) = head.split_once('\n') {
+        (i.split('|').collect(), o)
+    } else if let Some((i, o)) = head.split_once('/') {
+        (vec![i], o)
+    } else {
+        return Err(wrong("no `/` between input and output"));
+    };
+    let inputs = ins.into_iter().map(|i| nonempty(i, "input")).collect::<Result<Vec<_>, _>>()?;
+    let output = out.split('\n').map(str::trim).collect::<Vec<_>>().join(" ");
+    Ok(EdgeLabel { inputs, output: Some(nonempty(&output, "output")?), prob })
 }
 
 fn sorted_alphabet<'a>(symbols: impl IntoIterator<Item = &'a String>) -> Alphabet<String> {
@@ -494,114 +504,187 @@ fn sorted_alphabet<'a>(symbols: impl IntoIterator<Item = &'a String>) -> Alphabe
     Alphabet::new(v.into_iter().cloned())
 }
 
-/// Reads a DOT model from `src` (the contents of `path`, used in errors).
-pub(crate) fn read(src: &str, path: &Path, opts: &DotReadOptions) -> Result<AnyModel, IoError> {
-    let (rewritten, html) = text::rewrite_html_labels(src).map_err(|u| {
-        IoError::new(
-            path,
-            Location::Line { line: u.line, column: u.column },
-            "an HTML label `<...>` is never closed (missing `>`; is the file truncated?)",
-        )
+/// A JSON array of strings in a graph attribute (`enap_inputs` and the like).
+fn json_list(path: &Path, meta: &Meta, key: &str) -> Result<Option<Vec<String>>, IoError> {
+    let Some((text, pos)) = meta else { return Ok(None) };
+    let list: Vec<String> = serde_json::from_str(text).map_err(|e| {
+        IoError::new(path, line_at(*pos), format!("`{key}` must be a JSON array of strings (as enap writes it): {e}"))
     })?;
-    let ctx = Ctx { path, src, html };
-    if let Some(line) = too_deep(&rewritten) {
-        return Err(ctx.err_at(
-            Some(line),
-            format!("subgraphs `{{ ... }}` nest deeper than {MAX_DOT_NESTING} levels; enap reads at most that many"),
+    Ok(Some(list))
+}
+
+fn declared_alphabet(path: &Path, meta: &Meta, key: &str) -> Result<Alphabet<String>, IoError> {
+    let list = json_list(path, meta, key)?.unwrap_or_default();
+    let a = Alphabet::new(list.iter().cloned());
+    if a.len() != list.len() {
+        let (_, pos) = meta.as_ref().expect("a list was read");
+        let dup = list.iter().enumerate().find(|(i, s)| list[..*i].contains(s)).map(|(_, s)| s.clone());
+        return Err(IoError::new(
+            path,
+            line_at(*pos),
+            format!("symbol `{}` appears twice in `{key}`", dup.unwrap_or_default()),
         ));
     }
-    let graph = graphviz_rust::parse(&rewritten).map_err(|e| parse_error(&ctx, &e))?;
-    let stmts = match &graph {
-        Graph::DiGraph { stmts, .. } => stmts,
-        Graph::Graph { .. } => {
-            return Err(ctx.err_at(Some(1), "this is an undirected `graph`; automata are read from a `digraph`"))
-        }
-    };
-    let mut scan = Scan::default();
-    scan.walk(&ctx, stmts, &mut Attrs::new(), &mut Attrs::new())?;
+    Ok(a)
+}
 
+/// Reads a DOT model from `src` (the contents of `path`, used in errors).
+pub(crate) fn read(src: &str, path: &Path, opts: &DotReadOptions) -> Result<AnyModel, IoError> {
+    let mut scan = Scan {
+        path,
+        states: Vec::new(),
+        state_index: HashMap::new(),
+        nodes: Vec::new(),
+        node_pos: Vec::new(),
+        edges: Vec::new(),
+        labels: Interner::default(),
+        starts: Vec::new(),
+        defaults: vec![(NodeAttrs::default(), EdgeDefaults { label: NONE, input: NONE })],
+        kind: None,
+        inputs: None,
+        outputs: None,
+        episodes: None,
+        closing: Pos::default(),
+    };
+    parse::parse(src, &mut scan).map_err(|e| IoError::new(path, e.location().clone(), e.message()))?;
+    scan.closing = last_brace(src);
+    build(&scan, opts)
+}
+
+/// The place of the last `}` in `src` (the end of the graph), found without a second parse.
+fn last_brace(src: &str) -> Pos {
+    let Some(at) = src.rfind('}') else { return Pos::default() };
+    let before = &src[..at];
+    let line = before.matches('\n').count() + 1;
+    let col = before.rsplit('\n').next().unwrap_or("").chars().count() + 1;
+    Pos { line: line as u32, col: col as u32 }
+}
+
+fn build(scan: &Scan, opts: &DotReadOptions) -> Result<AnyModel, IoError> {
+    let path = scan.path;
     // The initial state.
-    let initial_name = match scan.starts.as_slice() {
+    let initial = match scan.starts.as_slice() {
         [] => {
-            let closing = src.lines().enumerate().filter(|(_, l)| l.contains('}')).map(|(n, _)| n + 1).last();
-            return Err(ctx.err_at(
-                closing,
+            return Err(scan.err(
+                scan.closing,
                 "no initial state: expected an edge `__start0 -> STATE` marking the start state (AALpy's convention)",
             ));
         }
-        [(m, s)] => {
-            if !scan.state_index.contains_key(s) {
-                return Err(ctx.err_at(
-                    text::edge_line(src, m, s, ""),
-                    format!("unknown start state `{s}`: it has no node and no transitions in this file"),
-                ));
+        [(_, s, pos)] => match scan.state_index.get(s.as_str()) {
+            Some(&i) => StateId(i),
+            None => {
+                return Err(scan
+                    .err(*pos, format!("unknown start state `{s}`: it has no node and no transitions in this file")))
             }
-            s.clone()
-        }
-        [(m0, s0), (m, s), ..] => {
-            return Err(ctx.err_at(
-                text::edge_line(src, m, s, ""),
+        },
+        [(m0, s0, _), (m, s, pos), ..] => {
+            return Err(scan.err(
+                *pos,
                 format!("a second start edge `{m} -> {s}`: the start state is already `{s0}` (from `{m0}`)"),
             ))
         }
     };
-    let initial = StateId(scan.state_index[&initial_name] as u32);
 
-    let ty = match opts.kind {
-        Some(t) => t,
-        None => detect(&ctx, &scan)?,
+    // A file enap wrote with its alphabets declared is read exactly; others by AALpy's conventions.
+    let declared_kind = match &scan.kind {
+        Some((k, pos)) => Some(k.parse::<DotModelType>().map_err(|e| scan.err(*pos, format!("`{META_KIND}`: {e}")))?),
+        None => None,
     };
-    let labels = scan.edges.iter().map(|e| parse_label(&ctx, e, ty)).collect::<Result<Vec<_>, _>>()?;
-    let inputs = sorted_alphabet(labels.iter().flat_map(|l| l.inputs.iter()));
+    let ty = match (opts.kind, declared_kind) {
+        (Some(t), Some(d)) if t != d => {
+            let pos = scan.kind.as_ref().map(|k| k.1).unwrap_or_default();
+            return Err(scan.err(pos, format!("the file declares `{META_KIND}={d}`, but --type asks for {t}")));
+        }
+        (Some(t), _) | (None, Some(t)) => t,
+        (None, None) => detect(scan)?,
+    };
+    let declared = match declared_kind {
+        Some(_) => Some(Declared {
+            inputs: declared_alphabet(path, &scan.inputs, META_INPUTS)?,
+            outputs: declared_alphabet(path, &scan.outputs, META_OUTPUTS)?,
+        }),
+        None => None,
+    };
+    let exact = declared.is_some();
+
+    // Each distinct (label, enap_input) is parsed once.
+    let mut parsed: HashMap<(u32, u32), usize> = HashMap::new();
+    let mut labels: Vec<EdgeLabel> = Vec::new();
+    let mut edge_label: Vec<u32> = Vec::with_capacity(scan.edges.len());
+    for e in &scan.edges {
+        let key = (e.label, if exact { e.input } else { NONE });
+        let idx = match parsed.get(&key) {
+            Some(&i) => i,
+            None => {
+                labels.push(parse_label(scan, e, ty, declared.as_ref())?);
+                parsed.insert(key, labels.len() - 1);
+                labels.len() - 1
+            }
+        };
+        edge_label.push(idx as u32);
+    }
+    drop(parsed);
+
+    let inputs = match &declared {
+        Some(d) => d.inputs.clone(),
+        None => sorted_alphabet(labels.iter().flat_map(|l| l.inputs.iter())),
+    };
     let n = scan.states.len();
     let k = inputs.len();
-    crate::io::check_table_size(n, k, scan.edges.len()).map_err(|m| ctx.err_at(None, m))?;
-    let sid = |name: &str| StateId(scan.state_index[name] as u32);
-    let model_err = |e: crate::automata::ModelError| ctx.err_at(None, e.to_string());
-    let node_label = |s: &str| scan.node_attrs.get(s).and_then(|a| a.get("label")).cloned();
+    crate::io::check_table_size(n, k, scan.edges.len()).map_err(|m| IoError::new(path, Location::File, m))?;
+    let model_err = |e: crate::automata::ModelError| IoError::new(path, Location::File, e.to_string());
+    let node_err = |s: usize, msg: String| scan.err(scan.node_pos[s].0, msg);
+    let name = |s: usize| &*scan.states[s];
+    // Input indices of each distinct label.
+    let label_inputs: Vec<Vec<SymbolIdx>> = labels
+        .iter()
+        .map(|l| l.inputs.iter().map(|i| inputs.index_of(i).expect("input is in the alphabet")).collect())
+        .collect();
 
     match ty {
         DotModelType::Dfa | DotModelType::Moore | DotModelType::Mealy => {
-            // One successor (and, for Mealy, output) per (state, input); a repeated identical
-            // edge is harmless, a different one makes the model non-deterministic.
-            let mut outputs_seen: Vec<&String> = Vec::new();
-            if ty == DotModelType::Mealy {
-                outputs_seen.extend(labels.iter().filter_map(|l| l.output.as_ref()));
-            }
-            let moore_outputs: Vec<String> = if ty == DotModelType::Moore {
-                scan.states
-                    .iter()
+            let moore_states: Vec<(String, String)> = if ty == DotModelType::Moore {
+                (0..n)
                     .map(|s| {
-                        let label = node_label(s).ok_or_else(|| {
-                            ctx.node_err(s, format!("state {s} has no label; expected `label=\"{s}|OUTPUT\"`"))
+                        let label = scan.nodes[s].label.as_deref().ok_or_else(|| {
+                            let id = name(s);
+                            node_err(s, format!("state {id} has no label; expected `label=\"{id}|OUTPUT\"`"))
                         })?;
-                        let out = match split_record(&label) {
-                            Some((_, o)) => o,
-                            None => label.trim().to_string(),
-                        };
-                        Ok(out)
+                        Ok(match split_record(label, exact) {
+                            Some((nm, o)) => (nm, o),
+                            None if exact => (name(s).to_string(), label.to_string()),
+                            None => (name(s).to_string(), label.trim().to_string()),
+                        })
                     })
                     .collect::<Result<_, IoError>>()?
             } else {
                 Vec::new()
             };
-            let outputs = sorted_alphabet(outputs_seen.into_iter().chain(moore_outputs.iter()));
+            let outputs = match &declared {
+                Some(d) => d.outputs.clone(),
+                None => {
+                    let edge_outputs = labels.iter().filter_map(|l| l.output.as_ref());
+                    sorted_alphabet(edge_outputs.chain(moore_states.iter().map(|(_, o)| o)))
+                }
+            };
+            let label_outputs: Vec<Option<SymbolIdx>> =
+                labels.iter().map(|l| l.output.as_ref().and_then(|o| outputs.index_of(o))).collect();
             let mut table: Vec<Option<(StateId, Option<SymbolIdx>)>> = vec![None; n * k];
-            for (e, l) in scan.edges.iter().zip(&labels) {
-                let (f, t) = (sid(&e.from), sid(&e.to));
-                let o = l.output.as_ref().and_then(|o| outputs.index_of(o));
-                for inp in &l.inputs {
-                    let i = inputs.index_of(inp).expect("input is in the alphabet");
-                    let slot = &mut table[f.index() * k + i.index()];
+            for (e, &li) in scan.edges.iter().zip(&edge_label) {
+                let (f, t) = (e.from as usize, StateId(e.to));
+                let o = label_outputs[li as usize];
+                for &i in &label_inputs[li as usize] {
+                    let slot = &mut table[f * k + i.index()];
                     match slot {
                         Some(prev) if *prev != (t, o) => {
-                            return Err(ctx.edge_err(
-                                e,
+                            return Err(scan.err(
+                                e.pos,
                                 format!(
-                                    "state {} has a second transition on input `{inp}` (to {}), but a {} must be \
+                                    "state {} has a second transition on input `{}` (to {}), but a {} must be \
                                      deterministic{}",
-                                    e.from,
-                                    e.to,
+                                    name(f),
+                                    inputs.symbol(i),
+                                    name(t.index()),
                                     ty.long_name(),
                                     if ty == DotModelType::Mealy {
                                         "; non-deterministic (ONFSM) models are not supported"
@@ -615,18 +698,40 @@ pub(crate) fn read(src: &str, path: &Path, opts: &DotReadOptions) -> Result<AnyM
                     }
                 }
             }
-            let names = scan.states.clone();
+            // Names: the node ids, or (files enap wrote) the labels, which hold them exactly.
+            let names: Vec<String> = match ty {
+                DotModelType::Moore if exact => moore_states.iter().map(|(nm, _)| nm.clone()).collect(),
+                DotModelType::Dfa | DotModelType::Mealy if exact => {
+                    (0..n).map(|s| scan.nodes[s].label.as_deref().unwrap_or(name(s)).to_string()).collect()
+                }
+                _ => scan.states.iter().map(|s| s.to_string()).collect(),
+            };
+            let successors = |table: Vec<Option<(StateId, Option<SymbolIdx>)>>| {
+                table.into_iter().map(|t| t.map(|(t, _)| t)).collect::<Vec<_>>()
+            };
             match ty {
                 DotModelType::Dfa => {
-                    let accepting =
-                        scan.states.iter().map(|s| scan.node_attrs.get(s).is_some_and(is_accepting)).collect();
-                    let tr = table.into_iter().map(|t| t.map(|(t, _)| t)).collect();
-                    Dfa::from_parts(inputs, initial, accepting, tr, names).map(AnyModel::Dfa).map_err(model_err)
+                    let accepting = scan.nodes.iter().map(is_accepting).collect();
+                    Dfa::from_parts(inputs, initial, accepting, successors(table), names)
+                        .map(AnyModel::Dfa)
+                        .map_err(model_err)
                 }
                 DotModelType::Moore => {
-                    let outs = moore_outputs.iter().map(|o| outputs.index_of(o).expect("output is known")).collect();
-                    let tr = table.into_iter().map(|t| t.map(|(t, _)| t)).collect();
-                    Moore::from_parts(inputs, outputs, initial, outs, tr, names).map(AnyModel::Moore).map_err(model_err)
+                    let mut outs = Vec::with_capacity(n);
+                    for (s, (_, o)) in moore_states.iter().enumerate() {
+                        match outputs.index_of(o) {
+                            Some(i) => outs.push(i),
+                            None => {
+                                return Err(node_err(
+                                    s,
+                                    format!("output `{o}` of state {} is not declared in `{META_OUTPUTS}`", name(s)),
+                                ))
+                            }
+                        }
+                    }
+                    Moore::from_parts(inputs, outputs, initial, outs, successors(table), names)
+                        .map(AnyModel::Moore)
+                        .map_err(model_err)
                 }
                 _ => {
                     let tr =
@@ -638,59 +743,88 @@ pub(crate) fn read(src: &str, path: &Path, opts: &DotReadOptions) -> Result<AnyM
         DotModelType::Mdp | DotModelType::Smm => {
             // MDP: the state label is the output seen on entering it; its `__`-separated
             // parts are the state's propositions (AALpy's PRISM convention).
-            let state_labels: Vec<String> = if ty == DotModelType::Mdp {
-                scan.states
-                    .iter()
+            let state_labels: Vec<&str> = if ty == DotModelType::Mdp {
+                (0..n)
                     .map(|s| {
-                        node_label(s).ok_or_else(|| {
-                            ctx.node_err(s, format!("state {s} has no label; an MDP state needs `label=\"OUTPUT\"`"))
+                        scan.nodes[s].label.as_deref().ok_or_else(|| {
+                            node_err(
+                                s,
+                                format!("state {} has no label; an MDP state needs `label=\"OUTPUT\"`", name(s)),
+                            )
                         })
                     })
                     .collect::<Result<_, _>>()?
             } else {
                 Vec::new()
             };
-            let outputs = if ty == DotModelType::Mdp {
-                sorted_alphabet(state_labels.iter())
-            } else {
-                sorted_alphabet(labels.iter().filter_map(|l| l.output.as_ref()))
+            let outputs = match &declared {
+                Some(d) => d.outputs.clone(),
+                None if ty == DotModelType::Mdp => {
+                    let owned: Vec<String> = state_labels.iter().map(|s| s.to_string()).collect();
+                    sorted_alphabet(owned.iter())
+                }
+                None => sorted_alphabet(labels.iter().filter_map(|l| l.output.as_ref())),
             };
-            let states: Vec<PmmState> = scan
-                .states
-                .iter()
-                .enumerate()
-                .map(|(idx, s)| {
-                    let props = if ty == DotModelType::Mdp {
-                        split_props(&state_labels[idx], "__")
-                    } else {
-                        scan.node_attrs
-                            .get(s)
-                            .and_then(|a| a.get("xlabel"))
-                            .map(|x| split_props(x.trim().trim_start_matches('{').trim_end_matches('}'), ","))
-                            .unwrap_or_default()
-                    };
-                    PmmState { label: s.clone(), props }
-                })
-                .collect();
+            let mut states: Vec<PmmState> = Vec::with_capacity(n);
+            let mut state_output: Vec<Option<SymbolIdx>> = Vec::new();
+            for s in 0..n {
+                let node = &scan.nodes[s];
+                let props = if ty == DotModelType::Mdp {
+                    split_props(state_labels[s], "__")
+                } else if let (true, Some(p)) = (exact, node.props.as_deref()) {
+                    serde_json::from_str::<Vec<String>>(p).map_err(|e| {
+                        node_err(s, format!("`{META_PROPS}` must be a JSON array of strings (as enap writes it): {e}"))
+                    })?
+                } else {
+                    node.xlabel
+                        .as_deref()
+                        .map(|x| split_props(x.trim().trim_start_matches('{').trim_end_matches('}'), ","))
+                        .unwrap_or_default()
+                };
+                let label = match (exact, ty, node.label.as_deref()) {
+                    (true, DotModelType::Smm, Some(l)) => l.to_string(),
+                    _ => name(s).to_string(),
+                };
+                if ty == DotModelType::Mdp {
+                    let o = outputs.index_of(&state_labels[s].to_string());
+                    if o.is_none() {
+                        return Err(node_err(
+                            s,
+                            format!(
+                                "output `{}` of state {} is not declared in `{META_OUTPUTS}`",
+                                state_labels[s],
+                                name(s)
+                            ),
+                        ));
+                    }
+                    state_output.push(o);
+                }
+                states.push(PmmState { label, props });
+            }
+            let label_outputs: Vec<Option<SymbolIdx>> =
+                labels.iter().map(|l| l.output.as_ref().and_then(|o| outputs.index_of(o))).collect();
             let mut dist: Vec<Vec<PmmBranch>> = vec![Vec::new(); n * k];
-            let mut first_edge: Vec<Option<usize>> = vec![None; n * k];
-            for (ei, (e, l)) in scan.edges.iter().zip(&labels).enumerate() {
-                let (f, t) = (sid(&e.from), sid(&e.to));
+            let mut first_edge: Vec<u32> = vec![NONE; n * k];
+            for (ei, (e, &li)) in scan.edges.iter().zip(&edge_label).enumerate() {
+                let (f, t) = (e.from as usize, StateId(e.to));
+                let l = &labels[li as usize];
                 let prob = l.prob.expect("probabilistic labels have a probability");
                 if !(prob > 0.0 && prob <= 1.0 + PROB_SUM_TOLERANCE) {
-                    return Err(ctx.edge_err(e, format!("probability {prob} is not in (0, 1]")));
+                    return Err(scan.err(e.pos, format!("probability {prob} is not in (0, 1]")));
                 }
                 let output = match ty {
-                    DotModelType::Mdp => outputs.index_of(&state_labels[t.index()]),
-                    _ => l.output.as_ref().and_then(|o| outputs.index_of(o)),
+                    DotModelType::Mdp => state_output[t.index()],
+                    _ => label_outputs[li as usize],
                 };
-                let i = inputs.index_of(&l.inputs[0]).expect("input is in the alphabet");
-                let cell = f.index() * k + i.index();
-                first_edge[cell].get_or_insert(ei);
+                let i = label_inputs[li as usize][0];
+                let cell = f * k + i.index();
+                if first_edge[cell] == NONE {
+                    first_edge[cell] = ei as u32;
+                }
                 dist[cell].push(PmmBranch { output, to: t, prob, stats: None });
             }
             // Check cells in file order, so the error names the earliest bad edge.
-            let mut order: Vec<usize> = (0..dist.len()).filter(|&c| first_edge[c].is_some()).collect();
+            let mut order: Vec<usize> = (0..dist.len()).filter(|&c| first_edge[c] != NONE).collect();
             order.sort_by_key(|&c| first_edge[c]);
             for cell in order {
                 let d = &mut dist[cell];
@@ -704,36 +838,37 @@ pub(crate) fn read(src: &str, path: &Path, opts: &DotReadOptions) -> Result<AnyM
                     }
                     continue;
                 }
-                let e = &scan.edges[first_edge[cell].expect("non-empty cell has an edge")];
+                let e = &scan.edges[first_edge[cell] as usize];
+                let input = SymbolIdx((cell % k) as u32);
                 let lines: Vec<String> = scan
                     .edges
                     .iter()
-                    .zip(&labels)
-                    .filter(|(x, l)| x.from == e.from && l.inputs[0] == inputs.symbols()[cell % k])
-                    .filter_map(|(x, _)| {
-                        text::edge_line(src, &x.from, &x.to, x.attrs.get("label").map(String::as_str).unwrap_or(""))
-                    })
-                    .map(|l| l.to_string())
+                    .zip(&edge_label)
+                    .filter(|(x, &li)| x.from == e.from && label_inputs[li as usize][0] == input)
+                    .map(|(x, _)| x.pos.line.to_string())
                     .collect();
-                return Err(ctx.edge_err(
-                    e,
+                return Err(scan.err(
+                    e.pos,
                     format!(
                         "the probabilities of state {} on input `{}` sum to {sum}, expected 1 (edges on lines {}); \
                          pass --normalize to divide them by their sum",
-                        e.from,
-                        inputs.symbols()[cell % k],
+                        name(e.from as usize),
+                        inputs.symbol(input),
                         lines.join(", ")
                     ),
                 ));
             }
-            Pmm::from_parts(inputs, outputs, initial, states, dist).map(AnyModel::Pmm).map_err(model_err)
+            let episodes = json_list(path, &scan.episodes, META_EPISODES)?.unwrap_or_default();
+            Pmm::from_parts(inputs, outputs, initial, states, dist)
+                .map(|m| AnyModel::Pmm(m.with_episode_ids(episodes)))
+                .map_err(model_err)
         }
     }
 }
 
 /// The propositions in `s`, split at `sep` when that is lossless (no empty or padded part),
 /// so that joining them gives `s` back; else `s` itself is the one proposition.
-fn split_props(s: &str, sep: &str) -> Vec<String> {
+pub(crate) fn split_props(s: &str, sep: &str) -> Vec<String> {
     if s.is_empty() {
         return Vec::new();
     }

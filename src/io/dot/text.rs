@@ -1,145 +1,7 @@
-//! Text-level helpers of the DOT reader: the HTML-label pre-pass, unquoting, finding the line
-//! of a statement for error messages, and the natural order used for alphabets.
+//! Text-level helpers of the DOT reader and writer: decoding HTML labels, quoting, and the
+//! natural order used for alphabets.
 
 use std::cmp::Ordering;
-
-/// Marks a quoted string that stands in for an HTML label (a private-use character that never
-/// appears in real labels).
-pub(crate) const HTML_MARK: char = '\u{E000}';
-
-/// An HTML label that the pre-pass found, with its line (for errors).
-#[derive(Clone, Debug)]
-pub(crate) struct HtmlLabel {
-    /// The decoded text: `<br/>` becomes a newline, other tags are dropped, entities decoded.
-    pub text: String,
-}
-
-/// A `<` … `>` label that never closes: the 1-based line and column where it opens.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub(crate) struct UnclosedHtml {
-    pub line: usize,
-    pub column: usize,
-}
-
-/// Rewrites every HTML label `<...>` (with nested tags) to a quoted placeholder string
-/// `"\u{E000}N"` so that graphviz-rust's grammar (which only knows `<<...>>`) accepts it.
-///
-/// Lines are kept: the placeholder is padded with spaces to the token's length on its last
-/// line and the token's newlines are kept, so parse errors later in the file point at the
-/// right line and (for tokens at least as long as the placeholder) the right column.
-pub(crate) fn rewrite_html_labels(src: &str) -> Result<(String, Vec<HtmlLabel>), UnclosedHtml> {
-    let chars: Vec<char> = src.chars().collect();
-    let mut out = String::with_capacity(src.len());
-    let mut labels = Vec::new();
-    let (mut line, mut col) = (1usize, 1usize);
-    let mut i = 0;
-    let advance = |c: char, line: &mut usize, col: &mut usize| {
-        if c == '\n' {
-            *line += 1;
-            *col = 1;
-        } else {
-            *col += 1;
-        }
-    };
-    while i < chars.len() {
-        let c = chars[i];
-        match c {
-            '"' => {
-                // A quoted string: copy through, honouring backslash escapes.
-                out.push(c);
-                advance(c, &mut line, &mut col);
-                i += 1;
-                while i < chars.len() {
-                    let d = chars[i];
-                    out.push(d);
-                    advance(d, &mut line, &mut col);
-                    i += 1;
-                    if d == '\\' && i < chars.len() {
-                        out.push(chars[i]);
-                        advance(chars[i], &mut line, &mut col);
-                        i += 1;
-                    } else if d == '"' {
-                        break;
-                    }
-                }
-            }
-            '/' if chars.get(i + 1) == Some(&'*') => {
-                while i < chars.len() && !(chars[i] == '*' && chars.get(i + 1) == Some(&'/')) {
-                    out.push(chars[i]);
-                    advance(chars[i], &mut line, &mut col);
-                    i += 1;
-                }
-                for _ in 0..2 {
-                    if i < chars.len() {
-                        out.push(chars[i]);
-                        advance(chars[i], &mut line, &mut col);
-                        i += 1;
-                    }
-                }
-            }
-            '#' | '/' if c == '#' || chars.get(i + 1) == Some(&'/') => {
-                while i < chars.len() && chars[i] != '\n' {
-                    out.push(chars[i]);
-                    advance(chars[i], &mut line, &mut col);
-                    i += 1;
-                }
-            }
-            '<' => {
-                let (start_line, start_col) = (line, col);
-                let mut depth = 0usize;
-                let mut j = i;
-                let mut end = None;
-                while j < chars.len() {
-                    match chars[j] {
-                        // An edge arrow is not the end of a label: a label that never closes
-                        // would otherwise swallow the next edge statement.
-                        '-' if chars.get(j + 1) == Some(&'>') => j += 1,
-                        '<' => depth += 1,
-                        '>' => {
-                            depth -= 1;
-                            if depth == 0 {
-                                end = Some(j);
-                                break;
-                            }
-                        }
-                        _ => {}
-                    }
-                    j += 1;
-                }
-                let Some(end) = end else {
-                    return Err(UnclosedHtml { line: start_line, column: start_col });
-                };
-                let token: String = chars[i..=end].iter().collect();
-                let inner: String = chars[i + 1..end].iter().collect();
-                labels.push(HtmlLabel { text: decode_html(&inner) });
-                let placeholder = format!("\"{HTML_MARK}{}\"", labels.len() - 1);
-                out.push_str(&placeholder);
-                let newlines = token.matches('\n').count();
-                let tail_len = match token.rfind('\n') {
-                    Some(p) => token[p + 1..].chars().count(),
-                    None => token.chars().count(),
-                };
-                let used = if newlines == 0 { placeholder.chars().count() } else { 0 };
-                for _ in 0..newlines {
-                    out.push('\n');
-                }
-                for _ in used..tail_len {
-                    out.push(' ');
-                }
-                for &d in &chars[i..=end] {
-                    advance(d, &mut line, &mut col);
-                }
-                i = end + 1;
-            }
-            _ => {
-                out.push(c);
-                advance(c, &mut line, &mut col);
-                i += 1;
-            }
-        }
-    }
-    Ok((out, labels))
-}
 
 /// Decodes the inside of an HTML label to plain text: `<br/>` (any case, any spacing) is a
 /// newline, other tags are dropped, the five XML entities and numeric entities are decoded,
@@ -201,42 +63,8 @@ fn decode_entities(s: &str) -> String {
     out
 }
 
-/// The text of a quoted DOT string without its quotes: `\"` becomes `"`, `\\` becomes `\`,
-/// a backslash-newline continuation is removed; other escapes are kept as written.
-pub(crate) fn unquote(quoted: &str) -> String {
-    let inner = quoted.strip_prefix('"').and_then(|s| s.strip_suffix('"')).unwrap_or(quoted);
-    let mut out = String::with_capacity(inner.len());
-    let mut it = inner.chars().peekable();
-    while let Some(c) = it.next() {
-        if c == '\\' {
-            match it.peek() {
-                Some('"') => {
-                    out.push('"');
-                    it.next();
-                }
-                Some('\\') => {
-                    out.push('\\');
-                    it.next();
-                }
-                Some('\n') => {
-                    it.next();
-                }
-                Some('\r') => {
-                    it.next();
-                    if it.peek() == Some(&'\n') {
-                        it.next();
-                    }
-                }
-                _ => out.push('\\'),
-            }
-        } else {
-            out.push(c);
-        }
-    }
-    out
-}
-
-/// Quotes `s` as a DOT string (escaping `"` and `\`).
+/// Quotes `s` as a DOT string: `"` and `\` are escaped, every other character (a newline
+/// too) is written as itself, so the reader gives back `s` exactly.
 pub(crate) fn quote(s: &str) -> String {
     let mut out = String::with_capacity(s.len() + 2);
     out.push('"');
@@ -244,7 +72,6 @@ pub(crate) fn quote(s: &str) -> String {
         match c {
             '"' => out.push_str("\\\""),
             '\\' => out.push_str("\\\\"),
-            '\n' => out.push_str("\\n"),
             _ => out.push(c),
         }
     }
@@ -254,8 +81,8 @@ pub(crate) fn quote(s: &str) -> String {
 
 const KEYWORDS: [&str; 6] = ["node", "edge", "graph", "digraph", "subgraph", "strict"];
 
-/// `s` as a DOT identifier: bare when it is a plain identifier or number that graphviz-rust
-/// and Graphviz both read back unchanged, quoted otherwise.
+/// `s` as a DOT identifier: bare when it is a plain identifier or number that DOT readers
+/// (AALpy's pydot, Graphviz) read back unchanged, quoted otherwise.
 pub(crate) fn dot_id(s: &str) -> String {
     let is_word = |c: char| c.is_ascii_alphabetic() || c == '_';
     let plain_word = s.chars().next().is_some_and(is_word)
@@ -267,74 +94,6 @@ pub(crate) fn dot_id(s: &str) -> String {
     } else {
         quote(s)
     }
-}
-
-/// Whether `tok` occurs in `line` as a whole identifier (not inside a longer one).
-fn contains_token(line: &str, tok: &str) -> bool {
-    if tok.is_empty() {
-        return false;
-    }
-    let is_ident = |c: char| c.is_alphanumeric() || c == '_' || c == '.';
-    let mut start = 0;
-    while let Some(p) = line[start..].find(tok) {
-        let a = start + p;
-        let b = a + tok.len();
-        let before_ok = line[..a].chars().next_back().is_none_or(|c| !is_ident(c));
-        let after_ok = line[b..].chars().next().is_none_or(|c| !is_ident(c));
-        if before_ok && after_ok {
-            return true;
-        }
-        start = a + tok.len().max(1);
-        if start >= line.len() {
-            break;
-        }
-    }
-    false
-}
-
-/// The 1-based line of the edge `from -> to` whose line also contains `label_fragment`
-/// (the first such line; the first `from -> to` line if none has the fragment).
-pub(crate) fn edge_line(src: &str, from: &str, to: &str, label_fragment: &str) -> Option<usize> {
-    let mut fallback = None;
-    for (n, line) in src.lines().enumerate() {
-        let Some(arrow) = line.find("->") else { continue };
-        if contains_token(&line[..arrow], from) && contains_token(&line[arrow + 2..], to) {
-            if label_fragment.is_empty() || label_starts_with(line, label_fragment) {
-                return Some(n + 1);
-            }
-            fallback.get_or_insert(n + 1);
-        }
-    }
-    fallback
-}
-
-/// Whether some `label = ...` attribute on `line` starts with `fragment` (after an optional
-/// opening quote or angle bracket).
-fn label_starts_with(line: &str, fragment: &str) -> bool {
-    line.match_indices("label").any(|(p, _)| {
-        let rest = line[p + 5..].trim_start();
-        let Some(rest) = rest.strip_prefix('=') else { return false };
-        let rest = rest.trim_start();
-        let rest = rest.strip_prefix(['"', '<']).unwrap_or(rest);
-        rest.starts_with(fragment)
-    })
-}
-
-/// The 1-based line where node `id` is declared with attributes (first line that starts with
-/// the id and has no `->`), or else the first line that mentions it.
-pub(crate) fn node_line(src: &str, id: &str) -> Option<usize> {
-    let mut fallback = None;
-    for (n, line) in src.lines().enumerate() {
-        if !contains_token(line, id) {
-            continue;
-        }
-        let t = line.trim_start().trim_start_matches('"');
-        if !line.contains("->") && t.starts_with(id) {
-            return Some(n + 1);
-        }
-        fallback.get_or_insert(n + 1);
-    }
-    fallback
 }
 
 /// Natural order of symbol names: runs of digits compare by value (`2 < 10`), the rest by
@@ -373,44 +132,8 @@ mod tests {
     use super::*;
 
     #[test]
-    fn html_labels_become_placeholders_on_the_same_lines() {
-        let src = "a -> b [label=<x<br />y>];\nc -> d [label=<p\nq>];\ne;";
-        let (out, labels) = rewrite_html_labels(src).unwrap();
-        assert_eq!(labels.len(), 2);
-        assert_eq!(labels[0].text, "x\ny");
-        assert_eq!(labels[1].text, "p\nq");
-        assert_eq!(out.lines().count(), src.lines().count());
-        assert_eq!(out.lines().nth(3), Some("e;"));
-        // Same length on a one-line token: columns after it are kept.
-        assert_eq!(out.lines().next().unwrap().chars().count(), src.lines().next().unwrap().chars().count());
-    }
-
-    #[test]
-    fn angle_brackets_inside_strings_and_comments_are_left_alone() {
-        let src = "a [label=\"<b>\"]; // <c\n/* <d */ e;";
-        let (out, labels) = rewrite_html_labels(src).unwrap();
-        assert!(labels.is_empty());
-        assert_eq!(out, src);
-    }
-
-    #[test]
-    fn unclosed_html_label_is_reported_where_it_opens() {
-        let err = rewrite_html_labels("a;\nb [label=<x<br/>];").unwrap_err();
-        assert_eq!(err, UnclosedHtml { line: 2, column: 10 });
-        let err = rewrite_html_labels("a -> b [label=<x<br/>y];\nc -> d;").unwrap_err();
-        assert_eq!(err, UnclosedHtml { line: 1, column: 15 });
-    }
-
-    #[test]
     fn entities_and_tags_decode() {
         assert_eq!(decode_html("a &lt; b<B>c</B><BR/>&#65;&amp;"), "a < bc\nA&");
-    }
-
-    #[test]
-    fn quote_and_unquote_are_inverse() {
-        for s in ["a/b", "x\"y", "back\\slash", "", "s|1"] {
-            assert_eq!(unquote(&quote(s)), s);
-        }
     }
 
     #[test]
@@ -427,13 +150,5 @@ mod tests {
         let mut v = vec!["s10", "s2", "s1", "a", "s02"];
         v.sort_by(|a, b| natural_cmp(a, b));
         assert_eq!(v, vec!["a", "s1", "s02", "s2", "s10"]);
-    }
-
-    #[test]
-    fn edge_lines_match_whole_ids() {
-        let src = "s10 -> s1 [label=\"a\"];\ns1 -> s1 [label=\"a\"];\ns1 -> s1 [label=\"b\"];";
-        assert_eq!(edge_line(src, "s1", "s1", "b"), Some(3));
-        assert_eq!(edge_line(src, "s1", "s1", "a"), Some(2));
-        assert_eq!(node_line(src, "s10"), Some(1));
     }
 }
