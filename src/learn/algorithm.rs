@@ -134,7 +134,7 @@ impl OracleSpec {
             OracleSpec::RandomWords(n) => format!("random-words:{n}"),
             OracleSpec::StatePrefix(n) => format!("state-prefix:{n}"),
             OracleSpec::Default => format!(
-                "default: random-wp:{DEFAULT_RANDOM_WP_TESTS_PER_STATE}/state then wp:1-{DEFAULT_WP_MAX_EXTRA_STATES} within {DEFAULT_WP_BUDGET} tests"
+                "default: random-wp:{DEFAULT_RANDOM_WP_TESTS_PER_STATE}/state then wp:0-{DEFAULT_WP_MAX_EXTRA_STATES} within {DEFAULT_WP_BUDGET} tests"
             ),
         }
     }
@@ -161,9 +161,11 @@ impl OracleSpec {
 
 /// The default equivalence oracle: [`DEFAULT_RANDOM_WP_TESTS_PER_STATE`] random Wp tests per
 /// hypothesis state (cheap, finds most counterexamples), then the Wp-method with a bound
-/// derived from the hypothesis: as many extra states, from 1 to
-/// [`DEFAULT_WP_MAX_EXTRA_STATES`], as fit in about [`DEFAULT_WP_BUDGET`] tests. Small
-/// hypotheses, whose missing states random tests rarely reach, are thus tested deeper.
+/// derived from the hypothesis: as many extra states, from 0 to
+/// [`DEFAULT_WP_MAX_EXTRA_STATES`], as fit in about [`DEFAULT_WP_BUDGET`] tests (0 — every
+/// transition checked, exact if the system has no more states than the hypothesis — even when
+/// that alone passes the budget). Small hypotheses, whose missing states random tests rarely
+/// reach, are thus tested deeper; on large alphabets the suite stays linear in the alphabet.
 pub fn default_oracle<'a, H: LearnedMachine + 'a>(seed: u64) -> OracleChain<'a, H, H::Output> {
     OracleChain::new()
         .with(RandomWpOracle::per_state(DEFAULT_RANDOM_WP_TESTS_PER_STATE, seed))

@@ -41,7 +41,7 @@ pub use equivalence::{
     distinguishing_word, equivalent, find_separating_word, shortest_difference, IncomparableError, Separation,
 };
 pub use minimize::{equivalence_classes, is_minimal, minimize};
-pub use random::{random_dfa, random_mealy, random_moore, random_pmm, RandomError, RandomPmmConfig};
+pub use random::{random_dfa, random_mealy, random_moore, random_pmm, RandomError, RandomPmmConfig, MAX_RANDOM_CELLS};
 pub use reachable::{reachable, reachable_states};
 
 use super::{DetMachine, Dfa, Mealy, Moore, StateId, Symbol, SymbolIdx};

@@ -16,7 +16,7 @@ use crate::learn::{
 #[derive(Debug, clap::Args)]
 #[command(after_help = format!(
     "Without --oracle, each hypothesis is checked by {DEFAULT_RANDOM_WP_TESTS_PER_STATE} random Wp tests per state, then by \
-     the Wp-method with as many extra states (1 to {DEFAULT_WP_MAX_EXTRA_STATES}) as fit in about {DEFAULT_WP_BUDGET} \
+     the Wp-method with as many extra states (0 to {DEFAULT_WP_MAX_EXTRA_STATES}) as fit in about {DEFAULT_WP_BUDGET} \
      tests. This default learns every deterministic model of the AALpy benchmark suite exactly; `perfect` compares \
      with the target directly (white box) and asks no test queries.\n\n\
      Examples:\n  \

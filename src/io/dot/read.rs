@@ -767,6 +767,7 @@ fn build(scan: &Scan, opts: &DotReadOptions) -> Result<AnyModel, IoError> {
             };
             let mut states: Vec<PmmState> = Vec::with_capacity(n);
             let mut state_output: Vec<Option<SymbolIdx>> = Vec::new();
+            #[allow(clippy::needless_range_loop)] // `s` indexes four tables
             for s in 0..n {
                 let node = &scan.nodes[s];
                 let props = if ty == DotModelType::Mdp {

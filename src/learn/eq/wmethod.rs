@@ -81,10 +81,17 @@ impl WpMethodOracle {
     }
 
     /// A Wp-method oracle whose bound is derived from each hypothesis: the largest number of
-    /// extra states, from 1 up to `max_extra_states`, whose test suite is estimated to need
+    /// extra states, from 0 up to `max_extra_states`, whose test suite is estimated to need
     /// at most `budget` tests (small hypotheses are tested deeper than large ones).
+    ///
+    /// What it promises: every transition of the hypothesis is checked against the
+    /// identification set of the state it reaches (0 extra states: exact when the system has
+    /// no more states than the hypothesis), even when that alone passes the budget; each
+    /// further extra state multiplies the suite by about the number of inputs, so it is added
+    /// only while the estimate stays within `budget`. On a 1,000-input alphabet one extra
+    /// state costs about a million tests per hypothesis state, so such hypotheses get 0.
     pub fn budgeted(budget: usize, max_extra_states: usize) -> Self {
-        Self { extra_states: max_extra_states.max(1), budget: Some(budget) }
+        Self { extra_states: max_extra_states, budget: Some(budget) }
     }
 
     /// The number of extra states used for `hypothesis` (see [`WpMethodOracle::budgeted`]).
@@ -100,7 +107,7 @@ impl WpMethodOracle {
 
     fn bound_within(&self, budget: usize, n: usize, k: usize, family: &[Vec<Vec<SymbolIdx>>]) -> usize {
         let mean_ids = family.iter().map(|f| f.len().max(1)).sum::<usize>() as f64 / n.max(1) as f64;
-        let mut best = 1;
+        let mut best = 0;
         for extra in 1..=self.extra_states {
             let middles: f64 = (0..=extra).map(|i| (k as f64).powi(i as i32)).sum();
             let estimate = n as f64 * (k as f64 + 1.0) * middles * mean_ids;
@@ -118,7 +125,7 @@ impl<H: DetMachine> EquivalenceOracle<H> for WpMethodOracle {
     fn name(&self) -> String {
         match self.budget {
             None => format!("wp:{}", self.extra_states),
-            Some(budget) => format!("wp:1-{} within {budget} tests", self.extra_states),
+            Some(budget) => format!("wp:0-{} within {budget} tests", self.extra_states),
         }
     }
 
