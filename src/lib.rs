@@ -96,5 +96,8 @@ pub mod cli;
 pub mod data;
 pub mod io;
 pub mod learn;
+// The Python package's native module (`enap._native`); see src/python/enap/ for its Python side.
+#[cfg(feature = "python")]
+mod python;
 pub mod robot;
 pub mod special;

@@ -279,6 +279,20 @@ fn query_error(text: &str, e: &QueryError) -> SpecError {
 }
 
 impl Checker<'_> {
+    /// Checks one property with the explicit engines (what `enap check` does without `--engine
+    /// smt`): probabilistic queries by [`Checker::check_prob_run`], LTL and LTLf by
+    /// [`Checker::check_temporal`]. Also returns the counterexample or witness run, if any.
+    pub fn check(
+        &self,
+        property: &Property,
+        options: &CheckOptions,
+    ) -> Result<(PropertyReport, Option<Run>), CheckError> {
+        match property.kind {
+            PropertyKind::Prob => self.check_prob_run(property, options),
+            _ => self.check_temporal(property, options),
+        }
+    }
+
     /// Evaluates a probabilistic query with [`crate::check::prob`]; deterministic machines are
     /// read as Dirac PMMs.
     pub fn check_prob(&self, property: &Property, options: &CheckOptions) -> Result<PropertyReport, CheckError> {

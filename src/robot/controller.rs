@@ -72,6 +72,12 @@ impl<'m> PmmController<'m> {
         Self { pmm, state: pmm.initial() }
     }
 
+    /// A controller of `pmm` in `state` (to resume a run, or to step from a state the caller
+    /// keeps itself).
+    pub fn at(pmm: &'m Pmm, state: StateId) -> Self {
+        Self { pmm, state }
+    }
+
     /// The current state q_t.
     pub fn state(&self) -> StateId {
         self.state
