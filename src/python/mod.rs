@@ -51,6 +51,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(model::load, m)?)?;
     m.add_function(wrap_pyfunction!(pmm::learn_pmm, m)?)?;
     m.add_function(wrap_pyfunction!(pmm::symbolize, m)?)?;
+    m.add_function(wrap_pyfunction!(pmm::load_dataset, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

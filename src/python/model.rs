@@ -281,9 +281,26 @@ fn one(mut results: Vec<CheckResult>) -> PyResult<CheckResult> {
     results.pop().ok_or_else(|| enap_err("no property was checked"))
 }
 
-/// Reads a model file (AALpy DOT, enap JSON, PRISM), whatever enap's command line reads.
+/// Reads whatever enap's command line reads: a model (AALpy DOT, enap JSON, PRISM) as a
+/// `Model`, a saved symbolizer as a `Symbolizer`, a dataset (`.jsonl`, `.npz`) as the dict of
+/// arrays `load_dataset` returns.
 #[pyfunction]
-pub fn load(py: Python<'_>, path: PathBuf) -> PyResult<Model> {
-    let model = load_model(&path).map_err(enap_err)?;
-    Model::from_names(py, model)
+pub fn load(py: Python<'_>, path: PathBuf) -> PyResult<Py<PyAny>> {
+    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
+    if ext == "jsonl" || ext == "npz" {
+        return Ok(super::pmm::load_dataset(py, path, false)?.into_any().unbind());
+    }
+    match load_model(&path) {
+        Ok(model) => Ok(Py::new(py, Model::from_names(py, model)?)?.into_any()),
+        Err(model_error) => {
+            let symbolizer = std::fs::read_to_string(&path)
+                .ok()
+                .filter(|text| text.contains("\"enap.symbolizer\""))
+                .and_then(|text| crate::robot::Symbolizer::from_json_str(&text).ok());
+            match symbolizer {
+                Some(inner) => Ok(Py::new(py, Symbolizer { inner })?.into_any()),
+                None => Err(enap_err(model_error)),
+            }
+        }
+    }
 }

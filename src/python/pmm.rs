@@ -8,7 +8,7 @@
 
 use std::path::PathBuf;
 
-use numpy::{PyArray1, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
+use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -290,6 +290,47 @@ pub fn symbolize<'py>(
     let fit = py.detach(|| config.fit(&cols)).map_err(enap_err)?;
     let ids: Vec<i64> = fit.symbols.iter().map(|s| s.0 as i64).collect();
     Ok((PyArray1::from_vec(py, ids), Symbolizer { inner: fit.symbolizer }))
+}
+
+/// Reads a dataset file (`.jsonl` or `.npz`, the formats of `enap learn pmm --data`) into a dict
+/// of NumPy arrays whose keys are `learn_pmm`'s arguments (`actions`, `episode_starts`,
+/// `episode_ids`, and `inputs` + `input_names`, `features`, `embeddings` when present), so that
+/// `enap.learn_pmm(**enap.load_dataset(path))` learns what `enap learn pmm --data path` learns.
+/// With `phases=True` it adds the ground-truth `phases` and `phase_names` (for metrics only).
+#[pyfunction]
+#[pyo3(signature = (path, phases = false))]
+pub fn load_dataset(py: Python<'_>, path: PathBuf, phases: bool) -> PyResult<Bound<'_, PyDict>> {
+    let data = Dataset::read(&path).map_err(enap_err)?;
+    let d = PyDict::new(py);
+    let rows = data.num_steps();
+    let matrix = |cols: &Columns<f64>| -> PyResult<Bound<'_, PyAny>> {
+        let a = PyArray1::from_slice(py, &cols.data);
+        Ok(a.reshape([rows, cols.dim])?.into_any())
+    };
+    d.set_item("actions", matrix(data.actions())?)?;
+    let starts: Vec<i64> = data.offsets()[..data.num_episodes()].iter().map(|&o| o as i64).collect();
+    d.set_item("episode_starts", PyArray1::from_vec(py, starts))?;
+    d.set_item("episode_ids", data.episode_ids().to_vec())?;
+    if let Some(symbols) = data.symbols() {
+        let ids: Vec<i64> = symbols.iter().map(|s| i64::from(s.0)).collect();
+        d.set_item("inputs", PyArray1::from_vec(py, ids))?;
+        d.set_item("input_names", data.inputs().symbols().to_vec())?;
+    }
+    if let Some(f) = data.features() {
+        d.set_item("features", matrix(f)?)?;
+    }
+    if let Some(e) = data.embeddings() {
+        let wide = Columns { dim: e.dim, data: e.data.iter().map(|&x| f64::from(x)).collect() };
+        d.set_item("embeddings", matrix(&wide)?)?;
+    }
+    if phases {
+        if let Some((names, ids)) = data.phases() {
+            let ids: Vec<i64> = ids.iter().map(|s| i64::from(s.0)).collect();
+            d.set_item("phases", PyArray1::from_vec(py, ids))?;
+            d.set_item("phase_names", names.symbols().to_vec())?;
+        }
+    }
+    Ok(d)
 }
 
 /// A fitted symbolizer: z-score normalisation, PCA and one centroid per HDBSCAN cluster; new

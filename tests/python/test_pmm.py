@@ -96,3 +96,21 @@ def test_features_are_symbolized_and_the_controller_takes_them(tmp_path):
     model.symbolizer.save(tmp_path / "s.json")
     again = enap.Symbolizer.load(tmp_path / "s.json")
     assert again.symbols == model.symbolizer.symbols
+
+
+def test_a_dataset_file_loads_into_learn_pmm_arguments(root, tmp_path):
+    data = enap.load_dataset(root / "examples/data/frozenlake.jsonl")
+    assert sorted(data) == ["actions", "episode_ids", "episode_starts", "input_names", "inputs"]
+    assert data["actions"].shape == (14, 4) and data["episode_ids"] == ["tau1", "tau2"]
+    model = enap.learn_pmm(**data, encoder="random-rnn", action_check="mean")
+    assert model.to_json() == (root / "examples/models/frozenlake.json").read_text()
+
+    features = enap.load(root / "examples/data/pick-place-features.jsonl")
+    assert "features" in features and "inputs" not in features
+    model = enap.learn_pmm(**features, holdout=0.25, seed=0)
+    assert model.symbolizer is not None
+    assert model.stats["held_out_explained"] == model.stats["held_out_episodes"] > 0
+    model.symbolizer.save(tmp_path / "s.json")
+    assert isinstance(enap.load(tmp_path / "s.json"), enap.Symbolizer)
+    with pytest.raises(enap.EnapError, match="missing.jsonl"):
+        enap.load_dataset(tmp_path / "missing.jsonl")

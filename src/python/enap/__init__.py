@@ -11,7 +11,8 @@ Three things most users do:
   ``model.check_ltlf(...)``, ``model.check_spec(path)``.
 
 Models are read and written in the formats of the ``enap`` command line (AALpy's DOT dialect,
-enap JSON, PRISM) with :func:`load` and :meth:`Model.save`. Bad input raises :class:`EnapError`
+enap JSON, PRISM) with :func:`load` and :meth:`Model.save`; datasets (``.jsonl``, ``.npz``) are
+read into NumPy arrays by :func:`load_dataset`. Bad input raises :class:`EnapError`
 with the command line's message.
 """
 
@@ -35,6 +36,7 @@ from ._native import (
     __version__,
     learn,
     load,
+    load_dataset,
 )
 from ._native import learn_pmm as _learn_pmm
 from ._native import symbolize as _symbolize
@@ -50,6 +52,7 @@ __all__ = [
     "learn",
     "learn_pmm",
     "load",
+    "load_dataset",
     "symbolize",
 ]
 
