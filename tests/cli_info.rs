@@ -128,7 +128,7 @@ fn type_override_and_normalisation_flags() {
     let (code, _, err) = enap(&["info", "Bluetooth/CYW43455_stochastic.dot"]);
     assert_eq!(code, 2);
     assert!(
-        err.contains("CYW43455_stochastic.dot:91: the probabilities of state 0 on input `length_req` sum to 2"),
+        err.contains("CYW43455_stochastic.dot:91:1: the probabilities of state 0 on input `length_req` sum to 2"),
         "{err}"
     );
     let (code, out, err) = enap(&["info", "--json", "--normalize", "Bluetooth/CYW43455_stochastic.dot"]);

@@ -201,7 +201,12 @@ fn minimize_merges_and_numbers_states_canonically() {
     // Printed as DOT on stdout; equal to minimising the already minimal TOGGLE.
     let small = write(&dir, "small.dot", TOGGLE);
     let o2 = enap(&["minimize", &small]);
-    assert_eq!(stdout(&o), stdout(&o2));
+    // The unreachable state's output `z` stays in the alphabet, which the DOT declares.
+    let big_out = stdout(&o);
+    assert!(big_out.contains(r#"enap_outputs="[\"x\",\"y\",\"z\"]";"#), "{big_out}");
+    let undeclared: String = big_out.lines().filter(|l| !l.starts_with("enap_")).map(|l| format!("{l}\n")).collect();
+    assert_eq!(undeclared, stdout(&o2));
+    let o = o2;
     assert_eq!(
         stdout(&o),
         "digraph g {\ns0 [label=\"s0\"];\ns1 [label=\"s1\"];\ns0 -> s1 [label=\"a/x\"];\ns0 -> s0 [label=\"b/x\"];\n\

@@ -22,7 +22,7 @@ fn every_constant_the_limits_page_names_is_public_with_its_value() {
         assert_eq!(value, want, "{name}");
     }
     let page = std::fs::read_to_string(support::root().join("book/src/limits.md")).unwrap();
-    // Every `a::b::UPPER_CASE` in back quotes.
+    // Every `module::UPPER_CASE` in back quotes (not a primitive's `u64::MAX`).
     let named: BTreeSet<&str> = page
         .split('`')
         .skip(1)
