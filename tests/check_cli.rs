@@ -157,7 +157,7 @@ fn ltlf_monitors_traces() {
     let bad = write(dir.path(), "bad2.jsonl", "{\"id\": 3, \"steps\": [{\"output\": \"x\"}]}\n");
     let (code, _, err) = enap(&["check", TCP, "--ltlf", "true", "--traces", &bad]);
     assert_eq!(code, 2);
-    assert!(err.contains("episode 3, step 0: expected `input`"), "{err}");
+    assert!(err.contains("bad2.jsonl:1: episode 3, step 0: missing field `input`"), "{err}");
 }
 
 #[test]

@@ -127,7 +127,7 @@ fn rejects(name: &str, text: &str, needles: &[&str]) {
 fn empty_data_is_rejected() {
     rejects("empty", "", &["no episodes"]);
     rejects("blank", "\n  \n", &["no episodes"]);
-    rejects("nosteps", "{\"id\": \"e0\", \"steps\": []}\n", &["episode \"e0\"", "no steps"]);
+    rejects("nosteps", "{\"id\": \"e0\", \"steps\": []}\n", &["nosteps.jsonl:1: episode e0: the episode has no steps"]);
 }
 
 #[test]
@@ -135,12 +135,12 @@ fn unknown_fields_are_rejected_with_episode_and_step() {
     rejects(
         "epfield",
         "{\"id\": \"a\", \"steps\": [{\"input\": \"c\"}], \"extra\": 1}\n",
-        &["episode \"a\"", "unknown field `extra`"],
+        &["epfield.jsonl:1: episode a: unknown field `extra`"],
     );
     rejects(
         "stepfield",
         "{\"steps\": [{\"input\": \"c\"}]}\n{\"id\": \"b\", \"steps\": [{\"input\": \"c\"}, {\"input\": \"c\", \"reward\": 1}]}\n",
-        &["episode \"b\" (line 2), step 1", "unknown field `reward`"],
+        &["stepfield.jsonl:2: episode b, step 1: unknown field `reward`"],
     );
 }
 
@@ -149,7 +149,7 @@ fn nan_where_numbers_are_expected_is_rejected() {
     rejects(
         "nan",
         "{\"id\": \"e0\", \"steps\": [{\"input\": \"c\", \"action\": [0.0, 1.0]}, {\"input\": \"c\", \"action\": [0.0, NaN]}]}\n",
-        &["episode \"e0\" (line 1), step 1", "`action`[1] is NaN"],
+        &["nan.jsonl:1: episode e0, step 1: `action[1]` is NaN: expected a finite number"],
     );
     rejects(
         "inf",
@@ -164,7 +164,7 @@ fn nan_where_numbers_are_expected_is_rejected() {
     rejects(
         "nanfeatures",
         "{\"id\": \"e0\", \"steps\": [{\"input\": \"c\", \"features\": [NaN]}]}\n",
-        &["step 0", "`features`[0] is NaN"],
+        &["step 0", "`features[0]` is NaN"],
     );
 }
 
@@ -174,7 +174,7 @@ fn other_malformed_episodes_are_rejected() {
     rejects(
         "noinput",
         "{\"id\": 3, \"steps\": [{\"action\": [1.0]}]}\n",
-        &["episode \"3\"", "step 0", "missing field `input`"],
+        &["noinput.jsonl:1: episode 3, step 0: missing field `input`"],
     );
     rejects(
         "features",
@@ -189,7 +189,7 @@ fn other_malformed_episodes_are_rejected() {
     rejects(
         "ragged",
         "{\"id\": \"e\", \"steps\": [{\"input\": \"c\", \"action\": [1.0]}, {\"input\": \"c\", \"action\": [1.0, 2.0]}]}\n",
-        &["step 1", "dimension 2", "dimension 1"],
+        &["ragged.jsonl:1: episode e, step 1: ragged actions: action has 2 dimensions, expected 1 (as in episode e, step 0)"],
     );
     rejects(
         "badinput",

@@ -21,7 +21,7 @@ fn read_err(name: &str) -> IoError {
 
 fn at(e: &IoError) -> (String, Option<usize>) {
     match e.location() {
-        Location::Episode { episode, step } => (episode.clone(), *step),
+        Location::Episode { episode, step, .. } => (episode.clone(), *step),
         other => panic!("expected an episode location, got {other:?} ({e})"),
     }
 }
@@ -50,8 +50,8 @@ fn good_jsonl_reads_columns_in_order() {
 fn nan_names_episode_and_step() {
     let e = read_err("nan.jsonl");
     assert_eq!(at(&e), ("ep1".into(), Some(1)));
-    assert!(e.message().contains("action[0] is not a finite number"), "{e}");
-    assert!(e.to_string().contains("nan.jsonl: episode ep1, step 1"), "{e}");
+    assert_eq!(e.message(), "`action[0]` is NaN: expected a finite number");
+    assert!(e.to_string().contains("nan.jsonl:2: episode ep1, step 1: "), "{e}");
 }
 
 #[test]
@@ -70,9 +70,13 @@ fn ragged_actions_name_the_step_and_the_first_shape() {
 
 #[test]
 fn missing_action_is_reported() {
+    // The fixture misspells `action`: an unknown field is an error, not silently dropped data.
     let e = read_err("missing_action.jsonl");
     assert_eq!(at(&e), ("ep0".into(), Some(1)));
-    assert!(e.message().contains("missing field `action`"), "{e}");
+    assert!(e.message().contains("unknown field `actoin`: a step has `input`, `output`, `action`"), "{e}");
+    let text = "{\"id\": \"e\", \"steps\": [{\"input\": \"a\", \"action\": [0.0]}, {\"input\": \"a\"}]}\n";
+    let e = enap::io::dataset::parse_jsonl(text, "m.jsonl").unwrap_err();
+    assert_eq!(e.to_string(), "m.jsonl:1: episode e, step 1: missing field `action`");
 }
 
 #[test]
@@ -118,27 +122,6 @@ fn missing_file_is_an_error_not_a_panic() {
 // ---------------------------------------------------------------------------------------------
 // .npz
 
-/// A `.npy` unicode string array (`<U{width}`), as numpy writes `np.array(["c0", ...])`.
-fn npy_strings(names: &[&str]) -> Vec<u8> {
-    let width = names.iter().map(|s| s.chars().count()).max().unwrap_or(1).max(1);
-    let mut header = format!("{{'descr': '<U{width}', 'fortran_order': False, 'shape': ({},), }}", names.len());
-    while (10 + header.len() + 1) % 64 != 0 {
-        header.push(' ');
-    }
-    header.push('\n');
-    let mut b = b"\x93NUMPY\x01\x00".to_vec();
-    b.extend_from_slice(&(header.len() as u16).to_le_bytes());
-    b.extend_from_slice(header.as_bytes());
-    for s in names {
-        let mut cs: Vec<u32> = s.chars().map(|c| c as u32).collect();
-        cs.resize(width, 0);
-        for c in cs {
-            b.extend_from_slice(&c.to_le_bytes());
-        }
-    }
-    b
-}
-
 struct Npz {
     actions: Option<Array2<f64>>,
     inputs: Option<Array1<i64>>,
@@ -179,7 +162,7 @@ fn write_npz(dir: &support::TempDir, name: &str, z: &Npz) -> PathBuf {
         let f = std::fs::OpenOptions::new().read(true).write(true).open(&p).unwrap();
         let mut zw = zip::ZipWriter::new_append(f).unwrap();
         zw.start_file("input_names.npy", zip::write::SimpleFileOptions::default()).unwrap();
-        zw.write_all(&npy_strings(names)).unwrap();
+        zw.write_all(&enap::io::dataset::npy_string_bytes(names)).unwrap();
         zw.finish().unwrap();
     }
     p
@@ -233,7 +216,7 @@ fn npz_nan_action_names_episode_and_step() {
     let p = write_npz(&dir, "nan.npz", &z);
     let e = Dataset::read(&p).unwrap_err();
     assert_eq!(at(&e), ("1".into(), Some(0)));
-    assert!(e.message().contains("action[1] is not a finite number"), "{e}");
+    assert_eq!(e.message(), "`action[1]` is NaN: expected a finite number");
 }
 
 #[test]

@@ -14,7 +14,7 @@ use proptest::prelude::*;
 
 use enap::check::prob::{parse_query, InputDist};
 use enap::check::spec::{parse_formula, parse_spec_file};
-use enap::io::dataset::{parse_jsonl, read_npz};
+use enap::io::dataset::{npy_bytes, parse_jsonl, read_npz, MAX_NPZ_ARRAY_BYTES};
 use enap::io::dot::{read_dot, DotReadOptions};
 use enap::io::json::read_json;
 
@@ -212,20 +212,6 @@ proptest! {
     }
 }
 
-/// A `.npy` member: header `descr`/`shape` and raw little-endian data.
-fn npy(descr: &str, shape: &str, data: &[u8]) -> Vec<u8> {
-    let mut header = format!("{{'descr': '{descr}', 'fortran_order': False, 'shape': {shape}, }}");
-    while (10 + header.len() + 1) % 64 != 0 {
-        header.push(' ');
-    }
-    header.push('\n');
-    let mut b = b"\x93NUMPY\x01\x00".to_vec();
-    b.extend_from_slice(&(header.len() as u16).to_le_bytes());
-    b.extend_from_slice(header.as_bytes());
-    b.extend_from_slice(data);
-    b
-}
-
 /// The members of an `.npz`: name and `.npy` bytes.
 type Arrays = Vec<(&'static str, Vec<u8>)>;
 
@@ -234,9 +220,9 @@ fn good_arrays() -> Arrays {
     let inputs: Vec<u8> = [0i64, 1, 0].iter().flat_map(|x| x.to_le_bytes()).collect();
     let starts: Vec<u8> = [0i64, 2].iter().flat_map(|x| x.to_le_bytes()).collect();
     vec![
-        ("actions", npy("<f8", "(3, 2)", &actions)),
-        ("inputs", npy("<i8", "(3,)", &inputs)),
-        ("episode_starts", npy("<i8", "(2,)", &starts)),
+        ("actions", npy_bytes("<f8", &[3, 2], &actions)),
+        ("inputs", npy_bytes("<i8", &[3], &inputs)),
+        ("episode_starts", npy_bytes("<i8", &[2], &starts)),
     ]
 }
 
@@ -269,8 +255,8 @@ fn npz_headers_are_checked_against_the_data() {
         let good = good_arrays;
         let mut v = Vec::new();
         let mut a = good();
-        a[0].1 = npy("<f8", "(1099511627776, 2)", &a[0].1[128..]);
-        v.push((a, "truncated data: the header declares shape [1099511627776, 2] of <f8 (17592186044416 bytes), the file holds 48"));
+        a[0].1 = npy_bytes("<f8", &[1099511627776, 2], &a[0].1[128..]);
+        v.push((a, "the header declares shape [1099511627776, 2] of <f8 (17592186044416 bytes), more than the 4294967296 bytes an array may hold"));
         let mut a = good();
         a[0].1.extend_from_slice(&[0; 8]);
         v.push((a, "array `actions`: extra data after the 48 bytes"));
@@ -281,16 +267,16 @@ fn npz_headers_are_checked_against_the_data() {
         a[0].1[6] = 9;
         v.push((a, "array `actions`: .npy format version 9.0 is not supported"));
         let mut a = good();
-        a[1].1 = npy("<i8", "(3,)", &[i64::MAX, 0, 0].iter().flat_map(|x: &i64| x.to_le_bytes()).collect::<Vec<u8>>());
+        a[1].1 = npy_bytes("<i8", &[3], &[i64::MAX, 0, 0].iter().flat_map(|x: &i64| x.to_le_bytes()).collect::<Vec<u8>>());
         v.push((a, "symbol id 9223372036854775807 is too large"));
         let mut a = good();
-        a[1].1 = npy("<i8", "(3,)", &[100_000_000i64, 0, 0].iter().flat_map(|x| x.to_le_bytes()).collect::<Vec<u8>>());
+        a[1].1 = npy_bytes("<i8", &[3], &[100_000_000i64, 0, 0].iter().flat_map(|x| x.to_le_bytes()).collect::<Vec<u8>>());
         v.push((a, "symbol id 100000000 is too large"));
         let mut a = good();
-        a[2].1 = npy("<u8", "(2,)", &[0u64, u64::MAX].iter().flat_map(|x| x.to_le_bytes()).collect::<Vec<u8>>());
+        a[2].1 = npy_bytes("<u8", &[2], &[0u64, u64::MAX].iter().flat_map(|x| x.to_le_bytes()).collect::<Vec<u8>>());
         v.push((a, "episode_starts[1] = 18446744073709551615 is past the last step"));
         let mut a = good();
-        a.push(("input_names", npy("<U2", "(4611686018427387904,)", &[0; 8])));
+        a.push(("input_names", npy_bytes("<U2", &[4611686018427387904], &[0; 8])));
         v.push((a, "array `input_names`: the header declares shape [4611686018427387904] of <U2, more bytes than any file holds"));
         v
     };
@@ -301,4 +287,49 @@ fn npz_headers_are_checked_against_the_data() {
         assert!(err.contains(words), "expected `{words}` in: {err}");
         std::fs::remove_file(&p).unwrap();
     }
+}
+
+/// A zip bomb: an entry whose zip headers declare a small size but whose deflate stream holds
+/// 64 MiB of zeros. The reader stops at the declared size (it never decompresses the rest), and
+/// a shape beyond [`MAX_NPZ_ARRAY_BYTES`] is refused before anything is read.
+#[test]
+fn npz_reading_is_bounded_by_the_declared_entry_size() {
+    const BOMB: usize = 64 << 20;
+    let dir = support::TempDir::new("fuzz");
+    let mut arrays = good_arrays();
+    // `actions` as a [BOMB/16, 2] f64 array, all zeros, deflated (about 64 KiB on disk).
+    let mut bomb = npy_bytes("<f8", &[BOMB / 16, 2], &[]);
+    bomb.resize(bomb.len() + BOMB, 0);
+    arrays[0].1 = bomb;
+    let p = dir.join("bomb.npz");
+    let mut z = zip::ZipWriter::new(std::fs::File::create(&p).unwrap());
+    let opts = zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
+    for (name, bytes) in &arrays {
+        z.start_file(format!("{name}.npy"), opts).unwrap();
+        z.write_all(bytes).unwrap();
+    }
+    z.finish().unwrap();
+    // Make both zip headers of `actions.npy` declare 176 bytes (the npy header and 48 data bytes).
+    let mut zip_bytes = std::fs::read(&p).unwrap();
+    assert!(zip_bytes.len() < BOMB / 100, "the crafted archive is small: {} bytes", zip_bytes.len());
+    let declared = 176u32.to_le_bytes();
+    let patch = |b: &mut Vec<u8>, sig: &[u8; 4], size_at: usize| {
+        let at = b.windows(4).position(|w| w == sig).expect("zip header");
+        b[at + size_at..at + size_at + 4].copy_from_slice(&declared);
+    };
+    patch(&mut zip_bytes, b"PK\x03\x04", 22); // local file header: uncompressed size
+    patch(&mut zip_bytes, b"PK\x01\x02", 24); // central directory: uncompressed size
+    std::fs::write(&p, &zip_bytes).unwrap();
+    let err = read_npz(&p).unwrap_err().to_string();
+    assert!(
+        err.contains("array `actions`: truncated data: the header declares shape [4194304, 2] of <f8 (67108864 bytes), the zip entry holds 48"),
+        "{err}"
+    );
+    // Headers that agree on more than the limit are refused before reading.
+    let mut arrays = good_arrays();
+    let rows = (MAX_NPZ_ARRAY_BYTES / 16 + 1) as usize;
+    arrays[0].1 = npy_bytes("<f8", &[rows, 2], &[]);
+    let p = write_npz(&dir, &arrays);
+    let err = read_npz(&p).unwrap_err().to_string();
+    assert!(err.contains("bytes an array may hold"), "{err}");
 }

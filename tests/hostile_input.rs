@@ -192,7 +192,7 @@ fn long_probability_bounds_and_big_ltl_formulas_end_quickly() {
 fn empty_trace_files_are_errors() {
     let dir = support::TempDir::new("t");
     let p = dir.write("empty.jsonl", "\n\n");
-    assert_bad(&["check", CHAIN, "--ltlf", "F \"ack\"", "--traces", &p], "the trace file has no traces");
+    assert_bad(&["check", CHAIN, "--ltlf", "F \"ack\"", "--traces", &p], "the file has no episodes");
 }
 
 #[test]

@@ -116,7 +116,7 @@ impl<'a> EpisodeRef<'a> {
 }
 
 pub(crate) fn err_at(path: &Path, episode: &str, step: Option<usize>, message: impl Into<String>) -> IoError {
-    IoError::new(path, Location::Episode { episode: episode.to_string(), step }, message)
+    IoError::new(path, Location::Episode { line: None, episode: episode.to_string(), step }, message)
 }
 
 impl Dataset {
@@ -126,7 +126,7 @@ impl Dataset {
         let path = source.as_ref();
         let mut b = ColumnBuilder::new(path);
         for ep in episodes {
-            b.begin_episode(ep.id)?;
+            b.begin_episode(ep.id, None)?;
             for (t, s) in ep.steps.into_iter().enumerate() {
                 b.push_step(t, s.input.as_deref(), &s.action, s.features.as_deref(), s.embedding.as_deref())?;
                 b.push_phase(t, s.phase.as_deref())?;
@@ -206,27 +206,27 @@ impl Dataset {
 
     fn validate_values(&self) -> Result<(), IoError> {
         let find_bad = |cols: &Columns<f64>| cols.data.iter().position(|x| !x.is_finite());
-        let report = |what: &str, pos: usize, dim: usize| {
+        let report = |what: &str, pos: usize, dim: usize, x: f64| {
             let row = pos / dim.max(1);
             let (e, t) = self.locate(row);
             err_at(
                 &self.source,
                 &self.episode_ids[e],
                 Some(t),
-                format!("{what}[{}] is not a finite number", pos % dim.max(1)),
+                format!("`{what}[{}]` is {x}: expected a finite number", pos % dim.max(1)),
             )
         };
         if let Some(p) = find_bad(&self.actions) {
-            return Err(report("action", p, self.actions.dim));
+            return Err(report("action", p, self.actions.dim, self.actions.data[p]));
         }
         if let Some(f) = &self.features {
             if let Some(p) = find_bad(f) {
-                return Err(report("features", p, f.dim));
+                return Err(report("features", p, f.dim, f.data[p]));
             }
         }
         if let Some(f) = &self.embeddings {
             if let Some(p) = f.data.iter().position(|x| !x.is_finite()) {
-                return Err(report("embedding", p, f.dim));
+                return Err(report("embedding", p, f.dim, f.data[p] as f64));
             }
         }
         if let Some(s) = &self.symbols {
@@ -425,6 +425,8 @@ pub(crate) struct ColumnBuilder<'p> {
     path: &'p Path,
     inputs: Alphabet<String>,
     pub(crate) ids: Vec<String>,
+    /// The line of the current episode, when read from text.
+    line: Option<usize>,
     offsets: Vec<usize>,
     actions: Columns<f64>,
     symbols: Vec<SymbolIdx>,
@@ -455,6 +457,7 @@ impl<'p> ColumnBuilder<'p> {
             path,
             inputs: Alphabet::default(),
             ids: Vec::new(),
+            line: None,
             offsets: vec![0],
             actions: Columns::default(),
             symbols: Vec::new(),
@@ -473,14 +476,22 @@ impl<'p> ColumnBuilder<'p> {
         self.ids.last().map(String::as_str).unwrap_or("?")
     }
 
-    pub(crate) fn begin_episode(&mut self, id: String) -> Result<(), IoError> {
+    /// Starts an episode; `line` is where it is in the file, when read from text.
+    pub(crate) fn begin_episode(&mut self, id: String, line: Option<usize>) -> Result<(), IoError> {
         self.ids.push(id);
+        self.line = line;
         Ok(())
+    }
+
+    /// An error at step `step` (or the whole episode) of the current episode.
+    pub(crate) fn err(&self, step: Option<usize>, message: impl Into<String>) -> IoError {
+        let episode = self.current().to_string();
+        IoError::new(self.path, Location::Episode { line: self.line, episode, step }, message)
     }
 
     pub(crate) fn end_episode(&mut self) -> Result<(), IoError> {
         if self.rows == *self.offsets.last().unwrap_or(&0) {
-            return Err(err_at(self.path, self.current(), None, "episode has no steps"));
+            return Err(self.err(None, "episode has no steps"));
         }
         self.offsets.push(self.rows);
         Ok(())
@@ -488,7 +499,8 @@ impl<'p> ColumnBuilder<'p> {
 
     fn finite<T: Copy + Into<f64>>(&self, t: usize, what: &str, xs: &[T]) -> Result<(), IoError> {
         if let Some(i) = xs.iter().position(|&x| !x.into().is_finite()) {
-            return Err(err_at(self.path, self.current(), Some(t), format!("{what}[{i}] is not a finite number")));
+            let x: f64 = xs[i].into();
+            return Err(self.err(Some(t), format!("`{what}[{i}]` is {x}: expected a finite number")));
         }
         Ok(())
     }
@@ -502,7 +514,7 @@ impl<'p> ColumnBuilder<'p> {
         embedding: Option<&[f32]>,
     ) -> Result<(), IoError> {
         if input.is_none() && features.is_none() {
-            return Err(err_at(self.path, self.current(), Some(t), "missing field `input` (or `features`)"));
+            return Err(self.err(Some(t), "missing field `input` (or `features`)"));
         }
         let shape = StepShape {
             has_input: input.is_some(),
@@ -520,7 +532,7 @@ impl<'p> ColumnBuilder<'p> {
             }
             Some(first) if first != shape => {
                 let msg = self.shape_mismatch(first, shape);
-                return Err(err_at(self.path, self.current(), Some(t), msg));
+                return Err(self.err(Some(t), msg));
             }
             Some(_) => {}
         }
@@ -552,7 +564,7 @@ impl<'p> ColumnBuilder<'p> {
                 } else {
                     "unexpected field `phase` (the first step has none)"
                 };
-                return Err(err_at(self.path, self.current(), Some(t), msg));
+                return Err(self.err(Some(t), msg));
             }
             Some(_) => {}
         }

@@ -19,8 +19,11 @@ pub enum Location {
     },
     /// A JSON path such as `$.transitions[3].prob`.
     JsonPath(String),
-    /// An episode and (optionally) a step of a trajectory dataset.
+    /// An episode and (optionally) a step of a trajectory dataset, with the file's line when
+    /// it was read from text.
     Episode {
+        /// The 1-based line the episode is on (JSON Lines), when there is one.
+        line: Option<usize>,
         /// Episode index (0-based) or id.
         episode: String,
         /// Step index within the episode (0-based).
@@ -63,9 +66,16 @@ impl fmt::Display for IoError {
             Location::Line { line, column: 0 } => write!(f, "{p}:{line}: {}", self.message),
             Location::Line { line, column } => write!(f, "{p}:{line}:{column}: {}", self.message),
             Location::JsonPath(jp) => write!(f, "{p}: at {jp}: {}", self.message),
-            Location::Episode { episode, step: None } => write!(f, "{p}: episode {episode}: {}", self.message),
-            Location::Episode { episode, step: Some(s) } => {
-                write!(f, "{p}: episode {episode}, step {s}: {}", self.message)
+            Location::Episode { line, episode, step } => {
+                write!(f, "{p}")?;
+                if let Some(l) = line {
+                    write!(f, ":{l}")?;
+                }
+                write!(f, ": episode {episode}")?;
+                if let Some(s) = step {
+                    write!(f, ", step {s}")?;
+                }
+                write!(f, ": {}", self.message)
             }
         }
     }

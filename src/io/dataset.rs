@@ -5,10 +5,10 @@
 //! the passive learners. Two file formats are read (see the book's *Models and file formats* chapter):
 //!
 //! - **JSON Lines** (`.jsonl`, `.ndjson`, `.json`): one episode per line,
-//!   `{"id": "ep0", "steps": [{"input": "c0", "action": [0.0, 1.0]}, ...]}`. A step may carry
-//!   `"features"` instead of `"input"` (to be symbolized later) and an `"embedding"` (a history
-//!   embedding computed elsewhere). Python's `json.dumps` writes `NaN`/`Infinity` literally; they
-//!   are read so that the error can name the step.
+//!   `{"id": "ep0", "steps": [{"input": "c0", "action": [0.0, 1.0]}, ...]}`, read by
+//!   [`crate::io::jsonl`] (its rules: unknown fields and non-finite numbers are errors). Every
+//!   step needs an `action`; a step may carry `"features"` instead of `"input"` (to be
+//!   symbolized later), an `"embedding"` (a history embedding computed elsewhere) and a `"phase"`.
 //! - **NumPy `.npz`**: flat arrays over all N steps: `actions` \[N, d\], `inputs` \[N\] integer symbol
 //!   ids (optional `input_names` \[K\] strings) or `features` \[N, f\], optional `embeddings` \[N, e\],
 //!   and `episode_starts` \[E\] (index of each episode's first step). Without `input_names` a
@@ -26,8 +26,7 @@ use std::fs::File;
 use std::io::{BufWriter, Read, Write};
 use std::path::Path;
 
-use serde::Deserialize;
-
+use super::jsonl::EpisodeRecord;
 use super::{IoError, Location};
 use crate::automata::{Alphabet, SymbolIdx};
 use crate::data::dataset::{err_at, ColumnBuilder};
@@ -87,150 +86,34 @@ impl Dataset {
 // ---------------------------------------------------------------------------------------------
 // JSON Lines
 
-#[derive(Deserialize)]
-struct RawEpisode {
-    #[serde(default)]
-    id: Option<RawName>,
-    #[serde(default)]
-    steps: Option<Vec<RawStep>>,
-}
-
-#[derive(Deserialize)]
-#[serde(untagged)]
-enum RawName {
-    Text(String),
-    Int(i64),
-}
-
-impl RawName {
-    fn into_string(self) -> String {
-        match self {
-            RawName::Text(s) => s,
-            RawName::Int(i) => i.to_string(),
-        }
-    }
-}
-
-#[derive(Deserialize)]
-struct RawStep {
-    #[serde(default)]
-    input: Option<RawName>,
-    #[serde(default)]
-    action: Option<Vec<Option<f64>>>,
-    #[serde(default)]
-    features: Option<Vec<Option<f64>>>,
-    #[serde(default)]
-    embedding: Option<Vec<Option<f64>>>,
-    #[serde(default)]
-    phase: Option<String>,
-}
-
-/// Replaces the bare tokens `NaN`, `Infinity` and `-Infinity` (outside strings) by `null`, so a
-/// file written by Python's `json` module parses and the bad value can be reported by step.
-fn nullify_non_finite(line: &str) -> String {
-    let mut out = String::with_capacity(line.len());
-    let (mut in_str, mut esc) = (false, false);
-    let mut rest = line;
-    while let Some(ch) = rest.chars().next() {
-        if !in_str {
-            if let Some(tok) = ["-Infinity", "Infinity", "NaN"].into_iter().find(|t| rest.starts_with(t)) {
-                out.push_str("null");
-                rest = &rest[tok.len()..];
-                continue;
-            }
-            in_str = ch == '"';
-        } else if esc {
-            esc = false;
-        } else if ch == '\\' {
-            esc = true;
-        } else if ch == '"' {
-            in_str = false;
-        }
-        out.push(ch);
-        rest = &rest[ch.len_utf8()..];
-    }
-    out
-}
-
-/// Reads a JSON Lines dataset.
+/// Reads a JSON Lines dataset (through [`crate::io::jsonl`], the one trajectory reader).
 pub fn read_jsonl(path: impl AsRef<Path>) -> Result<Dataset, IoError> {
     let path = path.as_ref();
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| IoError::new(path, Location::File, format!("cannot read dataset: {e}")))?;
-    parse_jsonl(&text, path)
+    let mut b = ColumnBuilder::new(path);
+    super::jsonl::read_episodes(path, |ep| push_episode(&mut b, ep))?;
+    b.finish()
 }
 
 /// Parses JSON Lines text; `path` names the source in error messages.
 pub fn parse_jsonl(text: &str, path: impl AsRef<Path>) -> Result<Dataset, IoError> {
-    // A UTF-8 byte-order mark (Windows editors write one) is not part of the text.
-    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let path = path.as_ref();
     let mut b = ColumnBuilder::new(path);
-    for (lineno, line) in text.lines().enumerate() {
-        if line.trim().is_empty() {
-            continue;
-        }
-        let line_no = lineno + 1;
-        let raw: RawEpisode = match serde_json::from_str(line) {
-            Ok(r) => r,
-            Err(first) => {
-                let retry = (line.contains("NaN") || line.contains("Infinity"))
-                    .then(|| serde_json::from_str(&nullify_non_finite(line)).ok())
-                    .flatten();
-                match retry {
-                    Some(r) => r,
-                    None => {
-                        let msg = first.to_string();
-                        let msg = msg.split(" at line ").next().unwrap_or(&msg).to_string();
-                        return Err(IoError::new(
-                            path,
-                            Location::Line { line: line_no, column: first.column() },
-                            format!("not a valid episode: {msg}"),
-                        ));
-                    }
-                }
-            }
-        };
-        let episode_index = b.ids.len();
-        let id = raw.id.map(RawName::into_string).unwrap_or_else(|| episode_index.to_string());
-        b.begin_episode(id)?;
-        let Some(steps) = raw.steps else {
-            return Err(err_at(path, b.current(), None, format!("missing field `steps` (line {line_no})")));
-        };
-        for (t, s) in steps.into_iter().enumerate() {
-            let nums = |what: &str, v: Option<Vec<Option<f64>>>| -> Result<Option<Vec<f64>>, IoError> {
-                match v {
-                    None => Ok(None),
-                    Some(v) => v
-                        .into_iter()
-                        .enumerate()
-                        .map(|(i, x)| {
-                            x.ok_or_else(|| {
-                                err_at(
-                                    path,
-                                    b.current(),
-                                    Some(t),
-                                    format!("{what}[{i}] is not a finite number (NaN, Infinity or null)"),
-                                )
-                            })
-                        })
-                        .collect::<Result<Vec<f64>, IoError>>()
-                        .map(Some),
-                }
-            };
-            let Some(action) = nums("action", s.action)? else {
-                return Err(err_at(path, b.current(), Some(t), "missing field `action`"));
-            };
-            let features = nums("features", s.features)?;
-            let embedding: Option<Vec<f32>> =
-                nums("embedding", s.embedding)?.map(|v| v.into_iter().map(|x| x as f32).collect());
-            let input = s.input.map(RawName::into_string);
-            b.push_step(t, input.as_deref(), &action, features.as_deref(), embedding.as_deref())?;
-            b.push_phase(t, s.phase.as_deref())?;
-        }
-        b.end_episode()?;
-    }
+    super::jsonl::parse_episodes(text, path, |ep| push_episode(&mut b, ep))?;
     b.finish()
+}
+
+/// The dataset's view of an episode: every step has an `action` and an `input` or `features`.
+fn push_episode(b: &mut ColumnBuilder<'_>, ep: EpisodeRecord) -> Result<(), IoError> {
+    b.begin_episode(ep.id, Some(ep.line))?;
+    for (t, s) in ep.steps.into_iter().enumerate() {
+        let Some(action) = s.action else {
+            return Err(b.err(Some(t), "missing field `action`"));
+        };
+        let embedding: Option<Vec<f32>> = s.embedding.map(|v| v.into_iter().map(|x| x as f32).collect());
+        b.push_step(t, s.input.as_deref(), &action, s.features.as_deref(), embedding.as_deref())?;
+        b.push_phase(t, s.phase.as_deref())?;
+    }
+    b.end_episode()
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -253,7 +136,9 @@ pub fn read_npz(path: impl AsRef<Path>) -> Result<Dataset, IoError> {
         let npy = format!("{name}.npy");
         let member = if zip.index_for_name(&npy).is_some() { npy } else { name.to_string() };
         let entry = zip.by_name(&member).map_err(|e| file_err(format!("cannot read array `{name}`: {e}")))?;
-        read_npy(entry).map_err(|m| file_err(format!("array `{name}`: {m}")))
+        // The entry's declared size bounds what is read, whatever its data decompresses to.
+        let declared = entry.size();
+        read_npy(entry, declared).map_err(|m| file_err(format!("array `{name}`: {m}")))
     };
     let floats2 = |a: NpyArray, name: &str| -> Result<(usize, usize, Vec<f64>), String> {
         match a.shape[..] {
@@ -421,8 +306,10 @@ pub fn read_npz(path: impl AsRef<Path>) -> Result<Dataset, IoError> {
     Ok(ds)
 }
 
-/// The bytes of a `.npy` file (format 1.0) with this dtype, shape and raw little-endian data.
-fn npy_bytes(descr: &str, shape: &[usize], data: &[u8]) -> Vec<u8> {
+/// The bytes of a `.npy` array (format 1.0) with this dtype (`<f8`, `<i8`, `<U4`, ...), shape
+/// and raw data (row-major, in the dtype's byte order): what [`Dataset::write_npz`] stores, and a
+/// way to build archives in tests and tools. The shape is not checked against the data.
+pub fn npy_bytes(descr: &str, shape: &[usize], data: &[u8]) -> Vec<u8> {
     let dims = match shape {
         [n] => format!("({n},)"),
         _ => format!("({})", shape.iter().map(|d| d.to_string()).collect::<Vec<_>>().join(", ")),
@@ -449,10 +336,13 @@ fn i64_bytes(xs: impl Iterator<Item = i64>) -> Vec<u8> {
     xs.flat_map(|x| x.to_le_bytes()).collect()
 }
 
-fn unicode_npy(names: &[String]) -> Vec<u8> {
+/// The bytes of a `.npy` array of unicode strings (`<U{width}`, as numpy writes
+/// `np.array(["c0", ...])`).
+pub fn npy_string_bytes(names: &[impl AsRef<str>]) -> Vec<u8> {
+    let names: Vec<&str> = names.iter().map(AsRef::as_ref).collect();
     let width = names.iter().map(|s| s.chars().count()).max().unwrap_or(0).max(1);
     let mut data = Vec::with_capacity(names.len() * width * 4);
-    for s in names {
+    for s in &names {
         let n = s.chars().count();
         data.extend(s.chars().flat_map(|c| (c as u32).to_le_bytes()));
         data.extend(std::iter::repeat_n(0u8, (width - n) * 4));
@@ -477,7 +367,7 @@ impl Dataset {
         }
         if let Some(s) = self.symbols() {
             members.push(("inputs", npy_bytes("<i8", &[n], &i64_bytes(s.iter().map(|x| x.0 as i64)))));
-            members.push(("input_names", unicode_npy(self.inputs().symbols())));
+            members.push(("input_names", npy_string_bytes(self.inputs().symbols())));
         }
         if let Some(e) = self.embeddings() {
             let data: Vec<u8> = e.data.iter().flat_map(|x| x.to_le_bytes()).collect();
@@ -485,7 +375,7 @@ impl Dataset {
         }
         if let Some((names, p)) = self.phases() {
             members.push(("phases", npy_bytes("<i8", &[n], &i64_bytes(p.iter().map(|x| x.0 as i64)))));
-            members.push(("phase_names", unicode_npy(names.symbols())));
+            members.push(("phase_names", npy_string_bytes(names.symbols())));
         }
         let file = File::create(path).map_err(|e| werr(e.to_string()))?;
         let mut zip = zip::ZipWriter::new(BufWriter::new(file));
@@ -515,9 +405,16 @@ struct NpyArray {
     data: Vec<u8>,
 }
 
-/// Reads one `.npy` member: magic bytes, version, header, then exactly the bytes the header's
-/// shape needs, read as they arrive (so a header that lies about its size allocates nothing).
-fn read_npy(mut r: impl Read) -> Result<NpyArray, String> {
+/// The most bytes one array of an `.npz` may hold (4 GiB): a bound on what a crafted archive
+/// (a "zip bomb") can make the reader decompress and allocate, whatever its headers declare.
+pub const MAX_NPZ_ARRAY_BYTES: u64 = 1 << 32;
+
+/// Reads one `.npy` member whose zip entry declares `declared` uncompressed bytes: magic bytes,
+/// version, header, then exactly the bytes the header's shape needs, read as they arrive (so a
+/// header that lies about its size allocates nothing). At most `declared` bytes (and at most
+/// [`MAX_NPZ_ARRAY_BYTES`] of data) are ever decompressed.
+fn read_npy(r: impl Read, declared: u64) -> Result<NpyArray, String> {
+    let mut r = r.take(declared.saturating_add(1));
     let io = |e: std::io::Error| format!("cannot read: {e}");
     let mut pre = [0u8; 8];
     let got = read_up_to(&mut r, &mut pre).map_err(io)?;
@@ -575,6 +472,19 @@ fn read_npy(mut r: impl Read) -> Result<NpyArray, String> {
         .iter()
         .try_fold(item, |acc, &d| acc.checked_mul(d))
         .ok_or_else(|| format!("the header declares shape {shape:?} of {descr}, more bytes than any file holds"))?;
+    if bytes as u64 > MAX_NPZ_ARRAY_BYTES {
+        return Err(format!(
+            "the header declares shape {shape:?} of {descr} ({bytes} bytes), more than the {MAX_NPZ_ARRAY_BYTES} \
+             bytes an array may hold"
+        ));
+    }
+    let head = 8 + len_bytes as u64 + hlen as u64;
+    if head + bytes as u64 > declared {
+        return Err(format!(
+            "truncated data: the header declares shape {shape:?} of {descr} ({bytes} bytes), the zip entry holds {}",
+            declared.saturating_sub(head)
+        ));
+    }
     // Read what is there, up to one byte more than the shape needs (to tell extra data).
     let mut data = Vec::new();
     r.by_ref().take(bytes as u64 + 1).read_to_end(&mut data).map_err(io)?;
@@ -697,15 +607,6 @@ impl NpyArray {
 mod tests {
     use super::*;
 
-    #[test]
-    fn python_non_finite_tokens_become_null_outside_strings() {
-        let s = r#"{"id": "NaN", "steps": [{"input": "a", "action": [NaN, -Infinity, Infinity, 1.0]}]}"#;
-        assert_eq!(
-            nullify_non_finite(s),
-            r#"{"id": "NaN", "steps": [{"input": "a", "action": [null, null, null, 1.0]}]}"#
-        );
-    }
-
     fn numbered(n: usize) -> Dataset {
         let step = |i: usize, t: usize| Step {
             input: Some(format!("s{}", (i + t) % 3)),
@@ -768,14 +669,14 @@ mod tests {
                 b.extend_from_slice(&c.to_le_bytes());
             }
         }
-        let a = read_npy(&b[..]).unwrap();
+        let a = read_npy(&b[..], b.len() as u64).unwrap();
         assert_eq!(a.strings().unwrap(), vec!["c0".to_string(), "d".to_string()]);
         let mut extra = b.clone();
         extra.push(0);
-        assert!(read_npy(&extra[..]).err().unwrap().starts_with("extra data after the 16 bytes"));
-        assert!(read_npy(&b[..b.len() - 1]).err().unwrap().starts_with("truncated data"));
+        assert!(read_npy(&extra[..], extra.len() as u64).err().unwrap().starts_with("extra data after the 16 bytes"));
+        assert!(read_npy(&b[..b.len() - 1], u64::MAX).err().unwrap().starts_with("truncated data"));
         let mut v9 = b.clone();
         v9[6] = 9;
-        assert_eq!(read_npy(&v9[..]).err().unwrap(), ".npy format version 9.0 is not supported (1.0, 2.0 and 3.0 are)");
+        assert_eq!(read_npy(&v9[..], v9.len() as u64).err().unwrap(), ".npy format version 9.0 is not supported (1.0, 2.0 and 3.0 are)");
     }
 }

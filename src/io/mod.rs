@@ -5,6 +5,7 @@
 
 mod atomic;
 pub mod dataset;
+pub mod jsonl;
 pub mod traces;
 
 pub use atomic::{same_file, write_atomic, write_atomic_with};
