@@ -2,7 +2,7 @@
 
 use divan::Bencher;
 use enap::automata::ops::{
-    characterisation_set, find_separating_word, minimize, random_dfa, random_mealy, separating_family,
+    characterization_set, find_separating_word, minimize, random_dfa, random_mealy, separating_family,
 };
 use enap::automata::{DetMachine, Mealy, StateId};
 
@@ -53,7 +53,7 @@ fn separating_word_of_tripled_vs_minimal(bencher: Bencher, n: usize) {
 #[divan::bench(args = [1000, 10_000])]
 fn w_set_of_random_mealy(bencher: Bencher, n: usize) {
     let m = random_mealy(n, 5, 3, 3).unwrap();
-    bencher.bench(|| divan::black_box(characterisation_set(&m)));
+    bencher.bench(|| divan::black_box(characterization_set(&m)));
 }
 
 #[divan::bench(args = [1000])]

@@ -35,9 +35,9 @@ pub fn walkthrough() -> Walkthrough {
     let mut system = MachineOracle::symbols(&target);
     let mut learner = LStar::<Dfa<char>>::new(target.inputs().clone(), LStarConfig::angluin());
     let mut tables = Vec::new();
-    learner.initialise(&mut system).expect("the target answers every query");
+    learner.initialize(&mut system).expect("the target answers every query");
     tables.push(("T1_initial", learner.render_table("T1")));
-    learner.stabilise(&mut system).expect("the target answers every query");
+    learner.stabilize(&mut system).expect("the target answers every query");
     tables.push(("T1_closed", learner.render_table("T1")));
     for (name, title, word) in [("T2", "T2", "bb"), ("T3", "T3", "abb")] {
         let input: Vec<SymbolIdx> = word.chars().map(|c| target.inputs().index_of(&c).expect("a or b")).collect();

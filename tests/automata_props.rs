@@ -3,7 +3,7 @@
 //! checked against brute force over all words, and W sets / separating families separate.
 
 use enap::automata::ops::{
-    access_sequences, characterisation_set, equivalent, find_separating_word, is_minimal, minimize, random_dfa,
+    access_sequences, characterization_set, equivalent, find_separating_word, is_minimal, minimize, random_dfa,
     random_mealy, random_moore, separating_family, shortest_difference, state_cover, transition_cover, Quotient,
 };
 use enap::automata::{Alphabet, DetMachine, Dfa, MachineKind, Mealy, Moore, StateId, SymbolIdx};
@@ -189,7 +189,7 @@ where
 
 /// W and the separating family separate every inequivalent pair by the last output.
 fn check_w<M: DetMachine>(m: &M) {
-    let w = characterisation_set(m);
+    let w = characterization_set(m);
     let h = separating_family(m);
     let last = |s: StateId, x: &[SymbolIdx]| {
         let Some((&l, init)) = x.split_last() else { return m.state_output(s) };
@@ -299,7 +299,7 @@ proptest! {
     }
 
     #[test]
-    fn characterisation_sets_separate_and_covers_are_shortest(seed in any::<u64>(), kind in 0u8..3, n in 1usize..10, k in 1usize..4,
+    fn characterization_sets_separate_and_covers_are_shortest(seed in any::<u64>(), kind in 0u8..3, n in 1usize..10, k in 1usize..4,
                                       partial in prop::bool::ANY) {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let spec = Spec::random(&mut rng, kind_of(kind), n, k, 2, if partial { 0.2 } else { 0.0 });

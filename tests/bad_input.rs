@@ -3,14 +3,6 @@
 
 mod support;
 
-use std::process::Command;
-
-/// Runs `enap ARGS` in the repository root; returns (exit code, stderr).
-fn enap(args: &[&str]) -> (i32, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_enap")).args(args).current_dir(support::root()).output().unwrap();
-    (out.status.code().unwrap_or(-1), String::from_utf8_lossy(&out.stderr).into_owned())
-}
-
 /// `(fixture, location printed after the file name, words the message must contain)`.
 const CASES: &[(&str, &str, &str)] = &[
     ("truncated.dot", ":5:23: ", "ends too early"),
@@ -36,7 +28,7 @@ fn every_malformed_file_exits_2_naming_file_and_place() {
     for &(file, place, words) in CASES {
         let path = format!("tests/data/bad/{file}");
         for cmd in [vec!["info", path.as_str()], vec!["convert", path.as_str(), "--to", "json"]] {
-            let (code, err) = enap(&cmd);
+            let (code, _, err) = support::run_enap_in(support::root(), &cmd);
             assert_eq!(code, 2, "{cmd:?}: exit code; stderr: {err}");
             assert!(!err.contains("panicked"), "{cmd:?} panicked: {err}");
             let expected = format!("error: {path}{place}");
@@ -60,10 +52,10 @@ fn every_fixture_has_a_case() {
 
 #[test]
 fn missing_file_and_unknown_extension_exit_2() {
-    let (code, err) = enap(&["info", "tests/data/bad/nope.dot"]);
+    let (code, _, err) = support::run_enap_in(support::root(), &["info", "tests/data/bad/nope.dot"]);
     assert_eq!(code, 2);
     assert!(err.starts_with("error: tests/data/bad/nope.dot: cannot read the file"), "{err}");
-    let (code, err) = enap(&["info", "Cargo.toml"]);
+    let (code, _, err) = support::run_enap_in(support::root(), &["info", "Cargo.toml"]);
     assert_eq!(code, 2);
     assert!(err.contains("unknown file extension"), "{err}");
 }
@@ -72,7 +64,7 @@ fn missing_file_and_unknown_extension_exit_2() {
 fn non_deterministic_benchmark_fsm_is_refused_clearly() {
     let bench = support::benchmarks();
     let path = bench.join("onfsm_4.dot");
-    let (code, err) = enap(&["info", path.to_str().unwrap()]);
+    let (code, _, err) = support::run_enap_in(support::root(), &["info", path.to_str().unwrap()]);
     assert_eq!(code, 2);
     assert!(err.contains("onfsm_4.dot:7: state s0 has a second transition on input `a`"), "{err}");
     assert!(err.contains("non-deterministic (ONFSM) models are not supported"), "{err}");

@@ -3,15 +3,9 @@
 mod support;
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn enap(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_enap")).args(args).current_dir(root()).output().unwrap();
-    (out.status.code().unwrap(), String::from_utf8(out.stdout).unwrap(), String::from_utf8(out.stderr).unwrap())
 }
 
 fn json_lines(s: &str) -> Vec<serde_json::Value> {
@@ -23,7 +17,8 @@ const CHAIN: &str = "examples/models/req_ack_chain.json";
 
 #[test]
 fn tcp_spec_file_verdicts_and_json_fields() {
-    let (code, out, _) = enap(&["check", TCP, "--spec", "specs/tcp_linux_client.spec", "--json"]);
+    let (code, out, _) =
+        support::run_enap_in(root(), &["check", TCP, "--spec", "specs/tcp_linux_client.spec", "--json"]);
     assert_eq!(code, 1, "two properties are violated");
     let v = json_lines(&out);
     let results: Vec<(&str, &str)> =
@@ -55,14 +50,17 @@ fn tcp_spec_file_verdicts_and_json_fields() {
 
 #[test]
 fn exit_zero_when_everything_holds() {
-    let (code, out, _) = enap(&["check", TCP, "--ltl", "G (in = \"RST(V,V,0)\" -> out = TIMEOUT)", "--ltlf", "true"]);
+    let (code, out, _) = support::run_enap_in(
+        root(),
+        &["check", TCP, "--ltl", "G (in = \"RST(V,V,0)\" -> out = TIMEOUT)", "--ltlf", "true"],
+    );
     assert_eq!(code, 0);
     assert_eq!(out.lines().filter(|l| l.starts_with("holds")).count(), 2);
 }
 
 #[test]
 fn golden_chain_is_violated_on_a_path() {
-    let (code, out, _) = enap(&["check", CHAIN, "--ltl", "G (\"req\" -> F \"ack\")", "--json"]);
+    let (code, out, _) = support::run_enap_in(root(), &["check", CHAIN, "--ltl", "G (\"req\" -> F \"ack\")", "--json"]);
     assert_eq!(code, 1);
     let v = &json_lines(&out)[0];
     assert_eq!(v["result"], "violated");
@@ -76,16 +74,16 @@ fn golden_chain_is_violated_on_a_path() {
 
 #[test]
 fn malformed_formulas_and_unknown_atoms_exit_2_with_a_column() {
-    let (code, _, err) = enap(&["check", TCP, "--ltl", "G (in = CONNECT -> )"]);
+    let (code, _, err) = support::run_enap_in(root(), &["check", TCP, "--ltl", "G (in = CONNECT -> )"]);
     assert_eq!(code, 2);
     assert_eq!(
         err,
         "error: --ltl, column 20: expected a formula, found `)`\n  G (in = CONNECT -> )\n                     ^\n"
     );
-    let (code, _, err) = enap(&["check", TCP, "--ltlf", "F out = SYN"]);
+    let (code, _, err) = support::run_enap_in(root(), &["check", TCP, "--ltlf", "F out = SYN"]);
     assert_eq!(code, 2);
     assert!(err.starts_with("error: --ltlf, column 3: unknown output `SYN`"), "{err}");
-    let (code, _, err) = enap(&["check", CHAIN, "--ltl", "G !\"unsafe\""]);
+    let (code, _, err) = support::run_enap_in(root(), &["check", CHAIN, "--ltl", "G !\"unsafe\""]);
     assert_eq!(code, 2);
     assert!(err.contains("column 4: unknown proposition `unsafe`; the model's propositions are `ack`, `req`"), "{err}");
 }
@@ -95,12 +93,12 @@ fn spec_file_errors_name_file_line_and_column() {
     let dir = support::TempDir::new("check-cli");
     let spec = dir.join("bad.spec");
     std::fs::write(&spec, "# ok\nfine: ltl: G true\nbroken: ltl: G (in = CONNECT U)\n").unwrap();
-    let (code, out, err) = enap(&["check", TCP, "--spec", spec.to_str().unwrap()]);
+    let (code, out, err) = support::run_enap_in(root(), &["check", TCP, "--spec", spec.to_str().unwrap()]);
     assert_eq!(code, 2);
     assert!(out.is_empty(), "nothing is checked when a property is malformed");
     assert!(err.contains("bad.spec:3:31: expected a formula, found `)`"), "{err}");
     std::fs::write(&spec, "fine: ltl: G true\nlater: ltlf: F out = nope\n").unwrap();
-    let (code, out, err) = enap(&["check", TCP, "--spec", spec.to_str().unwrap()]);
+    let (code, out, err) = support::run_enap_in(root(), &["check", TCP, "--spec", spec.to_str().unwrap()]);
     assert_eq!(code, 2);
     assert!(out.is_empty(), "atoms are resolved before any verdict");
     assert!(err.contains("bad.spec:2:16: unknown output `nope`"), "{err}");
@@ -108,8 +106,8 @@ fn spec_file_errors_name_file_line_and_column() {
 
 #[test]
 fn bad_model_and_missing_properties_exit_2() {
-    assert_eq!(enap(&["check", "no/such/model.dot", "--ltl", "true"]).0, 2);
-    assert_eq!(enap(&["check", TCP]).0, 2);
+    assert_eq!(support::run_enap_in(root(), &["check", "no/such/model.dot", "--ltl", "true"]).0, 2);
+    assert_eq!(support::run_enap_in(root(), &["check", TCP]).0, 2);
 }
 
 fn write(dir: &Path, name: &str, text: &str) -> String {
@@ -131,14 +129,18 @@ fn ltlf_monitors_traces() {
             "\n"
         ),
     );
-    let (code, out, _) =
-        enap(&["check", TCP, "--ltlf", "G out != \"ACK+SYN(FRESH,NEXT,0)\"", "--traces", &traces, "--json"]);
+    let (code, out, _) = support::run_enap_in(
+        root(),
+        &["check", TCP, "--ltlf", "G out != \"ACK+SYN(FRESH,NEXT,0)\"", "--traces", &traces, "--json"],
+    );
     assert_eq!(code, 1);
     let v = &json_lines(&out)[0];
     assert_eq!(v["counterexample"]["trace"], "bad");
     assert_eq!(v["counterexample"]["violating_traces"], serde_json::json!(["bad"]));
-    let (code, _, _) =
-        enap(&["check", TCP, "--ltlf", "F out = \"ACK(NEXT,NEXT,0)\" | F out = TIMEOUT", "--traces", &traces]);
+    let (code, _, _) = support::run_enap_in(
+        root(),
+        &["check", TCP, "--ltlf", "F out = \"ACK(NEXT,NEXT,0)\" | F out = TIMEOUT", "--traces", &traces],
+    );
     assert_eq!(code, 0);
     // A trace the model cannot replay is bad input naming episode and step.
     let bad = write(
@@ -146,7 +148,7 @@ fn ltlf_monitors_traces() {
         "bad.jsonl",
         "{\"id\": \"e7\", \"steps\": [{\"input\": \"CONNECT\", \"output\": \"TIMEOUT\"}]}\n",
     );
-    let (code, _, err) = enap(&["check", TCP, "--ltlf", "true", "--traces", &bad]);
+    let (code, _, err) = support::run_enap_in(root(), &["check", TCP, "--ltlf", "true", "--traces", &bad]);
     assert_eq!(code, 2);
     assert!(
         err.contains(
@@ -155,7 +157,7 @@ fn ltlf_monitors_traces() {
         "{err}"
     );
     let bad = write(dir.path(), "bad2.jsonl", "{\"id\": 3, \"steps\": [{\"output\": \"x\"}]}\n");
-    let (code, _, err) = enap(&["check", TCP, "--ltlf", "true", "--traces", &bad]);
+    let (code, _, err) = support::run_enap_in(root(), &["check", TCP, "--ltlf", "true", "--traces", &bad]);
     assert_eq!(code, 2);
     assert!(err.contains("bad2.jsonl:1: episode 3, step 0: missing field `input`"), "{err}");
 }
@@ -164,14 +166,10 @@ fn ltlf_monitors_traces() {
 fn dot_counterexample_highlights_the_path() {
     let dir = support::TempDir::new("check-dot");
     let dot = dir.join("cex.dot");
-    let (code, _, _) = enap(&[
-        "check",
-        TCP,
-        "--ltl",
-        "G (in = CONNECT -> F out = \"SYN(FRESH,ZERO,0)\")",
-        "--dot",
-        dot.to_str().unwrap(),
-    ]);
+    let (code, _, _) = support::run_enap_in(
+        root(),
+        &["check", TCP, "--ltl", "G (in = CONNECT -> F out = \"SYN(FRESH,ZERO,0)\")", "--dot", dot.to_str().unwrap()],
+    );
     assert_eq!(code, 1);
     let text = std::fs::read_to_string(&dot).unwrap();
     let red: Vec<&str> = text.lines().filter(|l| l.contains("color=red, fontcolor=red")).collect();
@@ -187,7 +185,8 @@ fn dot_counterexample_highlights_the_path() {
 
 #[test]
 fn probabilistic_queries_report_intervals() {
-    let (code, out, _) = enap(&["check", CHAIN, "--spec", "specs/req_ack_chain.spec", "--json"]);
+    let (code, out, _) =
+        support::run_enap_in(root(), &["check", CHAIN, "--spec", "specs/req_ack_chain.spec", "--json"]);
     assert_eq!(code, 1, "the response property is violated on a path");
     let v = json_lines(&out);
     let got: Vec<(&str, &str)> =
@@ -204,7 +203,7 @@ fn probabilistic_queries_report_intervals() {
     );
     assert_eq!(v[3]["value"], serde_json::json!([1.0, 1.0]));
     assert_eq!(v[4]["value"], serde_json::json!([0.75, 0.75]));
-    let (code, _, err) = enap(&["check", CHAIN, "--prob", "P>=1 [ F \"acks\" ]"]);
+    let (code, _, err) = support::run_enap_in(root(), &["check", CHAIN, "--prob", "P>=1 [ F \"acks\" ]"]);
     assert_eq!(code, 2);
     assert!(err.contains("--prob, column 10: unknown proposition"), "{err}");
 }

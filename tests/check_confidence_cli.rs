@@ -1,26 +1,16 @@
 //! `enap check --exact` and `--confidence` on the shipped FrozenLake PMM.
 
-use std::process::Command;
-
-fn enap(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_enap"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("run enap");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into(),
-        String::from_utf8_lossy(&out.stderr).into(),
-    )
-}
+mod support;
 
 const MODEL: &str = "examples/models/frozenlake.json";
 
 #[test]
 fn exact_gives_the_fraction() {
     // One of the two demonstrations goes down at the decision point c9.
-    let (code, out, _) = enap(&["check", MODEL, "--prob", "Pmax=? [ F in = c13 ]", "--exact"]);
+    let (code, out, _) = support::run_enap_in(
+        env!("CARGO_MANIFEST_DIR"),
+        &["check", MODEL, "--prob", "Pmax=? [ F in = c13 ]", "--exact"],
+    );
     assert_eq!(code, 0);
     assert!(out.contains("= 1/2"), "{out}");
 }
@@ -28,11 +18,17 @@ fn exact_gives_the_fraction() {
 #[test]
 fn confidence_widens_the_answer_from_two_demonstrations() {
     // Two episodes say little: the 95% interval around 1/2 is wide, so the threshold is undecided.
-    let (code, out, err) = enap(&["check", MODEL, "--prob", "P<=0.6 [ F in = c13 ]", "--confidence", "0.95"]);
+    let (code, out, err) = support::run_enap_in(
+        env!("CARGO_MANIFEST_DIR"),
+        &["check", MODEL, "--prob", "P<=0.6 [ F in = c13 ]", "--confidence", "0.95"],
+    );
     assert_eq!(code, 0, "{err}");
     assert!(out.starts_with("unknown"), "{out}");
     assert!(out.contains("with 95% confidence"), "{out}");
-    let (code, out, _) = enap(&["check", MODEL, "--prob", "P<=0.6 [ F in = c13 ]", "--confidence", "0.95", "--json"]);
+    let (code, out, _) = support::run_enap_in(
+        env!("CARGO_MANIFEST_DIR"),
+        &["check", MODEL, "--prob", "P<=0.6 [ F in = c13 ]", "--confidence", "0.95", "--json"],
+    );
     assert_eq!(code, 0);
     let v: serde_json::Value = serde_json::from_str(out.lines().next().unwrap()).unwrap();
     let value = v["value"].as_array().expect("an interval");
@@ -42,7 +38,10 @@ fn confidence_widens_the_answer_from_two_demonstrations() {
 
 #[test]
 fn a_confidence_level_outside_zero_one_is_bad_input() {
-    let (code, _, err) = enap(&["check", MODEL, "--prob", "P<=0.6 [ F in = c13 ]", "--confidence", "1.5"]);
+    let (code, _, err) = support::run_enap_in(
+        env!("CARGO_MANIFEST_DIR"),
+        &["check", MODEL, "--prob", "P<=0.6 [ F in = c13 ]", "--confidence", "1.5"],
+    );
     assert_eq!(code, 2);
     assert!(err.contains("--confidence 1.5"), "{err}");
 }
@@ -50,14 +49,10 @@ fn a_confidence_level_outside_zero_one_is_bad_input() {
 #[test]
 fn confidence_on_a_model_without_counts_fails_before_any_verdict() {
     // The spec starts with LTL properties; the missing counts are still reported first and alone.
-    let (code, out, err) = enap(&[
-        "check",
-        "examples/models/req_ack_chain.json",
-        "--spec",
-        "specs/req_ack_chain.spec",
-        "--confidence",
-        "0.95",
-    ]);
+    let (code, out, err) = support::run_enap_in(
+        env!("CARGO_MANIFEST_DIR"),
+        &["check", "examples/models/req_ack_chain.json", "--spec", "specs/req_ack_chain.spec", "--confidence", "0.95"],
+    );
     assert_eq!(code, 2);
     assert!(out.is_empty(), "{out}");
     assert!(err.contains("state s0 on input step has a transition without one"), "{err}");

@@ -31,7 +31,7 @@ fn a_real_violation_ends_learning_with_a_witness() {
     let mut oracle = PropertyOracle::new(props, PerfectOracle::symbols(&target));
     let mut learner: LStar<Mealy> = LStar::new(target.inputs().clone(), LStarConfig::default());
     Experiment::builder(&mut learner, &mut oracle).run(MachineOracle::symbols(&target)).unwrap();
-    let w = oracle.witness().expect("the system violates the property");
+    let w = oracle.violation().expect("the system violates the property");
     assert_eq!(w.property, "response");
     let (prefix, cycle) = w.lasso.unwrap();
     assert_eq!(w.input.len(), prefix + 3 * cycle, "the cycle is unrolled three times");
@@ -56,7 +56,7 @@ fn spurious_violations_refine_the_hypothesis() {
     let mut oracle = PropertyOracle::new(props, PerfectOracle::symbols(&target));
     let mut learner: LStar<Mealy> = LStar::new(target.inputs().clone(), LStarConfig::default());
     let outcome = Experiment::builder(&mut learner, &mut oracle).run(MachineOracle::symbols(&target)).unwrap();
-    assert!(oracle.witness().is_none());
+    assert!(oracle.violation().is_none());
     assert!(oracle.spurious_counterexamples() >= 1, "the spurious violation was used as a counterexample");
     assert_eq!(outcome.hypothesis.num_states(), 2);
     assert!(
@@ -76,7 +76,7 @@ fn ltlf_properties_give_exact_finite_witnesses() {
     let mut oracle = PropertyOracle::new(props, PerfectOracle::symbols(&target));
     let mut learner: LStar<Mealy> = LStar::new(target.inputs().clone(), LStarConfig::default());
     Experiment::builder(&mut learner, &mut oracle).run(MachineOracle::symbols(&target)).unwrap();
-    let w = oracle.witness().expect("a a gives fail");
+    let w = oracle.violation().expect("a a gives fail");
     assert_eq!(w.lasso, None);
     assert_eq!(target.inputs().decode(&w.input), ["a", "a"]);
     assert_eq!(w.output, ["ok", "fail"]);

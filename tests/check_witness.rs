@@ -3,7 +3,6 @@
 //! derived by hand in the comments. Also: bad input in any property is reported before output.
 
 use std::path::PathBuf;
-use std::process::Command;
 
 use serde_json::{json, Value};
 
@@ -13,16 +12,11 @@ fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
-fn enap(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_enap")).args(args).current_dir(root()).output().unwrap();
-    (out.status.code().unwrap(), String::from_utf8(out.stdout).unwrap(), String::from_utf8(out.stderr).unwrap())
-}
-
 /// The one JSON object of a single-property `check --json`.
 fn json_of(args: &[&str]) -> (i32, Value) {
     let mut a = args.to_vec();
     a.push("--json");
-    let (code, out, err) = enap(&a);
+    let (code, out, err) = support::run_enap_in(root(), &a);
     assert!(code == 0 || code == 1, "{err}");
     let lines: Vec<&str> = out.lines().collect();
     assert_eq!(lines.len(), 1, "{out}");
@@ -225,7 +219,8 @@ fn markov_chain_witness_is_the_most_probable_path_only() {
 #[test]
 fn frozenlake_witness_names_the_demonstrations() {
     // The learned PMM goes down at c9 in one of its two demonstrations: P(F in = c13) = 1/2.
-    let (code, out, _) = enap(&["check", "examples/models/frozenlake.json", "--prob", "P<=0.3 [ F in = c13 ]"]);
+    let (code, out, _) =
+        support::run_enap_in(root(), &["check", "examples/models/frozenlake.json", "--prob", "P<=0.3 [ F in = c13 ]"]);
     assert_eq!(code, 1);
     assert!(out.contains("most probable path on which F in = c13 holds (probability 0.5000):"), "{out}");
     assert!(out.contains("3     q3     c9     -       q4    0.5000  0.5000      from tau1 step 3"), "{out}");
@@ -276,7 +271,10 @@ fn deterministic_machines_get_witnesses_too() {
 #[test]
 fn answers_without_witness_keep_their_output() {
     // Value queries and thresholds that hold print no witness unless asked.
-    let (code, out, _) = enap(&["check", TRAP, "--prob", "Pmax=? [ F \"goal\" ]", "--prob", "P<=0.7 [ F \"goal\" ]"]);
+    let (code, out, _) = support::run_enap_in(
+        root(),
+        &["check", TRAP, "--prob", "Pmax=? [ F \"goal\" ]", "--prob", "P<=0.7 [ F \"goal\" ]"],
+    );
     assert_eq!(code, 0);
     assert_eq!(
         out,
@@ -291,7 +289,7 @@ fn answers_without_witness_keep_their_output() {
 #[test]
 fn witness_text_and_json_snapshots() {
     let settings = support::snapshot_settings();
-    let (_, text, _) = enap(&["check", TRAP, "--prob", "P<=0.5 [ F \"goal\" ]"]);
+    let (_, text, _) = support::run_enap_in(root(), &["check", TRAP, "--prob", "P<=0.5 [ F \"goal\" ]"]);
     settings.bind(|| insta::assert_snapshot!("witness_tie_trap_text", text));
     let (_, v) = json_of(&["check", TRAP, "--prob", "P<=0.5 [ F \"goal\" ]"]);
     settings.bind(|| insta::assert_json_snapshot!("witness_tie_trap_json", v));
@@ -301,7 +299,8 @@ fn witness_text_and_json_snapshots() {
 
 #[test]
 fn bad_input_in_a_later_property_comes_before_any_output() {
-    let (code, out, err) = enap(&["check", TRAP, "--spec", "tests/data/witness/later_query_unknown_prop.spec"]);
+    let (code, out, err) =
+        support::run_enap_in(root(), &["check", TRAP, "--spec", "tests/data/witness/later_query_unknown_prop.spec"]);
     assert_eq!(code, 2);
     assert_eq!(out, "", "no verdict before the error");
     assert!(
@@ -310,13 +309,16 @@ fn bad_input_in_a_later_property_comes_before_any_output() {
         ),
         "{err}"
     );
-    let (code, out, err) = enap(&["check", TRAP, "--spec", "tests/data/witness/later_query_unsupported.spec"]);
+    let (code, out, err) =
+        support::run_enap_in(root(), &["check", TRAP, "--spec", "tests/data/witness/later_query_unsupported.spec"]);
     assert_eq!(code, 2);
     assert_eq!(out, "");
     assert!(err.contains("`P=?` asks for one probability"), "{err}");
     // Command-line queries too: the bad one is last.
-    let (code, out, err) =
-        enap(&["check", TRAP, "--ltl", "G true", "--prob", "Pmax=? [ F \"goal\" ]", "--prob", "Pmax=? [ F in = z ]"]);
+    let (code, out, err) = support::run_enap_in(
+        root(),
+        &["check", TRAP, "--ltl", "G true", "--prob", "Pmax=? [ F \"goal\" ]", "--prob", "Pmax=? [ F in = z ]"],
+    );
     assert_eq!((code, out.as_str()), (2, ""));
     assert!(err.contains("unknown input `z` (inputs: a, b)"), "{err}");
 }
@@ -450,7 +452,10 @@ fn schedulers_of_random_mdps_attain_the_optimum() {
 fn dot_highlights_the_witness_path() {
     let dir = support::TempDir::new("witness-dot");
     let dot = dir.join("w.dot");
-    let (code, _, _) = enap(&["check", TRAP, "--prob", "P<=0.5 [ F \"goal\" ]", "--dot", dot.to_str().unwrap()]);
+    let (code, _, _) = support::run_enap_in(
+        root(),
+        &["check", TRAP, "--prob", "P<=0.5 [ F \"goal\" ]", "--dot", dot.to_str().unwrap()],
+    );
     assert_eq!(code, 1);
     let text = std::fs::read_to_string(&dot).unwrap();
     let red: Vec<&str> = text.lines().filter(|l| l.contains("color=red, fontcolor=red")).collect();
@@ -466,14 +471,10 @@ fn dot_highlights_the_witness_path() {
 #[test]
 fn with_confidence_the_witness_uses_the_learned_probabilities() {
     // Two demonstrations: the 95% interval of P(F in = c13) starts above 0.006 > 0.001.
-    let (code, out, _) = enap(&[
-        "check",
-        "examples/models/frozenlake.json",
-        "--prob",
-        "P<=0.001 [ F in = c13 ]",
-        "--confidence",
-        "0.95",
-    ]);
+    let (code, out, _) = support::run_enap_in(
+        root(),
+        &["check", "examples/models/frozenlake.json", "--prob", "P<=0.001 [ F in = c13 ]", "--confidence", "0.95"],
+    );
     assert_eq!(code, 1, "{out}");
     assert!(out.contains("witness: no state on the way has a choice of input (on the learned probabilities"), "{out}");
     assert!(out.contains("P(F in = c13) = 0.5 under this scheduler"), "{out}");
@@ -482,7 +483,7 @@ fn with_confidence_the_witness_uses_the_learned_probabilities() {
 #[test]
 fn witnesses_that_cannot_be_given_say_why() {
     // (k + 2) · 6 step-states above the limit: the answer stands, the witness is declined.
-    let (code, out, _) = enap(&["check", TRAP, "--prob", "P<=0.1 [ F<=1000000 \"goal\" ]"]);
+    let (code, out, _) = support::run_enap_in(root(), &["check", TRAP, "--prob", "P<=0.1 [ F<=1000000 \"goal\" ]"]);
     assert_eq!(code, 1);
     assert!(
         out.ends_with(
@@ -495,7 +496,8 @@ fn witnesses_that_cannot_be_given_say_why() {
     let (_, v) = json_of(&["check", TRAP, "--prob", "Pmax=? [ F \"goal\" & \"fail\" ]", "--witness"]);
     assert_eq!(v["witness"]["path"], Value::Null);
     assert_eq!(v["witness"]["value_check"]["agrees"], true);
-    let (_, out, _) = enap(&["check", TRAP, "--prob", "Pmax=? [ F \"goal\" & \"fail\" ]", "--witness"]);
+    let (_, out, _) =
+        support::run_enap_in(root(), &["check", TRAP, "--prob", "Pmax=? [ F \"goal\" & \"fail\" ]", "--witness"]);
     assert!(
         out.ends_with("(no path satisfies F \"goal\" & \"fail\": its probability is 0 under this scheduler)\n"),
         "{out}"
@@ -516,7 +518,7 @@ fn book_examples_are_real_output() {
             vec!["check", "examples/models/frozenlake.json", "--prob", "P>=0.7 [ F in = c13 ]"],
         ),
     ] {
-        let (_, out, _) = enap(&args);
+        let (_, out, _) = support::run_enap_in(root(), &args);
         assert!(
             book.contains(&format!("{command}\n{out}```")),
             "book/src/probabilistic.md: update the output of {command}:\n{out}"

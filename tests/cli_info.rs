@@ -4,14 +4,6 @@
 mod support;
 
 use std::collections::BTreeSet;
-use std::process::Command;
-
-/// Runs `enap ARGS` inside the benchmark folder (so printed paths are relative and stable).
-fn enap(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_enap")).args(args).current_dir(support::benchmarks()).output().unwrap();
-    let s = |b: &[u8]| String::from_utf8_lossy(b).into_owned();
-    (out.status.code().unwrap_or(-1), s(&out.stdout), s(&out.stderr))
-}
 
 #[test]
 fn info_snapshots() {
@@ -23,11 +15,12 @@ fn info_snapshots() {
         ("info_faulty_car_alarm", "MDPs/faulty_car_alarm.dot"),
         ("info_jsse", "TLS/JSSE_1.8.0_25_server_regular.dot"),
     ] {
-        let (code, out, err) = enap(&["info", file]);
+        let (code, out, err) = support::run_enap_in(support::benchmarks(), &["info", file]);
         assert_eq!(code, 0, "{file}: {err}");
         support::snapshot_settings().bind(|| insta::assert_snapshot!(name, out));
     }
-    let (code, out, err) = enap(&["info", "MQTT/ActiveMQ__two_client_will_retain.dot", "--json"]);
+    let (code, out, err) =
+        support::run_enap_in(support::benchmarks(), &["info", "MQTT/ActiveMQ__two_client_will_retain.dot", "--json"]);
     assert_eq!(code, 0, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     support::snapshot_settings().bind(|| insta::assert_json_snapshot!("info_activemq_json", v));
@@ -67,7 +60,7 @@ fn info_reports_the_true_state_count_of_every_loadable_benchmark() {
             if p.extension().is_none_or(|x| x != "dot") {
                 continue;
             }
-            let (code, out, _) = enap(&["info", "--json", p.to_str().unwrap()]);
+            let (code, out, _) = support::run_enap_in(support::benchmarks(), &["info", "--json", p.to_str().unwrap()]);
             if code != 0 {
                 continue; // the failures are covered by io_dot's expectations
             }
@@ -87,7 +80,7 @@ fn known_counts_and_minimal_forms() {
         ("MQTT/ActiveMQ__two_client_will_retain.dot", 18, true),
         ("mooreModel.dot", 9, true),
     ] {
-        let (_, out, err) = enap(&["info", "--json", file]);
+        let (_, out, err) = support::run_enap_in(support::benchmarks(), &["info", "--json", file]);
         let v: serde_json::Value = serde_json::from_str(&out).unwrap_or_else(|_| panic!("{file}: {err}"));
         assert_eq!(v["states"], states, "{file}");
         assert_eq!(v["minimal"], minimal, "{file}");
@@ -98,14 +91,20 @@ fn known_counts_and_minimal_forms() {
 fn convert_writes_stdout_or_file_and_round_trips() {
     let dir = support::TempDir::new("cli-convert");
     let json = dir.join("angluin.json");
-    let (code, _, err) = enap(&["convert", "Angluin_Mealy.dot", "--to", "json", "-o", json.to_str().unwrap()]);
+    let (code, _, err) = support::run_enap_in(
+        support::benchmarks(),
+        &["convert", "Angluin_Mealy.dot", "--to", "json", "-o", json.to_str().unwrap()],
+    );
     assert_eq!(code, 0, "{err}");
-    let (code, dot_from_json, err) = enap(&["convert", json.to_str().unwrap(), "--to", "dot"]);
+    let (code, dot_from_json, err) =
+        support::run_enap_in(support::benchmarks(), &["convert", json.to_str().unwrap(), "--to", "dot"]);
     assert_eq!(code, 0, "{err}");
-    let (_, dot_direct, _) = enap(&["convert", "Angluin_Mealy.dot", "--to", "dot"]);
+    let (_, dot_direct, _) =
+        support::run_enap_in(support::benchmarks(), &["convert", "Angluin_Mealy.dot", "--to", "dot"]);
     assert_eq!(dot_from_json, dot_direct);
     assert!(dot_direct.starts_with("digraph g {\n") && dot_direct.ends_with("}\n"));
-    let (code, prism, err) = enap(&["convert", "MDPs/faulty_car_alarm.dot", "--to", "prism"]);
+    let (code, prism, err) =
+        support::run_enap_in(support::benchmarks(), &["convert", "MDPs/faulty_car_alarm.dot", "--to", "prism"]);
     assert_eq!(code, 0, "{err}");
     support::snapshot_settings().bind(|| insta::assert_snapshot!("prism_faulty_car_alarm", prism));
 }
@@ -113,7 +112,7 @@ fn convert_writes_stdout_or_file_and_round_trips() {
 #[test]
 fn help_shows_examples() {
     for cmd in ["info", "convert"] {
-        let (code, out, _) = enap(&[cmd, "--help"]);
+        let (code, out, _) = support::run_enap_in(support::benchmarks(), &[cmd, "--help"]);
         assert_eq!(code, 0);
         assert!(out.contains("Examples:\n  enap "), "{cmd} --help: {out}");
     }
@@ -121,21 +120,25 @@ fn help_shows_examples() {
 
 #[test]
 fn type_override_and_normalisation_flags() {
-    let (code, out, err) = enap(&["info", "--json", "--type", "dfa", "arithmetics.dot"]);
+    let (code, out, err) =
+        support::run_enap_in(support::benchmarks(), &["info", "--json", "--type", "dfa", "arithmetics.dot"]);
     assert_eq!(code, 0, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert_eq!((v["type"].as_str(), v["states"].as_u64(), v["inputs"].as_u64()), (Some("dfa"), Some(2), Some(4)));
-    let (code, _, err) = enap(&["info", "Bluetooth/CYW43455_stochastic.dot"]);
+    let (code, _, err) = support::run_enap_in(support::benchmarks(), &["info", "Bluetooth/CYW43455_stochastic.dot"]);
     assert_eq!(code, 2);
     assert!(
         err.contains("CYW43455_stochastic.dot:91: the probabilities of state 0 on input `length_req` sum to 2"),
         "{err}"
     );
-    let (code, out, err) = enap(&["info", "--json", "--normalize", "Bluetooth/CYW43455_stochastic.dot"]);
+    let (code, out, err) = support::run_enap_in(
+        support::benchmarks(),
+        &["info", "--json", "--normalize", "Bluetooth/CYW43455_stochastic.dot"],
+    );
     assert_eq!(code, 0, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert_eq!(v["states"], 89);
-    let (code, _, err) = enap(&["info", "--type", "nfa", "Angluin_Mealy.dot"]);
+    let (code, _, err) = support::run_enap_in(support::benchmarks(), &["info", "--type", "nfa", "Angluin_Mealy.dot"]);
     assert_eq!(code, 2, "clap rejects an unknown type");
     assert!(err.contains("unknown model type `nfa`"), "{err}");
 }

@@ -1,16 +1,7 @@
 //! `enap train bc` end to end: a policy file is written and loads back, the same command gives
 //! the same bytes, and bad input exits 2 naming the file with nothing written.
 
-use std::path::Path;
-use std::process::Command;
-
 mod support;
-
-fn enap(dir: &Path, args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_enap")).args(args).current_dir(dir).output().unwrap();
-    let s = |b: &[u8]| String::from_utf8_lossy(b).into_owned();
-    (out.status.code().unwrap_or(-1), s(&out.stdout), s(&out.stderr))
-}
 
 /// Eight episodes of six steps whose action is a fixed linear map of two features.
 fn demos() -> String {
@@ -35,10 +26,10 @@ fn trains_writes_a_policy_and_repeats_it_byte_for_byte() {
     for arch in ["mlp", "gru"] {
         let args =
             ["train", "bc", "--data", "demos.jsonl", "--arch", arch, "--epochs", "3", "--hidden", "8", "--seed", "4"];
-        let (code, _, err) = enap(&dir, &[&args[..], &["--out", "a.policy"]].concat());
+        let (code, _, err) = support::run_enap_in(&dir, &[&args[..], &["--out", "a.policy"]].concat());
         assert_eq!(code, 0, "{err}");
         assert!(err.contains(&format!("trained BC-{arch}")), "{err}");
-        let (code, out, err) = enap(&dir, &[&args[..], &["--out", "b.policy", "--json"]].concat());
+        let (code, out, err) = support::run_enap_in(&dir, &[&args[..], &["--out", "b.policy", "--json"]].concat());
         assert_eq!(code, 0, "{err}");
         let summary: serde_json::Value = serde_json::from_str(&out).unwrap();
         assert_eq!(summary["kind"], arch);
@@ -67,12 +58,13 @@ fn bad_input_exits_2_and_writes_nothing() {
         (&["--data", "demos.jsonl", "--epochs", "0"], "the number of epochs must be at least 1"),
     ];
     for (args, want) in cases {
-        let (code, _, err) = enap(&dir, &[&["train", "bc", "--out", "out.policy"], args].concat());
+        let (code, _, err) = support::run_enap_in(&dir, &[&["train", "bc", "--out", "out.policy"], args].concat());
         assert_eq!(code, 2, "{args:?}: {err}");
         assert!(err.contains(want), "{args:?}: {err}");
         assert!(!dir.join("out.policy").exists(), "{args:?} left a file");
     }
-    let (code, _, err) = enap(&dir, &["train", "bc", "--data", "demos.jsonl", "--arch", "lstm", "--out", "o"]);
+    let (code, _, err) =
+        support::run_enap_in(&dir, &["train", "bc", "--data", "demos.jsonl", "--arch", "lstm", "--out", "o"]);
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("unknown architecture `lstm`: expected mlp or gru"), "{err}");
 }
@@ -83,16 +75,18 @@ fn bad_input_exits_2_and_writes_nothing() {
 fn eval_runs_a_trained_bc_policy_and_refuses_a_width_mismatch() {
     let tmp = support::TempDir::new("train_eval");
     let dir = tmp.path().to_path_buf();
-    let (code, _, err) =
-        enap(&dir, &["sim", "record", "--task", "grasp-retry", "--episodes", "6", "--seed", "3", "--out", "d.jsonl"]);
+    let (code, _, err) = support::run_enap_in(
+        &dir,
+        &["sim", "record", "--task", "grasp-retry", "--episodes", "6", "--seed", "3", "--out", "d.jsonl"],
+    );
     assert_eq!(code, 0, "{err}");
-    let (code, _, err) = enap(
+    let (code, _, err) = support::run_enap_in(
         &dir,
         &["train", "bc", "--data", "d.jsonl", "--epochs", "2", "--hidden", "16", "--seed", "1", "--out", "bc.policy"],
     );
     assert_eq!(code, 0, "{err}");
     let args = ["eval", "--task", "grasp-retry", "--policy", "bc.policy", "--episodes", "3", "--seed", "5", "--json"];
-    let (code, out, err) = enap(&dir, &args);
+    let (code, out, err) = support::run_enap_in(&dir, &args);
     assert_eq!(code, 0, "{err}");
     let report: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert_eq!(report["episodes"], 3);
@@ -100,9 +94,11 @@ fn eval_runs_a_trained_bc_policy_and_refuses_a_width_mismatch() {
     let successes = report["successes"].as_u64().unwrap();
     assert!(successes <= 3);
     // Same command, same seed: the same report, byte for byte.
-    assert_eq!(enap(&dir, &args).1, out);
-    let (code, _, err) =
-        enap(&dir, &["eval", "--task", "peg-insert", "--policy", "bc.policy", "--episodes", "1", "--seed", "5"]);
+    assert_eq!(support::run_enap_in(&dir, &args).1, out);
+    let (code, _, err) = support::run_enap_in(
+        &dir,
+        &["eval", "--task", "peg-insert", "--policy", "bc.policy", "--episodes", "1", "--seed", "5"],
+    );
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("maps 11-d observations") && err.contains("task `peg-insert` has 9-d observations"), "{err}");
 }

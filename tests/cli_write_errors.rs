@@ -1,16 +1,7 @@
 //! Where a command writes a model: an extension enap cannot write is bad input (exit 2), a
 //! write that fails is a failure (exit 3), the same for every command.
 
-use std::process::Command;
-
-fn enap(args: &[&str]) -> (i32, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_enap"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("run enap");
-    (out.status.code().unwrap_or(-1), String::from_utf8_lossy(&out.stderr).into())
-}
+mod support;
 
 const MISSING_DIR: &str = "/nonexistent-enap-dir/model";
 
@@ -21,11 +12,11 @@ fn every_writer_tells_bad_extensions_from_failed_writes() {
     let learn_pmm = ["learn", "pmm", "--data", "examples/data/frozenlake.jsonl", "--encoder", "window:1", "--out"];
     let alergia = ["learn", "alergia", "--data", "examples/data/frozenlake.jsonl", "--out"];
     for cmd in [&random[..], &minimize[..], &learn_pmm[..], &alergia[..]] {
-        let (code, err) = enap(&[cmd, &["model.txt"]].concat());
+        let (code, _, err) = support::run_enap_in(support::root(), &[cmd, &["model.txt"]].concat());
         assert_eq!(code, 2, "{cmd:?}: {err}");
         assert!(err.contains("model.txt: unknown file extension"), "{cmd:?}: {err}");
         let target = format!("{MISSING_DIR}.json");
-        let (code, err) = enap(&[cmd, &[target.as_str()]].concat());
+        let (code, _, err) = support::run_enap_in(support::root(), &[cmd, &[target.as_str()]].concat());
         assert_eq!(code, 3, "{cmd:?}: {err}");
         assert!(err.contains("cannot write the file"), "{cmd:?}: {err}");
     }

@@ -267,10 +267,12 @@ fn npz_headers_are_checked_against_the_data() {
         a[0].1[6] = 9;
         v.push((a, "array `actions`: .npy format version 9.0 is not supported"));
         let mut a = good();
-        a[1].1 = npy_bytes("<i8", &[3], &[i64::MAX, 0, 0].iter().flat_map(|x: &i64| x.to_le_bytes()).collect::<Vec<u8>>());
+        a[1].1 =
+            npy_bytes("<i8", &[3], &[i64::MAX, 0, 0].iter().flat_map(|x: &i64| x.to_le_bytes()).collect::<Vec<u8>>());
         v.push((a, "symbol id 9223372036854775807 is too large"));
         let mut a = good();
-        a[1].1 = npy_bytes("<i8", &[3], &[100_000_000i64, 0, 0].iter().flat_map(|x| x.to_le_bytes()).collect::<Vec<u8>>());
+        a[1].1 =
+            npy_bytes("<i8", &[3], &[100_000_000i64, 0, 0].iter().flat_map(|x| x.to_le_bytes()).collect::<Vec<u8>>());
         v.push((a, "symbol id 100000000 is too large"));
         let mut a = good();
         a[2].1 = npy_bytes("<u8", &[2], &[0u64, u64::MAX].iter().flat_map(|x| x.to_le_bytes()).collect::<Vec<u8>>());

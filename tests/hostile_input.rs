@@ -8,20 +8,10 @@ use std::fs;
 use std::io::Read;
 use std::process::{Command, Stdio};
 
-use support::output_text;
-
 const CHAIN: &str = "examples/models/req_ack_chain.json";
 
-/// Runs `enap ARGS` in the repository root: (exit code, stdout, stderr).
-fn enap(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_enap")).args(args).current_dir(support::root()).output().unwrap();
-    let (o, e) = output_text(&out);
-    assert!(!e.contains("panicked"), "{args:?} panicked: {e}");
-    (out.status.code().unwrap_or(-1), o, e)
-}
-
 fn assert_bad(args: &[&str], words: &str) {
-    let (code, _, err) = enap(args);
+    let (code, _, err) = support::run_enap_in(support::root(), args);
     assert_eq!(code, 2, "{args:?}: {err}");
     assert!(err.contains(words), "{args:?}: expected `{words}` in: {err}");
 }
@@ -36,22 +26,27 @@ fn chain_of(n: usize, op: &str) -> String {
 #[test]
 fn huge_step_bounds_are_checked_not_wrapped() {
     // F<=2 gives 0.75; every larger bound gives more, up to 1 — never the wrapped "P = 0".
-    let (code, out, err) = enap(&["check", CHAIN, "--prob", r#"P<=0.5 [ F<=18446744073709551614 "ack" ]"#]);
+    let (code, out, err) = support::run_enap_in(
+        support::root(),
+        &["check", CHAIN, "--prob", r#"P<=0.5 [ F<=18446744073709551614 "ack" ]"#],
+    );
     assert_eq!(code, 1, "{out}{err}");
     assert!(out.contains(r#"P(F<=18446744073709551614 "ack") = 1 "#), "{out}");
     assert_bad(&["check", CHAIN, "--prob", r#"P<=0.5 [ F<=18446744073709551615 "ack" ]"#], "is too large");
     for q in [r#"P>=0.5 [ G<=10000000000 "req" ]"#, r#"P<=0.5 [ "req" U<=10000000000 "ack" ]"#] {
-        let (code, out, err) = enap(&["check", CHAIN, "--prob", q, "--json"]);
+        let (code, out, err) = support::run_enap_in(support::root(), &["check", CHAIN, "--prob", q, "--json"]);
         assert_eq!(code, 1, "{q}: {out}{err}");
         assert!(out.contains(r#""converged":true"#) || out.contains("\"result\":\"violated\""), "{out}");
     }
     // The G query's value is exactly 0 (s0 is left with probability 1), the U query's 1.
-    let (_, out, _) = enap(&["check", CHAIN, "--prob", r#"P=? [ G<=10000000000 "req" ]"#]);
+    let (_, out, _) =
+        support::run_enap_in(support::root(), &["check", CHAIN, "--prob", r#"P=? [ G<=10000000000 "req" ]"#]);
     assert!(out.contains(r#"P(G<=10000000000 "req") = 0 "#), "{out}");
     // Exact rationals without a fixed point grow each step: a huge bound is refused, a small
     // one answered exactly.
     assert_bad(&["check", CHAIN, "--exact", "--prob", r#"P<=0.5 [ F<=10000000000 "ack" ]"#], "drop --exact");
-    let (code, out, _) = enap(&["check", CHAIN, "--exact", "--prob", r#"P=? [ F<=2 "ack" ]"#]);
+    let (code, out, _) =
+        support::run_enap_in(support::root(), &["check", CHAIN, "--exact", "--prob", r#"P=? [ F<=2 "ack" ]"#]);
     assert_eq!(code, 0);
     assert!(out.contains("= 3/4"), "{out}");
 }
@@ -66,7 +61,7 @@ fn dot_detection_does_not_read_a_bad_mdp_as_a_moore_machine() {
         );
         let p = dir.write("bad.dot", &src);
         assert_bad(&["info", &p], ":5: ");
-        let (_, _, err) = enap(&["info", &p]);
+        let (_, _, err) = support::run_enap_in(support::root(), &["info", &p]);
         assert!(err.contains("every edge needs a probability"), "{bad}: {err}");
     }
     // Half the edges with a probability: still an MDP with a bad label, not Moore.
@@ -128,7 +123,7 @@ fn deep_formulas_are_refused_with_the_limit() {
     assert_bad(&["check", CHAIN, "--spec", &spec], "nests deeper than 500 levels");
     // 400 levels are fine.
     let ok = format!("{}\"req\"{}", "(".repeat(400), ")".repeat(400));
-    assert_eq!(enap(&["check", CHAIN, "--ltl", &format!("G F {ok}")]).0, 0);
+    assert_eq!(support::run_enap_in(support::root(), &["check", CHAIN, "--ltl", &format!("G F {ok}")]).0, 0);
 }
 
 #[test]
@@ -180,7 +175,7 @@ fn a_closed_pipe_ends_quietly_and_a_full_device_exits_3() {
 #[test]
 fn long_probability_bounds_and_big_ltl_formulas_end_quickly() {
     assert_bad(&["check", CHAIN, "--prob", r#"P<=1e-9999999 [ F "ack" ]"#], "more than 1000 digits");
-    let (code, _, _) = enap(&["check", CHAIN, "--prob", r#"P<=1e-300 [ F "ack" ]"#]);
+    let (code, _, _) = support::run_enap_in(support::root(), &["check", CHAIN, "--prob", r#"P<=1e-300 [ F "ack" ]"#]);
     assert_eq!(code, 1);
     let chain = chain_of(15, " U ");
     assert_bad(&["check", CHAIN, "--ltl", &chain], "tableau nodes");
@@ -207,18 +202,19 @@ fn a_byte_order_mark_is_accepted_everywhere() {
     let jsonl = fs::read_to_string(support::root().join("examples/data/frozenlake.jsonl")).unwrap();
     let data = dir.write("d.jsonl", &format!("{bom}{jsonl}"));
     let traces = dir.write("t.jsonl", &format!("{bom}{{\"id\": \"t\", \"steps\": [{{\"input\": \"step\"}}]}}\n"));
-    assert_eq!(enap(&["info", &m]).0, 0);
-    assert_eq!(enap(&["info", &d]).0, 0);
-    assert_eq!(enap(&["check", &m, "--spec", &spec]).0, 0);
+    assert_eq!(support::run_enap_in(support::root(), &["info", &m]).0, 0);
+    assert_eq!(support::run_enap_in(support::root(), &["info", &d]).0, 0);
+    assert_eq!(support::run_enap_in(support::root(), &["check", &m, "--spec", &spec]).0, 0);
     // Read past the mark: the error is about the trace's content, not its syntax.
     assert_bad(&["check", &m, "--ltlf", "true", "--traces", &traces], "the trace does not determine the model's state");
     let out = dir.file("a.json");
-    assert_eq!(enap(&["learn", "alergia", "--data", &data, "--out", &out]).0, 0);
+    assert_eq!(support::run_enap_in(support::root(), &["learn", "alergia", "--data", &data, "--out", &out]).0, 0);
 }
 
 #[test]
 fn a_bad_ends_in_is_blamed_on_ends_in() {
-    let (code, _, err) = enap(&["check", CHAIN, "--ltlf", "F \"ack\"", "--ends-in", "nope"]);
+    let (code, _, err) =
+        support::run_enap_in(support::root(), &["check", CHAIN, "--ltlf", "F \"ack\"", "--ends-in", "nope"]);
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("--ends-in") && err.contains("unknown proposition `nope`"), "{err}");
     assert!(!err.contains("--ltlf"), "{err}");

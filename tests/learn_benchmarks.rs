@@ -6,7 +6,6 @@
 mod support;
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use enap::automata::ops::{equivalent, minimize, Quotient};
 use enap::io::{load_model, AnyModel};
@@ -92,16 +91,12 @@ fn lsharp_learns_the_benchmarks_exactly_under_wp_with_two_extra_states() {
     learn_suite(Algorithm::LSharp, OracleSpec::Wp(2), &WP2_BLIND_SPOTS);
 }
 
-fn enap(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_enap")).args(args).output().unwrap()
-}
-
 #[test]
 fn bench_active_prints_one_row_per_model_and_algorithm() {
     let suite = support::benchmarks().join("tomitaGrammars");
     let dir = support::TempDir::new("bench-active");
     let csv = dir.join("out.csv");
-    let out = enap(&[
+    let out = support::run_enap(&[
         "bench",
         "active",
         "--suite",
@@ -128,13 +123,13 @@ fn bench_active_prints_one_row_per_model_and_algorithm() {
 fn bench_active_rejects_bad_arguments_with_exit_2() {
     let suite = support::benchmarks().join("tomitaGrammars");
     let suite = suite.to_str().unwrap();
-    let out = enap(&["bench", "active", "--suite", suite, "--algorithms", "dfs"]);
+    let out = support::run_enap(&["bench", "active", "--suite", suite, "--algorithms", "dfs"]);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("unknown algorithm `dfs`"));
-    let out = enap(&["bench", "active", "--suite", suite, "--oracle", "wp:two"]);
+    let out = support::run_enap(&["bench", "active", "--suite", suite, "--oracle", "wp:two"]);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("`two` is not a whole number"));
-    let out = enap(&["bench", "active", "--suite", "/nonexistent/folder"]);
+    let out = support::run_enap(&["bench", "active", "--suite", "/nonexistent/folder"]);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("not a folder"));
 }

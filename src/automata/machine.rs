@@ -3,7 +3,7 @@
 //! [`DetMachine`] exposes a DFA, Mealy or Moore machine as dense tables: successor by
 //! (state, input index), an optional output per state (DFA: accept/reject, Moore: the state's
 //! output) and an optional output per transition (Mealy). Minimisation, equivalence, covers
-//! and characterisation sets in [`crate::automata::ops`] are free functions over this trait,
+//! and characterization sets in [`crate::automata::ops`] are free functions over this trait,
 //! in the manner of petgraph's algorithms.
 
 use super::alphabet::{Alphabet, Symbol, SymbolIdx};

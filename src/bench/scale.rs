@@ -11,7 +11,7 @@ use rand_distr::{Distribution, Normal};
 
 use crate::automata::{Alphabet, SymbolIdx};
 use crate::data::{Columns, Dataset};
-use crate::learn::extended::{dot, HistoryEmbeddings};
+use crate::learn::extended::{dot_product, HistoryEmbeddings};
 
 /// The generated dataset and the embeddings (kept apart so the learner can own them).
 pub struct ScaleData {
@@ -31,7 +31,7 @@ pub fn generate(steps: usize, dim: usize, states: usize, episode_len: usize, noi
     let directions: Vec<Vec<f32>> = (0..states)
         .map(|_| {
             let v: Vec<f32> = (0..dim).map(|_| std.sample(&mut rng)).collect();
-            let n = dot(&v, &v).sqrt();
+            let n = dot_product(&v, &v).sqrt();
             v.into_iter().map(|x| x / n).collect()
         })
         .collect();

@@ -7,7 +7,7 @@
 //! - the system answers differently: the violation is *spurious*, and the word is returned as
 //!   an ordinary counterexample, so the learner refines the hypothesis;
 //! - the system answers the same: the violation is *real*; learning ends (the oracle reports
-//!   no counterexample) and [`PropertyOracle::witness`] holds the word.
+//!   no counterexample) and [`PropertyOracle::violation`] holds the word.
 //!
 //! When every property holds on the hypothesis, the inner oracle is asked. An LTL witness is a
 //! finite unrolling of a lasso: the system produced the same outputs for that long, which is
@@ -26,7 +26,7 @@ use crate::learn::{Counterexample, EquivalenceOracle, MembershipOracle, OracleEr
 
 /// A property violated by the system itself, found during learning.
 #[derive(Clone, Debug, PartialEq, Eq)]
-pub struct Witness<O> {
+pub struct PropertyViolation<O> {
     /// The property's name (or its text).
     pub property: String,
     /// The input word replayed on the system.
@@ -43,7 +43,7 @@ pub struct PropertyOracle<E, O> {
     properties: Vec<(String, PropertyKind, ParsedFormula)>,
     inner: E,
     unroll: usize,
-    witness: Option<Witness<O>>,
+    violation: Option<PropertyViolation<O>>,
     spurious: usize,
 }
 
@@ -55,7 +55,7 @@ impl<E, O> PropertyOracle<E, O> {
             properties.iter().all(|(_, k, _)| *k != PropertyKind::Prob),
             "property oracles check LTL and LTLf properties"
         );
-        Self { properties, inner, unroll: 3, witness: None, spurious: 0 }
+        Self { properties, inner, unroll: 3, violation: None, spurious: 0 }
     }
 
     /// How many times an LTL lasso's cycle is repeated when replayed on the system (default 3).
@@ -65,8 +65,8 @@ impl<E, O> PropertyOracle<E, O> {
     }
 
     /// The real violation that ended learning, if any.
-    pub fn witness(&self) -> Option<&Witness<O>> {
-        self.witness.as_ref()
+    pub fn violation(&self) -> Option<&PropertyViolation<O>> {
+        self.violation.as_ref()
     }
 
     /// How many spurious violations were turned into counterexamples.
@@ -107,7 +107,7 @@ where
         hypothesis: &H,
         system: &mut dyn MembershipOracle<Output = H::Output>,
     ) -> Result<Option<Counterexample<H::Output>>, OracleError> {
-        if self.witness.is_some() {
+        if self.violation.is_some() {
             return Ok(None);
         }
         let sys = TransitionSystem::from_det(hypothesis);
@@ -141,7 +141,7 @@ where
                     return Ok(Some(Counterexample { input: word[..=i].to_vec(), output: observed[..=i].to_vec() }));
                 }
                 None => {
-                    self.witness = Some(Witness {
+                    self.violation = Some(PropertyViolation {
                         property: name.clone(),
                         input: word,
                         output: observed,

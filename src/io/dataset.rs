@@ -677,6 +677,9 @@ mod tests {
         assert!(read_npy(&b[..b.len() - 1], u64::MAX).err().unwrap().starts_with("truncated data"));
         let mut v9 = b.clone();
         v9[6] = 9;
-        assert_eq!(read_npy(&v9[..], v9.len() as u64).err().unwrap(), ".npy format version 9.0 is not supported (1.0, 2.0 and 3.0 are)");
+        assert_eq!(
+            read_npy(&v9[..], v9.len() as u64).err().unwrap(),
+            ".npy format version 9.0 is not supported (1.0, 2.0 and 3.0 are)"
+        );
     }
 }

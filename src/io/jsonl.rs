@@ -71,10 +71,7 @@ fn episode_error(path: &Path, line: usize, id: &str, step: Option<usize>, msg: i
 
 /// Reads a JSON Lines trajectory file, handing each episode to `each` in file order (its error
 /// stops the reading). Returns the number of episodes.
-pub fn read_episodes(
-    path: &Path,
-    each: impl FnMut(EpisodeRecord) -> Result<(), IoError>,
-) -> Result<usize, IoError> {
+pub fn read_episodes(path: &Path, each: impl FnMut(EpisodeRecord) -> Result<(), IoError>) -> Result<usize, IoError> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| IoError::new(path, Location::File, format!("cannot read the file: {e}")))?;
     parse_episodes(&text, path, each)
@@ -134,9 +131,9 @@ fn parse_line(line: &str, line_no: usize, index: usize, path: &Path) -> Result<E
     let at = |id: &str, step: Option<usize>, m: String| episode_error(path, line_no, id, step, m);
     let id = match raw.id {
         None => fallback,
-        Some(v) => v.symbol().ok_or_else(|| {
-            at(&fallback, None, format!("`id` must be a string or an integer, got {}", v.describe()))
-        })?,
+        Some(v) => v
+            .symbol()
+            .ok_or_else(|| at(&fallback, None, format!("`id` must be a string or an integer, got {}", v.describe())))?,
     };
     let at = |step: Option<usize>, m: String| at(&id, step, m);
     if let Some(k) = raw.unknown {
@@ -642,30 +639,63 @@ mod tests {
             ("", "t.jsonl: the file has no episodes (expected one JSON object per line)"),
             ("{\"steps\": [\n", "t.jsonl:1:11: not a JSON episode: EOF while parsing a list"),
             ("[1]\n", "t.jsonl:1: expected an episode object {\"id\": ..., \"steps\": [...]}, got an array"),
-            ("{\"id\": true, \"steps\": []}", "t.jsonl:1: episode 0: `id` must be a string or an integer, got a boolean"),
+            (
+                "{\"id\": true, \"steps\": []}",
+                "t.jsonl:1: episode 0: `id` must be a string or an integer, got a boolean",
+            ),
             ("{\"id\": \"a\"}", "t.jsonl:1: episode a: missing field `steps`"),
             ("{\"id\": \"a\", \"steps\": []}", "t.jsonl:1: episode a: the episode has no steps"),
             ("{\"id\": \"a\", \"steps\": 3}", "t.jsonl:1: episode a: `steps` must be an array, got 3"),
             ("{\"id\": \"a\", \"steps\": [1]}", "t.jsonl:1: episode a, step 0: expected a step object, got 1"),
-            ("{\"id\": \"a\", \"steps\": [{}], \"x\": 1}", "t.jsonl:1: episode a: unknown field `x`: an episode has `id` and `steps`"),
-            ("{\"id\": \"a\", \"steps\": [{\"input\": 1}], \"id\": \"b\"}", "t.jsonl:1: episode b: duplicate field `id`"),
+            (
+                "{\"id\": \"a\", \"steps\": [{}], \"x\": 1}",
+                "t.jsonl:1: episode a: unknown field `x`: an episode has `id` and `steps`",
+            ),
+            (
+                "{\"id\": \"a\", \"steps\": [{\"input\": 1}], \"id\": \"b\"}",
+                "t.jsonl:1: episode b: duplicate field `id`",
+            ),
             (
                 "{\"id\": \"a\", \"steps\": [{\"actoin\": [1]}]}",
                 "t.jsonl:1: episode a, step 0: unknown field `actoin`: a step has `input`, `output`, `action`, \
                  `features`, `embedding`, `phase`, `props`",
             ),
-            ("{\"id\": \"a\", \"steps\": [{\"input\": [1]}]}", "t.jsonl:1: episode a, step 0: `input` must be a symbol name (a string or an integer), got an array"),
-            ("{\"id\": \"a\", \"steps\": [{\"action\": [1, NaN]}]}", "t.jsonl:1: episode a, step 0: `action[1]` is NaN: expected a finite number"),
-            ("{\"id\": \"a\", \"steps\": [{\"embedding\": [-Infinity]}]}", "t.jsonl:1: episode a, step 0: `embedding[0]` is -Infinity: expected a finite number"),
-            ("{\"id\": \"a\", \"steps\": [{\"features\": [null]}]}", "t.jsonl:1: episode a, step 0: `features[0]` is null: expected a finite number"),
-            ("{\"id\": \"a\", \"steps\": [{\"action\": [\"NaN\"]}]}", "t.jsonl:1: episode a, step 0: `action[0]` is \"NaN\": expected a finite number"),
-            ("{\"id\": \"a\", \"steps\": [{\"action\": 1}]}", "t.jsonl:1: episode a, step 0: `action` must be an array of numbers, got 1"),
-            ("{\"id\": \"a\", \"steps\": [{\"props\": [1]}]}", "t.jsonl:1: episode a, step 0: `props[0]` is 1: expected a proposition name (a string)"),
+            (
+                "{\"id\": \"a\", \"steps\": [{\"input\": [1]}]}",
+                "t.jsonl:1: episode a, step 0: `input` must be a symbol name (a string or an integer), got an array",
+            ),
+            (
+                "{\"id\": \"a\", \"steps\": [{\"action\": [1, NaN]}]}",
+                "t.jsonl:1: episode a, step 0: `action[1]` is NaN: expected a finite number",
+            ),
+            (
+                "{\"id\": \"a\", \"steps\": [{\"embedding\": [-Infinity]}]}",
+                "t.jsonl:1: episode a, step 0: `embedding[0]` is -Infinity: expected a finite number",
+            ),
+            (
+                "{\"id\": \"a\", \"steps\": [{\"features\": [null]}]}",
+                "t.jsonl:1: episode a, step 0: `features[0]` is null: expected a finite number",
+            ),
+            (
+                "{\"id\": \"a\", \"steps\": [{\"action\": [\"NaN\"]}]}",
+                "t.jsonl:1: episode a, step 0: `action[0]` is \"NaN\": expected a finite number",
+            ),
+            (
+                "{\"id\": \"a\", \"steps\": [{\"action\": 1}]}",
+                "t.jsonl:1: episode a, step 0: `action` must be an array of numbers, got 1",
+            ),
+            (
+                "{\"id\": \"a\", \"steps\": [{\"props\": [1]}]}",
+                "t.jsonl:1: episode a, step 0: `props[0]` is 1: expected a proposition name (a string)",
+            ),
         ];
         for (text, want) in cases {
             assert_eq!(err(text), want, "{text}");
         }
         let second = format!("{two}\n{{\"id\": \"b\", \"steps\": [{{\"input\": \"c\"}}, {{\"input\": NaN}}]}}");
-        assert_eq!(err(&second), "t.jsonl:3: episode b, step 1: `input` must be a symbol name (a string or an integer), got NaN");
+        assert_eq!(
+            err(&second),
+            "t.jsonl:3: episode b, step 1: `input` must be a symbol name (a string or an integer), got NaN"
+        );
     }
 }

@@ -477,7 +477,7 @@ impl Fpta {
 }
 
 /// The merged automaton: red nodes in rank order, their edges.
-struct Quotient {
+struct MergedAutomaton {
     /// FPTA node of each state.
     reds: Vec<usize>,
     state_of: BTreeMap<usize, StateId>,
@@ -485,7 +485,7 @@ struct Quotient {
     merges: usize,
 }
 
-fn run_merging(traces: &[IoTrace], test: &dyn CompatibilityTest, compare_ends: bool) -> Quotient {
+fn run_merging(traces: &[IoTrace], test: &dyn CompatibilityTest, compare_ends: bool) -> MergedAutomaton {
     let mut fpta = Fpta::build(traces);
     let mut red: Vec<usize> = vec![0];
     let mut is_red = vec![false; fpta.nodes.len()];
@@ -512,7 +512,7 @@ fn run_merging(traces: &[IoTrace], test: &dyn CompatibilityTest, compare_ends: b
         }
     }
     let state_of = red.iter().enumerate().map(|(k, &n)| (n, StateId(k as u32))).collect();
-    Quotient { reds: red, state_of, fpta, merges }
+    MergedAutomaton { reds: red, state_of, fpta, merges }
 }
 
 /// Edge statistics gathered by replaying the traces through the quotient.
@@ -525,7 +525,7 @@ struct EdgeAcc {
     provenance: Vec<Provenance>,
 }
 
-impl Quotient {
+impl MergedAutomaton {
     fn replay(&self, traces: &[IoTrace], dim: usize) -> BTreeMap<(StateId, Label), EdgeAcc> {
         let mut acc: BTreeMap<(StateId, Label), EdgeAcc> = BTreeMap::new();
         for (ti, t) in traces.iter().enumerate() {
@@ -700,7 +700,7 @@ fn io_alergia_core(
                 output: Some(o),
                 to: q.state_of[&child],
                 prob: count as f64 / total as f64,
-                stats: Some(Quotient::stats(&acc[&key], count, symbol_nis)),
+                stats: Some(MergedAutomaton::stats(&acc[&key], count, symbol_nis)),
             });
         }
     }

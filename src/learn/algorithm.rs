@@ -22,8 +22,8 @@ use super::oracles::OracleChain;
 use super::traits::{EquivalenceOracle, Learner, ShowTable};
 
 /// A [`Learner`] that can [`ShowTable`]: what [`Algorithm::learner`] returns.
-pub trait ActiveLearner: Learner + ShowTable {}
-impl<T: Learner + ShowTable> ActiveLearner for T {}
+pub trait DynLearner: Learner + ShowTable {}
+impl<T: Learner + ShowTable> DynLearner for T {}
 
 /// Settings shared by every learner [`Algorithm::learner`] builds.
 #[derive(Clone, Debug, Default)]
@@ -66,7 +66,7 @@ impl Algorithm {
         self,
         inputs: Alphabet<H::Input>,
         config: &LearnerConfig,
-    ) -> Box<dyn ActiveLearner<Hypothesis = H, Output = H::Output>>
+    ) -> Box<dyn DynLearner<Hypothesis = H, Output = H::Output>>
     where
         H: LearnedMachine + Clone + 'static,
     {

@@ -31,7 +31,7 @@ pub mod sul;
 pub(crate) mod testkit;
 mod text;
 
-pub use algorithm::{ActiveLearner, Algorithm, LearnerConfig, OracleSpec};
+pub use algorithm::{Algorithm, DynLearner, LearnerConfig, OracleSpec};
 pub use eq::{
     PerfectOracle, RandomWalkOracle, RandomWordsOracle, RandomWpOracle, StatePrefixOracle, WMethodOracle,
     WpMethodOracle,

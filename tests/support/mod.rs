@@ -28,6 +28,19 @@ pub fn run_enap(args: &[&str]) -> std::process::Output {
     std::process::Command::new(env!("CARGO_BIN_EXE_enap")).args(args).output().expect("enap runs")
 }
 
+/// Runs the `enap` binary with `args` in `dir`: (exit code, stdout, stderr), the output as text.
+/// A panic is never an answer: the test fails if stderr shows one.
+pub fn run_enap_in(dir: impl AsRef<Path>, args: &[&str]) -> (i32, String, String) {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_enap"))
+        .args(args)
+        .current_dir(dir.as_ref())
+        .output()
+        .expect("enap runs");
+    let (o, e) = output_text(&out);
+    assert!(!e.contains("panicked"), "enap {args:?} panicked: {e}");
+    (out.status.code().unwrap_or(-1), o, e)
+}
+
 /// Standard output and standard error of a run, as text.
 pub fn output_text(o: &std::process::Output) -> (String, String) {
     (String::from_utf8_lossy(&o.stdout).into_owned(), String::from_utf8_lossy(&o.stderr).into_owned())

@@ -1,5 +1,5 @@
 //! Algorithms on deterministic machines: minimisation, equivalence with a shortest separating
-//! word, covers, characterisation sets, completion and seeded random machines.
+//! word, covers, characterization sets, completion and seeded random machines.
 //!
 //! Use this module whenever you transform or compare [`Dfa`], [`Mealy`] or [`Moore`] machines,
 //! or need the test-suite ingredients (state cover, transition cover, W set, separating
@@ -25,7 +25,7 @@
 //!
 //! [`Dfa::accepts`]: crate::automata::Dfa::accepts
 
-mod characterisation;
+mod characterization;
 mod completion;
 mod cover;
 mod equivalence;
@@ -34,7 +34,7 @@ mod partition;
 mod random;
 mod reachable;
 
-pub use characterisation::{characterisation_set, separating_family};
+pub use characterization::{characterization_set, separating_family};
 pub use completion::{complete_dfa, complete_mealy, complete_moore, Completion, MealyCompletion};
 pub use cover::{access_sequences, state_cover, transition_cover};
 pub use equivalence::{

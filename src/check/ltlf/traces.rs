@@ -74,7 +74,11 @@ pub fn monitor(
     let mut out = Vec::with_capacity(traces.len());
     for t in traces {
         let err = |step: usize, msg: String| {
-            MonitorError::Trace(IoError::new(path, Location::Episode { line: None, episode: t.id.clone(), step: Some(step) }, msg))
+            MonitorError::Trace(IoError::new(
+                path,
+                Location::Episode { line: None, episode: t.id.clone(), step: Some(step) },
+                msg,
+            ))
         };
         let mut q = system.initial();
         let mut d = aut.initial();

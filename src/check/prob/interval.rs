@@ -117,7 +117,7 @@ pub(crate) fn forward_region(mdp: &SparseMdp, from: u32, region: &[bool]) -> Vec
 
 /// The quotient MDP over the numeric states, with constants for branches into probability-1
 /// states, self-loops folded, nodes ordered by SCC (successors first).
-struct Quotient {
+struct CollapsedMdp {
     node_start: Vec<u32>,
     choice_const: Vec<f64>,
     choice_start: Vec<u32>,
@@ -131,7 +131,7 @@ struct Quotient {
     node_of_state: Vec<u32>,
 }
 
-fn build_quotient(mdp: &SparseMdp, q: &Qualitative, opt: Opt) -> Quotient {
+fn build_quotient(mdp: &SparseMdp, q: &Qualitative, opt: Opt) -> CollapsedMdp {
     const NONE: u32 = u32::MAX;
     let n = mdp.num_states();
     // Nodes: one per MEC (max) or per state, over all numeric states; those the initial state
@@ -248,7 +248,7 @@ fn build_quotient(mdp: &SparseMdp, q: &Qualitative, opt: Opt) -> Quotient {
         order[fill[k] as usize] = v as u32;
         fill[k] += 1;
     }
-    let mut q2 = Quotient {
+    let mut q2 = CollapsedMdp {
         node_start: Vec::with_capacity(nodes + 1),
         choice_const: Vec::with_capacity(choice_const.len()),
         choice_start: Vec::with_capacity(choice_start.len()),
@@ -284,7 +284,7 @@ struct BoundsSweep {
     crossed: bool,
 }
 
-impl Quotient {
+impl CollapsedMdp {
     /// The best (max or min) choice value of node `v` under `x`; `None` when `v` has no choice.
     #[inline(always)]
     fn bellman<const MAX: bool>(&self, v: usize, x: &[f64]) -> Option<f64> {
@@ -470,7 +470,7 @@ const VERIFY_SWEEPS: u64 = 8;
 /// Guesses tried (each from tighter lower bounds) before plain interval iteration takes over.
 const GUESSES: u32 = 4;
 
-fn iterate_quotient(quot: &Quotient, opt: Opt, precision: f64, max_sweeps: u64) -> (ReachBounds, Vec<[f64; 2]>) {
+fn iterate_quotient(quot: &CollapsedMdp, opt: Opt, precision: f64, max_sweeps: u64) -> (ReachBounds, Vec<[f64; 2]>) {
     match opt {
         Opt::Max => iterate_quotient_opt::<true>(quot, precision, max_sweeps),
         Opt::Min => iterate_quotient_opt::<false>(quot, precision, max_sweeps),
@@ -478,7 +478,7 @@ fn iterate_quotient(quot: &Quotient, opt: Opt, precision: f64, max_sweeps: u64) 
 }
 
 fn iterate_quotient_opt<const MAX: bool>(
-    quot: &Quotient,
+    quot: &CollapsedMdp,
     precision: f64,
     max_sweeps: u64,
 ) -> (ReachBounds, Vec<[f64; 2]>) {

@@ -41,7 +41,7 @@ impl TestStructure {
         let access_by_state = ops::access_sequences(hypothesis);
         let access = access_by_state.iter().flatten().cloned().collect();
         let family = ops::separating_family(hypothesis);
-        let mut characterisation = ops::characterisation_set(hypothesis);
+        let mut characterisation = ops::characterization_set(hypothesis);
         if characterisation.is_empty() {
             characterisation.push(Vec::new());
         }

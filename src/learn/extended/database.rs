@@ -13,7 +13,7 @@
 
 use rayon::prelude::*;
 
-use super::encoder::{dot, HistoryEmbeddings};
+use super::encoder::{dot_product, HistoryEmbeddings};
 
 /// Index of a representative in 𝒰 (node `rep + 1` of the hypothesis; node 0 is the empty history).
 pub type RepId = u32;
@@ -97,7 +97,7 @@ impl EmbeddingDatabase {
         let v = &vectors[row * dim..(row + 1) * dim];
         for &id in &group_reps[*seen as usize..] {
             let u = reps[id as usize] as usize;
-            let c = if u == row { 1.0 } else { dot(v, &vectors[u * dim..(u + 1) * dim]) };
+            let c = if u == row { 1.0 } else { dot_product(v, &vectors[u * dim..(u + 1) * dim]) };
             if c > *best {
                 *best = c;
                 *best_rep = id;
@@ -244,7 +244,7 @@ impl EmbeddingDatabase {
         } else if u == row {
             1.0
         } else {
-            dot(self.vector(row), self.vector(u))
+            dot_product(self.vector(row), self.vector(u))
         }
     }
 
@@ -291,7 +291,7 @@ impl EmbeddingDatabase {
         let row = self.reps[rep as usize] as usize;
         let g = self.groups[row];
         let u = self.vector(row);
-        (0..self.len()).filter(|&r| self.groups[r] == g && dot(self.vector(r), u) >= tau).collect()
+        (0..self.len()).filter(|&r| self.groups[r] == g && dot_product(self.vector(r), u) >= tau).collect()
     }
 }
 

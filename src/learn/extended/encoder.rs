@@ -63,7 +63,7 @@ impl HistoryEmbeddings {
             let zero: Vec<bool> = data
                 .par_chunks_mut(dim)
                 .map(|row| {
-                    let n = dot(row, row).sqrt();
+                    let n = dot_product(row, row).sqrt();
                     if n > 0.0 && n.is_finite() {
                         let inv = 1.0 / n;
                         row.iter_mut().for_each(|x| *x *= inv);
@@ -119,7 +119,7 @@ impl HistoryEmbeddings {
         if self.groups[a] != self.groups[b] {
             0.0
         } else {
-            dot(self.vector(a), self.vector(b))
+            dot_product(self.vector(a), self.vector(b))
         }
     }
     /// Splits into (groups, dim, data).
@@ -130,7 +130,7 @@ impl HistoryEmbeddings {
 
 /// Dot product with eight independent accumulators (vectorises; fixed order, so deterministic).
 #[inline]
-pub fn dot(a: &[f32], b: &[f32]) -> f32 {
+pub fn dot_product(a: &[f32], b: &[f32]) -> f32 {
     let mut acc = [0.0f32; 8];
     let (ca, cb) = (a.chunks_exact(8), b.chunks_exact(8));
     let (ra, rb) = (ca.remainder(), cb.remainder());
@@ -321,7 +321,9 @@ impl HistoryEncoder for RandomRnnEncoder {
                 x[d..].copy_from_slice(&emb[s * e..(s + 1) * e]);
                 let cur = &mut dst[i * h..(i + 1) * h];
                 for j in 0..h {
-                    let z = b[j] + dot(&w_x[j * x_dim..(j + 1) * x_dim], &x) + dot(&w_h[j * h..(j + 1) * h], &prev);
+                    let z = b[j]
+                        + dot_product(&w_x[j * x_dim..(j + 1) * x_dim], &x)
+                        + dot_product(&w_h[j * h..(j + 1) * h], &prev);
                     cur[j] = z.tanh();
                 }
                 prev.copy_from_slice(cur);

@@ -60,7 +60,7 @@ use std::fmt::Write as _;
 
 pub use database::{EmbeddingDatabase, RepId, NO_REP};
 pub use encoder::{
-    dot, DatasetEmbeddings, EncoderSpec, ExactEncoder, HistoryEmbeddings, HistoryEncoder, RandomRnnConfig,
+    dot_product, DatasetEmbeddings, EncoderSpec, ExactEncoder, HistoryEmbeddings, HistoryEncoder, RandomRnnConfig,
     RandomRnnEncoder, WindowEncoder,
 };
 pub use learner::{

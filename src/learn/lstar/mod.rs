@@ -191,13 +191,13 @@ impl<H: LearnedMachine> LStar<H> {
 
     /// Fills the initial table (row ε, its extensions, the initial columns) without closing
     /// it: the first step of [`Learner::start`], exposed to show the very first table.
-    pub fn initialise(&mut self, oracle: &mut dyn MembershipOracle<Output = H::Output>) -> Result<(), OracleError> {
+    pub fn initialize(&mut self, oracle: &mut dyn MembershipOracle<Output = H::Output>) -> Result<(), OracleError> {
         self.table.fill(oracle)
     }
 
     /// Closes the table and makes it consistent (asking what is missing), then builds the
     /// hypothesis: the second step of [`Learner::start`].
-    pub fn stabilise(&mut self, oracle: &mut dyn MembershipOracle<Output = H::Output>) -> Result<(), OracleError> {
+    pub fn stabilize(&mut self, oracle: &mut dyn MembershipOracle<Output = H::Output>) -> Result<(), OracleError> {
         loop {
             self.table.fill(oracle)?;
             let unclosed = self.table.unclosed(self.config.closing == ClosingStrategy::FirstUnclosed);
@@ -383,8 +383,8 @@ impl<H: LearnedMachine> Learner for LStar<H> {
     }
 
     fn start(&mut self, oracle: &mut dyn MembershipOracle<Output = H::Output>) -> Result<(), OracleError> {
-        self.initialise(oracle)?;
-        self.stabilise(oracle)
+        self.initialize(oracle)?;
+        self.stabilize(oracle)
     }
 
     fn refine(
@@ -413,7 +413,7 @@ impl<H: LearnedMachine> Learner for LStar<H> {
             if !progressed {
                 break;
             }
-            self.stabilise(oracle)?;
+            self.stabilize(oracle)?;
             changed = true;
             if first_difference(self.hyp(), &word, &output).is_none() {
                 break;

@@ -1,4 +1,4 @@
-//! Characterisation sets (W) and harmonised separating families (for the Wp method).
+//! Characterization sets (W) and harmonised separating families (for the Wp method).
 
 use std::collections::{BTreeSet, HashMap, HashSet};
 
@@ -68,7 +68,7 @@ fn shortlex(x: &Vec<SymbolIdx>, y: &Vec<SymbolIdx>) -> std::cmp::Ordering {
     x.len().cmp(&y.len()).then_with(|| x.cmp(y))
 }
 
-/// A characterisation set W: every two inequivalent states of `m` differ on the **last**
+/// A characterization set W: every two inequivalent states of `m` differ on the **last**
 /// output of some word in W.
 ///
 /// (Differing on the last output is the strongest form: they then also differ on the whole
@@ -91,7 +91,7 @@ fn shortlex(x: &Vec<SymbolIdx>, y: &Vec<SymbolIdx>) -> std::cmp::Ordering {
 ///
 /// # Example
 /// ```
-/// use enap::automata::{ops::characterisation_set, MealyBuilder, SymbolIdx};
+/// use enap::automata::{ops::characterization_set, MealyBuilder, SymbolIdx};
 /// let mut b = MealyBuilder::<&str, &str>::new();
 /// b.add_transition("s0", "a", "x", "s1").unwrap();
 /// b.add_transition("s1", "a", "x", "s2").unwrap();
@@ -99,12 +99,12 @@ fn shortlex(x: &Vec<SymbolIdx>, y: &Vec<SymbolIdx>) -> std::cmp::Ordering {
 /// let m = b.build("s0").unwrap();
 /// let a = SymbolIdx(0);
 /// // s2 shows y at once; s1 after one more a; s0 after two.
-/// assert_eq!(characterisation_set(&m), vec![vec![a], vec![a, a]]);
+/// assert_eq!(characterization_set(&m), vec![vec![a], vec![a, a]]);
 /// ```
 ///
 /// # Reference
 /// T. S. Chow, "Testing software design modeled by finite-state machines", 1978 (the W method).
-pub fn characterisation_set<M: DetMachine>(m: &M) -> Vec<Vec<SymbolIdx>> {
+pub fn characterization_set<M: DetMachine>(m: &M) -> Vec<Vec<SymbolIdx>> {
     let (mut w, _) = build(m);
     w.sort_by(shortlex);
     w.dedup();
@@ -115,14 +115,14 @@ pub fn characterisation_set<M: DetMachine>(m: &M) -> Vec<Vec<SymbolIdx>> {
 /// inequivalent states `s`, `t` differ on the last output of some word in H_s ∩ H_t.
 ///
 /// This is the family of state identifiers that the Wp method tests with. Each H_s is a subset
-/// of [`characterisation_set`]: the words that split the block of `s` while W was built, so for
+/// of [`characterization_set`]: the words that split the block of `s` while W was built, so for
 /// two states the word that first told them apart is in both sets.
 ///
 /// # Returns
 /// H_s for every state `s` (indexed by state), each in shortlex order.
 ///
 /// # Complexity
-/// As [`characterisation_set`], plus O(|Q| · |W| · d) for the sets.
+/// As [`characterization_set`], plus O(|Q| · |W| · d) for the sets.
 ///
 /// # Example
 /// ```
@@ -162,7 +162,7 @@ mod tests {
     /// Checks the defining properties on any machine.
     fn check<M: DetMachine>(m: &M) {
         let class = equivalence_classes(m);
-        let w = characterisation_set(m);
+        let w = characterization_set(m);
         let h = separating_family(m);
         for p in 0..m.num_states() {
             for q in 0..m.num_states() {
@@ -197,7 +197,7 @@ mod tests {
             )
             .unwrap();
             check(&m);
-            assert!(characterisation_set(&m).len() < n.max(2));
+            assert!(characterization_set(&m).len() < n.max(2));
         }
     }
 }
