@@ -155,7 +155,7 @@ fn symbolize_bad_input_exits_2_with_the_reason() {
     for (content, needle) in [
         (
             r#"{"id":"a","steps":[{"features":[1.0,2.0],"action":[0]},{"features":[NaN,2.0],"action":[0]}]}"#,
-            "episode a, step 1: features[0] is not a finite number",
+            "bad-features.jsonl:1: episode a, step 1: `features[0]` is NaN: expected a finite number",
         ),
         (
             r#"{"id":"a","steps":[{"features":[1.0,2.0],"action":[0]},{"features":[2.0],"action":[0]}]}"#,

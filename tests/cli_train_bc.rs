@@ -53,7 +53,7 @@ fn bad_input_exits_2_and_writes_nothing() {
     std::fs::write(dir.join("demos.jsonl"), demos()).unwrap();
     let cases: [(&[&str], &str); 4] = [
         (&["--data", "symbols.jsonl"], "symbols.jsonl: the dataset has no `features`"),
-        (&["--data", "nan.jsonl"], "nan.jsonl: episode e, step 0: features[0] is not a finite number"),
+        (&["--data", "nan.jsonl"], "nan.jsonl:1: episode e, step 0: `features[0]` is NaN: expected a finite number"),
         (&["--data", "missing.jsonl"], "missing.jsonl"),
         (&["--data", "demos.jsonl", "--epochs", "0"], "the number of epochs must be at least 1"),
     ];
