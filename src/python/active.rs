@@ -184,6 +184,12 @@ fn unique(names: &[String]) -> bool {
     names.iter().all(|n| seen.insert(n.as_str()))
 }
 
+/// `successor(s, i)` for every state and input, row by row (what `from_parts` takes).
+fn successor_table<M: DetMachine>(m: &M) -> Vec<Option<StateId>> {
+    let k = m.inputs().len() as u32;
+    m.states().flat_map(|s| (0..k).map(move |i| m.successor(s, SymbolIdx(i)))).collect()
+}
+
 fn state_names<M: DetMachine>(m: &M) -> Vec<String> {
     m.states().map(|s| m.state_name(s).to_string()).collect()
 }
@@ -222,12 +228,7 @@ impl Rename for Moore<u32, u32> {
         self.outputs().symbols().to_vec()
     }
     fn rename(&self, inputs: Alphabet<String>, outputs: &[String]) -> PyResult<AnyModel> {
-        let k = self.inputs().len();
-        let succ: Vec<Option<StateId>> = self
-            .states()
-            .flat_map(|s| (0..k).map(move |i| (s, SymbolIdx(i as u32))))
-            .map(|(s, i)| self.successor(s, i))
-            .collect();
+        let succ = successor_table(self);
         let outs: Vec<SymbolIdx> = self.states().map(|s| self.state_output(s).unwrap_or_default()).collect();
         let alphabet = renamed(self.outputs(), outputs);
         Moore::from_parts(inputs, alphabet, self.initial(), outs, succ, state_names(self))
@@ -241,12 +242,7 @@ impl Rename for Dfa<u32> {
         Vec::new()
     }
     fn rename(&self, inputs: Alphabet<String>, _: &[String]) -> PyResult<AnyModel> {
-        let k = self.inputs().len();
-        let succ: Vec<Option<StateId>> = self
-            .states()
-            .flat_map(|s| (0..k).map(move |i| (s, SymbolIdx(i as u32))))
-            .map(|(s, i)| self.successor(s, i))
-            .collect();
+        let succ = successor_table(self);
         let accepting: Vec<bool> = self.states().map(|s| self.is_accepting(s)).collect();
         Dfa::from_parts(inputs, self.initial(), accepting, succ, state_names(self)).map(AnyModel::Dfa).map_err(enap_err)
     }
