@@ -15,9 +15,10 @@ fn every_constant_the_limits_page_names_is_public_with_its_value() {
         ("io::dot::MAX_DOT_NESTING", enap::io::dot::MAX_DOT_NESTING as u128),
         ("io::MAX_SPARSE_TABLE_CELLS", enap::io::MAX_SPARSE_TABLE_CELLS as u128),
         ("io::dataset::MAX_UNNAMED_SYMBOLS", enap::io::dataset::MAX_UNNAMED_SYMBOLS as u128),
+        ("io::dataset::MAX_NPZ_ARRAY_BYTES", enap::io::dataset::MAX_NPZ_ARRAY_BYTES as u128),
         ("automata::ops::MAX_RANDOM_CELLS", enap::automata::ops::MAX_RANDOM_CELLS as u128),
     ];
-    let expected: &[u128] = &[500, 100_000, 1000, 1000, 100, 1 << 24, 1 << 16, 1 << 26];
+    let expected: &[u128] = &[500, 100_000, 1000, 1000, 100, 1 << 24, 1 << 16, 1 << 32, 1 << 26];
     for ((name, value), want) in known.iter().zip(expected) {
         assert_eq!(value, want, "{name}");
     }
@@ -27,6 +28,7 @@ fn every_constant_the_limits_page_names_is_public_with_its_value() {
         .split('`')
         .skip(1)
         .step_by(2)
+        .filter(|s| !["u64::", "u32::", "i64::", "usize::", "f64::"].iter().any(|p| s.starts_with(p)))
         .filter(|s| {
             s.contains("::")
                 && s.rsplit("::").next().is_some_and(|c| c.chars().all(|c| c.is_ascii_uppercase() || c == '_'))
