@@ -1,7 +1,8 @@
-//! Trajectory datasets: recorded episodes of (input symbol, continuous action) steps.
+//! Reading and writing trajectory datasets ([`crate::data::Dataset`]): recorded episodes of
+//! (input symbol, continuous action) steps.
 //!
 //! Use this module to load demonstrations for the extended L* ([`crate::learn::extended`]) and
-//! the passive learners. Two file formats are read (see `DESIGN.md`):
+//! the passive learners. Two file formats are read (see the book's *Models and file formats* chapter):
 //!
 //! - **JSON Lines** (`.jsonl`, `.ndjson`, `.json`): one episode per line,
 //!   `{"id": "ep0", "steps": [{"input": "c0", "action": [0.0, 1.0]}, ...]}`. A step may carry
@@ -21,112 +22,16 @@
 //! episode (its id) and step: non-finite numbers, ragged dimensions, unknown symbols, empty
 //! episodes, missing fields, an empty dataset.
 
-use std::collections::BTreeMap;
 use std::fs::File;
 use std::io::{BufWriter, Read, Write};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use serde::Deserialize;
 
 use super::{IoError, Location};
 use crate::automata::{Alphabet, SymbolIdx};
-
-/// One step of an episode in row form (see [`Dataset::from_episodes`]).
-#[derive(Clone, Debug, PartialEq, Default)]
-pub struct Step {
-    /// The input symbol observed at this step (`None` when only features are given).
-    pub input: Option<String>,
-    /// The continuous action taken.
-    pub action: Vec<f64>,
-    /// Raw features, to be symbolized.
-    pub features: Option<Vec<f64>>,
-    /// A history embedding computed elsewhere (of the history up to and including this step).
-    pub embedding: Option<Vec<f32>>,
-}
-
-/// One episode in row form.
-#[derive(Clone, Debug, PartialEq, Default)]
-pub struct Episode {
-    /// Episode id (as written in the file; the index for `.npz`).
-    pub id: String,
-    /// The steps, in time order.
-    pub steps: Vec<Step>,
-}
-
-/// A dense row-major matrix of `rows × dim` values.
-#[derive(Clone, Debug, PartialEq, Default)]
-pub struct Columns<T> {
-    /// Number of values per row.
-    pub dim: usize,
-    /// `rows * dim` values, row after row.
-    pub data: Vec<T>,
-}
-
-impl<T> Columns<T> {
-    /// Row `r`.
-    #[inline]
-    pub fn row(&self, r: usize) -> &[T] {
-        &self.data[r * self.dim..(r + 1) * self.dim]
-    }
-}
-
-/// A trajectory dataset, stored column-wise over all steps of all episodes.
-///
-/// Steps are numbered globally (`0..num_steps()`, episode after episode); episode `e` owns the
-/// rows [`Dataset::episode_range`]`(e)`.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Dataset {
-    source: PathBuf,
-    inputs: Alphabet<String>,
-    episode_ids: Vec<String>,
-    offsets: Vec<usize>,
-    actions: Columns<f64>,
-    symbols: Option<Vec<SymbolIdx>>,
-    features: Option<Columns<f64>>,
-    embeddings: Option<Columns<f32>>,
-}
-
-/// A view of one episode of a [`Dataset`].
-#[derive(Clone, Copy, Debug)]
-pub struct EpisodeRef<'a> {
-    data: &'a Dataset,
-    index: usize,
-}
-
-impl<'a> EpisodeRef<'a> {
-    /// Episode index in the dataset.
-    pub fn index(&self) -> usize {
-        self.index
-    }
-    /// Episode id.
-    pub fn id(&self) -> &'a str {
-        &self.data.episode_ids[self.index]
-    }
-    /// Global step rows of this episode.
-    pub fn rows(&self) -> std::ops::Range<usize> {
-        self.data.episode_range(self.index)
-    }
-    /// Number of steps.
-    pub fn len(&self) -> usize {
-        self.rows().len()
-    }
-    /// Whether the episode has no steps (never true for a validated dataset).
-    pub fn is_empty(&self) -> bool {
-        self.rows().is_empty()
-    }
-    /// The input symbols of the episode, if the dataset has symbols.
-    pub fn symbols(&self) -> Option<&'a [SymbolIdx]> {
-        self.data.symbols.as_deref().map(|s| &s[self.rows()])
-    }
-    /// The action of step `t` of this episode.
-    pub fn action(&self, t: usize) -> &'a [f64] {
-        self.data.action(self.rows().start + t)
-    }
-}
-
-fn err_at(path: &Path, episode: &str, step: Option<usize>, message: impl Into<String>) -> IoError {
-    IoError::new(path, Location::Episode { episode: episode.to_string(), step }, message)
-}
+use crate::data::dataset::{err_at, ColumnBuilder};
+pub use crate::data::dataset::{symbol_counts, Columns, Dataset, Episode, EpisodeRef, Step};
 
 impl Dataset {
     /// Reads a dataset, choosing the format by extension: `.npz` is NumPy, anything else JSON Lines.
@@ -138,279 +43,12 @@ impl Dataset {
         }
     }
 
-    /// Builds a dataset from episodes in row form, validating it as if read from `source`
-    /// (the name used in error messages).
-    pub fn from_episodes(episodes: Vec<Episode>, source: impl AsRef<Path>) -> Result<Self, IoError> {
-        let path = source.as_ref();
-        let mut b = ColumnBuilder::new(path);
-        for ep in episodes {
-            b.begin_episode(ep.id)?;
-            for (t, s) in ep.steps.into_iter().enumerate() {
-                b.push_step(t, s.input.as_deref(), &s.action, s.features.as_deref(), s.embedding.as_deref())?;
-            }
-            b.end_episode()?;
-        }
-        b.finish()
-    }
-
-    /// Builds a dataset from columns: `offsets` has one entry per episode plus the total step
-    /// count (`offsets[e]..offsets[e+1]` are episode `e`'s rows); `symbols` index `inputs`.
-    /// Validated like a file read from `source`.
-    #[allow(clippy::too_many_arguments)]
-    pub fn from_columns(
-        source: impl AsRef<Path>,
-        inputs: Alphabet<String>,
-        episode_ids: Vec<String>,
-        offsets: Vec<usize>,
-        actions: Columns<f64>,
-        symbols: Option<Vec<SymbolIdx>>,
-        features: Option<Columns<f64>>,
-        embeddings: Option<Columns<f32>>,
-    ) -> Result<Self, IoError> {
-        let path = source.as_ref().to_path_buf();
-        let file_err = |m: String| IoError::new(&path, Location::File, m);
-        if episode_ids.is_empty() {
-            return Err(file_err("dataset has no episodes".into()));
-        }
-        if offsets.len() != episode_ids.len() + 1 || offsets[0] != 0 {
-            return Err(file_err(format!(
-                "episode offsets must start at 0 and have {} entries, found {}",
-                episode_ids.len() + 1,
-                offsets.len()
-            )));
-        }
-        let n = *offsets.last().unwrap_or(&0);
-        for e in 0..episode_ids.len() {
-            if offsets[e + 1] <= offsets[e] {
-                if offsets[e + 1] < offsets[e] {
-                    return Err(file_err(format!("episode offsets decrease at episode {e}")));
-                }
-                return Err(err_at(&path, &episode_ids[e], None, "episode has no steps"));
-            }
-        }
-        let check_len = |what: &str, len: usize, dim: usize| {
-            if len != n * dim {
-                Err(file_err(format!("{what} has {len} values, expected {n} steps × {dim}")))
-            } else {
-                Ok(())
-            }
-        };
-        check_len("actions", actions.data.len(), actions.dim)?;
-        if let Some(f) = &features {
-            check_len("features", f.data.len(), f.dim)?;
-        }
-        if let Some(f) = &embeddings {
-            check_len("embeddings", f.data.len(), f.dim)?;
-        }
-        if symbols.is_none() && features.is_none() {
-            return Err(file_err("dataset has neither input symbols nor features".into()));
-        }
-        let ds = Self { source: path, inputs, episode_ids, offsets, actions, symbols, features, embeddings };
-        ds.validate_values()?;
-        Ok(ds)
-    }
-
-    fn validate_values(&self) -> Result<(), IoError> {
-        let find_bad = |cols: &Columns<f64>| cols.data.iter().position(|x| !x.is_finite());
-        let report = |what: &str, pos: usize, dim: usize| {
-            let row = pos / dim.max(1);
-            let (e, t) = self.locate(row);
-            err_at(
-                &self.source,
-                &self.episode_ids[e],
-                Some(t),
-                format!("{what}[{}] is not a finite number", pos % dim.max(1)),
-            )
-        };
-        if let Some(p) = find_bad(&self.actions) {
-            return Err(report("action", p, self.actions.dim));
-        }
-        if let Some(f) = &self.features {
-            if let Some(p) = find_bad(f) {
-                return Err(report("features", p, f.dim));
-            }
-        }
-        if let Some(f) = &self.embeddings {
-            if let Some(p) = f.data.iter().position(|x| !x.is_finite()) {
-                return Err(report("embedding", p, f.dim));
-            }
-        }
-        if let Some(s) = &self.symbols {
-            if let Some(p) = s.iter().position(|x| x.index() >= self.inputs.len()) {
-                let (e, t) = self.locate(p);
-                return Err(err_at(
-                    &self.source,
-                    &self.episode_ids[e],
-                    Some(t),
-                    format!("unknown symbol {}: the input alphabet has {} symbols", s[p].0, self.inputs.len()),
-                ));
-            }
-        }
-        Ok(())
-    }
-
-    /// The file the dataset was read from (or the name given when built in code).
-    pub fn source(&self) -> &Path {
-        &self.source
-    }
-    /// The input alphabet (JSON Lines: order of first appearance; `.npz`: symbol id order).
-    pub fn inputs(&self) -> &Alphabet<String> {
-        &self.inputs
-    }
-    /// Number of episodes.
-    pub fn num_episodes(&self) -> usize {
-        self.episode_ids.len()
-    }
-    /// Total number of steps.
-    pub fn num_steps(&self) -> usize {
-        *self.offsets.last().unwrap_or(&0)
-    }
-    /// Action dimension.
-    pub fn action_dim(&self) -> usize {
-        self.actions.dim
-    }
-    /// Episode `e`.
-    pub fn episode(&self, e: usize) -> EpisodeRef<'_> {
-        EpisodeRef { data: self, index: e }
-    }
-    /// All episodes in order.
-    pub fn episodes(&self) -> impl ExactSizeIterator<Item = EpisodeRef<'_>> {
-        (0..self.num_episodes()).map(move |e| self.episode(e))
-    }
-    /// The global rows of episode `e`.
-    pub fn episode_range(&self, e: usize) -> std::ops::Range<usize> {
-        self.offsets[e]..self.offsets[e + 1]
-    }
-    /// Episode offsets: `num_episodes() + 1` entries, the last is `num_steps()`.
-    pub fn offsets(&self) -> &[usize] {
-        &self.offsets
-    }
-    /// Episode ids.
-    pub fn episode_ids(&self) -> &[String] {
-        &self.episode_ids
-    }
-    /// `(episode, step)` of global row `row`.
-    pub fn locate(&self, row: usize) -> (usize, usize) {
-        let e = self.offsets.partition_point(|&o| o <= row) - 1;
-        (e, row - self.offsets[e])
-    }
-    /// The action of global row `row`.
-    #[inline]
-    pub fn action(&self, row: usize) -> &[f64] {
-        self.actions.row(row)
-    }
-    /// All actions.
-    pub fn actions(&self) -> &Columns<f64> {
-        &self.actions
-    }
-    /// The input symbols of all steps (`None` when the dataset carries only features).
-    pub fn symbols(&self) -> Option<&[SymbolIdx]> {
-        self.symbols.as_deref()
-    }
-    /// Raw features of all steps, if present.
-    pub fn features(&self) -> Option<&Columns<f64>> {
-        self.features.as_ref()
-    }
-    /// History embeddings of all steps, if present (row `r`: the history through step `r`).
-    pub fn embeddings(&self) -> Option<&Columns<f32>> {
-        self.embeddings.as_ref()
-    }
-    /// Moves the embedding column out of the dataset (to hand it to an encoder without a copy).
-    pub fn take_embeddings(&mut self) -> Option<Columns<f32>> {
-        self.embeddings.take()
-    }
-    /// The dataset with the given symbols in place of its own (e.g. after symbolizing features).
-    pub fn with_symbols(mut self, inputs: Alphabet<String>, symbols: Vec<SymbolIdx>) -> Result<Self, IoError> {
-        if symbols.len() != self.num_steps() {
-            return Err(IoError::new(
-                &self.source,
-                Location::File,
-                format!("{} symbols given for {} steps", symbols.len(), self.num_steps()),
-            ));
-        }
-        self.inputs = inputs;
-        self.symbols = Some(symbols);
-        self.validate_values()?;
-        Ok(self)
-    }
-
-    /// The episodes `which` (indices, in that order) as a dataset of their own, with the same
-    /// input alphabet and columns.
-    pub fn select(&self, which: &[usize]) -> Dataset {
-        fn rows_of<T: Copy>(cols: &Columns<T>, ranges: &[std::ops::Range<usize>]) -> Columns<T> {
-            let data =
-                ranges.iter().flat_map(|r| cols.data[r.start * cols.dim..r.end * cols.dim].iter().copied()).collect();
-            Columns { dim: cols.dim, data }
-        }
-        let ranges: Vec<std::ops::Range<usize>> = which.iter().map(|&e| self.episode_range(e)).collect();
-        let mut offsets = vec![0];
-        for r in &ranges {
-            offsets.push(offsets.last().copied().unwrap_or(0) + r.len());
-        }
-        Dataset {
-            source: self.source.clone(),
-            inputs: self.inputs.clone(),
-            episode_ids: which.iter().map(|&e| self.episode_ids[e].clone()).collect(),
-            offsets,
-            actions: rows_of(&self.actions, &ranges),
-            symbols: self.symbols.as_ref().map(|s| ranges.iter().flat_map(|r| s[r.clone()].iter().copied()).collect()),
-            features: self.features.as_ref().map(|f| rows_of(f, &ranges)),
-            embeddings: self.embeddings.as_ref().map(|f| rows_of(f, &ranges)),
-        }
-    }
-
-    /// Splits the episodes into a training and a held-out dataset: `fraction` of them (rounded,
-    /// at least one, and leaving at least one to train on) are drawn at random with `seed`; both
-    /// parts keep the file's episode order and its input alphabet.
-    ///
-    /// # Errors
-    /// A message when `fraction` is not in (0, 1) or there are fewer than two episodes.
-    pub fn split_held_out(&self, fraction: f64, seed: u64) -> Result<(Dataset, Dataset), String> {
-        use rand::seq::SliceRandom;
-        use rand::SeedableRng;
-        if !(fraction > 0.0 && fraction < 1.0) {
-            return Err(format!("the held-out fraction must be strictly between 0 and 1, got {fraction}"));
-        }
-        let n = self.num_episodes();
-        if n < 2 {
-            return Err(format!("holding episodes out needs at least 2 episodes, the dataset has {n}"));
-        }
-        let count = ((fraction * n as f64).round() as usize).clamp(1, n - 1);
-        let mut order: Vec<usize> = (0..n).collect();
-        order.shuffle(&mut rand_chacha::ChaCha8Rng::seed_from_u64(seed));
-        let mut held: Vec<usize> = order[..count].to_vec();
-        let mut train: Vec<usize> = order[count..].to_vec();
-        held.sort_unstable();
-        train.sort_unstable();
-        Ok((self.select(&train), self.select(&held)))
-    }
-
-    /// The episodes in row form.
-    pub fn to_episodes(&self) -> Vec<Episode> {
-        self.episodes()
-            .map(|ep| Episode {
-                id: ep.id().to_string(),
-                steps: ep
-                    .rows()
-                    .map(|r| Step {
-                        input: self.symbols.as_ref().map(|s| self.inputs.symbol(s[r]).clone()),
-                        action: self.action(r).to_vec(),
-                        features: self.features.as_ref().map(|f| f.row(r).to_vec()),
-                        embedding: self.embeddings.as_ref().map(|f| f.row(r).to_vec()),
-                    })
-                    .collect(),
-            })
-            .collect()
-    }
-
     /// Writes the dataset as JSON Lines (one episode per line, fields in the order of
-    /// `DESIGN.md`); the same dataset always gives the same bytes.
+    /// the book's *Models and file formats* chapter); the same dataset always gives the same bytes.
     pub fn write_jsonl(&self, path: impl AsRef<Path>) -> Result<(), IoError> {
         let path = path.as_ref();
         let werr = |e: std::io::Error| IoError::new(path, Location::File, format!("cannot write: {e}"));
-        let mut w = BufWriter::new(File::create(path).map_err(werr)?);
-        w.write_all(self.to_jsonl_string().as_bytes()).map_err(werr)?;
-        w.flush().map_err(werr)
+        crate::io::write_atomic(path, self.to_jsonl_string()).map_err(werr)
     }
 
     /// The dataset as JSON Lines text.
@@ -432,6 +70,9 @@ impl Dataset {
                     if let Some(f) = &s.embedding {
                         m.insert("embedding".into(), f.clone().into());
                     }
+                    if let Some(p) = &s.phase {
+                        m.insert("phase".into(), p.clone().into());
+                    }
                     serde_json::Value::Object(m)
                 })
                 .collect();
@@ -440,173 +81,6 @@ impl Dataset {
             out.push('\n');
         }
         out
-    }
-}
-
-/// Accumulates validated columns, step by step, with errors naming episode and step.
-struct ColumnBuilder<'p> {
-    path: &'p Path,
-    inputs: Alphabet<String>,
-    ids: Vec<String>,
-    offsets: Vec<usize>,
-    actions: Columns<f64>,
-    symbols: Vec<SymbolIdx>,
-    features: Columns<f64>,
-    embeddings: Columns<f32>,
-    /// Which optional fields the dataset has, fixed by its first step.
-    shape: Option<StepShape>,
-    /// Where the shape was fixed (for error messages).
-    shape_origin: String,
-    rows: usize,
-}
-
-#[derive(Clone, Copy, PartialEq, Eq)]
-struct StepShape {
-    has_input: bool,
-    features: Option<usize>,
-    embedding: Option<usize>,
-    action_dim: usize,
-}
-
-impl<'p> ColumnBuilder<'p> {
-    fn new(path: &'p Path) -> Self {
-        Self {
-            path,
-            inputs: Alphabet::default(),
-            ids: Vec::new(),
-            offsets: vec![0],
-            actions: Columns::default(),
-            symbols: Vec::new(),
-            features: Columns::default(),
-            embeddings: Columns::default(),
-            shape: None,
-            shape_origin: String::new(),
-            rows: 0,
-        }
-    }
-
-    fn current(&self) -> &str {
-        self.ids.last().map(String::as_str).unwrap_or("?")
-    }
-
-    fn begin_episode(&mut self, id: String) -> Result<(), IoError> {
-        self.ids.push(id);
-        Ok(())
-    }
-
-    fn end_episode(&mut self) -> Result<(), IoError> {
-        if self.rows == *self.offsets.last().unwrap_or(&0) {
-            return Err(err_at(self.path, self.current(), None, "episode has no steps"));
-        }
-        self.offsets.push(self.rows);
-        Ok(())
-    }
-
-    fn finite<T: Copy + Into<f64>>(&self, t: usize, what: &str, xs: &[T]) -> Result<(), IoError> {
-        if let Some(i) = xs.iter().position(|&x| !x.into().is_finite()) {
-            return Err(err_at(self.path, self.current(), Some(t), format!("{what}[{i}] is not a finite number")));
-        }
-        Ok(())
-    }
-
-    fn push_step(
-        &mut self,
-        t: usize,
-        input: Option<&str>,
-        action: &[f64],
-        features: Option<&[f64]>,
-        embedding: Option<&[f32]>,
-    ) -> Result<(), IoError> {
-        if input.is_none() && features.is_none() {
-            return Err(err_at(self.path, self.current(), Some(t), "missing field `input` (or `features`)"));
-        }
-        let shape = StepShape {
-            has_input: input.is_some(),
-            features: features.map(<[f64]>::len),
-            embedding: embedding.map(<[f32]>::len),
-            action_dim: action.len(),
-        };
-        match self.shape {
-            None => {
-                self.shape = Some(shape);
-                self.shape_origin = format!("episode {}, step {t}", self.current());
-                self.actions.dim = shape.action_dim;
-                self.features.dim = shape.features.unwrap_or(0);
-                self.embeddings.dim = shape.embedding.unwrap_or(0);
-            }
-            Some(first) if first != shape => {
-                let msg = self.shape_mismatch(first, shape);
-                return Err(err_at(self.path, self.current(), Some(t), msg));
-            }
-            Some(_) => {}
-        }
-        self.finite(t, "action", action)?;
-        self.actions.data.extend_from_slice(action);
-        if let Some(i) = input {
-            let idx = self.inputs.insert(i.to_string());
-            self.symbols.push(idx);
-        }
-        if let Some(f) = features {
-            self.finite(t, "features", f)?;
-            self.features.data.extend_from_slice(f);
-        }
-        if let Some(f) = embedding {
-            self.finite(t, "embedding", f)?;
-            self.embeddings.data.extend_from_slice(f);
-        }
-        self.rows += 1;
-        Ok(())
-    }
-
-    fn shape_mismatch(&self, first: StepShape, now: StepShape) -> String {
-        let origin = &self.shape_origin;
-        if first.action_dim != now.action_dim {
-            return format!(
-                "ragged actions: action has {} dimensions, expected {} (as in {origin})",
-                now.action_dim, first.action_dim
-            );
-        }
-        let presence = |name: &str, a: bool, b: bool| {
-            if a && !b {
-                Some(format!("missing field `{name}` (present in {origin})"))
-            } else if !a && b {
-                Some(format!("unexpected field `{name}` (absent in {origin}; every step must have the same fields)"))
-            } else {
-                None
-            }
-        };
-        if let Some(m) = presence("input", first.has_input, now.has_input) {
-            return m;
-        }
-        if let Some(m) = presence("features", first.features.is_some(), now.features.is_some()) {
-            return m;
-        }
-        if let Some(m) = presence("embedding", first.embedding.is_some(), now.embedding.is_some()) {
-            return m;
-        }
-        let (what, a, b) = if first.features != now.features {
-            ("features", first.features, now.features)
-        } else {
-            ("embedding", first.embedding, now.embedding)
-        };
-        format!("ragged {what}: {} dimensions, expected {} (as in {origin})", b.unwrap_or(0), a.unwrap_or(0))
-    }
-
-    fn finish(self) -> Result<Dataset, IoError> {
-        if self.ids.is_empty() {
-            return Err(IoError::new(self.path, Location::File, "dataset has no episodes"));
-        }
-        let shape = self.shape.expect("a non-empty dataset has a first step");
-        Ok(Dataset {
-            source: self.path.to_path_buf(),
-            inputs: self.inputs,
-            episode_ids: self.ids,
-            offsets: self.offsets,
-            actions: self.actions,
-            symbols: shape.has_input.then_some(self.symbols),
-            features: shape.features.map(|_| self.features),
-            embeddings: shape.embedding.map(|_| self.embeddings),
-        })
     }
 }
 
@@ -647,6 +121,8 @@ struct RawStep {
     features: Option<Vec<Option<f64>>>,
     #[serde(default)]
     embedding: Option<Vec<Option<f64>>>,
+    #[serde(default)]
+    phase: Option<String>,
 }
 
 /// Replaces the bare tokens `NaN`, `Infinity` and `-Infinity` (outside strings) by `null`, so a
@@ -686,6 +162,8 @@ pub fn read_jsonl(path: impl AsRef<Path>) -> Result<Dataset, IoError> {
 
 /// Parses JSON Lines text; `path` names the source in error messages.
 pub fn parse_jsonl(text: &str, path: impl AsRef<Path>) -> Result<Dataset, IoError> {
+    // A UTF-8 byte-order mark (Windows editors write one) is not part of the text.
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let path = path.as_ref();
     let mut b = ColumnBuilder::new(path);
     for (lineno, line) in text.lines().enumerate() {
@@ -748,6 +226,7 @@ pub fn parse_jsonl(text: &str, path: impl AsRef<Path>) -> Result<Dataset, IoErro
                 nums("embedding", s.embedding)?.map(|v| v.into_iter().map(|x| x as f32).collect());
             let input = s.input.map(RawName::into_string);
             b.push_step(t, input.as_deref(), &action, features.as_deref(), embedding.as_deref())?;
+            b.push_phase(t, s.phase.as_deref())?;
         }
         b.end_episode()?;
     }
@@ -758,62 +237,48 @@ pub fn parse_jsonl(text: &str, path: impl AsRef<Path>) -> Result<Dataset, IoErro
 // NumPy .npz
 
 /// Reads a NumPy `.npz` dataset (arrays as described in the module docs).
+///
+/// Every array's header is checked against the data the archive actually holds before anything
+/// is allocated for it: a shape that needs more bytes than are there is "truncated", bytes past
+/// it are "extra data"; bad magic bytes and unknown header versions are named as such.
 pub fn read_npz(path: impl AsRef<Path>) -> Result<Dataset, IoError> {
-    use ndarray_npy::NpzReader;
-
     let path = path.as_ref();
     let file_err = |m: String| IoError::new(path, Location::File, m);
-    let open = || File::open(path).map_err(|e| file_err(format!("cannot read dataset: {e}")));
-    let mut npz = NpzReader::new(open()?).map_err(|e| file_err(format!("not a NumPy .npz archive: {e}")))?;
-    let names: Vec<String> = npz.names().map_err(|e| file_err(format!("cannot list arrays: {e}")))?;
+    let f = File::open(path).map_err(|e| file_err(format!("cannot read dataset: {e}")))?;
+    let mut zip = zip::ZipArchive::new(f).map_err(|e| file_err(format!("not a NumPy .npz archive: {e}")))?;
+    let names: Vec<String> =
+        zip.file_names().filter_map(Result::ok).map(|n| n.strip_suffix(".npy").unwrap_or(&n).to_string()).collect();
     let has = |n: &str| names.iter().any(|x| x == n);
-
-    fn floats2<R: Read + std::io::Seek>(
-        npz: &mut NpzReader<R>,
-        name: &str,
-    ) -> Result<(usize, usize, Vec<f64>), String> {
-        if let Ok(a) = npz.by_name::<ndarray::OwnedRepr<f64>, ndarray::Ix2>(name) {
-            let (r, c) = a.dim();
-            return Ok((r, c, a.as_standard_layout().iter().copied().collect()));
+    let mut read = |name: &str| -> Result<NpyArray, IoError> {
+        let npy = format!("{name}.npy");
+        let member = if zip.index_for_name(&npy).is_some() { npy } else { name.to_string() };
+        let entry = zip.by_name(&member).map_err(|e| file_err(format!("cannot read array `{name}`: {e}")))?;
+        read_npy(entry).map_err(|m| file_err(format!("array `{name}`: {m}")))
+    };
+    let floats2 = |a: NpyArray, name: &str| -> Result<(usize, usize, Vec<f64>), String> {
+        match a.shape[..] {
+            [r, c] => Ok((
+                r,
+                c,
+                a.floats().ok_or_else(|| format!("array `{name}` must be float32 or float64, is {}", a.descr))?,
+            )),
+            _ => Err(format!("array `{name}` must be two-dimensional [N, d], has shape {:?}", a.shape)),
         }
-        if let Ok(a) = npz.by_name::<ndarray::OwnedRepr<f32>, ndarray::Ix2>(name) {
-            let (r, c) = a.dim();
-            return Ok((r, c, a.as_standard_layout().iter().map(|&x| x as f64).collect()));
+    };
+    let ints1 = |a: NpyArray, name: &str| -> Result<Vec<i128>, String> {
+        if a.shape.len() != 1 {
+            return Err(format!("array `{name}` must be one-dimensional, has shape {:?}", a.shape));
         }
-        if let Ok(a) = npz.by_name::<ndarray::OwnedRepr<f64>, ndarray::Ix1>(name) {
-            return Ok((a.len(), 1, a.to_vec()));
-        }
-        if let Ok(a) = npz.by_name::<ndarray::OwnedRepr<f32>, ndarray::Ix1>(name) {
-            return Ok((a.len(), 1, a.iter().map(|&x| x as f64).collect()));
-        }
-        Err(format!("array `{name}` must be a float32/float64 array of shape [N, d]"))
-    }
-    fn ints1<R: Read + std::io::Seek>(npz: &mut NpzReader<R>, name: &str) -> Result<Vec<i64>, String> {
-        macro_rules! try_int {
-            ($t:ty) => {
-                if let Ok(a) = npz.by_name::<ndarray::OwnedRepr<$t>, ndarray::Ix1>(name) {
-                    return Ok(a.iter().map(|&x| x as i64).collect());
-                }
-            };
-        }
-        try_int!(i64);
-        try_int!(i32);
-        try_int!(u32);
-        try_int!(u64);
-        try_int!(i16);
-        try_int!(u16);
-        try_int!(i8);
-        try_int!(u8);
-        Err(format!("array `{name}` must be a one-dimensional integer array"))
-    }
+        a.ints().ok_or_else(|| format!("array `{name}` must be an integer array, is {}", a.descr))
+    };
     if !has("actions") {
         return Err(file_err("missing array `actions` ([N, d] float)".into()));
     }
     if !has("episode_starts") {
         return Err(file_err("missing array `episode_starts` ([E] int, index of each episode's first step)".into()));
     }
-    let (n, d, actions) = floats2(&mut npz, "actions").map_err(file_err)?;
-    let starts = ints1(&mut npz, "episode_starts").map_err(file_err)?;
+    let (n, d, actions) = floats2(read("actions")?, "actions").map_err(file_err)?;
+    let starts = ints1(read("episode_starts")?, "episode_starts").map_err(file_err)?;
     if starts.is_empty() || n == 0 {
         return Err(file_err("dataset has no episodes".into()));
     }
@@ -823,8 +288,8 @@ pub fn read_npz(path: impl AsRef<Path>) -> Result<Dataset, IoError> {
     let ids: Vec<String> = (0..starts.len()).map(|e| e.to_string()).collect();
     let mut offsets = Vec::with_capacity(starts.len() + 1);
     for (e, &s) in starts.iter().enumerate() {
-        let next = starts.get(e + 1).copied().unwrap_or(n as i64);
-        if next > n as i64 {
+        let next = starts.get(e + 1).copied().unwrap_or(n as i128);
+        if next > n as i128 {
             return Err(file_err(format!("episode_starts[{}] = {next} is past the last step ({n} steps)", e + 1)));
         }
         if next < s {
@@ -838,24 +303,52 @@ pub fn read_npz(path: impl AsRef<Path>) -> Result<Dataset, IoError> {
     offsets.push(n);
 
     let (inputs, symbols) = if has("inputs") {
-        let raw = ints1(&mut npz, "inputs").map_err(file_err)?;
+        let raw = ints1(read("inputs")?, "inputs").map_err(file_err)?;
         if raw.len() != n {
             return Err(file_err(format!("array `inputs` has {} entries, `actions` has {n} rows", raw.len())));
         }
-        let names = if has("input_names") { Some(read_npz_strings(path, "input_names")?) } else { None };
+        let names = if has("input_names") {
+            let a = read("input_names")?;
+            Some(a.strings().map_err(|m| file_err(format!("array `input_names`: {m}")))?)
+        } else {
+            None
+        };
         let locate = |row: usize| {
             let e = offsets.partition_point(|&o| o <= row) - 1;
             (e, row - offsets[e])
         };
+        // Without names the alphabet is 0..=max id; it cannot need more symbols than the
+        // file has steps (or a small fixed number), so a lone huge id is an error, not a
+        // gigabyte alphabet.
+        let max_k = n.max(MAX_UNNAMED_SYMBOLS) as i128;
+        if let Some(row) = raw.iter().position(|&x| x < 0) {
+            let (e, t) = locate(row);
+            return Err(err_at(path, &ids[e], Some(t), format!("symbol id {} is negative", raw[row])));
+        }
         let k = match &names {
-            Some(v) => v.len() as i64,
-            None => raw.iter().copied().max().unwrap_or(0) + 1,
+            Some(v) => v.len() as i128,
+            None => {
+                if let Some(row) = raw.iter().position(|&x| x >= max_k) {
+                    let (e, t) = locate(row);
+                    return Err(err_at(
+                        path,
+                        &ids[e],
+                        Some(t),
+                        format!(
+                            "symbol id {} is too large: without `input_names` the ids must be below {max_k} (the \
+                             number of steps, or {MAX_UNNAMED_SYMBOLS}); add `input_names` or number the symbols densely",
+                            raw[row]
+                        ),
+                    ));
+                }
+                raw.iter().copied().max().unwrap_or(0) + 1
+            }
         };
-        if let Some(row) = raw.iter().position(|&x| x < 0 || x >= k) {
+        if let Some(row) = raw.iter().position(|&x| x >= k) {
             let (e, t) = locate(row);
             let msg = match &names {
                 Some(v) => format!("unknown symbol {}: `input_names` has {} names", raw[row], v.len()),
-                None => format!("unknown symbol {}: symbol ids must be non-negative", raw[row]),
+                None => unreachable!("k is one past the largest id"),
             };
             return Err(err_at(path, &ids[e], Some(t), msg));
         }
@@ -874,7 +367,7 @@ pub fn read_npz(path: impl AsRef<Path>) -> Result<Dataset, IoError> {
         (Alphabet::default(), None)
     };
     let features = if has("features") {
-        let (r, c, data) = floats2(&mut npz, "features").map_err(file_err)?;
+        let (r, c, data) = floats2(read("features")?, "features").map_err(file_err)?;
         if r != n {
             return Err(file_err(format!("array `features` has {r} rows, `actions` has {n}")));
         }
@@ -886,7 +379,7 @@ pub fn read_npz(path: impl AsRef<Path>) -> Result<Dataset, IoError> {
         return Err(file_err("missing array `inputs` ([N] int symbol ids) or `features` ([N, f] float)".into()));
     }
     let embeddings = if has("embeddings") {
-        let (r, c, data) = floats2(&mut npz, "embeddings").map_err(file_err)?;
+        let (r, c, data) = floats2(read("embeddings")?, "embeddings").map_err(file_err)?;
         if r != n {
             return Err(file_err(format!("array `embeddings` has {r} rows, `actions` has {n}")));
         }
@@ -894,90 +387,310 @@ pub fn read_npz(path: impl AsRef<Path>) -> Result<Dataset, IoError> {
     } else {
         None
     };
-    Dataset::from_columns(path, inputs, ids, offsets, Columns { dim: d, data: actions }, symbols, features, embeddings)
+    let mut ds = Dataset::from_columns(
+        path,
+        inputs,
+        ids,
+        offsets,
+        Columns { dim: d, data: actions },
+        symbols,
+        features,
+        embeddings,
+    )?;
+    if has("phases") {
+        let raw = ints1(read("phases")?, "phases").map_err(file_err)?;
+        let names = if has("phase_names") {
+            read("phase_names")?.strings().map_err(|m| file_err(format!("array `phase_names`: {m}")))?
+        } else {
+            Vec::new()
+        };
+        if raw.len() != n {
+            return Err(file_err(format!("array `phases` has {} entries, `actions` has {n} rows", raw.len())));
+        }
+        if let Some(row) = raw.iter().position(|&x| x < 0 || x >= names.len() as i128) {
+            let (e, t) = ds.locate(row);
+            return Err(err_at(
+                path,
+                &ds.episode_ids()[e].clone(),
+                Some(t),
+                format!("phase {} has no name in `phase_names`", raw[row]),
+            ));
+        }
+        ds.set_phases(Alphabet::new(names), raw.into_iter().map(|x| SymbolIdx(x as u32)).collect());
+    }
+    Ok(ds)
 }
 
-/// Reads a one-dimensional NumPy string array (`<U…` unicode or `|S…` bytes) from an `.npz`.
-fn read_npz_strings(path: &Path, name: &str) -> Result<Vec<String>, IoError> {
-    let file_err = |m: String| IoError::new(path, Location::File, m);
-    let f = File::open(path).map_err(|e| file_err(format!("cannot read dataset: {e}")))?;
-    let mut zip = zip::ZipArchive::new(f).map_err(|e| file_err(format!("not a NumPy .npz archive: {e}")))?;
-    let mut bytes = Vec::new();
-    {
-        let npy = format!("{name}.npy");
-        let member = if zip.index_for_name(&npy).is_some() { npy } else { name.to_string() };
-        let mut entry = zip.by_name(&member).map_err(|e| file_err(format!("cannot read `{name}`: {e}")))?;
-        entry.read_to_end(&mut bytes).map_err(|e| file_err(format!("cannot read `{name}`: {e}")))?;
-    }
-    parse_npy_strings(&bytes).map_err(|m| file_err(format!("array `{name}`: {m}")))
-}
-
-fn parse_npy_strings(bytes: &[u8]) -> Result<Vec<String>, String> {
-    if bytes.len() < 10 || &bytes[..6] != b"\x93NUMPY" {
-        return Err("not a .npy array".into());
-    }
-    let (hlen, hstart) = match bytes[6] {
-        1 => (u16::from_le_bytes([bytes[8], bytes[9]]) as usize, 10),
-        _ if bytes.len() >= 12 => (u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]) as usize, 12),
-        _ => return Err("truncated header".into()),
+/// The bytes of a `.npy` file (format 1.0) with this dtype, shape and raw little-endian data.
+fn npy_bytes(descr: &str, shape: &[usize], data: &[u8]) -> Vec<u8> {
+    let dims = match shape {
+        [n] => format!("({n},)"),
+        _ => format!("({})", shape.iter().map(|d| d.to_string()).collect::<Vec<_>>().join(", ")),
     };
-    let header = std::str::from_utf8(bytes.get(hstart..hstart + hlen).ok_or("truncated header")?)
-        .map_err(|_| "header is not text")?;
+    let mut header = format!("{{'descr': '{descr}', 'fortran_order': False, 'shape': {dims}, }}");
+    // Pad with spaces so that magic + length + header + newline is a multiple of 64.
+    while (10 + header.len() + 1) % 64 != 0 {
+        header.push(' ');
+    }
+    header.push('\n');
+    let mut out = Vec::with_capacity(10 + header.len() + data.len());
+    out.extend_from_slice(b"\x93NUMPY\x01\x00");
+    out.extend_from_slice(&(header.len() as u16).to_le_bytes());
+    out.extend_from_slice(header.as_bytes());
+    out.extend_from_slice(data);
+    out
+}
+
+fn f64_bytes(xs: &[f64]) -> Vec<u8> {
+    xs.iter().flat_map(|x| x.to_le_bytes()).collect()
+}
+
+fn i64_bytes(xs: impl Iterator<Item = i64>) -> Vec<u8> {
+    xs.flat_map(|x| x.to_le_bytes()).collect()
+}
+
+fn unicode_npy(names: &[String]) -> Vec<u8> {
+    let width = names.iter().map(|s| s.chars().count()).max().unwrap_or(0).max(1);
+    let mut data = Vec::with_capacity(names.len() * width * 4);
+    for s in names {
+        let n = s.chars().count();
+        data.extend(s.chars().flat_map(|c| (c as u32).to_le_bytes()));
+        data.extend(std::iter::repeat_n(0u8, (width - n) * 4));
+    }
+    npy_bytes(&format!("<U{width}"), &[names.len()], &data)
+}
+
+impl Dataset {
+    /// Writes the dataset as a NumPy `.npz` archive (the arrays of the module docs, plus
+    /// `phases` \[N\] and `phase_names` \[P\] when the dataset has ground-truth phases). The
+    /// archive is stored uncompressed with fixed timestamps: the same dataset gives the same bytes.
+    pub fn write_npz(&self, path: impl AsRef<Path>) -> Result<(), IoError> {
+        let path = path.as_ref();
+        let werr = |e: String| IoError::new(path, Location::File, format!("cannot write: {e}"));
+        let n = self.num_steps();
+        let mut members: Vec<(&str, Vec<u8>)> = Vec::new();
+        members.push(("actions", npy_bytes("<f8", &[n, self.actions().dim], &f64_bytes(&self.actions().data))));
+        let starts = self.offsets()[..self.offsets().len() - 1].iter().map(|&o| o as i64);
+        members.push(("episode_starts", npy_bytes("<i8", &[self.num_episodes()], &i64_bytes(starts))));
+        if let Some(f) = self.features() {
+            members.push(("features", npy_bytes("<f8", &[n, f.dim], &f64_bytes(&f.data))));
+        }
+        if let Some(s) = self.symbols() {
+            members.push(("inputs", npy_bytes("<i8", &[n], &i64_bytes(s.iter().map(|x| x.0 as i64)))));
+            members.push(("input_names", unicode_npy(self.inputs().symbols())));
+        }
+        if let Some(e) = self.embeddings() {
+            let data: Vec<u8> = e.data.iter().flat_map(|x| x.to_le_bytes()).collect();
+            members.push(("embeddings", npy_bytes("<f4", &[n, e.dim], &data)));
+        }
+        if let Some((names, p)) = self.phases() {
+            members.push(("phases", npy_bytes("<i8", &[n], &i64_bytes(p.iter().map(|x| x.0 as i64)))));
+            members.push(("phase_names", unicode_npy(names.symbols())));
+        }
+        let file = File::create(path).map_err(|e| werr(e.to_string()))?;
+        let mut zip = zip::ZipWriter::new(BufWriter::new(file));
+        let opts = zip::write::SimpleFileOptions::default()
+            .compression_method(zip::CompressionMethod::Stored)
+            .last_modified_time(zip::DateTime::default());
+        for (name, bytes) in members {
+            zip.start_file(format!("{name}.npy"), opts).map_err(|e| werr(e.to_string()))?;
+            zip.write_all(&bytes).map_err(|e| werr(e.to_string()))?;
+        }
+        let mut w = zip.finish().map_err(|e| werr(e.to_string()))?;
+        w.flush().map_err(|e| werr(e.to_string()))
+    }
+}
+
+/// Without `input_names`, symbol ids up to this many are accepted however few steps there are.
+pub const MAX_UNNAMED_SYMBOLS: usize = 1 << 16;
+
+/// One `.npy` array: its dtype, shape and raw bytes (row-major).
+struct NpyArray {
+    descr: String,
+    /// `f`, `i`, `u`, `U` (UTF-32 strings) or `S` (byte strings).
+    kind: char,
+    item: usize,
+    big_endian: bool,
+    shape: Vec<usize>,
+    data: Vec<u8>,
+}
+
+/// Reads one `.npy` member: magic bytes, version, header, then exactly the bytes the header's
+/// shape needs, read as they arrive (so a header that lies about its size allocates nothing).
+fn read_npy(mut r: impl Read) -> Result<NpyArray, String> {
+    let io = |e: std::io::Error| format!("cannot read: {e}");
+    let mut pre = [0u8; 8];
+    let got = read_up_to(&mut r, &mut pre).map_err(io)?;
+    if got < 8 || &pre[..6] != b"\x93NUMPY" {
+        return Err("not a .npy array (bad magic bytes; expected \\x93NUMPY)".into());
+    }
+    let (major, minor) = (pre[6], pre[7]);
+    let len_bytes = match major {
+        1 => 2,
+        2 | 3 => 4,
+        _ => return Err(format!(".npy format version {major}.{minor} is not supported (1.0, 2.0 and 3.0 are)")),
+    };
+    let mut lb = [0u8; 4];
+    if read_up_to(&mut r, &mut lb[..len_bytes]).map_err(io)? < len_bytes {
+        return Err("truncated header".into());
+    }
+    let hlen = u32::from_le_bytes(lb) as usize;
+    if hlen > 1 << 20 {
+        return Err(format!("header of {hlen} bytes is implausibly long"));
+    }
+    let mut hb = vec![0u8; hlen];
+    if read_up_to(&mut r, &mut hb).map_err(io)? < hlen {
+        return Err("truncated header".into());
+    }
+    let header = String::from_utf8(hb).map_err(|_| "header is not text")?;
     let field = |key: &str| -> Option<&str> {
         let i = header.find(&format!("'{key}'"))?;
-        let rest = header[i + key.len() + 2..].trim_start().strip_prefix(':')?.trim_start();
-        Some(rest)
+        Some(header[i + key.len() + 2..].trim_start().strip_prefix(':')?.trim_start())
     };
     let descr = field("descr").ok_or("header has no descr")?;
-    let descr = descr.strip_prefix('\'').and_then(|d| d.split('\'').next()).ok_or("bad descr")?;
+    let descr = descr.strip_prefix('\'').and_then(|d| d.split('\'').next()).ok_or("bad descr")?.to_string();
+    let fortran = field("fortran_order").is_some_and(|f| f.starts_with("True"));
     let shape = field("shape").ok_or("header has no shape")?;
     let shape = shape.strip_prefix('(').and_then(|s| s.split(')').next()).ok_or("bad shape")?;
-    let dims: Vec<usize> = shape
+    let shape: Vec<usize> = shape
         .split(',')
         .filter(|s| !s.trim().is_empty())
-        .map(|s| s.trim().parse().map_err(|_| "bad shape"))
+        .map(|s| s.trim().parse().map_err(|_| format!("bad shape ({shape})")))
         .collect::<Result<_, _>>()?;
-    if dims.len() != 1 {
-        return Err(format!("must be one-dimensional, has shape {dims:?}"));
-    }
-    let k = dims[0];
-    let data = &bytes[hstart + hlen..];
-    let (unicode, width) = if let Some(w) = descr.strip_prefix("<U") {
-        (true, w.parse::<usize>().map_err(|_| "bad descr")?)
-    } else if let Some(w) = descr.strip_prefix("|S") {
-        (false, w.parse::<usize>().map_err(|_| "bad descr")?)
-    } else {
-        return Err(format!("must be a string array (dtype <U or S), found dtype {descr}"));
+    let (order, rest) = descr.split_at(descr.chars().next().map_or(0, |c| if "<>|=".contains(c) { 1 } else { 0 }));
+    let mut chars = rest.chars();
+    let kind = chars.next().ok_or("bad descr")?;
+    let width: usize = chars.as_str().parse().map_err(|_| format!("unsupported dtype {descr}"))?;
+    let item = if kind == 'U' { width.checked_mul(4).ok_or("bad descr")? } else { width };
+    let supported = match kind {
+        'f' => matches!(width, 4 | 8),
+        'i' | 'u' => matches!(width, 1 | 2 | 4 | 8),
+        'U' | 'S' => true,
+        _ => false,
     };
-    let item = if unicode { width * 4 } else { width };
-    if data.len() < k * item {
-        return Err("truncated data".into());
+    if !supported || item == 0 {
+        return Err(format!("unsupported dtype {descr} (float32/64, integers, or strings)"));
     }
-    let mut out = Vec::with_capacity(k);
-    for i in 0..k {
-        let raw = &data[i * item..(i + 1) * item];
-        let s = if unicode {
-            raw.chunks_exact(4)
-                .map(|c| u32::from_le_bytes([c[0], c[1], c[2], c[3]]))
-                .take_while(|&c| c != 0)
-                .map(|c| char::from_u32(c).ok_or("invalid character"))
-                .collect::<Result<String, _>>()?
-        } else {
-            let end = raw.iter().position(|&c| c == 0).unwrap_or(raw.len());
-            String::from_utf8(raw[..end].to_vec()).map_err(|_| "names are not UTF-8")?
-        };
-        out.push(s);
+    let bytes = shape
+        .iter()
+        .try_fold(item, |acc, &d| acc.checked_mul(d))
+        .ok_or_else(|| format!("the header declares shape {shape:?} of {descr}, more bytes than any file holds"))?;
+    // Read what is there, up to one byte more than the shape needs (to tell extra data).
+    let mut data = Vec::new();
+    r.by_ref().take(bytes as u64 + 1).read_to_end(&mut data).map_err(io)?;
+    if data.len() < bytes {
+        return Err(format!(
+            "truncated data: the header declares shape {shape:?} of {descr} ({bytes} bytes), the file holds {}",
+            data.len()
+        ));
     }
-    Ok(out)
+    if data.len() > bytes {
+        return Err(format!("extra data after the {bytes} bytes that the header's shape {shape:?} of {descr} needs"));
+    }
+    let mut a = NpyArray { descr: descr.clone(), kind, item, big_endian: order == ">", shape, data };
+    if fortran && a.shape.len() == 2 {
+        a.transpose();
+    }
+    Ok(a)
 }
 
-/// Counts of each input symbol (sorted by symbol index), for summaries.
-pub fn symbol_counts(data: &Dataset) -> BTreeMap<SymbolIdx, usize> {
-    let mut m = BTreeMap::new();
-    for &s in data.symbols().unwrap_or(&[]) {
-        *m.entry(s).or_default() += 1;
+/// Reads until `buf` is full or the input ends; the count read.
+fn read_up_to(r: &mut impl Read, buf: &mut [u8]) -> std::io::Result<usize> {
+    let mut n = 0;
+    while n < buf.len() {
+        match r.read(&mut buf[n..])? {
+            0 => break,
+            k => n += k,
+        }
     }
-    m
+    Ok(n)
+}
+
+impl NpyArray {
+    fn items(&self) -> impl Iterator<Item = [u8; 8]> + '_ {
+        self.data.chunks_exact(self.item.max(1)).map(|c| {
+            let mut b = [0u8; 8];
+            let n = c.len().min(8);
+            if self.big_endian {
+                for (i, x) in c[..n].iter().rev().enumerate() {
+                    b[i] = *x;
+                }
+            } else {
+                b[..n].copy_from_slice(&c[..n]);
+            }
+            b
+        })
+    }
+
+    fn floats(&self) -> Option<Vec<f64>> {
+        match (self.kind, self.item) {
+            ('f', 8) => Some(self.items().map(f64::from_le_bytes).collect()),
+            ('f', 4) => Some(self.items().map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]) as f64).collect()),
+            _ => None,
+        }
+    }
+
+    /// Integers, widened so every value is shown as stored (no `u64::MAX` as `-1`).
+    fn ints(&self) -> Option<Vec<i128>> {
+        let w = self.item as u32 * 8;
+        match self.kind {
+            'u' => Some(self.items().map(|b| u64::from_le_bytes(b) as i128).collect()),
+            'i' => Some(
+                self.items()
+                    .map(|b| {
+                        let v = u64::from_le_bytes(b);
+                        // Sign-extend from the item's width.
+                        ((v << (64 - w)) as i64 >> (64 - w)) as i128
+                    })
+                    .collect(),
+            ),
+            _ => None,
+        }
+    }
+
+    fn strings(&self) -> Result<Vec<String>, String> {
+        if self.shape.len() != 1 {
+            return Err(format!("must be one-dimensional, has shape {:?}", self.shape));
+        }
+        let mut out = Vec::new();
+        for raw in self.data.chunks_exact(self.item.max(1)).take(self.shape[0]) {
+            let s = match self.kind {
+                'U' => raw
+                    .chunks_exact(4)
+                    .map(|c| {
+                        if self.big_endian {
+                            u32::from_be_bytes([c[0], c[1], c[2], c[3]])
+                        } else {
+                            u32::from_le_bytes([c[0], c[1], c[2], c[3]])
+                        }
+                    })
+                    .take_while(|&c| c != 0)
+                    .map(|c| char::from_u32(c).ok_or("invalid character"))
+                    .collect::<Result<String, _>>()?,
+                'S' => {
+                    let end = raw.iter().position(|&c| c == 0).unwrap_or(raw.len());
+                    String::from_utf8(raw[..end].to_vec()).map_err(|_| "names are not UTF-8")?
+                }
+                _ => return Err(format!("must be a string array (dtype <U or S), found dtype {}", self.descr)),
+            };
+            out.push(s);
+        }
+        Ok(out)
+    }
+
+    fn transpose(&mut self) {
+        let (r, c) = (self.shape[0], self.shape[1]);
+        let it = self.item;
+        let mut out = vec![0u8; self.data.len()];
+        for i in 0..r {
+            for j in 0..c {
+                let src = (j * r + i) * it;
+                let dst = (i * c + j) * it;
+                out[dst..dst + it].copy_from_slice(&self.data[src..src + it]);
+            }
+        }
+        self.data = out;
+    }
 }
 
 #[cfg(test)]
@@ -999,6 +712,7 @@ mod tests {
             action: vec![i as f64, t as f64],
             features: None,
             embedding: Some(vec![i as f32; 2]),
+            phase: None,
         };
         let episodes =
             (0..n).map(|i| Episode { id: format!("e{i}"), steps: (0..1 + i % 3).map(|t| step(i, t)).collect() });
@@ -1054,6 +768,14 @@ mod tests {
                 b.extend_from_slice(&c.to_le_bytes());
             }
         }
-        assert_eq!(parse_npy_strings(&b).unwrap(), vec!["c0".to_string(), "d".to_string()]);
+        let a = read_npy(&b[..]).unwrap();
+        assert_eq!(a.strings().unwrap(), vec!["c0".to_string(), "d".to_string()]);
+        let mut extra = b.clone();
+        extra.push(0);
+        assert!(read_npy(&extra[..]).err().unwrap().starts_with("extra data after the 16 bytes"));
+        assert!(read_npy(&b[..b.len() - 1]).err().unwrap().starts_with("truncated data"));
+        let mut v9 = b.clone();
+        v9[6] = 9;
+        assert_eq!(read_npy(&v9[..]).err().unwrap(), ".npy format version 9.0 is not supported (1.0, 2.0 and 3.0 are)");
     }
 }

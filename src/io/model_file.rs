@@ -67,9 +67,10 @@ pub fn load_model_with(path: &Path, opts: &LoadOptions) -> Result<AnyModel, IoEr
     }
 }
 
-/// The model as DOT text (AALpy syntax, deterministic).
-pub fn to_dot_string(model: &AnyModel) -> String {
-    dot::to_dot(model, &DotOptions::default())
+/// The model as DOT text (AALpy syntax, deterministic): any [`dot::ToDot`] model, a loaded
+/// [`AnyModel`] or a learned machine with displayable symbols.
+pub fn to_dot_string(model: &impl dot::ToDot) -> String {
+    model.to_dot(&DotOptions::default())
 }
 
 /// The model as JSON text.
@@ -94,5 +95,6 @@ pub fn to_format_string(model: &AnyModel, format: ModelFormat) -> String {
 /// Saves a model; the format follows the extension of `path`.
 pub fn save_model(model: &AnyModel, path: &Path) -> Result<(), IoError> {
     let text = to_format_string(model, ModelFormat::from_path(path)?);
-    std::fs::write(path, text).map_err(|e| IoError::new(path, Location::File, format!("cannot write the file: {e}")))
+    crate::io::write_atomic(path, text)
+        .map_err(|e| IoError::new(path, Location::File, format!("cannot write the file: {e}")))
 }

@@ -2,14 +2,20 @@
 //! used as a high-level reactive controller (a trained encoder and the residual policy are
 //! later work).
 //!
-//! - [`symbolizer`]: when a dataset has `features` instead of `input` symbols, discover the
-//!   alphabet with HDBSCAN ([`symbolize_dataset`]) and symbolize new steps with the fitted
-//!   [`Symbolizer`].
+//! - `symbolizer` (cargo feature `robot`, on by default): when a dataset has `features`
+//!   instead of `input` symbols, discover the alphabet with HDBSCAN (`symbolize_dataset`) and
+//!   symbolize new steps with the fitted `Symbolizer`.
 //! - [`PmmController`]: run a PMM learned by [`crate::learn::extended`] online: feed it the
 //!   grounded input symbol of each time step; it returns the coarse action prior a_base and
 //!   tracks the task phase.
 //! - [`env`](mod@env): the [`Env`] / [`Policy`] seam (Gymnasium style) that recording and closed-loop
 //!   evaluation use; plug your own environments and controllers in there.
+//! - [`eval`]: closed-loop evaluation (success with a Wilson interval, phases reached,
+//!   retries), recording expert demonstrations, and the PMM controller as a [`Policy`].
+//! - [`metrics`]: the paper's six structural metrics of a PMM and structure recovery against a
+//!   task's phase automaton.
+//! - [`sim`]: a seeded point-gripper simulator with four tasks, scripted experts and their
+//!   ground-truth phase automata.
 //! - [`bc`] (feature `neural`): the behaviour-cloning baseline, an MLP or GRU from observation
 //!   features to actions, on the small training layer [`nn`] (candle on the CPU).
 
@@ -17,10 +23,16 @@
 pub mod bc;
 pub mod controller;
 pub mod env;
+#[cfg(feature = "robot")]
+pub mod eval;
+pub mod metrics;
 #[cfg(feature = "neural")]
 pub mod nn;
+pub mod sim;
+#[cfg(feature = "robot")]
 pub mod symbolizer;
 
 pub use controller::{ControlStep, ControllerError, PmmController};
 pub use env::{check_action, Env, EnvError, EnvSpec, Image, Observation, Policy, PolicyError, StepInfo, Transition};
+#[cfg(feature = "robot")]
 pub use symbolizer::{symbolize_dataset, NoisePolicy, Symbolization, SymbolizeError, Symbolizer, SymbolizerConfig};

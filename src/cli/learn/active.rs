@@ -8,8 +8,8 @@ use crate::cli::CliError;
 use crate::io::{load_model, to_dot_string, AnyModel};
 use crate::learn::algorithm::{DEFAULT_RANDOM_WP_TESTS_PER_STATE, DEFAULT_WP_BUDGET, DEFAULT_WP_MAX_EXTRA_STATES};
 use crate::learn::{
-    Algorithm, CexProcessing, Experiment, LearnedMachine, LearnerConfig, LearningStats, MachineSul, OracleSpec,
-    SulOracle,
+    Algorithm, CexProcessing, Experiment, LStarConfig, LearnedMachine, LearnerConfig, LearningStats, MachineSul,
+    OracleSpec, SulOracle,
 };
 
 /// Arguments of `enap learn active`.
@@ -85,6 +85,10 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         None => OracleSpec::Default,
         Some(s) => s.parse().map_err(|e| CliError::bad_input(format!("--oracle: {e}")))?,
     };
+    crate::cli::refuse_clobber(
+        &[("--target", &args.target)],
+        &[("--stats", args.stats.as_deref()), ("--out", args.out.as_deref())],
+    )?;
     let model = load_model(&args.target).map_err(CliError::bad_input)?;
     if model.kind() != kind {
         return Err(CliError::bad_input(format!(
@@ -97,7 +101,7 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     let plan = Plan {
         target_name: args.target.display().to_string(),
         algorithm,
-        config: LearnerConfig { cex, ..Default::default() },
+        config: LearnerConfig { lstar: LStarConfig::default().with_cex(cex), ..Default::default() },
         oracle,
         seed: args.seed,
         show_table: args.show_table,
@@ -113,7 +117,7 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         MachineKind::Mealy => "Mealy machine",
         _ => "Moore machine",
     };
-    println!(
+    outln!(
         "learned a {what} with {} state{} in {} rounds ({} membership queries, {} equivalence queries, {} test \
          queries); equivalent to the target: {}",
         stats.states,
@@ -126,12 +130,12 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     );
     if let Some(path) = &args.stats {
         let text = serde_json::to_string_pretty(&stats).expect("statistics serialise");
-        std::fs::write(path, text + "\n")
+        crate::io::write_atomic(path, text + "\n")
             .map_err(|e| CliError::failure(format!("{}: cannot write the statistics: {e}", path.display())))?;
     }
     match &args.out {
         Some(path) => crate::cli::write_model(&learned, path)?,
-        None => print!("{}", to_dot_string(&learned)),
+        None => out!("{}", to_dot_string(&learned)),
     }
     if stats.equivalent_to_target == Some(false) {
         eprintln!(
@@ -149,14 +153,14 @@ where
     H: LearnedMachine<Input = String> + ops::Quotient + Clone + 'static,
 {
     let inputs: Alphabet<String> = target.inputs().clone();
-    let mut learner = plan.algorithm.learner::<H>(inputs.clone(), &plan.config);
-    let mut oracle = plan.oracle.build::<H, H>(target, plan.seed);
-    let system = SulOracle::new(MachineSul::new(target), inputs.clone());
+    let learner = plan.algorithm.learner::<H>(inputs.clone(), &plan.config);
+    let oracle = plan.oracle.build::<H, H>(target, plan.seed);
+    let system = SulOracle::new(MachineSul::new(target), inputs);
     let show = plan.show_table;
-    let outcome = Experiment::new(plan.algorithm.name(), plan.oracle.describe())
-        .run_observed(&mut *learner, &mut *oracle, system, &inputs, |l, round| {
+    let outcome = Experiment::builder(learner, oracle)
+        .run_observed(system, |l, round| {
             if show {
-                println!("round {round}:\n{}", l.show_table());
+                outln!("round {round}:\n{}", l.show_table());
             }
         })
         .map_err(|e| CliError::bad_input(format!("{}: learning failed: {e}", plan.target_name)))?;

@@ -11,10 +11,9 @@ use crate::cli::CliError;
 use crate::io::dataset::Dataset;
 use crate::io::{to_json_string, AnyModel};
 use crate::learn::extended::{
-    held_out_failures, learn_from_embeddings, learn_pmm, ActionCheck, EncoderSpec, ExtendedConfig, HistoryEmbeddings,
-    LearnedPmm,
+    ActionCheck, CexRows, Closedness, EncoderSpec, EqOrder, ExtendedConfig, LearnedPmm, NisScope, PipelineError,
+    PmmPipeline, PruneRule, Rules, Support,
 };
-use crate::robot::symbolize_dataset;
 
 /// Arguments of `enap learn pmm`.
 #[derive(Debug, clap::Args)]
@@ -30,7 +29,9 @@ tanh RNN, hidden 64, the paper's FrozenLake setting), embeddings (the dataset's 
 column).
 
 Without --out the PMM is printed as JSON on stdout. --out FILE.dot writes DOT with edge labels
-`input / mean action / probability / NIS`.
+`input / mean action / probability / NIS`. --stats records the learning history too: the node
+count of every round's hypothesis (`hypotheses`) and every counterexample as its input symbols
+(`counterexamples`), with the reading switches used (`reading`).
 
 Exit status: 0 learned (a warning on standard error if the final hypothesis still fails the
 equivalence check), 2 bad input (unreadable dataset, with the episode and step).
@@ -38,7 +39,9 @@ equivalence check), 2 bad input (unreadable dataset, with the episode and step).
 Examples:
   enap learn pmm --data examples/data/frozenlake.jsonl --encoder window:1 --out frozenlake.json
   enap learn pmm --data examples/data/frozenlake.jsonl --encoder random-rnn --action-check mean \\
-                 --out fl.dot --stats fl-stats.json")]
+                 --out fl.dot --stats fl-stats.json
+  enap learn pmm --data examples/data/frozenlake-paper.jsonl --rules paper --encoder random-rnn \\
+                 --seed 13 --stats fl-paper.json   # the paper's walkthrough: 4 hypotheses")]
 pub struct Args {
     /// Trajectory dataset (.jsonl or .npz).
     #[arg(long, value_name = "FILE")]
@@ -50,10 +53,39 @@ pub struct Args {
     /// explains a step's action.
     #[arg(long, default_value_t = 0.3, value_name = "F")]
     pub action_tol: f64,
+    /// Which reading of the paper's Algorithm 1: `enap` (default), `paper` (reproduces the
+    /// FrozenLake walkthrough of the appendix), `algorithm1` (the text taken literally). The
+    /// options below override single switches of the set; the book's "Departures" page lists them.
+    #[arg(long, default_value = "enap", value_name = "SET")]
+    pub rules: Rules,
     /// Equivalence check: compare a step's action with the `nearest` action stored on the edge
-    /// (the authors' code) or with the edge's `mean` action (the paper's text).
-    #[arg(long, default_value = "nearest", value_parser = parse_check, value_name = "nearest|mean")]
-    pub action_check: ActionCheck,
+    /// (the authors' code; enap, paper) or with the edge's `mean` action (the paper's text; algorithm1).
+    #[arg(long, value_parser = parse_check, value_name = "nearest|mean")]
+    pub action_check: Option<ActionCheck>,
+    /// Closedness examines `all` reachable histories (enap, algorithm1) or only the first step of
+    /// each episode, `initial` (paper).
+    #[arg(long, value_parser = parse_closedness, value_name = "all|initial")]
+    pub closedness: Option<Closedness>,
+    /// The hypothesis is built from every step, leaving its `nearest` node (enap), or from the
+    /// steps `similar` (cosine ≥ τ_sim) to a representative, as in Eq. 2 (paper, algorithm1).
+    #[arg(long, value_parser = parse_support, value_name = "nearest|similar")]
+    pub support: Option<Support>,
+    /// The counterexample is the `shortest` failing prefix over all episodes (enap) or that of the
+    /// `first-episode` that fails (paper, algorithm1).
+    #[arg(long, value_parser = parse_eq_order, value_name = "ORDER")]
+    pub eq_order: Option<EqOrder>,
+    /// A counterexample adds every `new` history (enap, algorithm1) or only those `dissimilar`
+    /// (cosine < τ_sim) to every representative (paper; the authors' code).
+    #[arg(long, value_parser = parse_cex_rows, value_name = "new|dissimilar")]
+    pub cex_rows: Option<CexRows>,
+    /// An edge's next-input set: the inputs seen after that `edge` (enap) or those its target
+    /// `node` accepts (paper, algorithm1).
+    #[arg(long, value_parser = parse_nis, value_name = "edge|node")]
+    pub nis: Option<NisScope>,
+    /// Stable-phase pruning merges on a self-loop when both edges have NIS exactly {c}, `nis`
+    /// (enap; the authors' code), or on any `self-loop` (paper, algorithm1).
+    #[arg(long, value_parser = parse_prune_rule, value_name = "nis|self-loop")]
+    pub prune_rule: Option<PruneRule>,
     /// History encoder: exact, window:K, random-rnn or embeddings (see below). Default:
     /// embeddings when the dataset has them, window:1 otherwise.
     #[arg(long, value_parser = parse_encoder, value_name = "ENCODER")]
@@ -64,8 +96,8 @@ pub struct Args {
     /// The most rounds of hypothesis and equivalence check (each failed check adds histories).
     #[arg(long, default_value_t = 100, value_name = "N")]
     pub max_rounds: usize,
-    /// Skip stable-phase pruning, which merges q' into q when q loops on an input c, q -c-> q',
-    /// and only c is ever seen after either edge.
+    /// Skip stable-phase pruning, which merges q' into q when q loops on an input c and
+    /// q -c-> q' (see --prune-rule for when).
     #[arg(long)]
     pub no_prune: bool,
     /// Write the PMM here (.json or .dot); without it, JSON goes to standard output.
@@ -100,6 +132,54 @@ fn parse_check(s: &str) -> Result<ActionCheck, String> {
     }
 }
 
+fn parse_closedness(s: &str) -> Result<Closedness, String> {
+    match s {
+        "all" => Ok(Closedness::All),
+        "initial" => Ok(Closedness::Initial),
+        _ => Err(format!("unknown closedness `{s}`: expected all or initial")),
+    }
+}
+
+fn parse_support(s: &str) -> Result<Support, String> {
+    match s {
+        "nearest" => Ok(Support::Nearest),
+        "similar" => Ok(Support::Similar),
+        _ => Err(format!("unknown support `{s}`: expected nearest or similar")),
+    }
+}
+
+fn parse_eq_order(s: &str) -> Result<EqOrder, String> {
+    match s {
+        "shortest" => Ok(EqOrder::Shortest),
+        "first-episode" => Ok(EqOrder::FirstEpisode),
+        _ => Err(format!("unknown EQ order `{s}`: expected shortest or first-episode")),
+    }
+}
+
+fn parse_cex_rows(s: &str) -> Result<CexRows, String> {
+    match s {
+        "new" => Ok(CexRows::New),
+        "dissimilar" => Ok(CexRows::Dissimilar),
+        _ => Err(format!("unknown counterexample rows `{s}`: expected new or dissimilar")),
+    }
+}
+
+fn parse_nis(s: &str) -> Result<NisScope, String> {
+    match s {
+        "edge" => Ok(NisScope::Edge),
+        "node" => Ok(NisScope::Node),
+        _ => Err(format!("unknown NIS scope `{s}`: expected edge or node")),
+    }
+}
+
+fn parse_prune_rule(s: &str) -> Result<PruneRule, String> {
+    match s {
+        "nis" => Ok(PruneRule::NisOnly),
+        "self-loop" => Ok(PruneRule::SelfLoop),
+        _ => Err(format!("unknown prune rule `{s}`: expected nis or self-loop")),
+    }
+}
+
 fn plural(n: usize) -> &'static str {
     if n == 1 {
         ""
@@ -109,8 +189,11 @@ fn plural(n: usize) -> &'static str {
 }
 
 /// The statistics object written by `--stats`.
-pub fn stats_json(learned: &LearnedPmm, args_tau: f32, args_tol: f64) -> serde_json::Value {
+pub fn stats_json(learned: &LearnedPmm, config: &ExtendedConfig) -> serde_json::Value {
+    let (args_tau, args_tol) = (config.tau_sim, config.action_tol);
     let s = &learned.stats;
+    let reading: serde_json::Map<String, serde_json::Value> =
+        config.reading().iter().map(|(k, v)| (k.to_string(), json!(v))).collect();
     json!({
         "algorithm": "extended-lstar",
         "encoder": s.encoder,
@@ -118,7 +201,9 @@ pub fn stats_json(learned: &LearnedPmm, args_tau: f32, args_tol: f64) -> serde_j
         "action_tol": args_tol,
         "episodes": s.episodes,
         "steps": s.steps,
+        "reading": reading,
         "rounds": s.rounds,
+        "hypotheses": s.hypotheses,
         "counterexamples": s.counterexamples,
         "representatives": s.representatives,
         "eq_passed": s.eq_passed,
@@ -135,65 +220,56 @@ pub fn stats_json(learned: &LearnedPmm, args_tau: f32, args_tol: f64) -> serde_j
 
 /// Runs `enap learn pmm`.
 pub fn run(args: Args) -> Result<ExitCode, CliError> {
+    crate::cli::refuse_clobber(
+        &[("--data", &args.data)],
+        &[
+            ("--out", args.out.as_deref()),
+            ("--stats", args.stats.as_deref()),
+            ("--save-symbolizer", args.symbolizer.save_symbolizer.as_deref()),
+        ],
+    )?;
     let data = Dataset::read(&args.data).map_err(CliError::bad_input)?;
-    let (data, held_out) = match args.holdout {
-        Some(fraction) => {
-            let (train, held) = data
-                .split_held_out(fraction, args.seed)
-                .map_err(|m| CliError::bad_input(format!("--holdout {fraction}: {m}")))?;
-            (train, Some(held))
-        }
-        None => (data, None),
-    };
-    // Symbols from features: fitted on the training episodes only; held-out steps take the
-    // nearest cluster, as new steps online would.
-    let (data, held_out, symbolizer_report) = if args.symbolize || data.symbols().is_none() {
-        let bad = |e: crate::robot::SymbolizeError| CliError::bad_input(format!("{}: {e}", args.data.display()));
-        let config = args.symbolizer.config();
-        let (data, fit) = symbolize_dataset(data, &config).map_err(bad)?;
-        eprintln!("{}", summary_line(&fit));
-        args.symbolizer.save(&fit)?;
-        let held_out = held_out.map(|h| fit.symbolizer.symbolize(h)).transpose().map_err(bad)?;
-        (data, held_out, Some(summary_json(&fit, &config)))
-    } else {
-        (data, held_out, None)
-    };
-    let encoder = args.encoder.unwrap_or(if data.embeddings().is_some() {
-        EncoderSpec::Embeddings
-    } else {
-        EncoderSpec::Window(1)
-    });
-    let config = ExtendedConfig {
-        tau_sim: args.tau_sim,
-        action_tol: args.action_tol,
-        action_check: args.action_check,
-        max_rounds: args.max_rounds.max(1),
-        prune: !args.no_prune,
-        record_iterations: false,
-        encoder,
+    let mut config = ExtendedConfig::with_rules(args.rules);
+    config.tau_sim = args.tau_sim;
+    config.action_tol = args.action_tol;
+    config.max_rounds = args.max_rounds.max(1);
+    config.prune = !args.no_prune;
+    config.seed = args.seed;
+    config.action_check = args.action_check.unwrap_or(config.action_check);
+    config.closedness = args.closedness.unwrap_or(config.closedness);
+    config.support = args.support.unwrap_or(config.support);
+    config.eq_order = args.eq_order.unwrap_or(config.eq_order);
+    config.cex_rows = args.cex_rows.unwrap_or(config.cex_rows);
+    config.nis = args.nis.unwrap_or(config.nis);
+    config.prune_rule = args.prune_rule.unwrap_or(config.prune_rule);
+    let pipeline = PmmPipeline {
+        holdout: args.holdout,
         seed: args.seed,
+        symbolize: args.symbolize,
+        symbolizer: args.symbolizer.config(),
+        encoder: args.encoder,
+        ..PmmPipeline::new(config)
     };
+    let mut prepared = pipeline.prepare(data).map_err(|e| match e {
+        PipelineError::HoldOut { fraction, message } => CliError::bad_input(format!("--holdout {fraction}: {message}")),
+        e => CliError::bad_input(e),
+    })?;
+    let symbolizer_report = match &prepared.symbolization {
+        Some(fit) => {
+            eprintln!("{}", summary_line(fit));
+            args.symbolizer.save(fit)?;
+            Some(summary_json(fit, &pipeline.symbolizer))
+        }
+        None => None,
+    };
+    let encoder = prepared.config.encoder;
     let spinner = std::io::stderr().is_terminal().then(|| {
         let pb = indicatif::ProgressBar::new_spinner();
-        pb.set_message(format!("extended L* on {} steps ({encoder})", data.num_steps()));
+        pb.set_message(format!("extended L* on {} steps ({encoder})", prepared.train.num_steps()));
         pb.enable_steady_tick(std::time::Duration::from_millis(120));
         pb
     });
-    let mut data = data;
-    let learned = if encoder == EncoderSpec::Embeddings && data.embeddings().is_some() {
-        // Hand the embedding column over instead of copying it (1M × 64 floats are 256 MB).
-        let cols = data.take_embeddings().expect("checked above");
-        let t0 = std::time::Instant::now();
-        let emb = HistoryEmbeddings::dense(cols.dim, cols.data);
-        let encode_seconds = t0.elapsed().as_secs_f64();
-        learn_from_embeddings(&data, emb, "embeddings", &config).map(|mut l| {
-            l.stats.encode_seconds = encode_seconds;
-            l
-        })
-    } else {
-        learn_pmm(&data, &config)
-    }
-    .map_err(CliError::bad_input);
+    let learned = prepared.learn().map_err(CliError::bad_input);
     if let Some(pb) = spinner {
         pb.finish_and_clear();
     }
@@ -214,23 +290,22 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     match &args.out {
         Some(p) => {
             crate::cli::write_model(&model, p)?;
-            println!("{summary}; wrote {}", p.display());
+            outln!("{summary}; wrote {}", p.display());
         }
         // The model is standard output: the summary goes to standard error.
         None => {
-            println!("{}", to_json_string(&model));
+            outln!("{}", to_json_string(&model));
             eprintln!("{summary}");
         }
     }
-    let held_out_report = held_out.as_ref().map(|held| {
-        let failures = held_out_failures(&data, held, &learned.hypothesis, &config);
-        let ids = held.episode_ids();
+    let held_out_report = prepared.held_out_check(&learned).map(|report| {
+        let (failures, ids) = (&report.failures, &report.ids);
         eprintln!(
             "held out {} of {} episodes (seed {}): {} explained by the learned PMM{}",
-            held.num_episodes(),
-            held.num_episodes() + data.num_episodes(),
+            report.episodes(),
+            report.total,
             args.seed,
-            held.num_episodes() - failures.len(),
+            report.explained(),
             if failures.is_empty() {
                 String::new()
             } else {
@@ -242,14 +317,14 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         json!({
             "fraction": args.holdout,
             "seed": args.seed,
-            "episodes": held.num_episodes(),
+            "episodes": report.episodes(),
             "ids": ids,
-            "explained": held.num_episodes() - failures.len(),
+            "explained": report.explained(),
             "failures": failures.iter().map(|f| json!({"episode": ids[f.episode], "step": f.step})).collect::<Vec<_>>(),
         })
     });
     if let Some(p) = &args.stats {
-        let mut stats = stats_json(&learned, args.tau_sim, args.action_tol);
+        let mut stats = stats_json(&learned, &prepared.config);
         if let Some(h) = held_out_report {
             stats["held_out"] = h;
         }
@@ -257,7 +332,7 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
             stats["symbolizer"] = s;
         }
         let text = serde_json::to_string_pretty(&stats).expect("stats serialise");
-        std::fs::write(p, text + "\n")
+        crate::io::write_atomic(p, text + "\n")
             .map_err(|e| CliError::failure(format!("{}: cannot write stats: {e}", p.display())))?;
     }
     if !learned.stats.eq_passed {
