@@ -80,3 +80,76 @@ fn bad_input_exits_2_and_writes_nothing() {
     }
     assert!(!std::path::Path::new(&out).exists());
 }
+
+/// The whole loop on one task: record → learn a PMM from the features → roll the PMM controller
+/// out (`--policy pmm:FILE`) → the structural metrics. The figures are the real ones, and the
+/// honest result: a_base alone (mean actions per state and symbol, blind to where the hole is)
+/// moves the gripper through approach, descend and search in every episode, but never inserts.
+#[test]
+fn pmm_policy_closed_loop_reports_success_structure_and_metrics() {
+    let dir = support::TempDir::new("closed_loop");
+    let (demos, pmm, sym) = (dir.file("d.jsonl"), dir.file("p.json"), dir.file("s.json"));
+    let o = run_enap(&["sim", "record", "--task", "peg-insert", "--episodes", "30", "--seed", "1", "--out", &demos]);
+    assert!(o.status.success(), "{:?}", output_text(&o));
+    let o = run_enap(&["learn", "pmm", "--data", &demos, "--save-symbolizer", &sym, "--out", &pmm]);
+    assert!(o.status.success(), "{:?}", output_text(&o));
+    let pmm_arg = format!("pmm:{pmm}");
+    let eval = ["eval", "--task", "peg-insert", "--policy", &pmm_arg, "--symbolizer", &sym, "--episodes", "20"];
+    let o = run_enap(&[&eval[..], &["--seed", "2", "--json"]].concat());
+    assert!(o.status.success(), "{:?}", output_text(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!((v["episodes"].as_u64(), v["successes"].as_u64()), (Some(20), Some(0)), "{v}");
+    let hi = v["interval"][1].as_f64().unwrap();
+    assert!(v["interval"][0] == 0.0 && (hi - 0.161125).abs() < 1e-5, "{v}");
+    assert_eq!(v["mean_length"], 400.0, "every episode runs to the step limit");
+    let reached: Vec<u64> = v["phases"].as_array().unwrap().iter().map(|p| p["episodes"].as_u64().unwrap()).collect();
+    assert_eq!(reached, [20, 20, 20, 0]);
+    assert_eq!(
+        v["structure"],
+        serde_json::json!({"states": 13, "truth_states": 5, "skeleton_states": 0, "isomorphic": false})
+    );
+    // Same command, same bytes; a PMM policy without its symbolizer is bad input.
+    assert_eq!(run_enap(&[&eval[..], &["--seed", "2", "--json"]].concat()).stdout, o.stdout);
+    let o = run_enap(&["eval", "--task", "peg-insert", "--policy", &pmm_arg, "--episodes", "2"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(output_text(&o).1.contains("needs --symbolizer"), "{:?}", output_text(&o));
+
+    let metrics = ["metrics", "--model", &pmm, "--data", &demos, "--symbolizer", &sym, "--json"];
+    let o = run_enap(&metrics);
+    assert!(o.status.success(), "{:?}", output_text(&o));
+    let m: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(m["SR"].is_null() && m["SRN"].is_null(), "no rollouts without --task: {m}");
+    for (k, want) in [("APF", 0.100999), ("LVR", 11.0 / 71.0), ("ASD", 0.834483)] {
+        assert!((m[k].as_f64().unwrap() - want).abs() < 1e-5, "{k}: {m}");
+    }
+    assert_eq!(m["states"], 13);
+    let o = run_enap(&[&metrics[..], &["--task", "peg-insert", "--episodes", "5", "--seed", "2"]].concat());
+    assert!(o.status.success(), "{:?}", output_text(&o));
+    let m: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!((m["SR"].as_f64(), m["SRN"].as_f64()), (Some(0.0), Some(0.0)), "{m}");
+    assert_eq!(m["structure_rollouts"]["isomorphic"], false);
+}
+
+/// A policy whose actions overflow (a BC file whose action scale is at the edge of f64) is
+/// stopped at the first non-finite action, with the episode and step; exit 2.
+#[test]
+fn a_non_finite_action_stops_eval_naming_the_step() {
+    let dir = support::TempDir::new("nan_action");
+    let (demos, policy) = (dir.file("d.jsonl"), dir.file("bc.policy"));
+    let o = run_enap(&["sim", "record", "--task", "grasp-retry", "--episodes", "4", "--seed", "3", "--out", &demos]);
+    assert!(o.status.success(), "{:?}", output_text(&o));
+    let o = run_enap(&["train", "bc", "--data", &demos, "--epochs", "1", "--hidden", "8", "--out", &policy]);
+    assert!(o.status.success(), "{:?}", output_text(&o));
+    let mut v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&policy).unwrap()).unwrap();
+    v["normalisation"]["action"]["mean"] = serde_json::json!([1e308, 1e308, 1e308, 1e308]);
+    v["normalisation"]["action"]["std"] = serde_json::json!([1e308, 1e308, 1e308, 1e308]);
+    let huge = dir.write("huge.policy", &v.to_string());
+    let o = run_enap(&["eval", "--task", "grasp-retry", "--policy", &huge, "--episodes", "3", "--json"]);
+    let (out, err) = output_text(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(out.is_empty(), "{out}");
+    assert_eq!(
+        err.trim_end(),
+        "error: episode 0, step 10: the policy's action was refused: action coordinate 0 is inf (actions must be finite)"
+    );
+}

@@ -110,11 +110,11 @@ pub fn run(a: Args) -> Result<ExitCode, CliError> {
         if let Some((_, s)) = &rollouts {
             v["structure_rollouts"] = serde_json::to_value(s).expect("JSON");
         }
-        println!("{}", serde_json::to_string_pretty(&v).expect("JSON"));
+        outln!("{}", serde_json::to_string_pretty(&v).expect("JSON"));
     } else {
         let f = |x: Option<f64>| x.map_or("null".to_string(), |v| format!("{v:.4}"));
-        println!("PMM {} ({} states) on {}", a.model.display(), pmm.num_states(), a.data.display());
-        println!(
+        outln!("PMM {} ({} states) on {}", a.model.display(), pmm.num_states(), a.data.display());
+        outln!(
             "SR  {}\nSRN {}\nAPF {}\nLVR {}\nCSS {}\nASD {}",
             f(m.SR),
             f(m.SRN),
@@ -125,9 +125,11 @@ pub fn run(a: Args) -> Result<ExitCode, CliError> {
         );
         for (what, s) in [("demonstrations", on_data.as_ref()), ("rollouts", rollouts.as_ref().map(|(_, s)| s))] {
             if let Some(s) = s {
-                println!(
+                outln!(
                     "structure on the {what}: skeleton {} states (truth {}), isomorphic: {}",
-                    s.skeleton_states, s.truth_states, s.isomorphic
+                    s.skeleton_states,
+                    s.truth_states,
+                    s.isomorphic
                 );
             }
         }

@@ -154,7 +154,7 @@ fn run_bc(args: BcArgs) -> Result<ExitCode, CliError> {
             "held_out_loss": best.held_out_loss,
             "train_seconds": train_seconds,
         });
-        println!("{}", serde_json::to_string_pretty(&summary).expect("summary serialises"));
+        outln!("{}", serde_json::to_string_pretty(&summary).expect("summary serialises"));
     } else {
         eprintln!(
             "trained BC-{} ({} parameters) on {} episodes ({} held out): {} epochs{}, kept epoch {} \

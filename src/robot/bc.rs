@@ -148,7 +148,7 @@ impl BcConfig {
         }
     }
 
-    fn validate(&self) -> Result<(), BcError> {
+    pub(crate) fn validate(&self) -> Result<(), BcError> {
         let bad = |m: String| Err(BcError::Config(m));
         if self.hidden == 0 {
             return bad("the hidden width must be at least 1".into());

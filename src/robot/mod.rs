@@ -18,9 +18,13 @@
 //!   ground-truth phase automata.
 //! - [`bc`] (feature `neural`): the behaviour-cloning baseline, an MLP or GRU from observation
 //!   features to actions, on the small training layer [`nn`] (candle on the CPU).
+//! - [`bc_sweep`] (features `neural` and `robot`): the BC experiment of the book, success
+//!   against the number of demonstrations.
 
 #[cfg(feature = "neural")]
 pub mod bc;
+#[cfg(all(feature = "neural", feature = "robot"))]
+pub mod bc_sweep;
 pub mod controller;
 pub mod env;
 #[cfg(feature = "robot")]

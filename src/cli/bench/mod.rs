@@ -5,6 +5,7 @@ use std::process::ExitCode;
 use super::CliError;
 
 pub mod active;
+pub mod bc;
 pub mod ltl;
 pub mod pmm;
 pub mod pmm_scale;
@@ -21,6 +22,8 @@ pub enum BenchCommand {
     PmmScale(pmm_scale::Args),
     /// Probabilistic engine: sound Pmax on a random MDP (scale), random PMMs for Storm (differential).
     Prob(prob::Args),
+    /// Behaviour cloning: BC-MLP/GRU closed-loop success against the share of demonstrations.
+    Bc(bc::Args),
     /// LTL model checking on a large random Mealy machine (default 100,000 states).
     Ltl(ltl::Args),
 }
@@ -33,5 +36,6 @@ pub fn run(cmd: BenchCommand) -> Result<ExitCode, CliError> {
         BenchCommand::PmmScale(a) => pmm_scale::run(a),
         BenchCommand::Prob(a) => prob::run(a),
         BenchCommand::Ltl(a) => ltl::run(a),
+        BenchCommand::Bc(a) => bc::run(a),
     }
 }
