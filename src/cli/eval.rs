@@ -8,9 +8,12 @@ use serde_json::json;
 use crate::cli::sim::{progress_bar, task_arg};
 use crate::cli::CliError;
 use crate::robot::bc::BcPolicy;
+use crate::robot::enap::EnapPolicy;
 use crate::robot::eval::{
-    evaluate_pmm, evaluate_task, load_pmm_policy, policy_file_format, EvalReport, PolicySource, BC_POLICY_FORMAT,
+    evaluate_pmm, evaluate_task, evaluate_tracked, load_pmm_policy, policy_file_format, EvalReport, PolicySource,
+    BC_POLICY_FORMAT, ENAP_POLICY_FORMAT,
 };
+use crate::robot::sim::Task;
 use crate::robot::sim::Expert;
 
 /// Arguments of `enap eval`.
@@ -18,11 +21,13 @@ use crate::robot::sim::Expert;
 #[command(after_help = "\
 --policy takes `expert` (the task's scripted expert), `pmm:FILE` (the PMM controller alone: a_base
 of each step, features symbolized by --symbolizer, the symbolizer saved by `learn pmm
---save-symbolizer`), or a saved policy FILE, whose \"format\" field names its kind.
+--save-symbolizer`), `enap:FILE` (an ENAP policy of `enap train enap`: a_base plus the residual
+network), or a saved policy FILE, whose \"format\" field names its kind.
 
 Reports the success rate with its 95% Wilson interval, mean episode length, how many episodes
 reached each phase, retries, for pick-place the either/matched bin split, and for a PMM policy the
-structure: its state count and whether its phase skeleton is isomorphic to the task's automaton.
+structure (PMM and ENAP policies): its state count and whether its phase skeleton is isomorphic to
+the task's automaton.
 Episode e is seeded from (--seed, e): the same command gives the same report.
 
 Exit status: 0 evaluated, 2 bad input (unknown task, a policy file of the wrong kind, a policy
@@ -30,12 +35,13 @@ that returns a NaN action, zero episodes).
 
 Examples:
   enap eval --task pick-place --policy expert --episodes 100 --seed 1
-  enap eval --task peg-insert --policy pmm:peg.json --symbolizer peg-sym.json --json")]
+  enap eval --task peg-insert --policy pmm:peg.json --symbolizer peg-sym.json --json
+  enap eval --task peg-insert --policy enap:peg.policy --episodes 100 --seed 1")]
 pub struct Args {
     /// The task (see `enap sim list`).
     #[arg(long, value_name = "NAME")]
     pub task: String,
-    /// `expert`, `pmm:FILE` or a saved policy file.
+    /// `expert`, `pmm:FILE`, `enap:FILE` or a saved policy file.
     #[arg(long, value_name = "POLICY")]
     pub policy: String,
     /// With `pmm:FILE`: the saved symbolizer that turns features into the PMM's symbols.
@@ -88,6 +94,35 @@ fn print_text(r: &EvalReport, policy: &str, structure: Option<&crate::robot::met
     }
 }
 
+type Outcome = (
+    Result<EvalReport, crate::robot::eval::EvalError>,
+    Option<crate::robot::metrics::Structure>,
+);
+
+/// Loads and rolls out an ENAP policy file.
+fn eval_enap(task: Task, a: &Args, file: &std::path::Path, tick: impl FnMut(usize)) -> Result<Outcome, CliError> {
+    let mut p = EnapPolicy::load(file).map_err(CliError::bad_input)?;
+    check_widths(file, (p.observation_dim(), p.action_dim()), task, &a.task)?;
+    Ok(match evaluate_tracked(task, &mut p, EnapPolicy::base_mut, a.episodes, a.seed, tick) {
+        Ok((r, s)) => (Ok(r), Some(s)),
+        Err(e) => (Err(e), None),
+    })
+}
+
+/// Refuses a policy whose observation and action widths are not the task's.
+fn check_widths(file: &std::path::Path, (obs, act): (usize, usize), task: Task, name: &str) -> Result<(), CliError> {
+    if (obs, act) != (task.observation_dim(), task.action_dim()) {
+        return Err(CliError::bad_input(format!(
+            "{}: the policy maps {obs}-d observations to {act}-d actions; task `{name}` has {}-d observations \
+             and {}-d actions",
+            file.display(),
+            task.observation_dim(),
+            task.action_dim()
+        )));
+    }
+    Ok(())
+}
+
 /// Runs `enap eval`.
 pub fn run(a: Args) -> Result<ExitCode, CliError> {
     let task = task_arg(&a.task)?;
@@ -114,23 +149,17 @@ pub fn run(a: Args) -> Result<ExitCode, CliError> {
                 Err(e) => (Err(e), None),
             }
         }
+        PolicySource::Enap(file) => {
+            let (r, s) = eval_enap(task, &a, &file, tick)?;
+            (r, s)
+        }
         PolicySource::File(file) => {
             let format = policy_file_format(&file).map_err(CliError::bad_input)?;
             match format.as_str() {
+                ENAP_POLICY_FORMAT => eval_enap(task, &a, &file, tick)?,
                 BC_POLICY_FORMAT => {
                     let mut p = BcPolicy::load(&file).map_err(CliError::bad_input)?;
-                    if (p.observation_dim(), p.action_dim()) != (task.observation_dim(), task.action_dim()) {
-                        return Err(CliError::bad_input(format!(
-                            "{}: the policy maps {}-d observations to {}-d actions; task `{}` has {}-d observations \
-                             and {}-d actions",
-                            file.display(),
-                            p.observation_dim(),
-                            p.action_dim(),
-                            a.task,
-                            task.observation_dim(),
-                            task.action_dim()
-                        )));
-                    }
+                    check_widths(&file, (p.observation_dim(), p.action_dim()), task, &a.task)?;
                     (evaluate_task(task, &mut p, a.episodes, a.seed, tick), None)
                 }
                 "enap.pmm" => {

@@ -8,19 +8,24 @@ use serde_json::json;
 
 use crate::cli::CliError;
 use crate::io::dataset::Dataset;
+use crate::learn::extended::EncoderSpec;
 use crate::robot::bc::{train_bc, BcArch, BcConfig, BcError};
+use crate::robot::enap::{train_enap, EnapConfig, EnapError, ResidualInputs};
 
 /// The training commands.
 #[derive(Debug, clap::Subcommand)]
 pub enum TrainCommand {
     /// Behaviour cloning: an MLP (or a GRU over the history) from observation features to action.
     Bc(BcArgs),
+    /// The ENAP policy: symbolize, learn the PMM (extended L*), train the residual network.
+    Enap(EnapArgs),
 }
 
 /// Runs `enap train ...`.
 pub fn run(cmd: TrainCommand) -> Result<ExitCode, CliError> {
     match cmd {
         TrainCommand::Bc(a) => run_bc(a),
+        TrainCommand::Enap(a) => run_enap(a),
     }
 }
 
@@ -168,6 +173,149 @@ fn run_bc(args: BcArgs) -> Result<ExitCode, CliError> {
             run.best_epoch,
             best.train_loss,
             best.held_out_loss.map_or(String::new(), |h| format!(", held-out MSE {h:.4}")),
+            args.out.display()
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Arguments of `enap train enap`.
+#[derive(Debug, clap::Args)]
+#[command(after_help = "\
+The whole ENAP pipeline on demonstrations with `features` and `action` on every step: HDBSCAN
+symbols (as `enap symbolize`), the extended L* (as `enap learn pmm`, encoder window:1 unless
+--encoder), then the residual network of Eq. 3c trained by behaviour cloning on the demonstrations
+replayed through the PMM controller: action = a_base(q, c) + residual(q, features, a_base).
+Residual: Linear(->hidden) -> ReLU -> Linear(->action), last layer initialised near zero (so it
+starts as the PMM controller), MSE, Adam, early stopping on --held-out episodes.
+--inputs centroid uses the released code's inputs instead: [features - centroid(symbol), a_base].
+
+The policy file (\"format\": \"enap.policy.enap\") holds the symbolizer, the PMM and the residual
+weights; `enap eval --policy enap:FILE` runs it. The same data, options and seed give the same
+bytes (--json adds the wall-clock `train_seconds`).
+
+Exit status: 0 written, 2 bad input (no features or actions, no cluster found, bad options), 3 the
+output cannot be written.
+
+Examples:
+  enap train enap --data demos.jsonl --out enap.policy
+  enap train enap --data demos.jsonl --inputs centroid --epochs 50 --seed 1 --out enap.policy --json")]
+pub struct EnapArgs {
+    /// Demonstrations (.jsonl or .npz) with `features` and `action` on every step.
+    #[arg(long, value_name = "FILE")]
+    pub data: PathBuf,
+    /// Where to write the policy file.
+    #[arg(long, value_name = "FILE")]
+    pub out: PathBuf,
+    /// The residual's inputs: `paper` (one-hot state, features, a_base) or `centroid`.
+    #[arg(long, default_value = "paper", value_name = "paper|centroid")]
+    pub inputs: ResidualInputs,
+    /// Cosine similarity at or above which two histories are the same state (τ_sim).
+    #[arg(long, default_value_t = 0.6, value_name = "F")]
+    pub tau_sim: f32,
+    /// The extended L* equivalence check's action tolerance (L2, raw action space).
+    #[arg(long, default_value_t = 0.3, value_name = "F")]
+    pub action_tol: f64,
+    /// History encoder of the extended L* (exact, window:K, random-rnn) [default: window:1].
+    #[arg(long, value_parser = |s: &str| s.parse::<EncoderSpec>(), value_name = "ENCODER")]
+    pub encoder: Option<EncoderSpec>,
+    /// HDBSCAN's smallest cluster [default: max(10, 3.5% of the steps)].
+    #[arg(long, value_name = "N")]
+    pub min_cluster_size: Option<usize>,
+    /// Width of the residual's hidden layer.
+    #[arg(long, default_value_t = 256, value_name = "H")]
+    pub hidden: usize,
+    /// Most passes over the training steps.
+    #[arg(long, default_value_t = 100, value_name = "N")]
+    pub epochs: usize,
+    /// Minibatch size in steps.
+    #[arg(long, default_value_t = 256, value_name = "N")]
+    pub batch: usize,
+    /// Adam's learning rate.
+    #[arg(long, default_value_t = 1e-3, value_name = "F")]
+    pub lr: f64,
+    /// Share of the episodes held out for early stopping; 0 trains on all and keeps the last epoch.
+    #[arg(long, default_value_t = 0.1, value_name = "F")]
+    pub held_out: f64,
+    /// Stop after this many epochs without a better held-out error.
+    #[arg(long, default_value_t = 10, value_name = "N")]
+    pub patience: usize,
+    /// Seed of everything (held-out split, residual weights, batch order, learner).
+    #[arg(long, default_value_t = 0, value_name = "S")]
+    pub seed: u64,
+    /// Print a JSON summary of the run on standard output.
+    #[arg(long)]
+    pub json: bool,
+}
+
+impl EnapArgs {
+    /// The library configuration these options describe.
+    pub fn config(&self) -> EnapConfig {
+        let d = EnapConfig::default();
+        EnapConfig {
+            pmm: crate::learn::extended::ExtendedConfig {
+                tau_sim: self.tau_sim,
+                action_tol: self.action_tol,
+                ..d.pmm.clone()
+            },
+            encoder: self.encoder,
+            symbolizer: crate::robot::SymbolizerConfig { min_cluster_size: self.min_cluster_size, ..d.symbolizer.clone() },
+            inputs: self.inputs,
+            hidden: self.hidden,
+            epochs: self.epochs,
+            batch_size: self.batch,
+            adam: crate::robot::nn::Adam { lr: self.lr, ..d.adam },
+            held_out: self.held_out,
+            patience: self.patience,
+            seed: self.seed,
+            ..d
+        }
+    }
+}
+
+fn run_enap(args: EnapArgs) -> Result<ExitCode, CliError> {
+    crate::cli::refuse_clobber(&[("--data", &args.data)], &[("--out", Some(args.out.as_path()))])?;
+    let config = args.config();
+    let data = Dataset::read(&args.data).map_err(CliError::bad_input)?;
+    let started = std::time::Instant::now();
+    let run = train_enap(&data, &config).map_err(|e| match e {
+        EnapError::Backend(_) => CliError::failure(e),
+        _ => CliError::bad_input(e),
+    })?;
+    let train_seconds = started.elapsed().as_secs_f64();
+    run.policy.save(&args.out).map_err(CliError::failure)?;
+    if args.json {
+        let summary = json!({
+            "policy": args.out.display().to_string(),
+            "inputs": config.inputs.name(),
+            "observation_dim": run.policy.observation_dim(),
+            "action_dim": run.policy.action_dim(),
+            "symbols": run.symbols,
+            "states": run.states,
+            "parameters": run.parameters,
+            "epochs_run": run.epochs_run,
+            "best_epoch": run.best_epoch,
+            "train_loss": run.train_loss,
+            "held_out_loss": run.held_out_loss,
+            "held_out_loss_pmm": run.held_out_loss_pmm,
+            "train_seconds": train_seconds,
+        });
+        outln!("{}", serde_json::to_string_pretty(&summary).expect("summary serialises"));
+    } else {
+        eprintln!(
+            "trained ENAP ({} symbols, {} PMM states, residual {} parameters, {} inputs): {} epochs, kept epoch {} \
+             (train MSE {:.4}{}); wrote {}",
+            run.symbols,
+            run.states,
+            run.parameters,
+            config.inputs.name(),
+            run.epochs_run,
+            run.best_epoch,
+            run.train_loss,
+            match (run.held_out_loss, run.held_out_loss_pmm) {
+                (Some(h), Some(p)) => format!(", held-out MSE {h:.4} against {p:.4} for the PMM alone"),
+                _ => String::new(),
+            },
             args.out.display()
         );
     }

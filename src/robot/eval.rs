@@ -318,20 +318,34 @@ pub fn evaluate_pmm(
     seed: u64,
     progress: impl FnMut(usize),
 ) -> Result<(EvalReport, crate::robot::metrics::Structure), EvalError> {
+    evaluate_tracked(task, policy, |p| p, episodes, seed, progress)
+}
+
+/// [`evaluate_pmm`] for any policy that acts through a [`PmmPolicy`] (`base` reaches it, e.g.
+/// [`crate::robot::enap::EnapPolicy::base_mut`]): the structure is that of its PMM.
+pub fn evaluate_tracked<P: Policy + ?Sized>(
+    task: Task,
+    policy: &mut P,
+    base: fn(&mut P) -> &mut PmmPolicy,
+    episodes: usize,
+    seed: u64,
+    progress: impl FnMut(usize),
+) -> Result<(EvalReport, crate::robot::metrics::Structure), EvalError> {
     use crate::robot::metrics::{phase_skeleton, structure, LabelledRun};
-    policy.history.clear();
+    base(policy).history.clear();
     let mut labels: Vec<(Vec<usize>, bool)> = Vec::new();
     let report = evaluate_task_with(task, policy, episodes, seed, progress, |r| {
         labels.push((r.phases.iter().map(|p| p.unwrap_or(0)).collect(), r.success));
     })?;
-    policy.finish_episode();
-    let runs: Vec<LabelledRun> = policy
+    let pmm_policy = base(policy);
+    pmm_policy.finish_episode();
+    let runs: Vec<LabelledRun> = pmm_policy
         .history
         .iter()
         .zip(labels)
         .map(|(states, (phases, success))| LabelledRun { states: states.clone(), phases, success })
         .collect();
-    let n = policy.pmm.num_states();
+    let n = pmm_policy.pmm.num_states();
     let skeleton = phase_skeleton(n, task.phases(), &runs);
     Ok((report, structure(n, &skeleton, &task.automaton())))
 }
@@ -343,25 +357,31 @@ pub enum PolicySource {
     Expert,
     /// The PMM controller of a PMM file (`pmm:FILE`), with a saved symbolizer.
     Pmm(std::path::PathBuf),
+    /// An ENAP policy file (`enap:FILE`): PMM a_base plus the residual network.
+    Enap(std::path::PathBuf),
     /// A saved policy file that names its kind in its `"format"` field.
     File(std::path::PathBuf),
 }
 
 impl PolicySource {
-    /// Parses `expert`, `pmm:FILE` or `FILE`.
+    /// Parses `expert`, `pmm:FILE`, `enap:FILE` or `FILE`.
     pub fn parse(s: &str) -> Self {
-        match s {
-            "expert" => PolicySource::Expert,
-            _ => match s.strip_prefix("pmm:") {
-                Some(f) => PolicySource::Pmm(f.into()),
-                None => PolicySource::File(s.into()),
-            },
+        if s == "expert" {
+            PolicySource::Expert
+        } else if let Some(f) = s.strip_prefix("pmm:") {
+            PolicySource::Pmm(f.into())
+        } else if let Some(f) = s.strip_prefix("enap:") {
+            PolicySource::Enap(f.into())
+        } else {
+            PolicySource::File(s.into())
         }
     }
 }
 
 /// The `"format"` of a saved behaviour-cloning policy.
 pub const BC_POLICY_FORMAT: &str = "enap.policy.bc";
+/// The `"format"` of a saved ENAP policy (PMM + residual).
+pub const ENAP_POLICY_FORMAT: &str = "enap.policy.enap";
 
 /// Loads a PMM controller policy for `task` from a PMM file and a saved symbolizer file.
 pub fn load_pmm_policy(task: Task, pmm: &std::path::Path, symbolizer: &std::path::Path) -> Result<PmmPolicy, String> {
@@ -450,6 +470,8 @@ pub struct PmmPolicy {
     map: Vec<Option<SymbolIdx>>,
     state: StateId,
     last: Vec<f64>,
+    /// The symbol of the latest step.
+    symbol: SymbolIdx,
     unseen: usize,
     visits: Vec<StateId>,
     /// The visits of every finished episode since the last [`evaluate_pmm`].
@@ -480,6 +502,7 @@ impl PmmPolicy {
             map,
             state,
             last: vec![0.0; action_dim],
+            symbol: SymbolIdx(0),
             unseen: 0,
             visits: Vec::new(),
             history: Vec::new(),
@@ -491,9 +514,19 @@ impl PmmPolicy {
         &self.pmm
     }
 
+    /// The symbolizer.
+    pub fn symbolizer(&self) -> &Symbolizer {
+        &self.symbolizer
+    }
+
     /// Steps on which the symbol was unknown to the PMM.
     pub fn unseen(&self) -> usize {
         self.unseen
+    }
+
+    /// The symbolizer's symbol of the latest observation.
+    pub fn last_symbol(&self) -> SymbolIdx {
+        self.symbol
     }
 
     /// The PMM state each step of the current episode was taken from.
@@ -521,6 +554,7 @@ impl Policy for PmmPolicy {
 
     fn act(&mut self, observation: &Observation) -> Result<Vec<f64>, PolicyError> {
         let sym = self.symbolizer.assign(&observation.features).map_err(PolicyError::new)?;
+        self.symbol = sym;
         let Some(c) = self.map.get(sym.index()).copied().flatten() else {
             self.unseen += 1;
             self.visits.push(self.state);

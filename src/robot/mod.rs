@@ -18,6 +18,8 @@
 //!   ground-truth phase automata.
 //! - [`bc`] (feature `neural`): the behaviour-cloning baseline, an MLP or GRU from observation
 //!   features to actions, on the small training layer [`nn`] (candle on the CPU).
+//! - [`enap`](mod@enap) (features `neural` and `robot`): the ENAP policy, PMM a_base plus a
+//!   residual network (Eq. 3c), trained end to end from demonstrations, saved in one file.
 //! - [`bc_sweep`] (features `neural` and `robot`): the BC experiment of the book, success
 //!   against the number of demonstrations.
 
@@ -27,6 +29,8 @@ pub mod bc;
 pub mod bc_sweep;
 pub mod controller;
 pub mod env;
+#[cfg(all(feature = "neural", feature = "robot"))]
+pub mod enap;
 #[cfg(feature = "robot")]
 pub mod eval;
 pub mod metrics;

@@ -399,6 +399,12 @@ impl Symbolizer {
         self.centroids.len()
     }
 
+    /// The centroid of symbol `symbol` in the projected space ([`Symbolizer::project`]);
+    /// `None` for [`NOISE_SYMBOL`], which has none.
+    pub fn centroid(&self, symbol: SymbolIdx) -> Option<&[f64]> {
+        self.centroids.get(symbol.index()).map(Vec::as_slice)
+    }
+
     /// Principal components the features are projected onto.
     pub fn pca_dims(&self) -> usize {
         self.components.len()

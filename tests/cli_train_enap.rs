@@ -1,0 +1,92 @@
+//! `enap train enap` and `enap eval --policy enap:FILE` end to end: record → the whole ENAP
+//! pipeline → closed-loop rollouts with the real success rate and structure; the same command
+//! gives the same bytes; bad input exits 2 naming the file with nothing written.
+
+mod support;
+
+use base64::Engine as _;
+use support::{output_text, run_enap};
+
+fn record(dir: &support::TempDir, task: &str, episodes: &str, name: &str) -> String {
+    let out = dir.file(name);
+    let o = run_enap(&["sim", "record", "--task", task, "--episodes", episodes, "--seed", "0", "--out", &out]);
+    assert!(o.status.success(), "{:?}", output_text(&o));
+    out
+}
+
+#[test]
+fn an_enap_policy_trains_deterministically_and_runs_in_closed_loop() {
+    let dir = support::TempDir::new("enap_ok");
+    let demos = record(&dir, "peg-insert", "40", "d.jsonl");
+    let (a, b) = (dir.file("a.enap"), dir.file("b.enap"));
+    let train = ["train", "enap", "--data", &demos, "--epochs", "20", "--seed", "1"];
+    let o = run_enap(&[&train[..], &["--out", &a]].concat());
+    let (_, err) = output_text(&o);
+    assert!(o.status.success(), "{err}");
+    assert!(err.contains("trained ENAP (3 symbols, 6 PMM states, residual 6148 parameters, paper inputs)"), "{err}");
+    let o = run_enap(&[&train[..], &["--out", &b, "--json"]].concat());
+    assert!(o.status.success(), "{:?}", output_text(&o));
+    let summary: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!((summary["states"].as_u64(), summary["symbols"].as_u64()), (Some(6), Some(3)));
+    // The residual lowers the held-out error well below the PMM's a_base alone.
+    let (h, p) = (summary["held_out_loss"].as_f64().unwrap(), summary["held_out_loss_pmm"].as_f64().unwrap());
+    assert!(h < 0.5 * p, "{summary}");
+    assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap(), "same command, same bytes");
+
+    let enap_arg = format!("enap:{a}");
+    let eval = ["eval", "--task", "peg-insert", "--episodes", "30", "--seed", "7", "--json"];
+    let o = run_enap(&[&eval[..], &["--policy", &enap_arg]].concat());
+    assert!(o.status.success(), "{:?}", output_text(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    // Measured: 24 of 30 (the PMM controller alone inserts no peg, see tests/sim_cli.rs).
+    assert_eq!((v["episodes"].as_u64(), v["successes"].as_u64()), (Some(30), Some(24)), "{v}");
+    let [lo, hi] = [v["interval"][0].as_f64().unwrap(), v["interval"][1].as_f64().unwrap()];
+    assert!((lo - 0.626943).abs() < 1e-5 && (hi - 0.904949).abs() < 1e-5, "{v}");
+    assert_eq!(
+        v["structure"],
+        serde_json::json!({"states": 6, "truth_states": 5, "skeleton_states": 3, "isomorphic": false})
+    );
+    // The file names its own kind: `--policy FILE` runs the same policy.
+    let plain = run_enap(&[&eval[..], &["--policy", &a]].concat());
+    let mut w: serde_json::Value = serde_json::from_slice(&plain.stdout).unwrap();
+    w["policy"] = v["policy"].clone();
+    assert_eq!(v, w);
+}
+
+#[test]
+fn bad_input_exits_2_and_writes_nothing() {
+    let dir = support::TempDir::new("enap_bad");
+    let demos = record(&dir, "peg-insert", "8", "d.jsonl");
+    let good = dir.file("good.enap");
+    let o = run_enap(&["train", "enap", "--data", &demos, "--epochs", "2", "--hidden", "8", "--out", &good]);
+    assert!(o.status.success(), "{:?}", output_text(&o));
+    let mut v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&good).unwrap()).unwrap();
+    let b64 = base64::engine::general_purpose::STANDARD;
+    let mut weights = b64.decode(v["weights"]["data"].as_str().unwrap()).unwrap();
+    let n = weights.len();
+    weights[n - 4..].copy_from_slice(&f32::NAN.to_le_bytes());
+    v["weights"]["data"] = serde_json::json!(b64.encode(&weights));
+    let nan = dir.write("nan.enap", &v.to_string());
+    let no_actions = dir.write("noact.jsonl", "{\"id\": \"e\", \"steps\": [{\"features\": [1, 2], \"action\": []}]}\n");
+    let symbols = dir.write("sym.jsonl", "{\"id\": \"e\", \"steps\": [{\"input\": \"c0\", \"action\": [1.0]}]}\n");
+    let nan_features = dir.write("nanf.jsonl", "{\"id\": \"e\", \"steps\": [{\"features\": [NaN], \"action\": [1.0]}]}\n");
+    let out = dir.file("never.enap");
+    let enap_good = format!("enap:{good}");
+    let enap_demos = format!("enap:{demos}");
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (vec!["train", "enap", "--data", &no_actions, "--out", &out], "the dataset has no actions"),
+        (vec!["train", "enap", "--data", &symbols, "--out", &out], "the dataset has no `features`"),
+        (vec!["train", "enap", "--data", &nan_features, "--out", &out], "episode e, step 0"),
+        (vec!["train", "enap", "--data", &demos, "--epochs", "0", "--out", &out], "at least 1"),
+        (vec!["eval", "--task", "pick-place", "--policy", &enap_good, "--episodes", "1"], "task `pick-place` has 16-d"),
+        (vec!["eval", "--task", "peg-insert", "--policy", &nan, "--episodes", "1"], "a weight is not a finite number"),
+        (vec!["eval", "--task", "peg-insert", "--policy", &enap_demos, "--episodes", "1"], "not a policy file"),
+    ];
+    for (args, want) in cases {
+        let o = run_enap(&args);
+        let (_, err) = output_text(&o);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(want) && !err.contains("panicked"), "{args:?}: {err}");
+    }
+    assert!(!std::path::Path::new(&out).exists());
+}
