@@ -69,7 +69,8 @@ fn bad_input_exits_2_and_writes_nothing() {
     let nan = dir.write("nan.enap", &v.to_string());
     let no_actions = dir.write("noact.jsonl", "{\"id\": \"e\", \"steps\": [{\"features\": [1, 2], \"action\": []}]}\n");
     let symbols = dir.write("sym.jsonl", "{\"id\": \"e\", \"steps\": [{\"input\": \"c0\", \"action\": [1.0]}]}\n");
-    let nan_features = dir.write("nanf.jsonl", "{\"id\": \"e\", \"steps\": [{\"features\": [NaN], \"action\": [1.0]}]}\n");
+    let nan_features =
+        dir.write("nanf.jsonl", "{\"id\": \"e\", \"steps\": [{\"features\": [NaN], \"action\": [1.0]}]}\n");
     let out = dir.file("never.enap");
     let enap_good = format!("enap:{good}");
     let enap_demos = format!("enap:{demos}");

@@ -13,8 +13,8 @@ use crate::robot::eval::{
     evaluate_pmm, evaluate_task, evaluate_tracked, load_pmm_policy, policy_file_format, EvalReport, PolicySource,
     BC_POLICY_FORMAT, ENAP_POLICY_FORMAT,
 };
-use crate::robot::sim::Task;
 use crate::robot::sim::Expert;
+use crate::robot::sim::Task;
 
 /// Arguments of `enap eval`.
 #[derive(Debug, clap::Args)]
@@ -94,10 +94,7 @@ fn print_text(r: &EvalReport, policy: &str, structure: Option<&crate::robot::met
     }
 }
 
-type Outcome = (
-    Result<EvalReport, crate::robot::eval::EvalError>,
-    Option<crate::robot::metrics::Structure>,
-);
+type Outcome = (Result<EvalReport, crate::robot::eval::EvalError>, Option<crate::robot::metrics::Structure>);
 
 /// Loads and rolls out an ENAP policy file.
 fn eval_enap(task: Task, a: &Args, file: &std::path::Path, tick: impl FnMut(usize)) -> Result<Outcome, CliError> {

@@ -259,7 +259,10 @@ impl EnapArgs {
                 ..d.pmm.clone()
             },
             encoder: self.encoder,
-            symbolizer: crate::robot::SymbolizerConfig { min_cluster_size: self.min_cluster_size, ..d.symbolizer.clone() },
+            symbolizer: crate::robot::SymbolizerConfig {
+                min_cluster_size: self.min_cluster_size,
+                ..d.symbolizer.clone()
+            },
             inputs: self.inputs,
             hidden: self.hidden,
             epochs: self.epochs,

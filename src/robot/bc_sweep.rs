@@ -370,7 +370,7 @@ pub fn svg_plot(report: &SweepReport) -> String {
     let tasks = distinct(report.cells.iter().map(|c| c.task.as_str()));
     let archs = distinct(report.cells.iter().map(|c| c.arch.as_str()));
     let colours = [RGBColor(0x1f, 0x77, 0xb4), RGBColor(0xd6, 0x27, 0x28), RGBColor(0x2c, 0xa0, 0x2c)];
-    let cols = tasks.len().min(2).max(1);
+    let cols = tasks.len().clamp(1, 2);
     let rows = tasks.len().div_ceil(cols);
     let (w, h) = (420 * cols as u32, 300 * rows as u32);
     let mut svg = String::new();

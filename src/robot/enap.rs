@@ -283,7 +283,8 @@ pub fn train_enap(data: &Dataset, config: &EnapConfig) -> Result<EnapTraining, E
         ..PmmPipeline::new(ExtendedConfig { seed: config.seed, ..config.pmm.clone() })
     };
     let mut prepared = pipeline.prepare(data.clone()).map_err(|e| EnapError::Learn(e.to_string()))?;
-    let fit = prepared.symbolization.take().ok_or_else(|| EnapError::Learn("the features were not symbolized".into()))?;
+    let fit =
+        prepared.symbolization.take().ok_or_else(|| EnapError::Learn("the features were not symbolized".into()))?;
     let learned = prepared.learn().map_err(|e| EnapError::Learn(e.to_string()))?;
     let pmm = learned.pmm;
     let symbols = fit.symbolizer.inputs().len();
@@ -340,7 +341,7 @@ pub fn train_enap(data: &Dataset, config: &EnapConfig) -> Result<EnapTraining, E
     }
     for s in &mut scale {
         *s = (*s / train_rows.len().max(1) as f64).sqrt();
-        if !(*s > 1e-9) {
+        if s.is_nan() || *s <= 1e-9 {
             *s = 1.0;
         }
     }
@@ -499,9 +500,8 @@ impl EnapPolicy {
                 l0.input, l0.output, l1.output
             )));
         }
-        let base = PmmPolicy::new(pmm, symbolizer, act_dim).map_err(|m| {
-            EnapError::PolicyFile(IoError::new(path, Location::JsonPath("$.pmm".into()), m))
-        })?;
+        let base = PmmPolicy::new(pmm, symbolizer, act_dim)
+            .map_err(|m| EnapError::PolicyFile(IoError::new(path, Location::JsonPath("$.pmm".into()), m)))?;
         let hidden = vec![0.0; l0.output];
         Ok(Self {
             base,
@@ -609,16 +609,23 @@ impl EnapPolicy {
             Some(other) => {
                 return Err(at("$.format", format!("this is a `{other}` file, not an ENAP policy (`{POLICY_FORMAT}`)")))
             }
-            None => return Err(at("$.format", format!("not a policy file: no \"format\" (expected \"{POLICY_FORMAT}\")"))),
+            None => {
+                return Err(at("$.format", format!("not a policy file: no \"format\" (expected \"{POLICY_FORMAT}\")")))
+            }
         }
         if v.get("version").and_then(Value::as_u64) != Some(POLICY_VERSION) {
             return Err(at(
                 "$.version",
-                format!("version {} is not supported (this enap reads version {POLICY_VERSION})", show(v.get("version"))),
+                format!(
+                    "version {} is not supported (this enap reads version {POLICY_VERSION})",
+                    show(v.get("version"))
+                ),
             ));
         }
         let count = |p: &str, x: Option<&Value>| -> Result<usize, EnapError> {
-            x.and_then(Value::as_u64).map(|n| n as usize).ok_or_else(|| at(p, format!("expected a count, got {}", show(x))))
+            x.and_then(Value::as_u64)
+                .map(|n| n as usize)
+                .ok_or_else(|| at(p, format!("expected a count, got {}", show(x))))
         };
         let obs_dim = count("$.observation_dim", v.get("observation_dim"))?;
         let act_dim = count("$.action_dim", v.get("action_dim"))?;
@@ -631,7 +638,8 @@ impl EnapPolicy {
             .map_err(|m| at("$.residual.inputs", m))?;
         let states = count("$.residual.states", r.get("states"))?;
         let numbers = |p: &str, x: Option<&Value>, n: usize, positive: bool| -> Result<Vec<f64>, EnapError> {
-            let arr = x.and_then(Value::as_array).ok_or_else(|| at(p, "missing: expected an array of numbers".into()))?;
+            let arr =
+                x.and_then(Value::as_array).ok_or_else(|| at(p, "missing: expected an array of numbers".into()))?;
             if arr.len() != n {
                 return Err(at(p, format!("{} values, expected {n}", arr.len())));
             }
@@ -639,7 +647,10 @@ impl EnapPolicy {
                 .enumerate()
                 .map(|(i, x)| {
                     x.as_f64().filter(|x| x.is_finite() && (!positive || *x > 0.0)).ok_or_else(|| {
-                        at(&format!("{p}[{i}]"), format!("expected a finite{} number, got {x}", if positive { " positive" } else { "" }))
+                        at(
+                            &format!("{p}[{i}]"),
+                            format!("expected a finite{} number, got {x}", if positive { " positive" } else { "" }),
+                        )
                     })
                 })
                 .collect()
@@ -654,11 +665,15 @@ impl EnapPolicy {
         let action = standardizer("action", act_dim)?;
         let scale = numbers("$.residual.scale", r.get("scale"), act_dim, true)?;
         let sym_value = v.get("symbolizer").ok_or_else(|| at("$.symbolizer", "missing".into()))?;
-        let symbolizer = Symbolizer::from_json_str(&sym_value.to_string()).map_err(|e| at("$.symbolizer", e.to_string()))?;
+        let symbolizer =
+            Symbolizer::from_json_str(&sym_value.to_string()).map_err(|e| at("$.symbolizer", e.to_string()))?;
         if symbolizer.feature_dim() != obs_dim {
             return Err(at(
                 "$.symbolizer",
-                format!("the symbolizer takes {}-d features, the policy {obs_dim}-d observations", symbolizer.feature_dim()),
+                format!(
+                    "the symbolizer takes {}-d features, the policy {obs_dim}-d observations",
+                    symbolizer.feature_dim()
+                ),
             ));
         }
         let pmm_value = v.get("pmm").ok_or_else(|| at("$.pmm", "missing".into()))?;
@@ -782,12 +797,27 @@ mod tests {
         nan[n - 4..].copy_from_slice(&f32::NAN.to_le_bytes());
         v["weights"]["data"] = json!(base64::engine::general_purpose::STANDARD.encode(&nan));
         let err = EnapPolicy::from_json_str(&v.to_string(), "p.enap").unwrap_err().to_string();
-        assert_eq!(err, "p.enap: at $.weights.data: a weight is not a finite number (value 63 of a tensor of shape [4, 16])");
+        assert_eq!(
+            err,
+            "p.enap: at $.weights.data: a weight is not a finite number (value 63 of a tensor of shape [4, 16])"
+        );
         let cases = [
-            ("/format", json!("enap.policy.bc"), "p.enap: at $.format: this is a `enap.policy.bc` file, not an ENAP policy (`enap.policy.enap`)"),
+            (
+                "/format",
+                json!("enap.policy.bc"),
+                "p.enap: at $.format: this is a `enap.policy.bc` file, not an ENAP policy (`enap.policy.enap`)",
+            ),
             ("/version", json!(2), "p.enap: at $.version: version 2 is not supported (this enap reads version 1)"),
-            ("/residual/inputs", json!("both"), "p.enap: at $.residual.inputs: unknown residual inputs `both`: expected paper or centroid"),
-            ("/residual/scale", json!([1.0, 1.0, 0.0, 1.0]), "p.enap: at $.residual.scale[2]: expected a finite positive number, got 0.0"),
+            (
+                "/residual/inputs",
+                json!("both"),
+                "p.enap: at $.residual.inputs: unknown residual inputs `both`: expected paper or centroid",
+            ),
+            (
+                "/residual/scale",
+                json!([1.0, 1.0, 0.0, 1.0]),
+                "p.enap: at $.residual.scale[2]: expected a finite positive number, got 0.0",
+            ),
             ("/observation_dim", json!(10), "p.enap: at $.residual.observation.mean: 9 values, expected 10"),
         ];
         for (pointer, value, want) in cases {

@@ -28,9 +28,9 @@ pub mod bc;
 #[cfg(all(feature = "neural", feature = "robot"))]
 pub mod bc_sweep;
 pub mod controller;
-pub mod env;
 #[cfg(all(feature = "neural", feature = "robot"))]
 pub mod enap;
+pub mod env;
 #[cfg(feature = "robot")]
 pub mod eval;
 pub mod metrics;
