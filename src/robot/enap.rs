@@ -302,6 +302,7 @@ pub fn train_enap(data: &Dataset, config: &EnapConfig) -> Result<EnapTraining, E
                 EnapError::Data(IoError::new(
                     data.source(),
                     Location::Episode {
+                        line: None,
                         episode: data.episode_ids()[e].clone(),
                         step: Some(row - data.episode_range(e).start),
                     },
