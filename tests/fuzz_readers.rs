@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 
 use proptest::prelude::*;
 
-use enap::check::prob::{parse_query, InputDist};
+use enap::check::prob::parse_query;
 use enap::check::spec::{parse_formula, parse_spec_file};
 use enap::io::dataset::{npy_bytes, parse_jsonl, read_npz, MAX_NPZ_ARRAY_BYTES};
 use enap::io::dot::{read_dot, DotReadOptions};
@@ -191,7 +191,7 @@ proptest! {
 
     #[test]
     fn input_distribution_reader(src in text(vec![corpus("dist.json")])) {
-        let _ = InputDist::from_json_str(&src, "fuzz.json");
+        let _ = enap::io::input_dist::parse_input_dist(&src, "fuzz.json");
     }
 
     #[test]

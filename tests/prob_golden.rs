@@ -2,9 +2,7 @@
 
 use enap::automata::{Alphabet, EdgeStats, Pmm, PmmBranch, PmmState, StateId};
 use enap::check::prob::interval::{naive_value_iteration, reach_interval, Opt};
-use enap::check::prob::{
-    evaluate_str, Confidence, InputDist, IntervalMethod, ProbError, ProbOptions, SparseMdpBuilder, Verdict,
-};
+use enap::check::prob::{evaluate_str, Confidence, IntervalMethod, ProbError, ProbOptions, SparseMdpBuilder, Verdict};
 
 /// Builds a PMM from `(label, props)` states and `(from, input, output, to, prob, count)` rows.
 fn pmm(
@@ -188,7 +186,7 @@ fn value_iteration_trap_is_real_and_avoided() {
 #[test]
 fn markov_chain_under_an_input_distribution() {
     let m = two_thirds();
-    let dist = InputDist::from_json_str(
+    let dist = enap::io::input_dist::parse_input_dist(
         r#"{"format": "enap.input-dist", "version": 1,
             "states": {"init": {"x": 0.5, "y": 0.5}, "s0": {"a": 0.5, "b": 0.5}},
             "default": {"a": 1.0}}"#,
@@ -285,7 +283,7 @@ fn input_distribution_errors_name_the_place() {
             "at $.default: state init enables inputs x, y but the distribution gives them probability 0",
         ),
     ] {
-        let d = InputDist::from_json_str(text, "d.json").unwrap();
+        let d = enap::io::input_dist::parse_input_dist(text, "d.json").unwrap();
         let o = ProbOptions { input_dist: Some(d), ..Default::default() };
         let e = evaluate_str(&m, "P=? [ F \"goal\" ]", &o).unwrap_err();
         assert!(matches!(e, ProbError::InputDist(_)), "{e:?}");

@@ -116,12 +116,12 @@ where
             let lenient: BTreeSet<Atom> =
                 formula.formula.atoms().into_iter().filter(|a| matches!(a, Atom::Output(_))).collect();
             let labeller = Labeller::with_extra(&sys, formula, &lenient)
-                .map_err(|e| OracleError::Other(format!("property `{name}`: {e}")))?;
+                .map_err(|e| OracleError::Property { name: name.clone(), message: e.to_string() })?;
             let run = match kind {
                 PropertyKind::Ltl => check_ltl_labelled(&sys, formula, &labeller).map(|o| o.counterexample),
                 _ => check_ltlf_labelled(&sys, formula, &RunEnd::Any, &labeller).map(|o| o.counterexample),
             }
-            .map_err(|e| OracleError::Other(format!("property `{name}`: {e}")))?;
+            .map_err(|e| OracleError::Property { name: name.clone(), message: e.to_string() })?;
             let Some(run) = run else { continue };
             let word = run_word(&sys, &run, self.unroll);
             let observed = system.answer_one(&word)?;

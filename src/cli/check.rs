@@ -153,7 +153,7 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     };
     let mut prob = crate::check::prob::ProbOptions::default();
     if let Some(p) = &args.input_dist {
-        prob.input_dist = Some(crate::check::prob::InputDist::load(p).map_err(CliError::bad_input)?);
+        prob.input_dist = Some(crate::io::input_dist::read_input_dist(p).map_err(CliError::bad_input)?);
     }
     prob.exact = args.exact;
     if args.witness {

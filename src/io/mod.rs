@@ -5,6 +5,7 @@
 
 mod atomic;
 pub mod dataset;
+pub mod input_dist;
 pub mod jsonl;
 pub mod traces;
 

@@ -200,11 +200,10 @@ where
             learn_counts += c1 - c0;
             learn_hits += h1 - h0;
             if !changed {
-                return Err(OracleError::Other(format!(
-                    "the learner could not use the counterexample {:?} (round {number}): the equivalence oracle and the \
-                     system disagree, or the system is not deterministic",
-                    cex.input.iter().map(|i| i.0).collect::<Vec<_>>()
-                )));
+                return Err(OracleError::UnusableCounterexample {
+                    input: cex.input.iter().map(|i| i.0).collect(),
+                    round: number,
+                });
             }
         }
         let hypothesis = learner.hypothesis().ok_or_else(no_hypothesis)?.clone();
@@ -228,5 +227,5 @@ where
 }
 
 fn no_hypothesis() -> OracleError {
-    OracleError::Other("the learner built no hypothesis in `start`".into())
+    OracleError::NoHypothesis
 }

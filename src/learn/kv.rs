@@ -409,16 +409,14 @@ impl<H: LearnedMachine> Kv<H> {
 }
 
 fn initial_output<O: crate::automata::Symbol>(oracle: &mut dyn MembershipOracle<Output = O>) -> Result<O, OracleError> {
-    oracle.initial_output()?.ok_or_else(|| {
-        OracleError::Other("the system gave no initial output, which a DFA or Moore machine needs".into())
-    })
+    oracle.initial_output()?.ok_or(OracleError::NoInitialOutput)
 }
 
 fn check_len<O>(answer: &[O], expected: usize) -> Result<(), OracleError> {
     if answer.len() == expected {
         Ok(())
     } else {
-        Err(OracleError::Other(format!("the oracle gave {} outputs for a word of {expected} inputs", answer.len())))
+        Err(OracleError::AnswerLength { inputs: expected, outputs: answer.len() })
     }
 }
 

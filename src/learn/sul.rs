@@ -116,8 +116,9 @@ impl<S: Sul> MembershipOracle for SulOracle<S> {
             self.sul.pre();
             let mut out = Vec::with_capacity(word.len());
             for &i in *word {
-                let symbol = self.inputs.get(i).ok_or_else(|| {
-                    OracleError::Other(format!("input index {} is outside the alphabet of {}", i.0, self.inputs.len()))
+                let symbol = self.inputs.get(i).ok_or_else(|| OracleError::InputOutsideAlphabet {
+                    word: vec![i.0],
+                    alphabet: self.inputs.len(),
                 })?;
                 match self.sul.step(symbol) {
                     Ok(o) => out.push(o),
@@ -165,11 +166,7 @@ impl<S: Sul> MembershipOracle for SulOracle<S> {
             pos += 1;
             let Some(symbol) = self.inputs.get(i) else {
                 self.sul.post();
-                return Err(OracleError::Other(format!(
-                    "input index {} is outside the alphabet of {}",
-                    i.0,
-                    self.inputs.len()
-                )));
+                return Err(OracleError::InputOutsideAlphabet { word: vec![i.0], alphabet: self.inputs.len() });
             };
             match self.sul.step(symbol) {
                 Ok(o) => out.push(o),

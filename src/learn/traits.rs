@@ -70,11 +70,7 @@ pub trait MembershipOracle {
     fn answer_flat(&mut self, words: &[&[SymbolIdx]], out: &mut Vec<Self::Output>) -> Result<(), OracleError> {
         for (w, a) in words.iter().zip(self.answer(words)?) {
             if a.len() != w.len() {
-                return Err(OracleError::Other(format!(
-                    "the oracle gave {} outputs for a word of {} inputs",
-                    a.len(),
-                    w.len()
-                )));
+                return Err(OracleError::AnswerLength { inputs: w.len(), outputs: a.len() });
             }
             out.extend(a);
         }
@@ -104,10 +100,7 @@ pub trait MembershipOracle {
     /// store. The default asks [`MembershipOracle::answer`]; caches answer it without
     /// building whole output words.
     fn answer_last(&mut self, words: &[&[SymbolIdx]]) -> Result<Vec<Self::Output>, OracleError> {
-        self.answer(words)?
-            .into_iter()
-            .map(|a| a.last().cloned().ok_or_else(|| OracleError::Other("answer_last needs non-empty words".into())))
-            .collect()
+        self.answer(words)?.into_iter().map(|a| a.last().cloned().ok_or(OracleError::EmptyWord)).collect()
     }
 }
 
@@ -284,8 +277,43 @@ pub enum OracleError {
     },
     /// The system failed.
     Sul(SulError),
-    /// Anything else.
-    Other(String),
+    /// An oracle answered a word with a different number of outputs than it has inputs.
+    AnswerLength {
+        /// Inputs of the word.
+        inputs: usize,
+        /// Outputs answered.
+        outputs: usize,
+    },
+    /// A query used an input index outside the alphabet.
+    InputOutsideAlphabet {
+        /// The word (input indices).
+        word: Vec<u32>,
+        /// The alphabet's size.
+        alphabet: usize,
+    },
+    /// The learner needs the output of the empty word (DFA, Moore) and the system gave none.
+    NoInitialOutput,
+    /// A query that needs a non-empty word got the empty word.
+    EmptyWord,
+    /// An oracle answered fewer queries than it was asked.
+    TooFewAnswers,
+    /// The learner could not use a counterexample: the equivalence oracle and the system
+    /// disagree, or the system is not deterministic.
+    UnusableCounterexample {
+        /// The counterexample's input indices.
+        input: Vec<u32>,
+        /// The learning round.
+        round: usize,
+    },
+    /// The learner built no hypothesis in `start`.
+    NoHypothesis,
+    /// A property of a property oracle could not be checked on the hypothesis.
+    Property {
+        /// The property's name.
+        name: String,
+        /// Why.
+        message: String,
+    },
 }
 
 impl fmt::Display for OracleError {
@@ -299,7 +327,24 @@ impl fmt::Display for OracleError {
                 second.join(", ")
             ),
             OracleError::Sul(e) => write!(f, "the system failed: {e}"),
-            OracleError::Other(m) => f.write_str(m),
+            OracleError::AnswerLength { inputs, outputs } => {
+                write!(f, "the oracle gave {outputs} outputs for a word of {inputs} inputs")
+            }
+            OracleError::InputOutsideAlphabet { word, alphabet } => {
+                write!(f, "query {word:?} uses an input index outside the alphabet of {alphabet}")
+            }
+            OracleError::NoInitialOutput => {
+                f.write_str("the system gave no initial output, which a DFA or Moore machine needs")
+            }
+            OracleError::EmptyWord => f.write_str("answer_last needs non-empty words"),
+            OracleError::TooFewAnswers => f.write_str("the oracle answered too few queries"),
+            OracleError::UnusableCounterexample { input, round } => write!(
+                f,
+                "the learner could not use the counterexample {input:?} (round {round}): the equivalence oracle and \
+                 the system disagree, or the system is not deterministic"
+            ),
+            OracleError::NoHypothesis => f.write_str("the learner built no hypothesis in `start`"),
+            OracleError::Property { name, message } => write!(f, "property `{name}`: {message}"),
         }
     }
 }

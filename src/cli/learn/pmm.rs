@@ -60,35 +60,35 @@ pub struct Args {
     pub rules: Rules,
     /// Equivalence check: compare a step's action with the `nearest` action stored on the edge
     /// (the authors' code; enap, paper) or with the edge's `mean` action (the paper's text; algorithm1).
-    #[arg(long, value_parser = parse_check, value_name = "nearest|mean")]
+    #[arg(long, value_enum, hide_possible_values = true, value_name = "nearest|mean")]
     pub action_check: Option<ActionCheck>,
     /// Closedness examines `all` reachable histories (enap, algorithm1) or only the first step of
     /// each episode, `initial` (paper).
-    #[arg(long, value_parser = parse_closedness, value_name = "all|initial")]
+    #[arg(long, value_enum, hide_possible_values = true, value_name = "all|initial")]
     pub closedness: Option<Closedness>,
     /// The hypothesis is built from every step, leaving its `nearest` node (enap), or from the
     /// steps `similar` (cosine ≥ τ_sim) to a representative, as in Eq. 2 (paper, algorithm1).
-    #[arg(long, value_parser = parse_support, value_name = "nearest|similar")]
+    #[arg(long, value_enum, hide_possible_values = true, value_name = "nearest|similar")]
     pub support: Option<Support>,
     /// The counterexample is the `shortest` failing prefix over all episodes (enap) or that of the
     /// `first-episode` that fails (paper, algorithm1).
-    #[arg(long, value_parser = parse_eq_order, value_name = "ORDER")]
+    #[arg(long, value_enum, hide_possible_values = true, value_name = "ORDER")]
     pub eq_order: Option<EqOrder>,
     /// A counterexample adds every `new` history (enap, algorithm1) or only those `dissimilar`
     /// (cosine < τ_sim) to every representative (paper; the authors' code).
-    #[arg(long, value_parser = parse_cex_rows, value_name = "new|dissimilar")]
+    #[arg(long, value_enum, hide_possible_values = true, value_name = "new|dissimilar")]
     pub cex_rows: Option<CexRows>,
     /// An edge's next-input set: the inputs seen after that `edge` (enap) or those its target
     /// `node` accepts (paper, algorithm1).
-    #[arg(long, value_parser = parse_nis, value_name = "edge|node")]
+    #[arg(long, value_enum, hide_possible_values = true, value_name = "edge|node")]
     pub nis: Option<NisScope>,
     /// Stable-phase pruning merges on a self-loop when both edges have NIS exactly {c}, `nis`
     /// (enap; the authors' code), or on any `self-loop` (paper, algorithm1).
-    #[arg(long, value_parser = parse_prune_rule, value_name = "nis|self-loop")]
+    #[arg(long, value_enum, hide_possible_values = true, value_name = "nis|self-loop")]
     pub prune_rule: Option<PruneRule>,
     /// History encoder: exact, window:K, random-rnn or embeddings (see below). Default:
     /// embeddings when the dataset has them, window:1 otherwise.
-    #[arg(long, value_parser = parse_encoder, value_name = "ENCODER")]
+    #[arg(long, value_name = "ENCODER")]
     pub encoder: Option<EncoderSpec>,
     /// Seed of the random-rnn encoder.
     #[arg(long, default_value_t = 0)]
@@ -118,66 +118,6 @@ pub struct Args {
     /// HDBSCAN options, for datasets with `features` (see `enap symbolize`).
     #[command(flatten)]
     pub symbolizer: SymbolizerArgs,
-}
-
-fn parse_encoder(s: &str) -> Result<EncoderSpec, String> {
-    s.parse()
-}
-
-fn parse_check(s: &str) -> Result<ActionCheck, String> {
-    match s {
-        "nearest" => Ok(ActionCheck::Nearest),
-        "mean" => Ok(ActionCheck::Mean),
-        _ => Err(format!("unknown action check `{s}`: expected nearest or mean")),
-    }
-}
-
-fn parse_closedness(s: &str) -> Result<Closedness, String> {
-    match s {
-        "all" => Ok(Closedness::All),
-        "initial" => Ok(Closedness::Initial),
-        _ => Err(format!("unknown closedness `{s}`: expected all or initial")),
-    }
-}
-
-fn parse_support(s: &str) -> Result<Support, String> {
-    match s {
-        "nearest" => Ok(Support::Nearest),
-        "similar" => Ok(Support::Similar),
-        _ => Err(format!("unknown support `{s}`: expected nearest or similar")),
-    }
-}
-
-fn parse_eq_order(s: &str) -> Result<EqOrder, String> {
-    match s {
-        "shortest" => Ok(EqOrder::Shortest),
-        "first-episode" => Ok(EqOrder::FirstEpisode),
-        _ => Err(format!("unknown EQ order `{s}`: expected shortest or first-episode")),
-    }
-}
-
-fn parse_cex_rows(s: &str) -> Result<CexRows, String> {
-    match s {
-        "new" => Ok(CexRows::New),
-        "dissimilar" => Ok(CexRows::Dissimilar),
-        _ => Err(format!("unknown counterexample rows `{s}`: expected new or dissimilar")),
-    }
-}
-
-fn parse_nis(s: &str) -> Result<NisScope, String> {
-    match s {
-        "edge" => Ok(NisScope::Edge),
-        "node" => Ok(NisScope::Node),
-        _ => Err(format!("unknown NIS scope `{s}`: expected edge or node")),
-    }
-}
-
-fn parse_prune_rule(s: &str) -> Result<PruneRule, String> {
-    match s {
-        "nis" => Ok(PruneRule::NisOnly),
-        "self-loop" => Ok(PruneRule::SelfLoop),
-        _ => Err(format!("unknown prune rule `{s}`: expected nis or self-loop")),
-    }
 }
 
 fn plural(n: usize) -> &'static str {

@@ -75,6 +75,7 @@ use crate::data::Dataset;
 
 /// How the EQ compares a step's action with an edge.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 pub enum ActionCheck {
     /// Within tolerance of *some* action stored on the edge (the authors' released code).
     #[default]
@@ -85,6 +86,7 @@ pub enum ActionCheck {
 
 /// Which next-step histories the closedness loop (Algorithm 1, lines 7–14) examines.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 pub enum Closedness {
     /// Every history reachable from 𝒰 through the database, until none is left dissimilar to
     /// all of 𝒰 (Algorithm 1 as written; enap's default). With every history reachable, a closed
@@ -99,6 +101,7 @@ pub enum Closedness {
 
 /// Which steps build the hypothesis (Algorithm 1, line 15: "from ℋ supported by 𝒰").
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 pub enum Support {
     /// Every step, leaving the node its previous history is nearest to (ties: the earlier
     /// representative): the nodes partition the steps (enap's default).
@@ -112,6 +115,7 @@ pub enum Support {
 
 /// Which failing episode the EQ turns into the counterexample.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 pub enum EqOrder {
     /// The shortest failing prefix over all episodes; ties: the lower episode (enap's default).
     #[default]
@@ -122,6 +126,7 @@ pub enum EqOrder {
 
 /// Which histories of a counterexample join 𝒰 (Algorithm 1, line 20).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 pub enum CexRows {
     /// Every history h(τ\[:j\]) not already in 𝒰 as an identical direction (𝒰 is a set; enap's
     /// default, Algorithm 1 as written).
@@ -135,6 +140,7 @@ pub enum CexRows {
 
 /// What the next-input set of an edge q –c→ q′ holds.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 pub enum NisScope {
     /// The inputs seen right after the steps of this edge (enap's default).
     #[default]
@@ -146,10 +152,12 @@ pub enum NisScope {
 
 /// When stable-phase pruning merges q′ into q (q has a self-loop on c and an edge q –c→ q′).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 pub enum PruneRule {
     /// Only when both edges have next-input set exactly {c} (the authors' released code; enap's
     /// default).
     #[default]
+    #[cfg_attr(feature = "cli", value(name = "nis"))]
     NisOnly,
     /// Always (the paper's text).
     SelfLoop,

@@ -287,11 +287,7 @@ impl<H: LearnedMachine> LSharp<H> {
     /// Adds an answer to the tree and updates apartness along its path.
     fn observe(&mut self, word: &[SymbolIdx], answer: &[H::Output]) -> Result<(), OracleError> {
         if answer.len() != word.len() {
-            return Err(OracleError::Other(format!(
-                "the oracle gave {} outputs for a word of {} inputs",
-                answer.len(),
-                word.len()
-            )));
+            return Err(OracleError::AnswerLength { inputs: word.len(), outputs: answer.len() });
         }
         let outs = intern(&mut self.outputs, answer);
         let first_new = match self.tree.insert(word, &outs) {
@@ -688,9 +684,7 @@ impl<H: LearnedMachine> Learner for LSharp<H> {
 
     fn start(&mut self, oracle: &mut dyn MembershipOracle<Output = H::Output>) -> Result<(), OracleError> {
         let root_output = if H::outputs_on_states() {
-            let o = oracle.initial_output()?.ok_or_else(|| {
-                OracleError::Other("the system gave no initial output, which a DFA or Moore machine needs".into())
-            })?;
+            let o = oracle.initial_output()?.ok_or(OracleError::NoInitialOutput)?;
             intern(&mut self.outputs, std::slice::from_ref(&o))[0]
         } else {
             NONE

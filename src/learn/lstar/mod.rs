@@ -295,7 +295,7 @@ impl<H: LearnedMachine> LStar<H> {
         let m = word.len();
         let last_of = |q: Vec<SymbolIdx>, oracle: &mut dyn MembershipOracle<Output = H::Output>| {
             if q.is_empty() {
-                return oracle.initial_output()?.ok_or_else(|| OracleError::Other("no initial output".into()));
+                return oracle.initial_output()?.ok_or(OracleError::NoInitialOutput);
             }
             let a = oracle.answer_one(&q)?;
             Ok(a.last().cloned().expect("non-empty"))

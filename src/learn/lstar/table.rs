@@ -196,11 +196,9 @@ impl<O: Symbol> ObservationTable<O> {
         let mut start = 0;
         for (r, j, end) in jobs {
             let cell = if end == start {
-                oracle.initial_output()?.ok_or_else(|| {
-                    OracleError::Other("the system has no initial output, but the table has an ε column".into())
-                })?
+                oracle.initial_output()?.ok_or(OracleError::NoInitialOutput)?
             } else {
-                answers.next().ok_or_else(|| OracleError::Other("the oracle answered too few queries".into()))?
+                answers.next().ok_or(OracleError::TooFewAnswers)?
             };
             start = end;
             let row = &mut self.rows[r as usize];

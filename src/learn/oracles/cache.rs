@@ -177,11 +177,7 @@ impl<M: MembershipOracle> CachedOracle<M> {
     /// differs from a known output is non-determinism.
     fn store(&mut self, word: &[SymbolIdx], answer: &[M::Output]) -> Result<(), OracleError> {
         if answer.len() != word.len() {
-            return Err(OracleError::Other(format!(
-                "the system answered {} outputs to a word of {} inputs",
-                answer.len(),
-                word.len()
-            )));
+            return Err(OracleError::AnswerLength { inputs: word.len(), outputs: answer.len() });
         }
         let mut node = 0usize;
         for (pos, (&i, o)) in word.iter().zip(answer).enumerate() {
@@ -309,19 +305,13 @@ impl<M: MembershipOracle> CachedOracle<M> {
         }
         out.truncate(start);
         if word[depth..].iter().any(|i| i.index() >= k) {
-            return Err(OracleError::Other(format!(
-                "query {:?} uses an input index outside the alphabet of {k}",
-                word.iter().map(|i| i.0).collect::<Vec<_>>()
-            )));
+            return Err(OracleError::InputOutsideAlphabet { word: word.iter().map(|i| i.0).collect(), alphabet: k });
         }
         self.inner.answer_flat(&[word], out)?;
         if out.len() - start != word.len() {
             let n = out.len() - start;
             out.truncate(start);
-            return Err(OracleError::Other(format!(
-                "the system answered {n} outputs to a word of {} inputs",
-                word.len()
-            )));
+            return Err(OracleError::AnswerLength { inputs: word.len(), outputs: n });
         }
         let answer = &out[start..];
         // The known part of the path is `self.last` up to `depth`.
@@ -382,10 +372,10 @@ impl<M: MembershipOracle> CachedOracle<M> {
                 let i = w[depth].index();
                 if i >= k {
                     self.scratch = scratch;
-                    return Err(OracleError::Other(format!(
-                        "query {:?} uses an input index outside the alphabet of {k}",
-                        w.iter().map(|i| i.0).collect::<Vec<_>>()
-                    )));
+                    return Err(OracleError::InputOutsideAlphabet {
+                        word: w.iter().map(|i| i.0).collect(),
+                        alphabet: k,
+                    });
                 }
                 let next = self.children[node * k + i];
                 if next == NONE {
@@ -467,7 +457,7 @@ impl<M: MembershipOracle> CachedOracle<M> {
         };
         let result = self.inner.answer_flat(asked, &mut scratch.flat).and_then(|()| {
             if scratch.flat.len() != expected {
-                return Err(OracleError::Other("the system answered a different number of outputs".into()));
+                return Err(OracleError::TooFewAnswers);
             }
             for (w, &at) in asked.iter().zip(&scratch.offsets) {
                 self.store(w, &scratch.flat[at..at + w.len()])?;
@@ -576,7 +566,7 @@ impl<M: MembershipOracle> MembershipOracle for CachedOracle<M> {
 
     fn answer_last(&mut self, words: &[&[SymbolIdx]]) -> Result<Vec<M::Output>, OracleError> {
         if words.iter().any(|w| w.is_empty()) {
-            return Err(OracleError::Other("answer_last needs non-empty words".into()));
+            return Err(OracleError::EmptyWord);
         }
         let mut out = Vec::with_capacity(words.len());
         self.answer_with(words, |cache, _, node, _| out.push(cache.outputs[node].clone().expect("stored")))?;
@@ -603,11 +593,10 @@ impl<M: MembershipOracle> MembershipOracle for CachedOracle<M> {
         next: &mut dyn FnMut(&[M::Output]) -> Option<SymbolIdx>,
     ) -> Result<(Vec<SymbolIdx>, Vec<M::Output>), OracleError> {
         if prefix.iter().any(|i| i.index() >= self.k) {
-            return Err(OracleError::Other(format!(
-                "query {:?} uses an input index outside the alphabet of {}",
-                prefix.iter().map(|i| i.0).collect::<Vec<_>>(),
-                self.k
-            )));
+            return Err(OracleError::InputOutsideAlphabet {
+                word: prefix.iter().map(|i| i.0).collect(),
+                alphabet: self.k,
+            });
         }
         let mut ask = prefix.to_vec();
         if let Some(mut outputs) = self.lookup(prefix) {
@@ -633,7 +622,10 @@ impl<M: MembershipOracle> MembershipOracle for CachedOracle<M> {
         }
         let (word, answer) = self.inner.answer_adaptive(&ask, next)?;
         if word.iter().any(|i| i.index() >= self.k) {
-            return Err(OracleError::Other("an adaptive query chose an input outside the alphabet".into()));
+            return Err(OracleError::InputOutsideAlphabet {
+                word: word.iter().map(|i| i.0).collect(),
+                alphabet: self.k,
+            });
         }
         let stored = self.insert_trace(&word, &answer, self.recording);
         stored.map(|()| (word, answer))
