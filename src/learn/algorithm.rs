@@ -146,8 +146,21 @@ impl OracleSpec {
         H: LearnedMachine + 'a,
         M: DetMachine<Output = H::Output>,
     {
-        match *self {
-            OracleSpec::Perfect => Box::new(PerfectOracle::symbols(target)),
+        match self.build_black_box::<H>(seed) {
+            Some(oracle) => oracle,
+            None => Box::new(PerfectOracle::symbols(target)),
+        }
+    }
+
+    /// Builds the oracle for a true black box, a system with no model to compare with (a
+    /// user's own `Sul`, a Python object): every oracle but `perfect`, for which it returns
+    /// `None`. `seed` seeds the random ones.
+    pub fn build_black_box<'a, H>(&self, seed: u64) -> Option<Box<dyn EquivalenceOracle<H, Output = H::Output> + 'a>>
+    where
+        H: LearnedMachine + 'a,
+    {
+        Some(match *self {
+            OracleSpec::Perfect => return None,
             OracleSpec::W(k) => Box::new(WMethodOracle::new(k)),
             OracleSpec::Wp(k) => Box::new(WpMethodOracle::new(k)),
             OracleSpec::RandomWp(n) => Box::new(RandomWpOracle::new(n, seed)),
@@ -155,7 +168,7 @@ impl OracleSpec {
             OracleSpec::RandomWords(n) => Box::new(RandomWordsOracle::new(n, seed)),
             OracleSpec::StatePrefix(n) => Box::new(StatePrefixOracle::new(n, 12, seed)),
             OracleSpec::Default => Box::new(default_oracle::<H>(seed)),
-        }
+        })
     }
 }
 

@@ -13,13 +13,9 @@ use pyo3::types::{PyDict, PyModule};
 use super::model::Model;
 use super::{enap_err, NondeterminismError};
 use crate::automata::{Alphabet, AnyModel, DetMachine, Dfa, Mealy, Moore, StateId, SymbolIdx};
-use crate::learn::algorithm::default_oracle;
-use crate::learn::eq::{
-    RandomWalkOracle, RandomWordsOracle, RandomWpOracle, StatePrefixOracle, WMethodOracle, WpMethodOracle,
-};
 use crate::learn::{
-    Algorithm, EquivalenceOracle, Experiment, LearnedMachine, LearnerConfig, LearningStats, OracleError, OracleSpec,
-    Sul, SulError, SulOracle,
+    Algorithm, Experiment, LearnedMachine, LearnerConfig, LearningStats, OracleError, OracleSpec, Sul, SulError,
+    SulOracle,
 };
 
 /// Output values seen so far: Python value → index, and back.
@@ -142,28 +138,6 @@ impl<'py, O: PyOutput> Sul for PySystem<'py, O> {
     }
 }
 
-/// The oracle a black-box run can use (`perfect` needs the target, which a Python system is not).
-fn black_box_oracle<'a, H: LearnedMachine + 'a>(
-    spec: OracleSpec,
-    seed: u64,
-) -> PyResult<Box<dyn EquivalenceOracle<H, Output = H::Output> + 'a>> {
-    Ok(match spec {
-        OracleSpec::Perfect => {
-            return Err(PyValueError::new_err(
-                "oracle 'perfect' compares with a known target model; a Python system is a black box: \
-                 use None (the default), 'wp:K', 'random-wp:N', 'random-walk:N', ...",
-            ))
-        }
-        OracleSpec::W(k) => Box::new(WMethodOracle::new(k)),
-        OracleSpec::Wp(k) => Box::new(WpMethodOracle::new(k)),
-        OracleSpec::RandomWp(n) => Box::new(RandomWpOracle::new(n, seed)),
-        OracleSpec::RandomWalk(n) => Box::new(RandomWalkOracle::new(n, seed)),
-        OracleSpec::RandomWords(n) => Box::new(RandomWordsOracle::new(n, seed)),
-        OracleSpec::StatePrefix(n) => Box::new(StatePrefixOracle::new(n, 12, seed)),
-        _ => Box::new(default_oracle::<H>(seed)),
-    })
-}
-
 /// Names for Python values: their `str()`, or their `repr()` when two `str()`s coincide
 /// (`1` and `"1"`); an error when even those do.
 fn names_of(py: Python<'_>, values: &[Py<PyAny>], what: &str) -> PyResult<Vec<String>> {
@@ -271,7 +245,12 @@ where
     }
     let alphabet = Alphabet::new(0..k);
     let learner = settings.algorithm.learner::<H>(alphabet.clone(), &LearnerConfig::default());
-    let oracle = black_box_oracle::<H>(settings.oracle, settings.seed)?;
+    let oracle = settings.oracle.build_black_box::<H>(settings.seed).ok_or_else(|| {
+        PyValueError::new_err(
+            "oracle 'perfect' compares with a known target model; a Python system is a black box: \
+             use None (the default), 'wp:K', 'random-wp:N', 'random-walk:N', ...",
+        )
+    })?;
     let system: PySystem<'py, H::Output> = PySystem {
         sul: sul.clone(),
         has_post: sul.hasattr("post")?,

@@ -49,7 +49,7 @@ def test_integer_ids_with_names_and_errors_name_the_place():
         enap.learn_pmm(actions, inputs=["a", "b", "a", "b"], episode_starts=[1, 2])
     bad = actions.copy()
     bad[3, 1] = np.nan
-    with pytest.raises(enap.EnapError, match="ep1.*step 1.*not a finite number"):
+    with pytest.raises(enap.EnapError, match=r"episode ep1, step 1: `action\[1\]` is NaN: expected a finite number"):
         enap.learn_pmm(bad, inputs=["a", "b", "a", "b"], episode_starts=[0, 2])
     with pytest.raises(TypeError, match='unknown option "tau": expected one of rules, tau_sim'):
         enap.learn_pmm(actions, inputs=["a", "b", "a", "b"], episode_starts=[0, 2], tau=0.5)
