@@ -48,31 +48,62 @@ pub struct RandomMdp {
     pub fail: u32,
 }
 
+/// Why [`random_mdp`] cannot build the MDP asked for.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum RandomMdpError {
+    /// Fewer than 3 states, or more than `u32::MAX / 2`.
+    #[error("--states must be between 3 and {max}, got {states}", max = u32::MAX / 2)]
+    States {
+        /// The states asked for.
+        states: usize,
+    },
+    /// The exit probability is outside (0, 0.5].
+    #[error("the exit probability must be in (0, 0.5], got {exit}")]
+    Exit {
+        /// The probability asked for.
+        exit: f64,
+    },
+    /// Fewer transitions than two per choice plus the absorbing self-loops.
+    #[error(
+        "--transitions {transitions} is too few: {states} states with {actions} actions need at least {needed} (two \
+         branches per choice, plus the two absorbing self-loops)"
+    )]
+    TooFewTransitions {
+        /// The transitions asked for.
+        transitions: usize,
+        /// The states.
+        states: usize,
+        /// Actions per state.
+        actions: usize,
+        /// The least that works.
+        needed: usize,
+    },
+}
+
 /// Generates the MDP described in the module docs.
 ///
 /// # Errors
-/// A message when the sizes do not fit: fewer than 3 states, or fewer than 2 transitions per
+/// [`RandomMdpError`] when the sizes do not fit: fewer than 3 states, or fewer than 2 transitions per
 /// choice on average (each choice needs a successor and an exit).
-pub fn random_mdp(spec: &RandomMdpSpec) -> Result<RandomMdp, String> {
+pub fn random_mdp(spec: &RandomMdpSpec) -> Result<RandomMdp, RandomMdpError> {
     let n = spec.states;
     if n < 3 || n > u32::MAX as usize / 2 {
-        return Err(format!("--states must be between 3 and {}, got {n}", u32::MAX / 2));
+        return Err(RandomMdpError::States { states: n });
     }
     if !(spec.exit > 0.0 && spec.exit <= 0.5) {
-        return Err(format!("the exit probability must be in (0, 0.5], got {}", spec.exit));
+        return Err(RandomMdpError::Exit { exit: spec.exit });
     }
     let regular = n - 2;
     let choices = regular * spec.actions.max(1);
     let budget = spec.transitions.saturating_sub(2);
     if budget < 2 * choices {
-        return Err(format!(
-            "--transitions {} is too few: {} states with {} actions need at least {} (two branches per choice, \
-             plus the two absorbing self-loops)",
-            spec.transitions,
-            n,
-            spec.actions,
-            2 * choices + 2
-        ));
+        return Err(RandomMdpError::TooFewTransitions {
+            transitions: spec.transitions,
+            states: n,
+            actions: spec.actions,
+            needed: 2 * choices + 2,
+        });
     }
     let (base, extra) = (budget / choices, budget % choices);
     let (goal, fail) = (regular as u32, regular as u32 + 1);
@@ -183,6 +214,6 @@ mod tests {
         }
         let b = random_mdp(&spec).unwrap();
         assert_eq!(a.mdp, b.mdp);
-        assert!(random_mdp(&RandomMdpSpec::new(1000, 3000, 7)).unwrap_err().contains("too few"));
+        assert!(random_mdp(&RandomMdpSpec::new(1000, 3000, 7)).unwrap_err().to_string().contains("too few"));
     }
 }
