@@ -30,7 +30,7 @@ pub struct TraceStep {
 /// A recorded trace (episode).
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Trace {
-    /// The episode id (`id` field, or its line number).
+    /// The episode id (`id` field, or its 0-based index among the episodes).
     pub id: String,
     /// Its steps.
     pub steps: Vec<TraceStep>,
