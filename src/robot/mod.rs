@@ -18,10 +18,18 @@
 //!   ground-truth phase automata.
 //! - [`bc`] (feature `neural`): the behaviour-cloning baseline, an MLP or GRU from observation
 //!   features to actions, on the small training layer [`nn`] (candle on the CPU).
+//! - [`enap`](mod@enap) (features `neural` and `robot`): the ENAP policy, PMM a_base plus a
+//!   residual network (Eq. 3c), trained end to end from demonstrations, saved in one file.
+//! - [`bc_sweep`] (features `neural` and `robot`): the BC experiment of the book, success
+//!   against the number of demonstrations.
 
 #[cfg(feature = "neural")]
 pub mod bc;
+#[cfg(all(feature = "neural", feature = "robot"))]
+pub mod bc_sweep;
 pub mod controller;
+#[cfg(all(feature = "neural", feature = "robot"))]
+pub mod enap;
 pub mod env;
 #[cfg(feature = "robot")]
 pub mod eval;
