@@ -10,6 +10,7 @@
 //! - [`pmm`]: `learn_pmm` and `symbolize` from NumPy arrays, the `Symbolizer` and the
 //!   `Controller` that runs a PMM step by step.
 //! - [`check`]: the `CheckResult` class returned by `Model.check*`.
+//! - [`policy`]: `Policy`, a saved BC or ENAP policy file acting step by step.
 
 use pyo3::create_exception;
 use pyo3::prelude::*;
@@ -18,6 +19,7 @@ mod active;
 mod check;
 mod model;
 mod pmm;
+mod policy;
 
 create_exception!(
     enap,
@@ -47,6 +49,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<check::CheckResult>()?;
     m.add_class::<pmm::Symbolizer>()?;
     m.add_class::<pmm::Controller>()?;
+    m.add_class::<policy::Policy>()?;
     m.add_function(wrap_pyfunction!(active::learn, m)?)?;
     m.add_function(wrap_pyfunction!(model::load, m)?)?;
     m.add_function(wrap_pyfunction!(pmm::learn_pmm, m)?)?;
