@@ -17,9 +17,10 @@ def root():
 
 @pytest.fixture
 def enap_cli():
-    """The `enap` binary (ENAP_BIN, else target/debug or target/release, else the PATH); the
+    """The `enap` binary (ENAP_BIN, else debug/ or release/ of CARGO_TARGET_DIR or target/, else the PATH); the
     tests comparing with it fail in CI when it is missing and skip elsewhere."""
-    candidates = [os.environ.get("ENAP_BIN"), ROOT / "target/debug/enap", ROOT / "target/release/enap", shutil.which("enap")]
+    target = Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target"))
+    candidates = [os.environ.get("ENAP_BIN"), target / "debug/enap", target / "release/enap", shutil.which("enap")]
     for c in candidates:
         if c and Path(c).is_file():
             return lambda *args: subprocess.run([str(c), *map(str, args)], capture_output=True, text=True, cwd=ROOT)
