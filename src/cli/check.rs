@@ -179,24 +179,15 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     let mut reports: Vec<PropertyReport> = Vec::new();
     let mut first_cex = None;
     for p in &properties {
-        let report = match p.kind {
-            PropertyKind::Prob => {
-                let (report, run) = checker.check_prob_run(p, &options).map_err(CliError::bad_input)?;
+        let report = match (p.kind, args.engine) {
+            (PropertyKind::Ltl | PropertyKind::Ltlf, Engine::Smt) => smt_report(&checker, p, &args, &options)?,
+            _ => {
+                let (report, run) = checker.check(p, &options).map_err(CliError::bad_input)?;
                 if first_cex.is_none() {
                     first_cex = run;
                 }
                 report
             }
-            _ => match args.engine {
-                Engine::Explicit => {
-                    let (report, run) = checker.check_temporal(p, &options).map_err(CliError::bad_input)?;
-                    if first_cex.is_none() {
-                        first_cex = run;
-                    }
-                    report
-                }
-                Engine::Smt => smt_report(&checker, p, &args, &options)?,
-            },
         };
         if args.json {
             outln!("{}", report.to_json());

@@ -292,9 +292,7 @@ where
     };
     let named = outcome.hypothesis.rename(Alphabet::new(input_names), &output_names)?;
     let outputs: Vec<Py<PyAny>> = match &named {
-        AnyModel::Dfa(_) => {
-            [false, true].iter().map(|b| pyo3::types::PyBool::new(py, *b).to_owned().into_any().unbind()).collect()
-        }
+        AnyModel::Dfa(_) => super::model::bools(py),
         // The renamed machine's output alphabet follows the hypothesis's order of output ids.
         _ => outcome.hypothesis.output_ids().iter().map(|&v| system.outputs.values[v as usize].clone_ref(py)).collect(),
     };

@@ -118,7 +118,8 @@ impl Model {
     }
 }
 
-fn bools(py: Python<'_>) -> Vec<Py<PyAny>> {
+/// The Python values of a DFA's outputs, `[False, True]` (by output index).
+pub(crate) fn bools(py: Python<'_>) -> Vec<Py<PyAny>> {
     [false, true].iter().map(|b| pyo3::types::PyBool::new(py, *b).to_owned().into_any().unbind()).collect()
 }
 
