@@ -43,7 +43,6 @@ use std::fmt;
 use std::path::{Path, PathBuf};
 use std::str::FromStr;
 
-use base64::Engine as _;
 use candle_core::{DType, Device, Tensor};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -52,6 +51,9 @@ use serde_json::{json, Value};
 use crate::io::dataset::Dataset;
 use crate::io::{IoError, Location};
 use crate::robot::env::{Observation, Policy, PolicyError};
+use crate::robot::nn::file::{
+    check_format, read_standardizer, read_weights, show, standardizer_json, weights_json, FieldError,
+};
 use crate::robot::nn::{
     safetensors_to_tensors, shuffled_batches, Adam, DenseWeights, GruCell, GruWeights, Mlp, NnError, Optimizer,
     ParamStore, Standardizer,
@@ -61,8 +63,6 @@ use crate::robot::nn::{
 pub const POLICY_FORMAT: &str = "enap.policy.bc";
 /// The newest policy file version this code writes and reads.
 pub const POLICY_VERSION: u64 = 1;
-/// The `weights.encoding` this code writes and reads.
-const WEIGHTS_ENCODING: &str = "safetensors+base64";
 
 /// The network that maps observations to actions.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -697,7 +697,7 @@ impl BcPolicy {
     /// The policy file's text (deterministic: the same policy gives the same bytes).
     pub fn to_json_string(&self) -> String {
         let h = &self.header;
-        let norm = |s: &Standardizer| json!({"mean": s.mean, "std": s.std});
+        let norm = standardizer_json;
         let value = json!({
             "format": POLICY_FORMAT,
             "version": POLICY_VERSION,
@@ -708,10 +708,7 @@ impl BcPolicy {
             "layers": h.layers,
             "normalisation": {"observation": norm(&h.observation), "action": norm(&h.action)},
             "training": h.training,
-            "weights": {
-                "encoding": WEIGHTS_ENCODING,
-                "data": base64::engine::general_purpose::STANDARD.encode(&self.weights),
-            },
+            "weights": weights_json(&self.weights),
         });
         let mut text = serde_json::to_string_pretty(&value).expect("a JSON value always serialises");
         text.push('\n');
@@ -747,34 +744,8 @@ impl BcPolicy {
         let value: Value = serde_json::from_str(text).map_err(|e| {
             err(Location::Line { line: e.line(), column: e.column() }, format!("not a policy file: invalid JSON ({e})"))
         })?;
-        let format = value.get("format").and_then(Value::as_str);
-        match format {
-            Some(POLICY_FORMAT) => {}
-            Some(other) => {
-                return Err(at(
-                    "$.format",
-                    format!("this is a `{other}` file, not a behaviour-cloning policy (`{POLICY_FORMAT}`)"),
-                ))
-            }
-            None => {
-                return Err(at(
-                    "$.format",
-                    format!(
-                        "not a policy file: no \"format\" field (a behaviour-cloning policy has \"{POLICY_FORMAT}\")"
-                    ),
-                ))
-            }
-        }
-        let version = value.get("version").and_then(Value::as_u64);
-        if version != Some(POLICY_VERSION) {
-            return Err(at(
-                "$.version",
-                format!(
-                    "version {} is not supported (this enap reads version {POLICY_VERSION})",
-                    show(value.get("version"))
-                ),
-            ));
-        }
+        let field = |e: FieldError| at(&e.path, e.message);
+        check_format(&value, POLICY_FORMAT, POLICY_VERSION, "a behaviour-cloning policy", "policy").map_err(field)?;
         let kind: BcArch = value
             .get("kind")
             .and_then(Value::as_str)
@@ -790,49 +761,9 @@ impl BcPolicy {
         };
         let (observation_dim, action_dim, hidden, layers) =
             (count("observation_dim")?, count("action_dim")?, count("hidden")?, count("layers")?);
-        let norm = |which: &str, dim: usize| -> Result<Standardizer, BcError> {
-            let vec = |field: &str| -> Result<Vec<f64>, BcError> {
-                let p = format!("$.normalisation.{which}.{field}");
-                let arr = value
-                    .pointer(&format!("/normalisation/{which}/{field}"))
-                    .and_then(Value::as_array)
-                    .ok_or_else(|| at(&p, "missing: expected an array of numbers".into()))?;
-                if arr.len() != dim {
-                    return Err(at(&p, format!("{} values, expected {dim}", arr.len())));
-                }
-                arr.iter()
-                    .enumerate()
-                    .map(|(i, v)| {
-                        v.as_f64().filter(|x| x.is_finite() && (field == "mean" || *x > 0.0)).ok_or_else(|| {
-                            at(
-                                &format!("{p}[{i}]"),
-                                format!(
-                                    "expected a finite{} number, got {v}",
-                                    if field == "mean" { "" } else { " positive" }
-                                ),
-                            )
-                        })
-                    })
-                    .collect()
-            };
-            Ok(Standardizer { mean: vec("mean")?, std: vec("std")? })
-        };
-        let observation = norm("observation", observation_dim)?;
-        let action = norm("action", action_dim)?;
-        let encoding = value.pointer("/weights/encoding").and_then(Value::as_str);
-        if encoding != Some(WEIGHTS_ENCODING) {
-            return Err(at(
-                "$.weights.encoding",
-                format!("expected \"{WEIGHTS_ENCODING}\", got {}", show(value.pointer("/weights/encoding"))),
-            ));
-        }
-        let data = value
-            .pointer("/weights/data")
-            .and_then(Value::as_str)
-            .ok_or_else(|| at("$.weights.data", "missing: expected a base64 string".into()))?;
-        let weights = base64::engine::general_purpose::STANDARD
-            .decode(data)
-            .map_err(|e| at("$.weights.data", format!("not base64: {e}")))?;
+        let observation = read_standardizer(&value, "$.normalisation.observation", observation_dim).map_err(field)?;
+        let action = read_standardizer(&value, "$.normalisation.action", action_dim).map_err(field)?;
+        let weights = read_weights(&value).map_err(field)?;
         let training = value.get("training").cloned().unwrap_or(Value::Null);
         let header = Header { kind, observation_dim, action_dim, hidden, layers, observation, action, training };
         Self::from_parts(header, weights, &path)
@@ -854,10 +785,6 @@ impl Policy for BcPolicy {
     fn act(&mut self, observation: &Observation) -> Result<Vec<f64>, PolicyError> {
         self.act_features(&observation.features).map_err(PolicyError::new)
     }
-}
-
-fn show(v: Option<&Value>) -> String {
-    v.map_or_else(|| "nothing".to_string(), Value::to_string)
 }
 
 /// Feeds `x` through `layers` (ReLU between them), ping-ponging between `a` and `b`; the result

@@ -32,7 +32,6 @@
 use std::path::{Path, PathBuf};
 use std::str::FromStr;
 
-use base64::Engine as _;
 use candle_core::{Device, Tensor};
 use rand::seq::SliceRandom;
 use rand::SeedableRng;
@@ -45,6 +44,10 @@ use crate::io::{AnyModel, IoError, Location};
 use crate::learn::extended::{EncoderSpec, ExtendedConfig, PmmPipeline};
 use crate::robot::env::{Observation, Policy, PolicyError};
 use crate::robot::eval::PmmPolicy;
+use crate::robot::nn::file::{
+    check_format, read_count, read_numbers, read_standardizer, read_weights, standardizer_json, weights_json,
+    FieldError,
+};
 use crate::robot::nn::{
     safetensors_to_tensors, shuffled_batches, Adam, Dense, DenseWeights, Mlp, NnError, Optimizer as _, ParamStore,
     Standardizer,
@@ -55,7 +58,6 @@ use crate::robot::{Symbolizer, SymbolizerConfig};
 pub const POLICY_FORMAT: &str = "enap.policy.enap";
 /// The policy file version this code writes and reads.
 pub const POLICY_VERSION: u64 = 1;
-const WEIGHTS_ENCODING: &str = "safetensors+base64";
 /// Mixed into the seed to draw the held-out episodes.
 const HELD_OUT_SALT: u64 = 0x4E1D_0000;
 
@@ -548,7 +550,7 @@ impl EnapPolicy {
 
     /// The policy file's text (deterministic: the same policy gives the same bytes).
     pub fn to_json_string(&self) -> String {
-        let std = |s: &Standardizer| json!({"mean": s.mean, "std": s.std});
+        let std = standardizer_json;
         let pmm = crate::io::json::to_json_value(&AnyModel::Pmm(self.base.pmm().clone()));
         let sym: Value =
             serde_json::from_str(&self.base.symbolizer().to_json_string()).expect("a symbolizer writes JSON");
@@ -569,8 +571,7 @@ impl EnapPolicy {
             "training": self.training,
             "symbolizer": sym,
             "pmm": pmm,
-            "weights": {"encoding": WEIGHTS_ENCODING,
-                        "data": base64::engine::general_purpose::STANDARD.encode(&self.weights)},
+            "weights": weights_json(&self.weights),
         });
         serde_json::to_string_pretty(&v).expect("a policy serialises") + "\n"
     }
@@ -605,31 +606,10 @@ impl EnapPolicy {
                 format!("not a policy file: invalid JSON ({e})"),
             ))
         })?;
-        match v.get("format").and_then(Value::as_str) {
-            Some(POLICY_FORMAT) => {}
-            Some(other) => {
-                return Err(at("$.format", format!("this is a `{other}` file, not an ENAP policy (`{POLICY_FORMAT}`)")))
-            }
-            None => {
-                return Err(at("$.format", format!("not a policy file: no \"format\" (expected \"{POLICY_FORMAT}\")")))
-            }
-        }
-        if v.get("version").and_then(Value::as_u64) != Some(POLICY_VERSION) {
-            return Err(at(
-                "$.version",
-                format!(
-                    "version {} is not supported (this enap reads version {POLICY_VERSION})",
-                    show(v.get("version"))
-                ),
-            ));
-        }
-        let count = |p: &str, x: Option<&Value>| -> Result<usize, EnapError> {
-            x.and_then(Value::as_u64)
-                .map(|n| n as usize)
-                .ok_or_else(|| at(p, format!("expected a count, got {}", show(x))))
-        };
-        let obs_dim = count("$.observation_dim", v.get("observation_dim"))?;
-        let act_dim = count("$.action_dim", v.get("action_dim"))?;
+        let field = |e: FieldError| at(&e.path, e.message);
+        check_format(&v, POLICY_FORMAT, POLICY_VERSION, "an ENAP policy", "policy").map_err(field)?;
+        let obs_dim = read_count(&v, "$.observation_dim").map_err(field)?;
+        let act_dim = read_count(&v, "$.action_dim").map_err(field)?;
         let r = v.get("residual").ok_or_else(|| at("$.residual", "missing".into()))?;
         let inputs: ResidualInputs = r
             .get("inputs")
@@ -637,34 +617,10 @@ impl EnapPolicy {
             .ok_or_else(|| at("$.residual.inputs", "missing (paper or centroid)".into()))?
             .parse()
             .map_err(|m| at("$.residual.inputs", m))?;
-        let states = count("$.residual.states", r.get("states"))?;
-        let numbers = |p: &str, x: Option<&Value>, n: usize, positive: bool| -> Result<Vec<f64>, EnapError> {
-            let arr =
-                x.and_then(Value::as_array).ok_or_else(|| at(p, "missing: expected an array of numbers".into()))?;
-            if arr.len() != n {
-                return Err(at(p, format!("{} values, expected {n}", arr.len())));
-            }
-            arr.iter()
-                .enumerate()
-                .map(|(i, x)| {
-                    x.as_f64().filter(|x| x.is_finite() && (!positive || *x > 0.0)).ok_or_else(|| {
-                        at(
-                            &format!("{p}[{i}]"),
-                            format!("expected a finite{} number, got {x}", if positive { " positive" } else { "" }),
-                        )
-                    })
-                })
-                .collect()
-        };
-        let standardizer = |which: &str, n: usize| -> Result<Standardizer, EnapError> {
-            Ok(Standardizer {
-                mean: numbers(&format!("$.residual.{which}.mean"), r.pointer(&format!("/{which}/mean")), n, false)?,
-                std: numbers(&format!("$.residual.{which}.std"), r.pointer(&format!("/{which}/std")), n, true)?,
-            })
-        };
-        let observation = standardizer("observation", obs_dim)?;
-        let action = standardizer("action", act_dim)?;
-        let scale = numbers("$.residual.scale", r.get("scale"), act_dim, true)?;
+        let states = read_count(&v, "$.residual.states").map_err(field)?;
+        let observation = read_standardizer(&v, "$.residual.observation", obs_dim).map_err(field)?;
+        let action = read_standardizer(&v, "$.residual.action", act_dim).map_err(field)?;
+        let scale = read_numbers(&v, "$.residual.scale", act_dim, true).map_err(field)?;
         let sym_value = v.get("symbolizer").ok_or_else(|| at("$.symbolizer", "missing".into()))?;
         let symbolizer =
             Symbolizer::from_json_str(&sym_value.to_string()).map_err(|e| at("$.symbolizer", e.to_string()))?;
@@ -686,19 +642,7 @@ impl EnapPolicy {
         if pmm.num_states() != states {
             return Err(at("$.residual.states", format!("{states} states, the PMM has {}", pmm.num_states())));
         }
-        if v.pointer("/weights/encoding").and_then(Value::as_str) != Some(WEIGHTS_ENCODING) {
-            return Err(at(
-                "$.weights.encoding",
-                format!("expected \"{WEIGHTS_ENCODING}\", got {}", show(v.pointer("/weights/encoding"))),
-            ));
-        }
-        let data = v
-            .pointer("/weights/data")
-            .and_then(Value::as_str)
-            .ok_or_else(|| at("$.weights.data", "missing: expected a base64 string".into()))?;
-        let weights = base64::engine::general_purpose::STANDARD
-            .decode(data)
-            .map_err(|e| at("$.weights.data", format!("not base64: {e}")))?;
+        let weights = read_weights(&v).map_err(field)?;
         let training = v.get("training").cloned().unwrap_or(Value::Null);
         let head = Head { inputs, states, observation, action, scale };
         Self::from_parts(pmm, symbolizer, head, training, weights, &path)
@@ -736,15 +680,12 @@ impl Policy for EnapPolicy {
     }
 }
 
-fn show(v: Option<&Value>) -> String {
-    v.map_or_else(|| "nothing".to_string(), Value::to_string)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::robot::eval::record;
     use crate::robot::sim::Task;
+    use base64::Engine as _;
 
     fn tiny(inputs: ResidualInputs, seed: u64) -> EnapConfig {
         EnapConfig { inputs, hidden: 16, epochs: 3, seed, ..EnapConfig::default() }

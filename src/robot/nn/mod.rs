@@ -18,6 +18,8 @@
 //! gives the same weights bit for bit (the matrix kernels split work across threads by output
 //! block, never inside a sum).
 
+pub mod file;
+
 use std::collections::HashMap;
 
 use candle_core::{DType, Device, Tensor, Var};
