@@ -11,6 +11,7 @@ use crate::io::dataset::Dataset;
 use crate::learn::extended::EncoderSpec;
 use crate::robot::bc::{train_bc, BcArch, BcConfig, BcError};
 use crate::robot::enap::{train_enap, EnapConfig, EnapError, ResidualInputs};
+use crate::robot::history_rnn::{train_rnn_encoder, RnnEncoderConfig, RnnEncoderError};
 
 /// The training commands.
 #[derive(Debug, clap::Subcommand)]
@@ -19,6 +20,8 @@ pub enum TrainCommand {
     Bc(BcArgs),
     /// The ENAP policy: symbolize, learn the PMM (extended L*), train the residual network.
     Enap(EnapArgs),
+    /// The history encoder of the extended L* (the paper's Eq. 1): a tanh RNN over (action, symbol).
+    Encoder(EncoderArgs),
 }
 
 /// Runs `enap train ...`.
@@ -26,6 +29,7 @@ pub fn run(cmd: TrainCommand) -> Result<ExitCode, CliError> {
     match cmd {
         TrainCommand::Bc(a) => run_bc(a),
         TrainCommand::Enap(a) => run_enap(a),
+        TrainCommand::Encoder(a) => run_encoder(a),
     }
 }
 
@@ -216,7 +220,7 @@ pub struct EnapArgs {
     /// The extended L* equivalence check's action tolerance (L2, raw action space).
     #[arg(long, default_value_t = 0.3, value_name = "F")]
     pub action_tol: f64,
-    /// History encoder of the extended L* (exact, window:K, random-rnn) [default: window:1].
+    /// History encoder of the extended L* (exact, window:K, random-rnn, rnn:FILE, rnn:train) [default: window:1].
     #[arg(long, value_parser = |s: &str| s.parse::<EncoderSpec>(), value_name = "ENCODER")]
     pub encoder: Option<EncoderSpec>,
     /// HDBSCAN's smallest cluster [default: max(10, 3.5% of the steps)].
@@ -258,7 +262,7 @@ impl EnapArgs {
                 action_tol: self.action_tol,
                 ..d.pmm.clone()
             },
-            encoder: self.encoder,
+            encoder: self.encoder.clone(),
             symbolizer: crate::robot::SymbolizerConfig {
                 min_cluster_size: self.min_cluster_size,
                 ..d.symbolizer.clone()
@@ -319,6 +323,137 @@ fn run_enap(args: EnapArgs) -> Result<ExitCode, CliError> {
                 (Some(h), Some(p)) => format!(", held-out MSE {h:.4} against {p:.4} for the PMM alone"),
                 _ => String::new(),
             },
+            args.out.display()
+        );
+    }
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Arguments of `enap train encoder`.
+#[derive(Debug, clap::Args)]
+#[command(after_help = "\
+Trains the extended L*'s history encoder (the paper's Eq. 1): an Elman tanh RNN over each step's
+standardised action and a learned embedding of its input symbol, with heads that predict the next
+action (MSE) and the next symbol (cross-entropy), plus the phase-aware contrastive term (d = 1 -
+cos(h_t, h_t+1): d inside a phase, max(0, margin - d) across a symbol change), weighted by
+--lambda. Adam, whole episodes per minibatch, on the CPU; the same data, options and seed give
+the same file bytes.
+
+The dataset needs input symbols; steps with only `features` are symbolized first with the default
+HDBSCAN settings (as `enap learn pmm` does). Use the file with `enap learn pmm --encoder rnn:FILE`
+on data with the same symbol names (symbolize once with `enap symbolize`, then train and learn on
+its output). The file is JSON (\"format\": \"enap.encoder.rnn\", the symbols, the action
+standardisation, the training settings and the weights as base64 safetensors).
+
+Exit status: 0 written, 2 bad input (no symbols or actions, bad options), 3 the output cannot be
+written.
+
+Examples:
+  enap train encoder --data demos.jsonl --out enc.json
+  enap learn pmm --data demos.jsonl --encoder rnn:enc.json --out pmm.json
+  enap train encoder --data demos.jsonl --no-contrastive --seed 1 --out enc-nc.json --json")]
+pub struct EncoderArgs {
+    /// Trajectory dataset (.jsonl or .npz) with an `action` and an input symbol (or `features`) per step.
+    #[arg(long, value_name = "FILE")]
+    pub data: PathBuf,
+    /// Where to write the encoder file.
+    #[arg(long, value_name = "FILE")]
+    pub out: PathBuf,
+    /// Hidden size of the RNN.
+    #[arg(long, default_value_t = 64, value_name = "H")]
+    pub hidden: usize,
+    /// Width of the symbol embedding.
+    #[arg(long, default_value_t = 16, value_name = "N")]
+    pub symbol_dim: usize,
+    /// Passes over the episodes.
+    #[arg(long, default_value_t = 30, value_name = "N")]
+    pub epochs: usize,
+    /// Episodes per minibatch.
+    #[arg(long, default_value_t = 16, value_name = "N")]
+    pub batch: usize,
+    /// Adam's learning rate.
+    #[arg(long, default_value_t = 1e-3, value_name = "F")]
+    pub lr: f64,
+    /// Weight λ of the contrastive term.
+    #[arg(long, default_value_t = 1.0, value_name = "F")]
+    pub lambda: f64,
+    /// Margin of the contrastive term across a symbol change (a cosine distance).
+    #[arg(long, default_value_t = 0.5, value_name = "F")]
+    pub margin: f64,
+    /// Train without the contrastive term (ablation).
+    #[arg(long)]
+    pub no_contrastive: bool,
+    /// Train without the state head's cross-entropy (ablation).
+    #[arg(long)]
+    pub no_state_head: bool,
+    /// Seed of the weights and the minibatch order.
+    #[arg(long, default_value_t = 0, value_name = "S")]
+    pub seed: u64,
+    /// Print a JSON summary of the run on standard output.
+    #[arg(long)]
+    pub json: bool,
+}
+
+impl EncoderArgs {
+    /// The library configuration these options describe.
+    pub fn config(&self) -> RnnEncoderConfig {
+        let d = RnnEncoderConfig::default();
+        RnnEncoderConfig {
+            hidden: self.hidden,
+            symbol_dim: self.symbol_dim,
+            epochs: self.epochs,
+            batch_size: self.batch,
+            adam: crate::robot::nn::Adam { lr: self.lr, ..d.adam },
+            lambda: self.lambda,
+            margin: self.margin,
+            contrastive: !self.no_contrastive,
+            state_head: !self.no_state_head,
+            seed: self.seed,
+        }
+    }
+}
+
+fn run_encoder(args: EncoderArgs) -> Result<ExitCode, CliError> {
+    crate::cli::refuse_clobber(&[("--data", &args.data)], &[("--out", Some(args.out.as_path()))])?;
+    let config = args.config();
+    let data = Dataset::read(&args.data).map_err(CliError::bad_input)?;
+    // Symbolize features as `enap learn pmm` does.
+    let pipeline = crate::learn::extended::PmmPipeline::new(crate::learn::extended::ExtendedConfig::default());
+    let prepared = pipeline.prepare(data).map_err(CliError::bad_input)?;
+    let started = std::time::Instant::now();
+    let run = train_rnn_encoder(&prepared.train, &config).map_err(|e| match e {
+        RnnEncoderError::Backend(_) => CliError::failure(e),
+        _ => CliError::bad_input(e),
+    })?;
+    let train_seconds = started.elapsed().as_secs_f64();
+    run.encoder.save(&args.out).map_err(CliError::failure)?;
+    let last = run.losses.last().expect("at least one epoch");
+    if args.json {
+        let summary = json!({
+            "encoder": args.out.display().to_string(),
+            "symbols": run.encoder.symbols().len(),
+            "action_dim": run.encoder.action_dim(),
+            "hidden": run.encoder.hidden(),
+            "parameters": run.parameters,
+            "epochs": run.losses.len(),
+            "loss": {"total": last.total, "action": last.action, "state": last.state, "contrast": last.contrast},
+            "first_epoch_loss": run.losses[0].total,
+            "train_seconds": train_seconds,
+        });
+        outln!("{}", serde_json::to_string_pretty(&summary).expect("summary serialises"));
+    } else {
+        eprintln!(
+            "trained the history encoder ({} parameters, {} symbols) on {} episodes: {} epochs, loss {:.4} \
+             (action {:.4}, state {:.4}, contrast {:.4}; first epoch {:.4}); wrote {}",
+            run.parameters,
+            run.encoder.symbols().len(),
+            prepared.train.num_episodes(),
+            run.losses.len(),
+            last.total,
+            last.action,
+            last.state,
+            last.contrast,
+            run.losses[0].total,
             args.out.display()
         );
     }

@@ -281,7 +281,7 @@ pub fn train_enap(data: &Dataset, config: &EnapConfig) -> Result<EnapTraining, E
         seed: config.seed,
         symbolize: true,
         symbolizer: config.symbolizer.clone(),
-        encoder: config.encoder,
+        encoder: config.encoder.clone(),
         ..PmmPipeline::new(ExtendedConfig { seed: config.seed, ..config.pmm.clone() })
     };
     let mut prepared = pipeline.prepare(data.clone()).map_err(|e| EnapError::Learn(e.to_string()))?;

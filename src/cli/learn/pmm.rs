@@ -26,7 +26,8 @@ symbolize`; fitted on the training episodes when --holdout is given).
 Encoders (how histories are compared): exact (identical histories only), window:K (the last K
 symbols must agree; the last K actions are compared by cosine), random-rnn (a seeded untrained
 tanh RNN, hidden 64, the paper's FrozenLake setting), embeddings (the dataset's own `embedding`
-column).
+column), rnn:FILE (a trained RNN from `enap train encoder`, the paper's Eq. 1), rnn:train (train
+that RNN on the training episodes first, default settings, seeded by --seed).
 
 Without --out the PMM is printed as JSON on stdout. --out FILE.dot writes DOT with edge labels
 `input / mean action / probability / NIS`. --stats records the learning history too: the node
@@ -86,11 +87,11 @@ pub struct Args {
     /// (enap; the authors' code), or on any `self-loop` (paper, algorithm1).
     #[arg(long, value_enum, hide_possible_values = true, value_name = "nis|self-loop")]
     pub prune_rule: Option<PruneRule>,
-    /// History encoder: exact, window:K, random-rnn or embeddings (see below). Default:
+    /// History encoder: exact, window:K, random-rnn, embeddings, rnn:FILE or rnn:train (see below). Default:
     /// embeddings when the dataset has them, window:1 otherwise.
     #[arg(long, value_name = "ENCODER")]
     pub encoder: Option<EncoderSpec>,
-    /// Seed of the random-rnn encoder.
+    /// Seed of the random-rnn encoder (and of rnn:train).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
     /// The most rounds of hypothesis and equivalence check (each failed check adds histories).
@@ -202,7 +203,7 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         }
         None => None,
     };
-    let encoder = prepared.config.encoder;
+    let encoder = prepared.config.encoder.clone();
     let spinner = std::io::stderr().is_terminal().then(|| {
         let pb = indicatif::ProgressBar::new_spinner();
         pb.set_message(format!("extended L* on {} steps ({encoder})", prepared.train.num_steps()));

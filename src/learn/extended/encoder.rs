@@ -10,11 +10,14 @@
 //!   "The state is the recent past."
 //! - `random-rnn`: a seeded, *untrained* one-layer tanh RNN (hidden 64, input = action ++ a
 //!   16-d symbol embedding), the setting of the paper's FrozenLake appendix.
-//! - `embeddings`: the `embedding` column of the dataset (from the user's own network, e.g. a
-//!   trained ENAP RNN).
+//! - `embeddings`: the `embedding` column of the dataset (from the user's own network).
+//! - `rnn:FILE`, `rnn:train`: the paper's *trained* tanh RNN (Eq. 1), read from a file written by
+//!   `enap train encoder` or trained on the dataset being learned. Training needs candle (the
+//!   `neural` feature, `enap::robot::history_rnn`); this module only runs the trained weights
+//!   ([`ElmanEncoder`]), so the learner itself stays free of the tensor library.
 //!
-//! A new encoder (such as a trained RNN) implements [`HistoryEncoder`]: it batch-encodes every
-//! episode of a dataset into one [`HistoryEmbeddings`] table.
+//! A new encoder implements [`HistoryEncoder`]: it batch-encodes every episode of a dataset into
+//! one [`HistoryEmbeddings`] table.
 //!
 //! **Row convention.** Row `r` of the table is the history *through* global step `r` (including
 //! its symbol and action), i.e. the state after step `r`. The empty history is not a row: the
@@ -27,6 +30,7 @@
 
 use std::collections::HashMap;
 use std::fmt;
+use std::path::PathBuf;
 use std::str::FromStr;
 
 use rand::{Rng, SeedableRng};
@@ -35,7 +39,7 @@ use rand_distr::{Distribution, StandardNormal};
 use rayon::prelude::*;
 
 use super::ExtendedError;
-use crate::data::Dataset;
+use crate::data::{Dataset, IoError, Location};
 
 /// Per-row history embeddings: a group id and a unit-norm dense vector per row.
 #[derive(Clone, Debug, PartialEq)]
@@ -289,7 +293,8 @@ impl HistoryEncoder for RandomRnnEncoder {
         "random-rnn".into()
     }
     fn encode(&self, data: &Dataset) -> Result<HistoryEmbeddings, ExtendedError> {
-        let symbols = symbols_of(data)?;
+        // Refuse a dataset without symbols before drawing any weights.
+        symbols_of(data)?;
         let RandomRnnConfig { hidden: h, symbol_dim: e, seed } = self.config;
         let d = data.action_dim();
         let x_dim = d + e;
@@ -300,8 +305,113 @@ impl HistoryEncoder for RandomRnnEncoder {
         let w_h = uniform(h * h);
         let b: Vec<f32> = uniform(h).into_iter().zip(uniform(h)).map(|(a, c)| a + c).collect();
         let k = data.inputs().len();
-        let emb: Vec<f32> = (0..k * e).map(|_| StandardNormal.sample(&mut rng)).collect();
+        let embedding: Vec<f32> = (0..k * e).map(|_| StandardNormal.sample(&mut rng)).collect();
+        let net = ElmanEncoder {
+            name: self.name(),
+            source: String::new(),
+            symbols: data.inputs().symbols().to_vec(),
+            symbol_dim: e,
+            embedding,
+            action_mean: vec![0.0; d],
+            action_std: vec![1.0; d],
+            hidden: h,
+            weight_ih: w_x,
+            weight_hh: w_h,
+            bias: b,
+        };
+        net.encode(data)
+    }
+}
 
+/// An Elman tanh RNN in plain Rust: h_t = tanh(W_ih x_t + W_hh h_{t-1} + b), h_{-1} = 0, with
+/// x_t = [(a_t − mean) / std ; E(c_t)]. The embedding of history t is h_t.
+///
+/// This is the forward pass of both the untrained `random-rnn` and the trained `rnn:…`
+/// encoders (whose weights come from `enap::robot::history_rnn`). Symbols are matched by
+/// name, so a dataset may list its symbols in another order than the one trained on.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ElmanEncoder {
+    /// Name on the command line (`random-rnn`, `rnn:enc.json`).
+    pub name: String,
+    /// The weights file, for messages (empty when there is none).
+    pub source: String,
+    /// The symbols the embedding has rows for, in row order.
+    pub symbols: Vec<String>,
+    /// Width of a symbol's embedding.
+    pub symbol_dim: usize,
+    /// `symbols.len() × symbol_dim`, row-major.
+    pub embedding: Vec<f32>,
+    /// Mean of each action dimension (subtracted before the RNN).
+    pub action_mean: Vec<f64>,
+    /// Spread of each action dimension (divided by).
+    pub action_std: Vec<f64>,
+    /// Hidden size H.
+    pub hidden: usize,
+    /// `H × (action_dim + symbol_dim)`, row-major (PyTorch's `weight_ih_l0`).
+    pub weight_ih: Vec<f32>,
+    /// `H × H` (PyTorch's `weight_hh_l0`).
+    pub weight_hh: Vec<f32>,
+    /// `H`: `bias_ih_l0 + bias_hh_l0`.
+    pub bias: Vec<f32>,
+}
+
+impl ElmanEncoder {
+    /// Width of the actions the RNN reads.
+    pub fn action_dim(&self) -> usize {
+        self.action_mean.len()
+    }
+
+    fn refuse(&self, path: &str, message: String) -> ExtendedError {
+        ExtendedError::Encoder(IoError::new(&self.source, Location::JsonPath(path.into()), message).to_string())
+    }
+
+    /// The embedding row of every dataset symbol, or which symbol the RNN does not know.
+    fn symbol_rows(&self, data: &Dataset, symbols: &[crate::automata::SymbolIdx]) -> Result<Vec<usize>, ExtendedError> {
+        let known: HashMap<&str, usize> = self.symbols.iter().enumerate().map(|(i, s)| (s.as_str(), i)).collect();
+        let mut rows = vec![usize::MAX; data.inputs().len()];
+        for (i, name) in data.inputs().iter() {
+            if let Some(&r) = known.get(name.as_str()) {
+                rows[i.index()] = r;
+            }
+        }
+        if let Some(r) = symbols.iter().position(|s| rows[s.index()] == usize::MAX) {
+            let (e, t) = data.locate(r);
+            return Err(self.refuse(
+                "$.symbols",
+                format!(
+                    "{}: episode {}, step {t}: symbol `{}` is not one of the {} symbols the encoder was trained on",
+                    data.source().display(),
+                    data.episode_ids()[e],
+                    data.inputs().symbol(symbols[r]),
+                    self.symbols.len()
+                ),
+            ));
+        }
+        Ok(rows)
+    }
+}
+
+impl HistoryEncoder for ElmanEncoder {
+    fn name(&self) -> String {
+        self.name.clone()
+    }
+
+    fn encode(&self, data: &Dataset) -> Result<HistoryEmbeddings, ExtendedError> {
+        let symbols = symbols_of(data)?;
+        let (h, e, d) = (self.hidden, self.symbol_dim, self.action_dim());
+        if data.action_dim() != d {
+            return Err(self.refuse(
+                "$.action_dim",
+                format!(
+                    "the encoder reads {d}-d actions, {} has {}-d actions",
+                    data.source().display(),
+                    data.action_dim()
+                ),
+            ));
+        }
+        let rows = self.symbol_rows(data, symbols)?;
+        let x_dim = d + e;
+        let (w_x, w_h, b, emb) = (&self.weight_ih, &self.weight_hh, &self.bias, &self.embedding);
         let mut out = vec![0.0f32; data.num_steps() * h];
         let mut slices = Vec::with_capacity(data.num_episodes());
         let mut rest: &mut [f32] = &mut out;
@@ -310,14 +420,14 @@ impl HistoryEncoder for RandomRnnEncoder {
             slices.push((ep.rows(), head));
             rest = tail;
         }
-        slices.into_par_iter().for_each(|(rows, dst)| {
+        slices.into_par_iter().for_each(|(range, dst)| {
             let mut prev = vec![0.0f32; h];
             let mut x = vec![0.0f32; x_dim];
-            for (i, r) in rows.enumerate() {
-                for (xi, a) in x.iter_mut().zip(data.action(r)) {
-                    *xi = *a as f32;
+            for (i, r) in range.enumerate() {
+                for (((xi, a), m), s) in x.iter_mut().zip(data.action(r)).zip(&self.action_mean).zip(&self.action_std) {
+                    *xi = ((a - m) / s) as f32;
                 }
-                let s = symbols[r].index();
+                let s = rows[symbols[r].index()];
                 x[d..].copy_from_slice(&emb[s * e..(s + 1) * e]);
                 let cur = &mut dst[i * h..(i + 1) * h];
                 for j in 0..h {
@@ -349,9 +459,18 @@ impl HistoryEncoder for DatasetEmbeddings {
     }
 }
 
+/// Where the trained RNN of `rnn:…` comes from.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum RnnSource {
+    /// `rnn:FILE`: an encoder file written by `enap train encoder`.
+    File(PathBuf),
+    /// `rnn:train`: trained on the dataset being learned (default settings, the learner's seed).
+    Train,
+}
+
 /// Which encoder to use, as written on the command line: `exact`, `window:K`, `random-rnn`,
-/// `embeddings`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// `embeddings`, `rnn:FILE`, `rnn:train`.
+#[derive(Clone, Debug, PartialEq, Eq)]
 pub enum EncoderSpec {
     /// [`ExactEncoder`].
     Exact,
@@ -361,17 +480,41 @@ pub enum EncoderSpec {
     RandomRnn,
     /// [`DatasetEmbeddings`].
     Embeddings,
+    /// The trained RNN of Eq. 1 (needs the `neural` feature; `enap::robot::history_rnn`).
+    Rnn(RnnSource),
 }
 
 impl EncoderSpec {
-    /// The encoder, with `seed` for the random RNN.
-    pub fn build(self, seed: u64) -> Box<dyn HistoryEncoder> {
+    /// The encoder, with `seed` for the random RNN and for training `rnn:train`. A file of
+    /// `rnn:FILE` is read, and `rnn:train` trains, when the encoder first encodes a dataset.
+    pub fn build(&self, seed: u64) -> Box<dyn HistoryEncoder> {
         match self {
             EncoderSpec::Exact => Box::new(ExactEncoder),
-            EncoderSpec::Window(k) => Box::new(WindowEncoder { k }),
+            EncoderSpec::Window(k) => Box::new(WindowEncoder { k: *k }),
             EncoderSpec::RandomRnn => Box::new(RandomRnnEncoder::new(RandomRnnConfig { seed, ..Default::default() })),
             EncoderSpec::Embeddings => Box::new(DatasetEmbeddings),
+            #[cfg(feature = "neural")]
+            EncoderSpec::Rnn(source) => crate::robot::history_rnn::build_encoder(source, seed),
+            #[cfg(not(feature = "neural"))]
+            EncoderSpec::Rnn(_) => Box::new(NeedsNeural(self.to_string())),
         }
+    }
+}
+
+/// `rnn:…` in a build without the tensor library: refuses to encode.
+#[cfg(not(feature = "neural"))]
+struct NeedsNeural(String);
+
+#[cfg(not(feature = "neural"))]
+impl HistoryEncoder for NeedsNeural {
+    fn name(&self) -> String {
+        self.0.clone()
+    }
+    fn encode(&self, _: &Dataset) -> Result<HistoryEmbeddings, ExtendedError> {
+        Err(ExtendedError::BadConfig(format!(
+            "encoder {}: this build of enap has no trained RNN encoder (cargo feature `neural`)",
+            self.0
+        )))
     }
 }
 
@@ -382,6 +525,8 @@ impl fmt::Display for EncoderSpec {
             EncoderSpec::Window(k) => write!(f, "window:{k}"),
             EncoderSpec::RandomRnn => f.write_str("random-rnn"),
             EncoderSpec::Embeddings => f.write_str("embeddings"),
+            EncoderSpec::Rnn(RnnSource::Train) => f.write_str("rnn:train"),
+            EncoderSpec::Rnn(RnnSource::File(p)) => write!(f, "rnn:{}", p.display()),
         }
     }
 }
@@ -393,9 +538,13 @@ impl FromStr for EncoderSpec {
             "exact" => Ok(EncoderSpec::Exact),
             "random-rnn" => Ok(EncoderSpec::RandomRnn),
             "embeddings" => Ok(EncoderSpec::Embeddings),
-            _ => match s.strip_prefix("window:").map(str::parse::<usize>) {
-                Some(Ok(k)) if k >= 1 => Ok(EncoderSpec::Window(k)),
-                _ => Err(format!("unknown encoder `{s}`: expected exact, window:K (K ≥ 1), random-rnn or embeddings")),
+            "rnn:train" => Ok(EncoderSpec::Rnn(RnnSource::Train)),
+            _ => match (s.strip_prefix("window:").map(str::parse::<usize>), s.strip_prefix("rnn:")) {
+                (Some(Ok(k)), _) if k >= 1 => Ok(EncoderSpec::Window(k)),
+                (_, Some(file)) if !file.is_empty() => Ok(EncoderSpec::Rnn(RnnSource::File(file.into()))),
+                _ => Err(format!(
+                    "unknown encoder `{s}`: expected exact, window:K (K ≥ 1), random-rnn, embeddings, rnn:FILE or rnn:train"
+                )),
             },
         }
     }
@@ -474,10 +623,12 @@ mod tests {
 
     #[test]
     fn specs_parse_and_print() {
-        for s in ["exact", "window:3", "random-rnn", "embeddings"] {
+        for s in ["exact", "window:3", "random-rnn", "embeddings", "rnn:train", "rnn:enc.json"] {
             assert_eq!(s.parse::<EncoderSpec>().unwrap().to_string(), s);
         }
+        assert_eq!("rnn:a/b.json".parse::<EncoderSpec>(), Ok(EncoderSpec::Rnn(RnnSource::File("a/b.json".into()))));
         assert!("window:0".parse::<EncoderSpec>().is_err());
         assert!("rnn".parse::<EncoderSpec>().is_err());
+        assert!("rnn:".parse::<EncoderSpec>().is_err());
     }
 }

@@ -60,8 +60,8 @@ use std::fmt::Write as _;
 
 pub use database::{EmbeddingDatabase, RepId, NO_REP};
 pub use encoder::{
-    dot_product, DatasetEmbeddings, EncoderSpec, ExactEncoder, HistoryEmbeddings, HistoryEncoder, RandomRnnConfig,
-    RandomRnnEncoder, WindowEncoder,
+    dot_product, DatasetEmbeddings, ElmanEncoder, EncoderSpec, ExactEncoder, HistoryEmbeddings, HistoryEncoder,
+    RandomRnnConfig, RandomRnnEncoder, RnnSource, WindowEncoder,
 };
 pub use learner::{
     equivalence_failures, equivalence_query, held_out_failures, learn_from_embeddings, prune, track_episode,
@@ -361,6 +361,10 @@ pub enum ExtendedError {
     /// A threshold is out of range.
     #[error("{0}")]
     BadConfig(String),
+    /// A trained encoder cannot be read, trained, or run on this dataset (the message names the
+    /// file and the place).
+    #[error("{0}")]
+    Encoder(String),
 }
 
 /// Learns a PMM from `data` with the encoder and thresholds of `config`.

@@ -95,7 +95,7 @@ impl PmmPipeline {
         if train.symbols().is_none() || self.symbolize {
             return Err(PipelineError::NoSymbolizer { file: train.source().display().to_string() });
         }
-        let encoder = self.encoder.unwrap_or(if train.embeddings().is_some() {
+        let encoder = self.encoder.clone().unwrap_or(if train.embeddings().is_some() {
             EncoderSpec::Embeddings
         } else {
             EncoderSpec::Window(1)

@@ -466,6 +466,15 @@ fn dot(a: &[f32], b: &[f32]) -> f32 {
     s
 }
 
+/// The values of tensor `name` of `tensors`, which must have `shape` and finite values.
+pub fn tensor_values(tensors: &HashMap<String, Tensor>, name: &str, shape: &[usize]) -> Result<Vec<f32>, String> {
+    let t = get(tensors, name)?;
+    if t.dims() != shape {
+        return Err(format!("tensor `{name}` has shape {:?}, expected {shape:?}", t.dims()));
+    }
+    flat(t).map_err(|m| format!("tensor `{name}`: {m}"))
+}
+
 fn get<'a>(tensors: &'a HashMap<String, Tensor>, name: &str) -> Result<&'a Tensor, String> {
     tensors.get(name).ok_or_else(|| format!("the weights have no tensor `{name}`"))
 }
