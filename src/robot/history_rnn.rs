@@ -652,7 +652,11 @@ mod tests {
             let eps = 1e-6;
             let mut checked = 0;
             for (i, var) in vars.iter().enumerate() {
-                let g: Vec<f64> = grads.get(var).unwrap().flatten_all().unwrap().to_vec1().unwrap();
+                // A head that is switched off gets no gradient at all.
+                let g: Vec<f64> = match grads.get(var) {
+                    Some(g) => g.flatten_all().unwrap().to_vec1().unwrap(),
+                    None => vec![0.0; values[i].elem_count()],
+                };
                 let base: Vec<f64> = values[i].flatten_all().unwrap().to_vec1().unwrap();
                 // Every other entry of every tensor: the embedding rows, both RNN matrices, biases, heads.
                 for j in (0..base.len()).step_by(2) {
@@ -760,5 +764,68 @@ mod tests {
             enc.encode(&other).unwrap_err().to_string(),
             "e.json: at $.symbols: other.jsonl: episode x, step 1: symbol `z` is not one of the 3 symbols the encoder was trained on"
         );
+    }
+}
+
+#[cfg(test)]
+mod phase_tests {
+    use super::*;
+    use crate::io::dataset::{Episode, Step};
+    use crate::learn::extended::{learn_pmm, learn_pmm_with, EncoderSpec, ExtendedConfig};
+
+    /// a, b, a again, then c: the two `a` phases look alike step by step (same symbol, same
+    /// action) and differ only in what came before.
+    fn revisit() -> Dataset {
+        let ep = |e: usize| {
+            let (na, nb, na2, nc) = (3 + e % 2, 2 + e % 3, 3 + (e / 2) % 2, 2);
+            let mut steps = Vec::new();
+            let mut push = |c: &str, a: [f64; 2], n: usize| {
+                for _ in 0..n {
+                    steps.push(Step { input: Some(c.into()), action: a.to_vec(), ..Step::default() });
+                }
+            };
+            push("a", [1.0, 0.0], na);
+            push("b", [0.0, 1.0], nb);
+            push("a", [1.0, 0.0], na2);
+            push("c", [0.0, -1.0], nc);
+            Episode { id: format!("e{e}"), steps }
+        };
+        Dataset::from_episodes((0..8).map(ep).collect(), "revisit.jsonl").unwrap()
+    }
+
+    #[test]
+    fn the_trained_encoder_separates_a_revisited_phase_that_window_1_merges() {
+        let data = revisit();
+        let cfg = ExtendedConfig::default();
+        // window:1: both `a` phases are one state that may go on with b or c.
+        let w = learn_pmm(&data, &ExtendedConfig { encoder: EncoderSpec::Window(1), ..cfg.clone() }).unwrap();
+        assert_eq!((w.stats.states, w.stats.transitions), (4, 7));
+        let nis = |l: &crate::learn::extended::LearnedPmm| -> Vec<String> {
+            let t = crate::learn::extended::pmm_table(&l.pmm);
+            t.lines()
+                .filter(|r| {
+                    r.split_whitespace().nth(1) == Some("a")
+                        && r.split_whitespace().next() == r.split_whitespace().nth(2)
+                })
+                .map(|r| r.split_whitespace().skip(7).collect::<Vec<_>>().join(" "))
+                .collect()
+        };
+        assert_eq!(nis(&w), ["{a, b, c}"]);
+        // The trained RNN (tiny: hidden 16, 60 epochs) remembers whether b has been seen: the
+        // first `a` phase goes on with b only, the second with c only. Measured, seed 2: one
+        // spurious edge remains (8 of the 28 first-phase steps enter the second phase's state).
+        let rc = RnnEncoderConfig {
+            hidden: 16,
+            symbol_dim: 4,
+            epochs: 60,
+            batch_size: 4,
+            seed: 2,
+            ..RnnEncoderConfig::default()
+        };
+        let run = train_rnn_encoder(&data, &rc).unwrap();
+        let l = learn_pmm_with(&data, &run.encoder.encoder("rnn:trained"), &cfg).unwrap();
+        assert_eq!((l.stats.states, l.stats.transitions), (5, 9), "{}", crate::learn::extended::pmm_table(&l.pmm));
+        assert_eq!(nis(&l), ["{a, b}", "{a, c}"]);
+        assert_eq!(l.stats.encoder, "rnn:trained");
     }
 }
