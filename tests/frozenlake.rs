@@ -64,7 +64,7 @@ fn round_one_conflates_the_decision_point_and_the_eq_finds_it() {
 #[test]
 fn final_machine_has_shared_past_branch_and_convergence() {
     for enc in [EncoderSpec::RandomRnn, EncoderSpec::Window(1)] {
-        let (d, cfg, l) = learn(enc);
+        let (d, cfg, l) = learn(enc.clone());
         let p = &l.pmm;
         let s = |c: &str| p.inputs().index_of(&c.to_string()).unwrap();
         let next = |q: u32, c: &str| -> Vec<(u32, f64)> {
