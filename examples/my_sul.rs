@@ -3,16 +3,16 @@
 //! The system is a small publish/subscribe client, written as ordinary Rust code with state in
 //! fields — enap never sees its insides, only what `step` returns. L# learns it as a Mealy
 //! machine; the equivalence oracle is a chain, as `enap learn active`'s default: random Wp tests
-//! (seeded), then the Wp-method one state deeper than the hypothesis.
+//! (seeded), then the Wp-method one state deeper than the hypothesis. `run_sul` numbers the
+//! client's output strings as they come in: the learner, its cache and the oracle work on the
+//! numbers (`Mealy<String, SymbolIdx>`), and the machine comes back with the strings.
 //!
 //! Run: `cargo run --example my_sul -- client.dot` (the book's tutorial "Learn your own
 //! system"; the path is where the learned model goes, default `client.dot`).
 
-use enap::automata::{Alphabet, DetMachine, Mealy};
+use enap::automata::{Alphabet, DetMachine, Mealy, SymbolIdx};
 use enap::io::{save_model, AnyModel};
-use enap::learn::{
-    Experiment, LSharp, LSharpConfig, OracleChain, RandomWpOracle, Sul, SulError, SulOracle, WpMethodOracle,
-};
+use enap::learn::{Experiment, LSharp, LSharpConfig, OracleChain, RandomWpOracle, Sul, SulError, WpMethodOracle};
 
 /// The system under learning: a client that must connect before it subscribes, and receives
 /// its own messages back only while subscribed.
@@ -61,12 +61,12 @@ fn main() {
     let inputs: Alphabet<String> =
         ["connect", "subscribe", "publish", "disconnect"].map(String::from).into_iter().collect();
 
-    let learner = LSharp::<Mealy>::new(inputs.clone(), LSharpConfig::default());
+    let learner = LSharp::<Mealy<String, SymbolIdx>>::new(inputs, LSharpConfig::default());
     let oracle = OracleChain::new().with(RandomWpOracle::per_state(100, 7)).with(WpMethodOracle::new(1));
-    let system = SulOracle::new(Client::default(), inputs);
-    let outcome = Experiment::builder(learner, oracle).run(system).expect("the client answers every input");
+    let outcome =
+        Experiment::builder(learner, oracle).run_sul(Client::default()).expect("the client answers every input");
 
-    let model = outcome.hypothesis;
+    let model: Mealy = outcome.hypothesis;
     println!(
         "learned {} states with {} membership queries and {} equivalence queries",
         model.num_states(),

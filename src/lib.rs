@@ -24,11 +24,13 @@
 //! # Example: learn your own system
 //!
 //! Implement [`learn::Sul`] (reset with `pre`, feed one input with `step`), hand it to a
-//! learner and an equivalence oracle, and read the machine back:
+//! learner and an equivalence oracle, and read the machine back. `run_sul` numbers the
+//! system's outputs as they come in, so the learner (of `Mealy<_, SymbolIdx>`) works on
+//! numbers whatever your symbol types, and gives the machine back with your symbols:
 //!
 //! ```
-//! use enap::automata::{ops::equivalent, Alphabet, DetMachine, Mealy, MealyBuilder};
-//! use enap::learn::{Experiment, LSharp, LSharpConfig, Sul, SulError, SulOracle, WpMethodOracle};
+//! use enap::automata::{ops::equivalent, Alphabet, DetMachine, Mealy, MealyBuilder, SymbolIdx};
+//! use enap::learn::{Experiment, LSharp, LSharpConfig, Sul, SulError, WpMethodOracle};
 //!
 //! /// Your system: a turnstile. A coin unlocks it, a push locks it again.
 //! struct Turnstile { locked: bool }
@@ -50,9 +52,9 @@
 //! }
 //!
 //! let inputs = Alphabet::new(["coin", "push"]);
-//! let learner = LSharp::<Mealy<&str, &str>>::new(inputs.clone(), LSharpConfig::default());
-//! let system = SulOracle::new(Turnstile { locked: true }, inputs);
-//! let learned = Experiment::builder(learner, WpMethodOracle::new(1)).run(system).unwrap().hypothesis;
+//! let learner = LSharp::<Mealy<&str, SymbolIdx>>::new(inputs, LSharpConfig::default());
+//! let outcome = Experiment::builder(learner, WpMethodOracle::new(1)).run_sul(Turnstile { locked: true });
+//! let learned: Mealy<&str, &str> = outcome.unwrap().hypothesis;
 //!
 //! // Exactly the turnstile's machine: two states.
 //! let mut b = MealyBuilder::new();

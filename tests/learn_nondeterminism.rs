@@ -38,3 +38,16 @@ fn an_alternating_system_is_reported_with_both_traces() {
     assert!(text.starts_with("the system is not deterministic: input ["), "{text}");
     assert!(text.contains("gave [x") && text.contains("later [y"), "{text}");
 }
+
+#[test]
+fn through_the_interning_oracle_the_report_names_the_outputs() {
+    let inputs = Alphabet::new(['a', 'b']);
+    let learner = LStar::<Mealy<char, enap::automata::SymbolIdx>>::new(inputs, LStarConfig::default());
+    let err = Experiment::builder(learner, WpMethodOracle::new(1))
+        .run_sul(Alternating { sessions: 0 })
+        .expect_err("the system is not deterministic");
+    let OracleError::NonDeterministic { first, second, .. } = &err else { panic!("unexpected error {err}") };
+    assert_eq!(first.last().map(String::as_str), Some("x"));
+    assert_eq!(second.last().map(String::as_str), Some("y"));
+    assert!(err.to_string().contains("gave [x") && err.to_string().contains("later [y"), "{err}");
+}

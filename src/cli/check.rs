@@ -10,6 +10,7 @@ use std::process::ExitCode;
 
 use enap_check::{CheckOptions, Checker, PropertyReport, Verdict};
 
+use super::progress::Progress;
 use super::CliError;
 use crate::check::counterexample;
 use crate::check::ltlf::RunEnd;
@@ -125,6 +126,8 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     inputs.extend(args.input_dist.iter().map(|p| ("--input-dist", p.as_path())));
     inputs.extend(args.traces.iter().map(|p| ("--traces", p.as_path())));
     crate::cli::refuse_clobber(&inputs, &[("--dot", args.dot.as_deref())])?;
+    // One spinner for the whole command: loading, building the system, each property.
+    let spinner = Progress::spinner(format!("reading {}", args.model.display()), args.json);
     let model = crate::io::load_model(&args.model).map_err(CliError::bad_input)?;
     let mut properties: Vec<Property> = Vec::new();
     for path in &args.spec {
@@ -172,13 +175,17 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         prob.confidence = Some(crate::check::prob::Confidence { level, method });
     }
     let options = CheckOptions { prob, ends, traces };
+    spinner.set_message("building the transition system");
     let checker = Checker::new(&model);
     for p in &properties {
         checker.validate(p, &options).map_err(CliError::bad_input)?;
     }
     let mut reports: Vec<PropertyReport> = Vec::new();
     let mut first_cex = None;
-    for p in &properties {
+    for (n, p) in properties.iter().enumerate() {
+        if spinner.is_shown() {
+            spinner.set_message(format!("checking property {} of {}", n + 1, properties.len()));
+        }
         let report = match (p.kind, args.engine) {
             (PropertyKind::Ltl | PropertyKind::Ltlf, Engine::Smt) => smt_report(&checker, p, &args, &options)?,
             _ => {
@@ -192,10 +199,11 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         if args.json {
             outln!("{}", report.to_json());
         } else {
-            outln!("{report}");
+            spinner.suspend(|| outln!("{report}"));
         }
         reports.push(report);
     }
+    spinner.finish();
     if let (Some(path), Some(run)) = (&args.dot, &first_cex) {
         let dot = counterexample::to_dot(&checker.system, run, 200);
         crate::io::write_atomic(path, dot)

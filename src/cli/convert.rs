@@ -4,6 +4,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use super::model_args::ModelInput;
+use super::progress::Progress;
 use super::CliError;
 use crate::io::{to_format_string, ModelFormat};
 
@@ -45,13 +46,16 @@ pub struct Args {
 /// Runs `enap convert`.
 pub fn run(args: Args) -> Result<ExitCode, CliError> {
     crate::cli::refuse_clobber(&[("MODEL", &args.input.model)], &[("-o", args.output.as_deref())])?;
+    let spinner = Progress::spinner(format!("reading {}", args.input.model.display()), false);
     let model = args.input.load()?;
     let format = match args.to {
         Target::Dot => ModelFormat::Dot,
         Target::Json => ModelFormat::Json,
         Target::Prism => ModelFormat::Prism,
     };
+    spinner.set_message("converting");
     let text = to_format_string(&model, format);
+    spinner.finish();
     match &args.output {
         Some(path) => crate::io::write_atomic(path, text)
             .map_err(|e| CliError::failure(format!("{}: cannot write the file: {e}", path.display())))?,

@@ -5,7 +5,8 @@ use std::process::ExitCode;
 
 use serde_json::json;
 
-use crate::cli::sim::{progress_bar, task_arg};
+use crate::cli::progress::Progress;
+use crate::cli::sim::task_arg;
 use crate::cli::CliError;
 use crate::robot::bc::BcPolicy;
 use crate::robot::enap::EnapPolicy;
@@ -126,12 +127,8 @@ pub fn run(a: Args) -> Result<ExitCode, CliError> {
     if a.episodes == 0 {
         return Err(CliError::bad_input("--episodes 0: evaluate at least one episode"));
     }
-    let bar = progress_bar(a.episodes, a.json, "episodes");
-    let tick = |n: usize| {
-        if let Some(b) = &bar {
-            b.set_position(n as u64);
-        }
-    };
+    let bar = Progress::bar(a.episodes as u64, "episodes", a.json);
+    let tick = |n: usize| bar.set_position(n as u64);
     let (report, structure) = match PolicySource::parse(&a.policy) {
         PolicySource::Expert => (evaluate_task(task, &mut Expert::new(task), a.episodes, a.seed, tick), None),
         PolicySource::Pmm(file) => {
@@ -175,9 +172,7 @@ pub fn run(a: Args) -> Result<ExitCode, CliError> {
             }
         }
     };
-    if let Some(b) = bar {
-        b.finish_and_clear();
-    }
+    bar.finish();
     let report = report.map_err(CliError::bad_input)?;
     if a.json {
         let mut v = serde_json::to_value(&report).expect("JSON");

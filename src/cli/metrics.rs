@@ -3,7 +3,8 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use crate::cli::sim::{progress_bar, task_arg};
+use crate::cli::progress::Progress;
+use crate::cli::sim::task_arg;
 use crate::cli::CliError;
 use crate::io::dataset::Dataset;
 use crate::io::{load_model, AnyModel};
@@ -81,16 +82,10 @@ pub fn run(a: Args) -> Result<ExitCode, CliError> {
             .as_ref()
             .ok_or_else(|| CliError::bad_input("--task needs --symbolizer (the PMM acts on symbolized features)"))?;
         let mut p = load_pmm_policy(t, &a.model, sym).map_err(CliError::bad_input)?;
-        let bar = progress_bar(a.episodes, a.json, "rollouts");
-        let r = evaluate_pmm(t, &mut p, a.episodes, a.seed, |n| {
-            if let Some(b) = &bar {
-                b.set_position(n as u64);
-            }
-        })
-        .map_err(CliError::bad_input)?;
-        if let Some(b) = bar {
-            b.finish_and_clear();
-        }
+        let bar = Progress::bar(a.episodes as u64, "rollouts", a.json);
+        let r =
+            evaluate_pmm(t, &mut p, a.episodes, a.seed, |n| bar.set_position(n as u64)).map_err(CliError::bad_input)?;
+        bar.finish();
         rollouts = Some(r);
     }
     let m = structural_metrics(&pmm, &data, rollouts.as_ref().map(|(r, _)| r.success_rate))

@@ -36,6 +36,7 @@ pub mod learn;
 pub mod metrics;
 pub mod minimize;
 pub mod model_args;
+pub mod progress;
 pub mod random;
 pub mod run;
 pub mod run_pmm;

@@ -1,11 +1,11 @@
 //! `enap sim`: the built-in simulator tasks: list them, record expert demonstrations.
 
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use serde_json::json;
 
+use crate::cli::progress::Progress;
 use crate::cli::CliError;
 use crate::robot::eval::record;
 use crate::robot::sim::Task;
@@ -57,19 +57,6 @@ pub fn task_arg(name: &str) -> Result<Task, CliError> {
     Task::from_name(name).ok_or_else(|| {
         let known: Vec<&str> = Task::ALL.iter().map(|t| t.name()).collect();
         CliError::bad_input(format!("unknown task `{name}`: the tasks are {}", known.join(", ")))
-    })
-}
-
-/// A progress bar on standard error when it is a terminal and output is not JSON.
-pub fn progress_bar(total: usize, quiet: bool, what: &str) -> Option<indicatif::ProgressBar> {
-    (!quiet && std::io::stderr().is_terminal()).then(|| {
-        let b = indicatif::ProgressBar::new(total as u64);
-        b.set_style(
-            indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} {msg}")
-                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-        );
-        b.set_message(what.to_string());
-        b
     })
 }
 
@@ -131,16 +118,10 @@ pub fn run(cmd: SimCommand) -> Result<ExitCode, CliError> {
                     )))
                 }
             };
-            let bar = progress_bar(a.episodes, false, "episodes");
-            let (data, ok) = record(task, a.episodes, a.seed, |n| {
-                if let Some(b) = &bar {
-                    b.set_position(n as u64);
-                }
-            })
-            .map_err(CliError::bad_input)?;
-            if let Some(b) = bar {
-                b.finish_and_clear();
-            }
+            let bar = Progress::bar(a.episodes as u64, "episodes", false);
+            let (data, ok) =
+                record(task, a.episodes, a.seed, |n| bar.set_position(n as u64)).map_err(CliError::bad_input)?;
+            bar.finish();
             write_via_temp(&a.out, |tmp| {
                 if npz { data.write_npz(tmp) } else { data.write_jsonl(tmp) }.map_err(|e| e.to_string())
             })?;

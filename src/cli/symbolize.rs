@@ -5,6 +5,7 @@ use std::process::ExitCode;
 
 use serde_json::json;
 
+use crate::cli::progress;
 use crate::cli::CliError;
 use crate::io::dataset::Dataset;
 use crate::robot::{symbolize_dataset, NoisePolicy, Symbolization, SymbolizerConfig};
@@ -143,10 +144,13 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         &[("--data", &args.data)],
         &[("--out", args.out.as_deref()), ("--save-symbolizer", args.symbolizer.save_symbolizer.as_deref())],
     )?;
-    let data = Dataset::read(&args.data).map_err(CliError::bad_input)?;
+    let quiet = args.json;
+    let data = progress::spin(format!("reading {}", args.data.display()), quiet, || Dataset::read(&args.data))
+        .map_err(CliError::bad_input)?;
     let config = args.symbolizer.config();
-    let (data, fit) =
-        symbolize_dataset(data, &config).map_err(|e| CliError::bad_input(format!("{}: {e}", args.data.display())))?;
+    let message = format!("HDBSCAN on {} steps", data.num_steps());
+    let (data, fit) = progress::spin(message, quiet, || symbolize_dataset(data, &config))
+        .map_err(|e| CliError::bad_input(format!("{}: {e}", args.data.display())))?;
     args.symbolizer.save(&fit)?;
     match &args.out {
         Some(p) => data.write_jsonl(p).map_err(CliError::failure)?,

@@ -1,11 +1,11 @@
 //! `enap train`: train a policy from demonstrations (`enap train bc`).
 
-use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use serde_json::json;
 
+use crate::cli::progress::{self, Progress};
 use crate::cli::CliError;
 use crate::io::dataset::Dataset;
 use crate::learn::extended::EncoderSpec;
@@ -116,28 +116,19 @@ impl BcArgs {
 fn run_bc(args: BcArgs) -> Result<ExitCode, CliError> {
     let config = args.config();
     let data = Dataset::read(&args.data).map_err(CliError::bad_input)?;
-    let bar = (std::io::stderr().is_terminal() && !args.json).then(|| {
-        let b = indicatif::ProgressBar::new(config.epochs as u64);
-        b.set_style(
-            indicatif::ProgressStyle::with_template("{bar:30} epoch {pos}/{len} {msg}")
-                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-        );
-        b
-    });
+    let bar = Progress::bar(config.epochs as u64, "epochs", args.json);
     let started = std::time::Instant::now();
     let result = train_bc(&data, &config, |r| {
-        if let Some(b) = &bar {
-            b.set_position(r.epoch as u64);
-            b.set_message(match r.held_out_loss {
-                Some(h) => format!("train {:.4}, held-out {h:.4}", r.train_loss),
-                None => format!("train {:.4}", r.train_loss),
+        bar.set_position(r.epoch as u64);
+        if bar.is_shown() {
+            bar.set_message(match r.held_out_loss {
+                Some(h) => format!("epochs: train {:.4}, held-out {h:.4}", r.train_loss),
+                None => format!("epochs: train {:.4}", r.train_loss),
             });
         }
     });
     let train_seconds = started.elapsed().as_secs_f64();
-    if let Some(b) = bar {
-        b.finish_and_clear();
-    }
+    bar.finish();
     let run = result.map_err(|e| match e {
         BcError::Backend(_) => CliError::failure(e),
         _ => CliError::bad_input(e),
@@ -281,7 +272,10 @@ fn run_enap(args: EnapArgs) -> Result<ExitCode, CliError> {
     let config = args.config();
     let data = Dataset::read(&args.data).map_err(CliError::bad_input)?;
     let started = std::time::Instant::now();
-    let run = train_enap(&data, &config).map_err(|e| match e {
+    let run = progress::spin(format!("training ENAP on {} steps", data.num_steps()), args.json, || {
+        train_enap(&data, &config)
+    })
+    .map_err(|e| match e {
         EnapError::Backend(_) => CliError::failure(e),
         _ => CliError::bad_input(e),
     })?;

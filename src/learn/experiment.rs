@@ -5,8 +5,10 @@ use std::time::{Duration, Instant};
 
 use crate::automata::{DetMachine, SymbolIdx};
 
+use super::hypothesis::NumberedMachine;
 use super::oracles::{CachedOracle, CountingOracle, QueryCounts};
-use super::traits::{Counterexample, EquivalenceOracle, Learner, MembershipOracle, OracleError};
+use super::sul::InterningOracle;
+use super::traits::{Counterexample, EquivalenceOracle, Learner, MembershipOracle, OracleError, Sul};
 
 /// What one learning run cost, as written by `enap learn active --stats` (field names are
 /// part of the CLI contract, see the book's *Design and architecture* chapter).
@@ -136,6 +138,52 @@ where
         S: MembershipOracle<Output = L::Output>,
     {
         self.run_observed(system, |_, _| {})
+    }
+
+    /// Learns a Mealy or Moore [`Sul`] with any input and output types, through an
+    /// [`InterningOracle`]: the outputs are numbered as the system gives them, the learner
+    /// (of `Mealy<I, SymbolIdx>` or `Moore<I, SymbolIdx>`), the cache and `oracle` work on the
+    /// numbers, and the outcome's hypothesis is the machine with the system's own symbols.
+    /// The queries are those [`Experiment::run`] asks through a [`SulOracle`]; only the
+    /// symbols are not cloned, compared and stored on the way. A
+    /// [`OracleError::NonDeterministic`] error names the system's outputs.
+    ///
+    /// # Example
+    /// ```
+    /// use enap::automata::{Alphabet, DetMachine, Mealy, SymbolIdx};
+    /// use enap::learn::{Experiment, LStar, LStarConfig, Sul, SulError, WpMethodOracle};
+    /// /// A light switch: `press` toggles it and answers the new state.
+    /// struct Switch(bool);
+    /// impl Sul for Switch {
+    ///     type Input = String;
+    ///     type Output = String;
+    ///     fn pre(&mut self) {
+    ///         self.0 = false;
+    ///     }
+    ///     fn step(&mut self, input: &String) -> Result<String, SulError> {
+    ///         self.0 ^= input == "press";
+    ///         Ok(if self.0 { "on" } else { "off" }.to_string())
+    ///     }
+    /// }
+    /// let inputs: Alphabet<String> = ["press", "look"].map(String::from).into_iter().collect();
+    /// let learner = LStar::<Mealy<String, SymbolIdx>>::new(inputs, LStarConfig::default());
+    /// let outcome = Experiment::builder(learner, WpMethodOracle::new(1)).run_sul(Switch(false)).unwrap();
+    /// let model: Mealy<String, String> = outcome.hypothesis;
+    /// assert_eq!(model.num_states(), 2);
+    /// assert_eq!(model.outputs().symbols(), &["on".to_string(), "off".to_string()]);
+    /// ```
+    ///
+    /// [`Sul`]: crate::learn::Sul
+    /// [`SulOracle`]: crate::learn::SulOracle
+    pub fn run_sul<S, H>(self, sul: S) -> Result<Outcome<H>, OracleError>
+    where
+        L: Learner<Output = SymbolIdx>,
+        S: Sul<Input = <L::Hypothesis as DetMachine>::Input>,
+        L::Hypothesis: NumberedMachine<S::Output, Symbols = H>,
+    {
+        let mut system = InterningOracle::new(sul, self.learner.inputs().clone());
+        let outcome = self.run(&mut system).map_err(|e| system.name_outputs(e))?;
+        Ok(Outcome { hypothesis: system.decode(&outcome.hypothesis), stats: outcome.stats, rounds: outcome.rounds })
     }
 
     /// Like [`Experiment::run`], calling `observe(learner, round)` after each hypothesis is

@@ -237,17 +237,7 @@ where
     T: LearnedMachine<Input = M::Input, Output = SymbolIdx>,
 {
     let (n, k) = (machine.num_states(), machine.inputs().len());
-    let init = machine.initial().index();
-    // Swap the initial state with state 0.
-    let renumber = |s: usize| {
-        if s == init {
-            0
-        } else if s == 0 {
-            init
-        } else {
-            s
-        }
-    };
+    let renumber = swap_with_zero(machine.initial().index());
     let mut successors = vec![NO_TRANSITION; n * k];
     let mut transition_outputs = vec![SymbolIdx(0); n * k];
     let mut state_outputs = vec![SymbolIdx(0); n];
@@ -266,6 +256,87 @@ where
         }
     }
     T::assemble(machine.inputs(), &successors, &state_outputs, &transition_outputs)
+}
+
+/// State numbers with `init` and 0 swapped: learned machines start in state 0.
+fn swap_with_zero(init: usize) -> impl Fn(usize) -> usize {
+    move |s| {
+        if s == init {
+            0
+        } else if s == 0 {
+            init
+        } else {
+            s
+        }
+    }
+}
+
+/// A machine learned with numbered outputs (`SymbolIdx`, as an [`InterningOracle`] answers),
+/// and the same kind of machine with the symbols `O` those numbers stand for.
+///
+/// `Mealy<I, SymbolIdx>` and `Moore<I, SymbolIdx>` are numbered machines for any `O`. (A DFA's
+/// outputs are `bool`s, already as cheap as numbers: learn `Dfa` directly.)
+///
+/// [`InterningOracle`]: crate::learn::InterningOracle
+pub trait NumberedMachine<O: Symbol>: LearnedMachine<Output = SymbolIdx> {
+    /// The machine with symbol outputs.
+    type Symbols: LearnedMachine<Input = Self::Input, Output = O>;
+
+    /// This machine with each output number `n` replaced by `symbols[n]`: the same states,
+    /// numbered the same, and the same transitions; the output alphabet is the symbols used,
+    /// in order of first appearance (as a learner builds it). Panics if a number has no symbol.
+    fn with_symbols(&self, symbols: &[O]) -> Self::Symbols;
+}
+
+/// The tables of `machine` with outputs mapped through `symbols` (see
+/// [`NumberedMachine::with_symbols`]).
+fn renamed<M, T>(machine: &M, symbols: &[T::Output]) -> T
+where
+    M: DetMachine<Output = SymbolIdx>,
+    T: LearnedMachine<Input = M::Input>,
+{
+    let (n, k) = (machine.num_states(), machine.inputs().len());
+    let renumber = swap_with_zero(machine.initial().index());
+    let symbol = |o: SymbolIdx| symbols[machine.outputs().symbol(o).index()].clone();
+    let mut successors = vec![NO_TRANSITION; n * k];
+    let mut state_outputs = vec![None; if T::outputs_on_states() { n } else { 0 }];
+    let mut transition_outputs = vec![None; if T::outputs_on_states() { 0 } else { n * k }];
+    for s in machine.states() {
+        let r = renumber(s.index());
+        if T::outputs_on_states() {
+            state_outputs[r] = machine.state_output(s).map(symbol);
+        }
+        for i in machine.inputs().indices() {
+            if let Some(t) = machine.successor(s, i) {
+                successors[r * k + i.index()] = renumber(t.index()) as u32;
+            }
+            if !T::outputs_on_states() {
+                transition_outputs[r * k + i.index()] = machine.step_output(s, i).map(symbol);
+            }
+        }
+    }
+    // An undefined transition's output is ignored by `assemble`: any symbol will do.
+    let filler = symbols.first().cloned();
+    let fill = |v: Vec<Option<T::Output>>| -> Vec<T::Output> {
+        v.into_iter().map(|o| o.or_else(|| filler.clone()).expect("an output for every state or transition")).collect()
+    };
+    T::assemble(machine.inputs(), &successors, &fill(state_outputs), &fill(transition_outputs))
+}
+
+impl<I: Symbol, O: Symbol> NumberedMachine<O> for Mealy<I, SymbolIdx> {
+    type Symbols = Mealy<I, O>;
+
+    fn with_symbols(&self, symbols: &[O]) -> Mealy<I, O> {
+        renamed(self, symbols)
+    }
+}
+
+impl<I: Symbol, O: Symbol> NumberedMachine<O> for Moore<I, SymbolIdx> {
+    type Symbols = Moore<I, O>;
+
+    fn with_symbols(&self, symbols: &[O]) -> Moore<I, O> {
+        renamed(self, symbols)
+    }
 }
 
 /// The first position where `machine`'s outputs on `word` differ from `observed` (the

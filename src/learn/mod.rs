@@ -37,10 +37,10 @@ pub use eq::{
     WpMethodOracle,
 };
 pub use experiment::{Experiment, LearningStats, Outcome, Round};
-pub use hypothesis::LearnedMachine;
+pub use hypothesis::{LearnedMachine, NumberedMachine};
 pub use lstar::{CexProcessing, ClosingStrategy, InitialSuffixes, LStar, LStarConfig};
 pub use oracles::{CachedOracle, CountingOracle, OracleChain, QueryCounts};
-pub use sul::{MachineOracle, MachineSul, SulOracle};
+pub use sul::{InterningOracle, MachineOracle, MachineSul, SulOracle};
 pub use text::symbol_text;
 pub use traits::{Counterexample, EquivalenceOracle, Learner, MembershipOracle, OracleError, ShowTable, Sul, SulError};
 pub mod kv;

@@ -7,11 +7,22 @@
 //! - [`MachineOracle`] answers queries straight from a [`DetMachine`]'s tables, without going
 //!   through symbols; use it for benchmarks and the perfect oracle's white-box runs.
 //!
-//! Use `MachineSul` + `SulOracle` when you want to exercise the black-box path (or wrap your
-//! own `Sul`); use `MachineOracle` when only speed matters.
+//! - [`InterningOracle`] is a `SulOracle` that numbers the system's outputs as they come in
+//!   (interned once, at the system boundary), so that the learner, the cache and the
+//!   equivalence oracle work on [`SymbolIdx`] outputs; [`Experiment::run_sul`] learns any
+//!   Mealy or Moore `Sul` through it and gives the machine back with the system's symbols.
+//!
+//! Use `InterningOracle` (through `run_sul`) for your own Mealy or Moore system whatever its
+//! symbol types; `SulOracle` when you want the learner on the symbols themselves (a DFA's
+//! `bool` outputs, or to print tables with `ShowTable`); `MachineOracle` for a machine you
+//! already have (what `enap learn active` and `enap bench active` learn).
+//!
+//! [`Experiment::run_sul`]: crate::learn::Experiment::run_sul
 
 use crate::automata::{Alphabet, DetMachine, StateId, Symbol, SymbolIdx};
 
+use super::hypothesis::NumberedMachine;
+use super::interner::Interner;
 use super::traits::{MembershipOracle, OracleError, Sul, SulError};
 
 /// A deterministic machine driven as a black box: `pre` resets to the initial state, `step`
@@ -181,6 +192,211 @@ impl<S: Sul> MembershipOracle for SulOracle<S> {
     }
 }
 
+/// A membership oracle that asks a [`Sul`] and answers with output *numbers*: each output
+/// symbol is numbered the first time the system gives it (or in the order of a known output
+/// alphabet, [`InterningOracle::with_outputs`]), so that everything above the system — the
+/// learner, the cache, the equivalence oracle — compares, hashes and stores `SymbolIdx`
+/// values, whatever the system's symbol types. Input numbers are turned into the system's
+/// input symbols by indexing the alphabet; nothing is allocated per step.
+///
+/// A learned machine with numbered outputs becomes one with the system's symbols through
+/// [`InterningOracle::decode`]; [`Experiment::run_sul`] does both steps.
+///
+/// # Example
+/// ```
+/// use enap::automata::{Alphabet, DetMachine, Mealy, SymbolIdx};
+/// use enap::learn::{Experiment, InterningOracle, LSharp, LSharpConfig, Sul, SulError, WpMethodOracle};
+/// /// Answers `even`/`odd`: the parity of the number of `tick`s so far.
+/// struct Parity(bool);
+/// impl Sul for Parity {
+///     type Input = &'static str;
+///     type Output = &'static str;
+///     fn pre(&mut self) {
+///         self.0 = false;
+///     }
+///     fn step(&mut self, input: &&'static str) -> Result<&'static str, SulError> {
+///         self.0 ^= *input == "tick";
+///         Ok(if self.0 { "odd" } else { "even" })
+///     }
+/// }
+/// let inputs = Alphabet::new(["tick", "wait"]);
+/// let learner = LSharp::<Mealy<&str, SymbolIdx>>::new(inputs.clone(), LSharpConfig::default());
+/// let mut system = InterningOracle::new(Parity(false), inputs);
+/// let outcome = Experiment::builder(learner, WpMethodOracle::new(1)).run(&mut system).unwrap();
+/// let model: Mealy<&str, &str> = system.decode(&outcome.hypothesis);
+/// assert_eq!(model.num_states(), 2);
+/// assert_eq!(model.run(&["tick", "wait", "tick"]).unwrap(), vec!["odd", "odd", "even"]);
+/// ```
+///
+/// [`Experiment::run_sul`]: crate::learn::Experiment::run_sul
+#[derive(Debug)]
+pub struct InterningOracle<S: Sul> {
+    sul: S,
+    inputs: Alphabet<S::Input>,
+    outputs: Interner<S::Output>,
+}
+
+impl<S: Sul> InterningOracle<S> {
+    /// An oracle that drives `sul` with the symbols of `inputs`, numbering outputs in the order
+    /// the system first gives them.
+    pub fn new(sul: S, inputs: Alphabet<S::Input>) -> Self {
+        Self { sul, inputs, outputs: Interner::default() }
+    }
+
+    /// Like [`InterningOracle::new`], with the outputs of `outputs` numbered first, in its
+    /// order (output `i` of the alphabet is `SymbolIdx(i)`); outputs outside it are numbered
+    /// after them as they come. Use it when the answers are compared with a machine whose
+    /// outputs are numbered that way (a perfect oracle over
+    /// [`with_output_indices`](crate::learn::hypothesis::with_output_indices)).
+    pub fn with_outputs(sul: S, inputs: Alphabet<S::Input>, outputs: &Alphabet<S::Output>) -> Self {
+        let mut numbers = Interner::default();
+        for o in outputs.symbols() {
+            numbers.id(o);
+        }
+        Self { sul, inputs, outputs: numbers }
+    }
+
+    /// The input alphabet.
+    pub fn inputs(&self) -> &Alphabet<S::Input> {
+        &self.inputs
+    }
+
+    /// The output symbols seen so far, by number (`outputs()[i]` is `SymbolIdx(i)`).
+    pub fn outputs(&self) -> &[S::Output] {
+        self.outputs.symbols()
+    }
+
+    /// The system.
+    pub fn sul_mut(&mut self) -> &mut S {
+        &mut self.sul
+    }
+
+    /// Gives the system back.
+    pub fn into_inner(self) -> S {
+        self.sul
+    }
+
+    /// `machine` (learned through this oracle) with each output number replaced by the
+    /// symbol it stands for.
+    pub fn decode<H: NumberedMachine<S::Output>>(&self, machine: &H) -> H::Symbols {
+        machine.with_symbols(self.outputs.symbols())
+    }
+
+    /// `error` with output numbers replaced by the symbols they stand for (what
+    /// [`OracleError::NonDeterministic`] shows), so that a report names the system's outputs.
+    pub fn name_outputs(&self, error: OracleError) -> OracleError {
+        match error {
+            OracleError::NonDeterministic { input, first, second } => {
+                let name = |texts: Vec<String>| -> Vec<String> {
+                    texts.into_iter().map(|t| self.output_name(&t).unwrap_or(t)).collect()
+                };
+                OracleError::NonDeterministic { input, first: name(first), second: name(second) }
+            }
+            other => other,
+        }
+    }
+
+    /// The symbol a number printed as [`symbol_text`](crate::learn::symbol_text) stands for.
+    fn output_name(&self, text: &str) -> Option<String> {
+        let n: usize = text.strip_prefix("SymbolIdx(")?.strip_suffix(')')?.parse().ok()?;
+        self.outputs.symbols().get(n).map(crate::learn::symbol_text)
+    }
+
+    /// One step on input number `i`, the output numbered.
+    fn step(&mut self, i: SymbolIdx) -> Result<SymbolIdx, OracleError> {
+        let symbol = self
+            .inputs
+            .get(i)
+            .ok_or(OracleError::InputOutsideAlphabet { word: vec![i.0], alphabet: self.inputs.len() })?;
+        let o = self.sul.step(symbol)?;
+        Ok(SymbolIdx(self.outputs.id(&o)))
+    }
+
+    /// Runs one word after a reset, appending its output numbers to `out`.
+    fn run_into(&mut self, word: &[SymbolIdx], out: &mut Vec<SymbolIdx>) -> Result<(), OracleError> {
+        self.sul.pre();
+        for &i in word {
+            match self.step(i) {
+                Ok(o) => out.push(o),
+                Err(e) => {
+                    self.sul.post();
+                    return Err(e);
+                }
+            }
+        }
+        self.sul.post();
+        Ok(())
+    }
+}
+
+impl<S: Sul> MembershipOracle for InterningOracle<S> {
+    type Output = SymbolIdx;
+
+    fn answer(&mut self, words: &[&[SymbolIdx]]) -> Result<Vec<Vec<SymbolIdx>>, OracleError> {
+        let mut answers = Vec::with_capacity(words.len());
+        for word in words {
+            let mut out = Vec::with_capacity(word.len());
+            self.run_into(word, &mut out)?;
+            answers.push(out);
+        }
+        Ok(answers)
+    }
+
+    fn answer_flat(&mut self, words: &[&[SymbolIdx]], out: &mut Vec<SymbolIdx>) -> Result<(), OracleError> {
+        out.reserve(words.iter().map(|w| w.len()).sum());
+        let start = out.len();
+        for word in words {
+            if let Err(e) = self.run_into(word, out) {
+                out.truncate(start);
+                return Err(e);
+            }
+        }
+        Ok(())
+    }
+
+    fn initial_output(&mut self) -> Result<Option<SymbolIdx>, OracleError> {
+        self.sul.pre();
+        let o = self.sul.initial_output();
+        self.sul.post();
+        Ok(o?.map(|o| SymbolIdx(self.outputs.id(&o))))
+    }
+
+    /// Runs the whole adaptive session after one reset.
+    fn answer_adaptive(
+        &mut self,
+        prefix: &[SymbolIdx],
+        next: &mut dyn FnMut(&[SymbolIdx]) -> Option<SymbolIdx>,
+    ) -> Result<(Vec<SymbolIdx>, Vec<SymbolIdx>), OracleError> {
+        self.sul.pre();
+        let mut word = prefix.to_vec();
+        let mut out = Vec::with_capacity(word.len());
+        let mut pos = 0;
+        loop {
+            let i = if pos < word.len() {
+                word[pos]
+            } else {
+                match next(&out) {
+                    Some(i) => {
+                        word.push(i);
+                        i
+                    }
+                    None => break,
+                }
+            };
+            pos += 1;
+            match self.step(i) {
+                Ok(o) => out.push(o),
+                Err(e) => {
+                    self.sul.post();
+                    return Err(e);
+                }
+            }
+        }
+        self.sul.post();
+        Ok((word, out))
+    }
+}
+
 /// A membership oracle that runs a [`DetMachine`]'s tables directly (no symbol lookups).
 ///
 /// Its outputs are `O`, one value per output index of the machine, fixed at construction:
@@ -313,7 +529,8 @@ impl<M: DetMachine, O: Symbol> MembershipOracle for MachineOracle<'_, M, O> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::automata::{MealyBuilder, MooreBuilder};
+    use crate::automata::{Mealy, MealyBuilder, Moore, MooreBuilder};
+    use crate::learn::{Experiment, LearnedMachine, Outcome};
 
     fn toggle() -> crate::automata::Moore<String, String> {
         let mut b = MooreBuilder::new();
@@ -339,6 +556,70 @@ mod tests {
         assert_eq!(a[2], vec!["O".to_string(), "O".to_string(), "E".to_string()]);
         assert_eq!(via_sul.initial_output().unwrap(), Some("E".to_string()));
         assert_eq!(MachineOracle::indices(&m).answer_one(&[SymbolIdx(0)]).unwrap(), vec![SymbolIdx(1)]);
+    }
+
+    /// Learns `m` through `SulOracle` on its symbols and through `run_sul` on numbers.
+    fn both_ways<H, N>(m: &H, algorithm: crate::learn::Algorithm) -> (Outcome<H>, Outcome<H>)
+    where
+        H: LearnedMachine + Clone + 'static,
+        N: NumberedMachine<H::Output, Input = H::Input, Symbols = H> + Clone + 'static,
+    {
+        let config = crate::learn::LearnerConfig::default();
+        let oracle = || crate::learn::WpMethodOracle::new(1);
+        let direct = Experiment::builder(algorithm.learner::<H>(m.inputs().clone(), &config), oracle())
+            .run(SulOracle::new(MachineSul::new(m), m.inputs().clone()))
+            .unwrap();
+        let numbered = Experiment::builder(algorithm.learner::<N>(m.inputs().clone(), &config), oracle())
+            .run_sul(MachineSul::new(m))
+            .unwrap();
+        (direct, numbered)
+    }
+
+    #[test]
+    fn numbered_learning_asks_the_same_queries_and_learns_the_same_machine() {
+        use crate::learn::testkit::{random_mealy, random_moore};
+        use crate::learn::Algorithm;
+        let mealy = random_mealy(12, 3, 4, 5);
+        let moore = random_moore(10, 2, 3, 8);
+        for algorithm in [Algorithm::LStar, Algorithm::Kv, Algorithm::LSharp] {
+            let (direct, numbered) = both_ways::<_, Mealy<u32, SymbolIdx>>(&mealy, algorithm);
+            let (d, n) = (&direct.stats, &numbered.stats);
+            assert_eq!((d.membership_queries, d.membership_symbols), (n.membership_queries, n.membership_symbols));
+            assert_eq!((d.eq_oracle_queries, d.eq_oracle_symbols), (n.eq_oracle_queries, n.eq_oracle_symbols));
+            assert_eq!(direct.rounds, numbered.rounds, "{algorithm}");
+            // The same machine, states and output alphabet included.
+            assert_eq!(direct.hypothesis, numbered.hypothesis, "{algorithm}");
+            assert!(crate::automata::ops::equivalent(&numbered.hypothesis, &mealy).unwrap());
+            let (direct, numbered) = both_ways::<_, Moore<u32, SymbolIdx>>(&moore, algorithm);
+            assert_eq!(direct.stats.membership_queries, numbered.stats.membership_queries, "{algorithm}");
+            assert_eq!(direct.hypothesis, numbered.hypothesis, "{algorithm}");
+        }
+    }
+
+    #[test]
+    fn interning_numbers_outputs_by_first_appearance_or_a_given_alphabet() {
+        let m = toggle();
+        let words: Vec<Vec<SymbolIdx>> = vec![vec![SymbolIdx(1)], vec![SymbolIdx(0), SymbolIdx(0), SymbolIdx(0)]];
+        let refs: Vec<&[SymbolIdx]> = words.iter().map(|w| w.as_slice()).collect();
+        let mut o = InterningOracle::new(MachineSul::new(&m), m.inputs().clone());
+        // b stays in E (number 0), a goes to O (number 1).
+        let ids = |v: &[u32]| v.iter().map(|&i| SymbolIdx(i)).collect::<Vec<_>>();
+        assert_eq!(o.answer(&refs).unwrap(), vec![ids(&[0]), ids(&[1, 0, 1])]);
+        assert_eq!(o.outputs(), &["E".to_string(), "O".to_string()]);
+        let mut flat = vec![SymbolIdx(9)];
+        o.answer_flat(&refs, &mut flat).unwrap();
+        assert_eq!(flat, ids(&[9, 0, 1, 0, 1]));
+        assert_eq!(o.initial_output().unwrap(), Some(SymbolIdx(0)));
+        let seeded = Alphabet::new(["O".to_string(), "E".to_string()]);
+        let mut o = InterningOracle::with_outputs(MachineSul::new(&m), m.inputs().clone(), &seeded);
+        assert_eq!(o.answer_one(&[SymbolIdx(1)]).unwrap(), ids(&[1]));
+        // An adaptive session continues from the outputs seen: stop after the first O.
+        let (word, out) = o
+            .answer_adaptive(&[SymbolIdx(1)], &mut |out| (out.last() != Some(&SymbolIdx(0))).then_some(SymbolIdx(0)))
+            .unwrap();
+        assert_eq!((word, out), (ids(&[1, 0]), ids(&[1, 0])));
+        let e = o.answer_one(&[SymbolIdx(5)]).unwrap_err();
+        assert!(matches!(e, OracleError::InputOutsideAlphabet { alphabet: 2, .. }), "{e}");
     }
 
     #[test]

@@ -7,10 +7,10 @@
 //! `--repeat` runs; model loading and the final equivalence check are outside the clock).
 //! `--csv` writes every statistics field.
 
-use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+use super::super::progress::Progress;
 use super::super::CliError;
 use crate::automata::ops::random_mealy;
 use crate::bench::active::{collect_models, csv, table, Target};
@@ -105,21 +105,12 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     let models: Vec<(String, Target)> =
         models.into_iter().filter_map(|(name, m)| Target::new(m).map(|t| (name, t))).collect();
     let total = models.len() * algorithms.len();
-    let bar = if std::io::stderr().is_terminal() {
-        let b = indicatif::ProgressBar::new(total as u64);
-        b.set_style(
-            indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} {msg}")
-                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-        );
-        Some(b)
-    } else {
-        None
-    };
+    let bar = Progress::bar(total as u64, "runs", false);
     let mut rows = Vec::with_capacity(total);
     for (name, model) in &models {
         for &algorithm in &algorithms {
-            if let Some(b) = &bar {
-                b.set_message(format!("{name} / {algorithm}"));
+            if bar.is_shown() {
+                bar.set_message(format!("{name} / {algorithm}"));
             }
             let run = |model: &Target| model.measure(name, algorithm, oracle, args.seed);
             let failed = |e: OracleError| CliError::failure(format!("{name} / {algorithm}: {e}"));
@@ -130,14 +121,10 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
                 row.stats.total_seconds = row.stats.total_seconds.min(again.stats.total_seconds);
             }
             rows.push(row);
-            if let Some(b) = &bar {
-                b.inc(1);
-            }
+            bar.inc(1);
         }
     }
-    if let Some(b) = bar {
-        b.finish_and_clear();
-    }
+    bar.finish();
     out!("{}", table(&rows));
     for s in &skipped {
         eprintln!("skipped {s}");

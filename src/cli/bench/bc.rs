@@ -1,10 +1,10 @@
 //! `enap bench bc`: the behaviour-cloning baseline sweep of [`crate::robot::bc_sweep`]: the
 //! Markdown table on standard output, the JSON report and the SVG plot to files.
 
-use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+use crate::cli::progress::Progress;
 use crate::cli::sim::task_arg;
 use crate::cli::CliError;
 use crate::robot::bc::BcArch;
@@ -91,12 +91,12 @@ impl Args {
 pub fn run(args: Args) -> Result<ExitCode, CliError> {
     let config = args.config()?;
     let total = config.tasks.len() * config.archs.len() * config.fractions.len() * config.seeds.len();
-    let bar = (!args.log && std::io::stderr().is_terminal()).then(|| indicatif::ProgressBar::new(total as u64));
+    // With --log each run is a line instead.
+    let bar = Progress::bar(total as u64, "runs", args.log);
     let start = std::time::Instant::now();
     let report = run_sweep(&config, |r, done, total| {
-        if let Some(b) = &bar {
-            b.set_position(done as u64);
-        } else if args.log {
+        bar.set_position(done as u64);
+        if args.log {
             eprintln!(
                 "[{done}/{total} {:.0}s] {} {} {} demos seed {}: {}/{} (epochs {}, kept {})",
                 start.elapsed().as_secs_f64(),
@@ -112,9 +112,7 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         }
     })
     .map_err(CliError::bad_input)?;
-    if let Some(b) = bar {
-        b.finish_and_clear();
-    }
+    bar.finish();
     let write = |path: &PathBuf, text: String, what: &str| {
         crate::io::write_atomic(path, text)
             .map_err(|e| CliError::failure(format!("{}: cannot write the {what}: {e}", path.display())))

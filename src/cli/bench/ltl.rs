@@ -15,6 +15,7 @@ use crate::automata::ops::random_mealy;
 use crate::check::ltl::check_ltl;
 use crate::check::spec::parse_formula;
 use crate::check::system::TransitionSystem;
+use crate::cli::progress::{self, Progress};
 use crate::cli::CliError;
 
 /// Arguments of `enap bench ltl`.
@@ -57,7 +58,10 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         return Err(CliError::bad_input("the benchmark formulas need at least 2 inputs and 3 outputs"));
     }
     let t0 = Instant::now();
-    let m = random_mealy(args.states, args.inputs, args.outputs, args.seed).map_err(CliError::bad_input)?;
+    let m = progress::spin(format!("generating a random Mealy machine with {} states", args.states), false, || {
+        random_mealy(args.states, args.inputs, args.outputs, args.seed)
+    })
+    .map_err(CliError::bad_input)?;
     let gen = t0.elapsed().as_secs_f64();
     let t1 = Instant::now();
     let sys = TransitionSystem::from_det(&m);
@@ -68,20 +72,22 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
                "generate_seconds": gen, "support_graph_seconds": build}})
     );
     let mut total = 0.0;
+    let bar = Progress::bar(FORMULAS.len() as u64, "formulas", false);
     for f in FORMULAS {
         let p = parse_formula(f).map_err(CliError::bad_input)?;
+        bar.set_message(format!("formulas: {f}"));
         let t = Instant::now();
         let out = check_ltl(&sys, &p).map_err(CliError::bad_input)?;
         let secs = t.elapsed().as_secs_f64();
+        bar.inc(1);
         total += secs;
         let cex_len = out.counterexample.as_ref().map(|r| (r.prefix.len(), r.cycle.len()));
-        outln!(
-            "{}",
-            json!({"formula": f, "result": if out.holds { "holds" } else { "violated" }, "seconds": secs,
-                   "buchi_states": out.buchi_states, "product_states": out.product_states,
-                   "lasso_prefix_cycle": cex_len})
-        );
+        let line = json!({"formula": f, "result": if out.holds { "holds" } else { "violated" }, "seconds": secs,
+               "buchi_states": out.buchi_states, "product_states": out.product_states,
+               "lasso_prefix_cycle": cex_len});
+        bar.suspend(|| outln!("{line}"));
     }
+    bar.finish();
     outln!("{}", json!({"total_check_seconds": total}));
     Ok(ExitCode::SUCCESS)
 }

@@ -4,12 +4,12 @@
 //! Everything is seeded by `--seed`: the same command prints the same bytes (the seconds
 //! column appears only with `--timing`).
 
-use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use crate::bench::pmm::{csv, markdown, run_bench, settings, PmmLearner, Sweep};
 use crate::bench::task::TaskClass;
+use crate::cli::progress::Progress;
 use crate::cli::CliError;
 
 /// Arguments of `enap bench pmm`.
@@ -108,15 +108,9 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     }
     let sweep = args.sweep();
     let total = (args.classes.len() * settings(&sweep).len() * args.models) as u64;
-    let bar = std::io::stderr().is_terminal().then(|| indicatif::ProgressBar::new(total));
-    let rows = run_bench(&sweep, &|| {
-        if let Some(b) = &bar {
-            b.inc(1);
-        }
-    });
-    if let Some(b) = bar {
-        b.finish_and_clear();
-    }
+    let bar = Progress::bar(total, "models learned", false);
+    let rows = run_bench(&sweep, &|| bar.inc(1));
+    bar.finish();
     if let Some(path) = &args.csv {
         crate::io::write_atomic(path, csv(&rows, args.timing))
             .map_err(|e| CliError::failure(format!("{}: cannot write the CSV: {e}", path.display())))?;

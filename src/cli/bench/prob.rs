@@ -8,6 +8,7 @@ use std::time::Instant;
 
 use serde_json::json;
 
+use super::super::progress::{self, Progress};
 use super::super::CliError;
 use crate::bench::prob::differential_pmm;
 use crate::check::prob::interval::{reach_interval, Opt};
@@ -83,7 +84,8 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         seed: args.seed,
     };
     let t0 = Instant::now();
-    let r = random_mdp(&spec).map_err(CliError::bad_input)?;
+    let message = format!("generating a random MDP with {} states", args.states);
+    let r = progress::spin(message, args.json, || random_mdp(&spec)).map_err(CliError::bad_input)?;
     let generate_s = t0.elapsed().as_secs_f64();
     if let Some(prefix) = &args.export_explicit {
         let tra_path = prefix.with_extension("tra");
@@ -103,7 +105,7 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     let mut target = vec![false; r.mdp.num_states()];
     target[r.goal as usize] = true;
     let t1 = Instant::now();
-    let b = reach_interval(&r.mdp, &target, opt, args.precision, u64::MAX);
+    let b = progress::spin("checking", args.json, || reach_interval(&r.mdp, &target, opt, args.precision, u64::MAX));
     let check_s = t1.elapsed().as_secs_f64();
     let query = if args.min { "Pmin=? [ F \"goal\" ]" } else { "Pmax=? [ F \"goal\" ]" };
     if args.json {
@@ -147,7 +149,9 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
 fn differential(args: &Args, dir: &PathBuf) -> Result<ExitCode, CliError> {
     std::fs::create_dir_all(dir).map_err(|e| CliError::failure(format!("{}: {e}", dir.display())))?;
     let mut cases = Vec::new();
+    let bar = Progress::bar(args.count as u64, "PMMs", args.json);
     for i in 0..args.count {
+        bar.inc(1);
         let pmm = differential_pmm(i, args.seed).map_err(CliError::failure)?;
         let name = format!("pmm_{i}.prism");
         let text = crate::io::prism::to_prism(&AnyModel::Pmm(pmm.clone()));
@@ -166,6 +170,7 @@ fn differential(args: &Args, dir: &PathBuf) -> Result<ExitCode, CliError> {
         }
         cases.push(json!({"file": name, "states": pmm.num_states(), "inputs": pmm.inputs().len(), "results": results}));
     }
+    bar.finish();
     let out = dir.join("enap.json");
     crate::io::write_atomic(&out, serde_json::to_string_pretty(&json!({"cases": cases})).expect("json"))
         .map_err(|e| CliError::failure(format!("{}: {e}", out.display())))?;

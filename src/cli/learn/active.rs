@@ -3,13 +3,15 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use crate::automata::{ops, Alphabet, MachineKind};
+use crate::automata::{ops, DetMachine, MachineKind, Mealy, Moore, SymbolIdx};
+use crate::cli::progress::Progress;
 use crate::cli::CliError;
 use crate::io::{load_model, to_dot_string, AnyModel};
 use crate::learn::algorithm::{DEFAULT_RANDOM_WP_TESTS_PER_STATE, DEFAULT_WP_BUDGET, DEFAULT_WP_MAX_EXTRA_STATES};
+use crate::learn::hypothesis::with_output_indices;
 use crate::learn::{
-    Algorithm, CexProcessing, Experiment, LStarConfig, LearnedMachine, LearnerConfig, LearningStats, MachineSul,
-    OracleSpec, SulOracle,
+    Algorithm, CexProcessing, Experiment, LStarConfig, LearnedMachine, LearnerConfig, LearningStats, MachineOracle,
+    NumberedMachine, OracleSpec,
 };
 
 /// Arguments of `enap learn active`.
@@ -106,12 +108,17 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         seed: args.seed,
         show_table: args.show_table,
     };
+    let spinner = Progress::spinner(format!("learning {} with {}", plan.target_name, plan.algorithm), false);
     let (learned, stats) = match &model {
-        AnyModel::Dfa(m) => learn(m, &plan, AnyModel::Dfa)?,
-        AnyModel::Mealy(m) => learn(m, &plan, AnyModel::Mealy)?,
-        AnyModel::Moore(m) => learn(m, &plan, AnyModel::Moore)?,
+        AnyModel::Dfa(m) => learn_symbols(m, &plan, &spinner, AnyModel::Dfa)?,
+        // Tables print output symbols: learn on the symbols.
+        AnyModel::Mealy(m) if plan.show_table => learn_symbols(m, &plan, &spinner, AnyModel::Mealy)?,
+        AnyModel::Moore(m) if plan.show_table => learn_symbols(m, &plan, &spinner, AnyModel::Moore)?,
+        AnyModel::Mealy(m) => learn_numbered::<Mealy<String, SymbolIdx>>(m, &plan, AnyModel::Mealy)?,
+        AnyModel::Moore(m) => learn_numbered::<Moore<String, SymbolIdx>>(m, &plan, AnyModel::Moore)?,
         AnyModel::Pmm(_) => unreachable!("the kind was checked above"),
     };
+    spinner.finish();
     let what = match kind {
         MachineKind::Dfa => "DFA",
         MachineKind::Mealy => "Mealy machine",
@@ -147,24 +154,53 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     Ok(ExitCode::SUCCESS)
 }
 
-/// Learns `target` through its black-box interface and checks the result against it.
-fn learn<H>(target: &H, plan: &Plan, wrap: fn(H) -> AnyModel) -> Result<(AnyModel, LearningStats), CliError>
+/// Learns `target` through its tables with the learner on its output symbols (a DFA's
+/// `bool`s; Mealy and Moore machines when `--show-table` prints them), and checks the result
+/// against it.
+fn learn_symbols<H>(
+    target: &H,
+    plan: &Plan,
+    spinner: &Progress,
+    wrap: fn(H) -> AnyModel,
+) -> Result<(AnyModel, LearningStats), CliError>
 where
     H: LearnedMachine<Input = String> + ops::Quotient + Clone + 'static,
 {
-    let inputs: Alphabet<String> = target.inputs().clone();
-    let learner = plan.algorithm.learner::<H>(inputs.clone(), &plan.config);
+    let learner = plan.algorithm.learner::<H>(target.inputs().clone(), &plan.config);
     let oracle = plan.oracle.build::<H, H>(target, plan.seed);
-    let system = SulOracle::new(MachineSul::new(target), inputs);
     let show = plan.show_table;
     let outcome = Experiment::builder(learner, oracle)
-        .run_observed(system, |l, round| {
+        .run_observed(MachineOracle::symbols(target), |l, round| {
             if show {
-                outln!("round {round}:\n{}", l.show_table());
+                spinner.suspend(|| outln!("round {round}:\n{}", l.show_table()));
             }
         })
         .map_err(|e| CliError::bad_input(format!("{}: learning failed: {e}", plan.target_name)))?;
     let mut stats = outcome.stats;
     stats.equivalent_to_target = Some(ops::equivalent(&outcome.hypothesis, target).unwrap_or(false));
     Ok((wrap(outcome.hypothesis), stats))
+}
+
+/// Learns a Mealy or Moore `target` with its outputs numbered once, before learning (the
+/// learner, cache and oracles compare numbers, not strings), then names the learned machine's
+/// outputs and checks it against `target`. The queries are those of [`learn_symbols`].
+fn learn_numbered<N>(
+    target: &N::Symbols,
+    plan: &Plan,
+    wrap: fn(N::Symbols) -> AnyModel,
+) -> Result<(AnyModel, LearningStats), CliError>
+where
+    N: NumberedMachine<String, Input = String> + Clone + 'static,
+    N::Symbols: ops::Quotient,
+{
+    let numbered: N = with_output_indices(target);
+    let learner = plan.algorithm.learner::<N>(numbered.inputs().clone(), &plan.config);
+    let oracle = plan.oracle.build::<N, N>(&numbered, plan.seed);
+    let outcome = Experiment::builder(learner, oracle)
+        .run(MachineOracle::symbols(&numbered))
+        .map_err(|e| CliError::bad_input(format!("{}: learning failed: {e}", plan.target_name)))?;
+    let learned = outcome.hypothesis.with_symbols(target.outputs().symbols());
+    let mut stats = outcome.stats;
+    stats.equivalent_to_target = Some(ops::equivalent(&learned, target).unwrap_or(false));
+    Ok((wrap(learned), stats))
 }

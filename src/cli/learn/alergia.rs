@@ -12,6 +12,7 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+use crate::cli::progress::Progress;
 use crate::cli::CliError;
 use crate::io::traces::read_discrete_episodes;
 use crate::io::AnyModel;
@@ -82,9 +83,12 @@ impl Args {
 /// Runs `enap learn alergia`.
 pub fn run(args: Args) -> Result<ExitCode, CliError> {
     crate::cli::refuse_clobber(&[("--data", &args.data)], &[("--out", args.out.as_deref())])?;
+    let spinner = Progress::spinner(format!("reading {}", args.data.display()), false);
     let episodes = read_discrete_episodes(&args.data).map_err(CliError::bad_input)?;
-    let (model, summary) = learn_episodes(&episodes, &args.config())
-        .map_err(|e| CliError::bad_input(format!("{}: {e}", args.data.display())))?;
+    spinner.set_message(format!("Alergia on {} episodes", episodes.len()));
+    let learned = learn_episodes(&episodes, &args.config());
+    spinner.finish();
+    let (model, summary) = learned.map_err(|e| CliError::bad_input(format!("{}: {e}", args.data.display())))?;
     let model = AnyModel::Pmm(model);
     let text = match &args.out {
         Some(out) => {

@@ -1,11 +1,11 @@
 //! `enap learn pmm`: the ENAP extended L* on a trajectory dataset.
 
-use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use serde_json::json;
 
+use crate::cli::progress;
 use crate::cli::symbolize::{summary_json, summary_line, SymbolizerArgs};
 use crate::cli::CliError;
 use crate::io::dataset::Dataset;
@@ -168,7 +168,8 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
             ("--save-symbolizer", args.symbolizer.save_symbolizer.as_deref()),
         ],
     )?;
-    let data = Dataset::read(&args.data).map_err(CliError::bad_input)?;
+    let data = progress::spin(format!("reading {}", args.data.display()), false, || Dataset::read(&args.data))
+        .map_err(CliError::bad_input)?;
     let mut config = ExtendedConfig::with_rules(args.rules);
     config.tau_sim = args.tau_sim;
     config.action_tol = args.action_tol;
@@ -190,7 +191,9 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         encoder: args.encoder,
         ..PmmPipeline::new(config)
     };
-    let mut prepared = pipeline.prepare(data).map_err(|e| match e {
+    let what = if pipeline.symbolize || data.symbols().is_none() { "symbolizing" } else { "preparing" };
+    let mut prepared = progress::spin(format!("{what} {} steps", data.num_steps()), false, || pipeline.prepare(data))
+        .map_err(|e| match e {
         PipelineError::HoldOut { fraction, message } => CliError::bad_input(format!("--holdout {fraction}: {message}")),
         e => CliError::bad_input(e),
     })?;
@@ -203,17 +206,8 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         None => None,
     };
     let encoder = prepared.config.encoder;
-    let spinner = std::io::stderr().is_terminal().then(|| {
-        let pb = indicatif::ProgressBar::new_spinner();
-        pb.set_message(format!("extended L* on {} steps ({encoder})", prepared.train.num_steps()));
-        pb.enable_steady_tick(std::time::Duration::from_millis(120));
-        pb
-    });
-    let learned = prepared.learn().map_err(CliError::bad_input);
-    if let Some(pb) = spinner {
-        pb.finish_and_clear();
-    }
-    let learned = learned?;
+    let message = format!("extended L* on {} steps ({encoder})", prepared.train.num_steps());
+    let learned = progress::spin(message, false, || prepared.learn()).map_err(CliError::bad_input)?;
     let model = AnyModel::Pmm(learned.pmm.clone());
     let s = &learned.stats;
     let summary = format!(
