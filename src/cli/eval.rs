@@ -11,9 +11,10 @@ use crate::cli::CliError;
 use crate::robot::bc::BcPolicy;
 use crate::robot::enap::EnapPolicy;
 use crate::robot::eval::{
-    evaluate_pmm, evaluate_task, evaluate_tracked, load_pmm_policy, policy_file_format, EvalReport, PolicySource,
+    evaluate_task_monitored, evaluate_tracked_monitored, load_pmm_policy, policy_file_format, EvalReport, PolicySource,
     BC_POLICY_FORMAT, ENAP_POLICY_FORMAT,
 };
+use crate::robot::monitor::{MonitorTally, RolloutMonitor};
 use crate::robot::sim::Expert;
 use crate::robot::sim::Task;
 
@@ -31,13 +32,19 @@ structure (PMM and ENAP policies): its state count and whether its phase skeleto
 the task's automaton.
 Episode e is seeded from (--seed, e): the same command gives the same report.
 
-Exit status: 0 evaluated, 2 bad input (unknown task, a policy file of the wrong kind, a policy
-that returns a NaN action, zero episodes).
+--monitor SPEC checks the `ltlf:` properties of a spec file on every rollout (at each step the
+task's phase holds as a proposition, e.g. \"carry-red\", and \"success\" at the last step of a
+successful episode) and reports per property how many episodes violate it and the first one.
+
+Exit status: 0 evaluated (also when a monitored property is violated: the counts are the result),
+2 bad input (unknown task, a policy file of the wrong kind, a policy that returns a NaN action,
+zero episodes, a spec the monitor cannot check).
 
 Examples:
   enap eval --task pick-place --policy expert --episodes 100 --seed 1
   enap eval --task peg-insert --policy pmm:peg.json --symbolizer peg-sym.json --json
-  enap eval --task peg-insert --policy enap:peg.policy --episodes 100 --seed 1")]
+  enap eval --task peg-insert --policy enap:peg.policy --episodes 100 --seed 1
+  enap eval --task pick-place --policy expert --monitor specs/pick_place_rollouts.spec")]
 pub struct Args {
     /// The task (see `enap sim list`).
     #[arg(long, value_name = "NAME")]
@@ -54,6 +61,9 @@ pub struct Args {
     /// The seed of the evaluation.
     #[arg(long, default_value_t = 0, value_name = "S")]
     pub seed: u64,
+    /// Count the episodes that violate each `ltlf:` property of this spec file (over the phases).
+    #[arg(long, value_name = "SPEC")]
+    pub monitor: Option<PathBuf>,
     /// Print one JSON object instead of text.
     #[arg(long)]
     pub json: bool,
@@ -98,10 +108,16 @@ fn print_text(r: &EvalReport, policy: &str, structure: Option<&crate::robot::met
 type Outcome = (Result<EvalReport, crate::robot::eval::EvalError>, Option<crate::robot::metrics::Structure>);
 
 /// Loads and rolls out an ENAP policy file.
-fn eval_enap(task: Task, a: &Args, file: &std::path::Path, tick: impl FnMut(usize)) -> Result<Outcome, CliError> {
+fn eval_enap(
+    task: Task,
+    a: &Args,
+    file: &std::path::Path,
+    tick: impl FnMut(usize),
+    monitor: Option<&mut MonitorTally>,
+) -> Result<Outcome, CliError> {
     let mut p = EnapPolicy::load(file).map_err(CliError::bad_input)?;
     check_widths(file, (p.observation_dim(), p.action_dim()), task, &a.task)?;
-    Ok(match evaluate_tracked(task, &mut p, EnapPolicy::base_mut, a.episodes, a.seed, tick) {
+    Ok(match evaluate_tracked_monitored(task, &mut p, EnapPolicy::base_mut, a.episodes, a.seed, tick, monitor) {
         Ok((r, s)) => (Ok(r), Some(s)),
         Err(e) => (Err(e), None),
     })
@@ -127,10 +143,23 @@ pub fn run(a: Args) -> Result<ExitCode, CliError> {
     if a.episodes == 0 {
         return Err(CliError::bad_input("--episodes 0: evaluate at least one episode"));
     }
+    let mut tally = match &a.monitor {
+        Some(spec) => {
+            let text = std::fs::read_to_string(spec)
+                .map_err(|e| CliError::bad_input(format!("{}: cannot read: {e}", spec.display())))?;
+            let origin = spec.display().to_string();
+            let props = crate::check::spec::parse_spec_file(&origin, &text).map_err(CliError::bad_input)?;
+            let phases: Vec<String> = task.phases().iter().map(|s| s.to_string()).collect();
+            Some(MonitorTally::new(RolloutMonitor::new(&props, &phases).map_err(CliError::bad_input)?))
+        }
+        None => None,
+    };
     let bar = Progress::bar(a.episodes as u64, "episodes", a.json);
     let tick = |n: usize| bar.set_position(n as u64);
     let (report, structure) = match PolicySource::parse(&a.policy) {
-        PolicySource::Expert => (evaluate_task(task, &mut Expert::new(task), a.episodes, a.seed, tick), None),
+        PolicySource::Expert => {
+            (evaluate_task_monitored(task, &mut Expert::new(task), a.episodes, a.seed, tick, tally.as_mut()), None)
+        }
         PolicySource::Pmm(file) => {
             let sym = a.symbolizer.as_ref().ok_or_else(|| {
                 CliError::bad_input(
@@ -138,23 +167,23 @@ pub fn run(a: Args) -> Result<ExitCode, CliError> {
                 )
             })?;
             let mut p = load_pmm_policy(task, &file, sym).map_err(CliError::bad_input)?;
-            match evaluate_pmm(task, &mut p, a.episodes, a.seed, tick) {
+            match evaluate_tracked_monitored(task, &mut p, |p| p, a.episodes, a.seed, tick, tally.as_mut()) {
                 Ok((r, s)) => (Ok(r), Some(s)),
                 Err(e) => (Err(e), None),
             }
         }
         PolicySource::Enap(file) => {
-            let (r, s) = eval_enap(task, &a, &file, tick)?;
+            let (r, s) = eval_enap(task, &a, &file, tick, tally.as_mut())?;
             (r, s)
         }
         PolicySource::File(file) => {
             let format = policy_file_format(&file).map_err(CliError::bad_input)?;
             match format.as_str() {
-                ENAP_POLICY_FORMAT => eval_enap(task, &a, &file, tick)?,
+                ENAP_POLICY_FORMAT => eval_enap(task, &a, &file, tick, tally.as_mut())?,
                 BC_POLICY_FORMAT => {
                     let mut p = BcPolicy::load(&file).map_err(CliError::bad_input)?;
                     check_widths(&file, (p.observation_dim(), p.action_dim()), task, &a.task)?;
-                    (evaluate_task(task, &mut p, a.episodes, a.seed, tick), None)
+                    (evaluate_task_monitored(task, &mut p, a.episodes, a.seed, tick, tally.as_mut()), None)
                 }
                 "enap.pmm" => {
                     return Err(CliError::bad_input(format!(
@@ -180,9 +209,24 @@ pub fn run(a: Args) -> Result<ExitCode, CliError> {
         if let Some(s) = &structure {
             v["structure"] = serde_json::to_value(s).expect("JSON");
         }
+        if let (Some(t), Some(spec)) = (&tally, &a.monitor) {
+            v["monitor"] = json!({"spec": spec.display().to_string(), "properties": t.counts()});
+        }
         outln!("{}", serde_json::to_string_pretty(&v).expect("JSON"));
     } else {
         print_text(&report, &a.policy, structure.as_ref());
+        if let (Some(t), Some(spec)) = (&tally, &a.monitor) {
+            outln!("monitor {}:", spec.display());
+            for c in t.counts() {
+                outln!(
+                    "  {:<28} violated in {:>5} of {} episodes{}",
+                    c.property,
+                    c.violations,
+                    report.episodes,
+                    c.first_episode.map_or(String::new(), |e| format!(" (first: episode {e})"))
+                );
+            }
+        }
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -17,6 +17,7 @@ use serde::Serialize;
 use crate::automata::{Pmm, StateId, SymbolIdx};
 use crate::io::dataset::{Dataset, Episode, Step};
 use crate::robot::env::{Env, EnvError, Observation, Policy, PolicyError};
+use crate::robot::monitor::MonitorTally;
 use crate::robot::sim::{SimEnv, Task};
 use crate::robot::{PmmController, Symbolizer};
 
@@ -331,10 +332,43 @@ pub fn evaluate_tracked<P: Policy + ?Sized>(
     seed: u64,
     progress: impl FnMut(usize),
 ) -> Result<(EvalReport, crate::robot::metrics::Structure), EvalError> {
+    evaluate_tracked_monitored(task, policy, base, episodes, seed, progress, None)
+}
+
+/// [`evaluate_task`] with a runtime monitor: every rollout's phase trace is added to `monitor`
+/// (see [`crate::robot::monitor`]).
+pub fn evaluate_task_monitored<P: Policy + ?Sized>(
+    task: Task,
+    policy: &mut P,
+    episodes: usize,
+    seed: u64,
+    progress: impl FnMut(usize),
+    mut monitor: Option<&mut MonitorTally>,
+) -> Result<EvalReport, EvalError> {
+    evaluate_task_with(task, policy, episodes, seed, progress, |r| {
+        if let Some(m) = monitor.as_deref_mut() {
+            m.add(&r.phases, r.success);
+        }
+    })
+}
+
+/// [`evaluate_tracked`] with a runtime monitor (as [`evaluate_task_monitored`]).
+pub fn evaluate_tracked_monitored<P: Policy + ?Sized>(
+    task: Task,
+    policy: &mut P,
+    base: fn(&mut P) -> &mut PmmPolicy,
+    episodes: usize,
+    seed: u64,
+    progress: impl FnMut(usize),
+    mut monitor: Option<&mut MonitorTally>,
+) -> Result<(EvalReport, crate::robot::metrics::Structure), EvalError> {
     use crate::robot::metrics::{phase_skeleton, structure, LabelledRun};
     base(policy).history.clear();
     let mut labels: Vec<(Vec<usize>, bool)> = Vec::new();
     let report = evaluate_task_with(task, policy, episodes, seed, progress, |r| {
+        if let Some(m) = monitor.as_deref_mut() {
+            m.add(&r.phases, r.success);
+        }
         labels.push((r.phases.iter().map(|p| p.unwrap_or(0)).collect(), r.success));
     })?;
     let pmm_policy = base(policy);

@@ -36,6 +36,8 @@ pub mod eval;
 #[cfg(feature = "neural")]
 pub mod history_rnn;
 pub mod metrics;
+#[cfg(feature = "robot")]
+pub mod monitor;
 #[cfg(feature = "neural")]
 pub mod nn;
 pub mod sim;
