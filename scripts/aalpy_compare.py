@@ -25,9 +25,15 @@ the speed-up, then the totals per algorithm, the largest models, and the load av
 and after. With --reference it also compares enap's membership queries with a CSV of AALpy
 figures (`mq_learning`, perfect oracle), e.g. benches/reference/aalpy_mealy_bench.csv.
 
+With --cli it times the path a user takes instead: for each (model, algorithm), one `enap learn
+active --target M --type T --algorithm A --oracle perfect --stats S.json` in a fresh process
+(the first and only run; its `total_seconds` is the learning run from the loaded model), next to
+the bench fast path's first run (`enap bench active --repeat 1`) and AALpy, all in the same run;
+with --processes N each enap figure is the fastest of N such fresh processes.
+
 Usage:
     python3 scripts/aalpy_compare.py --suite examples/models/aalpy \\
-        [--enap target/release/enap] [--repeat 5] [--budget 1.0] \\
+        [--enap target/release/enap] [--repeat 5] [--budget 1.0] [--cli [--processes N]] \\
         [--reference benches/reference/aalpy_mealy_bench.csv] [--markdown OUT.md]
 """
 
@@ -54,6 +60,18 @@ def run_enap(enap, suite, repeat):
         subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         with open(out, newline="") as f:
             return list(csv.DictReader(f))
+
+
+def run_enap_cli(enap, path, kind, algorithm):
+    """One `enap learn active` in a fresh process: its --stats (total_seconds, queries, ...)."""
+    import json
+    with tempfile.TemporaryDirectory() as tmp:
+        stats, out = os.path.join(tmp, "stats.json"), os.path.join(tmp, "learned.dot")
+        cmd = [enap, "learn", "active", "--target", path, "--type", kind, "--algorithm", algorithm,
+               "--oracle", "perfect", "--stats", stats, "--out", out]
+        subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        with open(stats) as f:
+            return json.load(f)
 
 
 def natural_cmp(a, b):
@@ -122,12 +140,21 @@ def main():
     ap.add_argument("--largest", type=int, default=6, help="list this many largest models apart")
     ap.add_argument("--reference", help="CSV of AALpy figures to compare membership queries with")
     ap.add_argument("--markdown", help="also write the tables as Markdown to this file")
+    ap.add_argument("--cli", action="store_true",
+                    help="time `enap learn active` (one run in a fresh process) next to `enap bench active "
+                         "--repeat 1` and AALpy")
+    ap.add_argument("--processes", type=int, default=1,
+                    help="with --cli: start each enap run this many times (each a first run in a fresh process) "
+                         "and keep the fastest")
     args = ap.parse_args()
     try:
         import aalpy  # noqa: F401
     except ImportError:
         sys.exit("AALpy is not installed: pip install aalpy==2.0.0")
 
+    if args.cli:
+        cli_main(args)
+        return
     load_before = os.getloadavg()
     enap_rows = run_enap(args.enap, args.suite, args.repeat)
     measured = []
@@ -194,6 +221,69 @@ def main():
         lines.append("")
         lines += compare_reference(enap_rows, args.reference)
 
+    text = "\n".join(lines) + "\n"
+    print(text, end="")
+    if args.markdown:
+        with open(args.markdown, "w") as f:
+            f.write(text)
+
+
+def cli_main(args):
+    """The --cli mode: the CLI path, the bench path's first run and AALpy, side by side."""
+    load_before = os.getloadavg()
+    # Each figure is a first run in a fresh process; with --processes N, the fastest of N such
+    # processes (on a shared machine a process is often preempted mid-run).
+    bench_rows = run_enap(args.enap, args.suite, 1)
+    for _ in range(args.processes - 1):
+        for r, again in zip(bench_rows, run_enap(args.enap, args.suite, 1)):
+            r["total_seconds"] = str(min(float(r["total_seconds"]), float(again["total_seconds"])))
+    measured = []
+    for r in bench_rows:
+        path = os.path.join(args.suite, r["model"])
+        runs = [run_enap_cli(args.enap, path, r["type"], r["algorithm"]) for _ in range(args.processes)]
+        cli = min(runs, key=lambda c: c["total_seconds"])
+        if int(cli["membership_queries"]) != int(r["membership_queries"]):
+            sys.exit(f"{r['model']} ({r['algorithm']}): learn active asked {cli['membership_queries']} queries, "
+                     f"bench active {r['membership_queries']}")
+        try:
+            theirs = run_aalpy(path, r["type"], r["algorithm"], args.repeat, args.budget)
+        except Exception as e:  # AALpy's loader rejects a few files enap reads
+            print(f"AALpy cannot run {r['model']} ({r['algorithm']}): {e}", file=sys.stderr)
+            continue
+        measured.append((r, cli, theirs))
+    load_after = os.getloadavg()
+
+    lines = ["| model | algorithm | states | MQ | learn active s | bench active s (first run) | learn / bench | "
+             "AALpy s | speed-up (learn active) | speed-up (bench) |",
+             "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    totals = {a: [0.0, 0.0, 0.0] for a in ALGORITHMS}
+    worst = 0.0
+    for r, cli, theirs in measured:
+        a = r["algorithm"]
+        mine, bench, aalpy_s = float(cli["total_seconds"]), float(r["total_seconds"]), theirs["seconds"]
+        t = totals[a]
+        t[0] += mine
+        t[1] += bench
+        t[2] += aalpy_s
+        worst = max(worst, mine / bench if bench > 0 else 0.0)
+        ok = "" if cli["equivalent_to_target"] and int(r["states"]) == theirs["states"] else " (!)"
+        lines.append(f"| {r['model']} | {NAMES[a]} | {r['states']}{ok} | {cli['membership_queries']} | {mine:.6f} | "
+                     f"{bench:.6f} | {ratio(mine, bench)} | {aalpy_s:.6f} | {speedup(aalpy_s, mine)} | "
+                     f"{speedup(aalpy_s, bench)} |")
+    lines.append("")
+    lines.append(f"Totals ({len(measured) // len(ALGORITHMS)} models; enap: first run in a fresh process, fastest of "
+                 f"{args.processes} processes; AALpy: fastest of up to {args.repeat} runs):")
+    lines.append("")
+    lines.append("| learner | learn active s | bench active s | AALpy s | speed-up (learn active) | speed-up (bench) |")
+    lines.append("|---|---:|---:|---:|---:|---:|")
+    for a in ALGORITHMS:
+        mine, bench, aalpy_s = totals[a]
+        lines.append(f"| {NAMES[a]} | {mine:.4f} | {bench:.4f} | {aalpy_s:.3f} | {speedup(aalpy_s, mine)} | "
+                     f"{speedup(aalpy_s, bench)} |")
+    lines.append("")
+    lines.append(f"Largest learn active / bench active ratio: {worst:.2f}.")
+    lines.append("Load average (1, 5, 15 min) before: " + ", ".join(f"{x:.2f}" for x in load_before)
+                 + "; after: " + ", ".join(f"{x:.2f}" for x in load_after) + ".")
     text = "\n".join(lines) + "\n"
     print(text, end="")
     if args.markdown:
