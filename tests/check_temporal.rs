@@ -83,10 +83,10 @@ fn golden_markov_chain_holds_almost_surely_but_fails_on_a_path() {
     assert!(!holds);
     let cex = cex.unwrap();
     // The run stays in s0 (the automaton needs one step to commit to "never ack").
-    assert!(cex.prefix.iter().chain(&cex.cycle).all(|s| sys.step(s.step).to == 0 && s.from == 0));
+    assert!(cex.prefix.iter().chain(&cex.cycle).all(|s| sys.step(s.step).to == StateId(0) && s.from == StateId(0)));
     assert_eq!(cex.cycle.len(), 1);
     assert_eq!(sys.state_name(cex.cycle[0].from), "s0");
-    assert_eq!(sys.step(cex.cycle[0].step).to, 0);
+    assert_eq!(sys.step(cex.cycle[0].step).to, StateId(0));
     // The cycle has probability 1/2 < 1 per round: followed forever with probability 0.
     let cycle_prob: f64 = cex.cycle.iter().map(|s| sys.step(s.step).prob).product();
     assert_eq!(cycle_prob, 0.5);

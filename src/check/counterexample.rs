@@ -9,7 +9,7 @@ use serde_json::{json, Value};
 
 use super::system::TransitionSystem;
 use super::{Run, RunStep};
-use crate::automata::{Pmm, Provenance, StateId, SymbolIdx};
+use crate::automata::{Pmm, Provenance, StateId};
 
 /// How many provenance entries a step shows in the table (JSON lists them all).
 const EVIDENCE_SHOWN: usize = 5;
@@ -18,7 +18,7 @@ const EVIDENCE_SHOWN: usize = 5;
 pub fn evidence(system: &TransitionSystem, pmm: Option<&Pmm>, step: &RunStep) -> Vec<Provenance> {
     let Some(pmm) = pmm else { return Vec::new() };
     let st = system.step(step.step);
-    pmm.distribution(StateId(step.from), SymbolIdx(st.input))
+    pmm.distribution(step.from, st.input)
         .get(st.branch as usize)
         .and_then(|b| b.stats.as_ref())
         .map(|s| s.provenance.clone())
@@ -30,7 +30,7 @@ fn step_json(system: &TransitionSystem, pmm: Option<&Pmm>, s: &RunStep) -> Value
     let mut obj = json!({
         "state": system.state_name(s.from),
         "input": system.input_name(st.input),
-        "output": system.output_name(st.output).or_else(|| system.state_output(st.to)),
+        "output": system.step_output(st),
         "to": system.state_name(st.to),
     });
     if let Some(m) = pmm {
@@ -126,7 +126,7 @@ fn table(system: &TransitionSystem, pmm: Option<&Pmm>, run: &Run, probs: Option<
     let mut evid: Vec<String> = vec![String::new()];
     for (i, s) in run.prefix.iter().chain(&run.cycle).enumerate() {
         let st = system.step(s.step);
-        let out = system.output_name(st.output).or_else(|| system.state_output(st.to)).unwrap_or("-");
+        let out = system.step_output(st).unwrap_or("-");
         let mark = if i >= run.prefix.len() { "↻" } else { " " };
         let mut row = vec![
             mark.into(),
@@ -215,12 +215,12 @@ pub fn to_dot(system: &TransitionSystem, run: &Run, max_states: usize) -> String
         path_states.insert(s.from);
         path_states.insert(system.step(s.step).to);
     }
-    let shown: Vec<u32> = if system.num_states() <= max_states {
-        (0..system.num_states() as u32).collect()
+    let shown: Vec<StateId> = if system.num_states() <= max_states {
+        system.state_ids().collect()
     } else {
         path_states.iter().copied().collect()
     };
-    let shown_set: std::collections::BTreeSet<u32> = shown.iter().copied().collect();
+    let shown_set: std::collections::BTreeSet<StateId> = shown.iter().copied().collect();
     let mut out = String::from("digraph counterexample {\n  rankdir=LR;\n  node [shape=circle];\n");
     for &s in &shown {
         let mut attrs = vec![format!("label={}", dot_id(system.state_name(s)))];
@@ -248,7 +248,7 @@ pub fn to_dot(system: &TransitionSystem, run: &Run, max_states: usize) -> String
                 continue;
             }
             let mut label = system.input_name(st.input).to_string();
-            if let Some(o) = system.output_name(st.output) {
+            if let Some(o) = st.output.map(|o| system.output_name(o)) {
                 label = format!("{label}/{o}");
             }
             if system.kind() == crate::automata::MachineKind::Pmm {

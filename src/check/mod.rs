@@ -27,6 +27,7 @@ pub mod smt;
 pub mod spec;
 pub mod system;
 
+use crate::automata::StateId;
 use system::TransitionSystem;
 
 /// One step of a run: the state it starts in and the system step taken (a global step index,
@@ -34,7 +35,7 @@ use system::TransitionSystem;
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct RunStep {
     /// The state the step starts in.
-    pub from: u32,
+    pub from: StateId,
     /// The step's global index in the system.
     pub step: usize,
 }
@@ -47,7 +48,7 @@ pub struct Run {
     /// The cycle, empty for a finite run. It starts and ends in `end`.
     pub cycle: Vec<RunStep>,
     /// The state reached after the prefix: where the cycle starts, or where a finite run ends.
-    pub end: u32,
+    pub end: StateId,
 }
 
 impl Run {
@@ -58,8 +59,9 @@ impl Run {
     }
 
     /// A lasso from `(from, step)` lists.
-    pub(crate) fn lasso(system: &TransitionSystem, prefix: Vec<(u32, usize)>, cycle: Vec<(u32, usize)>) -> Run {
-        let conv = |v: Vec<(u32, usize)>| v.into_iter().map(|(from, step)| RunStep { from, step }).collect::<Vec<_>>();
+    pub(crate) fn lasso(system: &TransitionSystem, prefix: Vec<(StateId, usize)>, cycle: Vec<(StateId, usize)>) -> Run {
+        let conv =
+            |v: Vec<(StateId, usize)>| v.into_iter().map(|(from, step)| RunStep { from, step }).collect::<Vec<_>>();
         let prefix = conv(prefix);
         let end = prefix.last().map_or(system.initial(), |s| system.step(s.step).to);
         Run { prefix, cycle: conv(cycle), end }
@@ -104,7 +106,7 @@ impl Run {
             v.iter()
                 .map(|s| {
                     let st = system.step(s.step);
-                    system.output_name(st.output).or_else(|| system.state_output(st.to)).map(str::to_string)
+                    system.step_output(st).map(str::to_string)
                 })
                 .collect()
         };

@@ -82,9 +82,9 @@ impl<E, O> PropertyOracle<E, O> {
 
 /// The input word of a run (prefix, then the cycle `unroll` times).
 fn run_word(sys: &TransitionSystem, run: &Run, unroll: usize) -> Vec<SymbolIdx> {
-    let mut w: Vec<SymbolIdx> = run.prefix.iter().map(|s| SymbolIdx(sys.step(s.step).input)).collect();
+    let mut w: Vec<SymbolIdx> = run.prefix.iter().map(|s| sys.step(s.step).input).collect();
     for _ in 0..if run.is_lasso() { unroll } else { 0 } {
-        w.extend(run.cycle.iter().map(|s| SymbolIdx(sys.step(s.step).input)));
+        w.extend(run.cycle.iter().map(|s| sys.step(s.step).input));
     }
     w
 }

@@ -90,6 +90,7 @@ impl fmt::Display for PropertyReport {
 
 /// Why a property could not be checked (bad input: exit code 2).
 #[derive(Debug)]
+#[non_exhaustive]
 pub enum CheckError {
     /// The formula is malformed or names something the model lacks.
     Spec(SpecError),
@@ -355,7 +356,7 @@ impl Checker<'_> {
     /// probable path as a step table (with the demonstrations behind each edge of a learned PMM).
     fn witness_details(&self, pmm: &Pmm, w: &Witness, robust: bool) -> (Value, String, Option<Run>) {
         let sys = &self.system;
-        let name = |s: StateId| sys.state_name(s.0).to_string();
+        let name = |s: StateId| sys.state_name(s).to_string();
         let mut text = String::new();
         let mut json = serde_json::Map::new();
         let goal = &w.formula;
@@ -450,13 +451,13 @@ impl Checker<'_> {
                     .iter()
                     .map(|st| {
                         let step = sys
-                            .step_range(st.from.0)
+                            .step_range(st.from)
                             .find(|&id| {
                                 let x = sys.step(id);
-                                x.input == st.input.0 && x.branch as usize == st.branch
+                                x.input == st.input && x.branch as usize == st.branch
                             })
                             .expect("every PMM branch is a step of the support graph");
-                        RunStep { from: st.from.0, step }
+                        RunStep { from: st.from, step }
                     })
                     .collect();
                 let run = Run::finite(sys, steps);
@@ -535,37 +536,17 @@ fn prob_error(property: &Property, e: ProbError) -> CheckError {
 
 /// Whether some infinite run exists (a reachable cycle).
 fn has_infinite_run(sys: &TransitionSystem) -> bool {
-    // Iteratively remove states without successors among the remaining reachable states.
     let n = sys.num_states();
     let mut reach = vec![false; n];
     let mut stack = vec![sys.initial()];
-    reach[sys.initial() as usize] = true;
+    reach[sys.initial().index()] = true;
     while let Some(q) = stack.pop() {
         for st in sys.steps(q) {
-            if !std::mem::replace(&mut reach[st.to as usize], true) {
+            if !std::mem::replace(&mut reach[st.to.index()], true) {
                 stack.push(st.to);
             }
         }
     }
-    let mut out_deg: Vec<usize> = (0..n as u32).map(|q| sys.steps(q).len()).collect();
-    let mut preds: Vec<Vec<u32>> = vec![Vec::new(); n];
-    for q in 0..n as u32 {
-        for st in sys.steps(q) {
-            preds[st.to as usize].push(q);
-        }
-    }
-    let mut dead: Vec<u32> = (0..n as u32).filter(|&q| out_deg[q as usize] == 0).collect();
-    let mut removed = vec![false; n];
-    while let Some(q) = dead.pop() {
-        if std::mem::replace(&mut removed[q as usize], true) {
-            continue;
-        }
-        for &p in &preds[q as usize] {
-            out_deg[p as usize] -= 1;
-            if out_deg[p as usize] == 0 {
-                dead.push(p);
-            }
-        }
-    }
-    (0..n).any(|q| reach[q] && !removed[q])
+    let live = sys.infinite_run_states();
+    (0..n).any(|q| reach[q] && live[q])
 }

@@ -25,6 +25,7 @@ use super::nnf::{Nnf, NnfArena};
 use super::spec::{Atom, ParsedFormula, SpecError};
 use super::system::{Labeller, TransitionSystem};
 use super::{Run, RunStep};
+use crate::automata::StateId;
 
 /// The result of a bounded search.
 #[derive(Clone, Debug)]
@@ -49,9 +50,9 @@ impl<'a> Unrolling<'a> {
     fn new(sys: &'a TransitionSystem, lab: &'a Labeller) -> Self {
         let solver = Solver::new();
         let s0 = Int::new_const("s_0");
-        solver.assert(s0.eq(Int::from_u64(sys.initial() as u64)));
+        solver.assert(s0.eq(Int::from_u64(sys.initial().0 as u64)));
         let mut steps_with = vec![Vec::new(); lab.atoms().len()];
-        for q in 0..sys.num_states() as u32 {
+        for q in sys.state_ids() {
             for id in sys.step_range(q) {
                 let l = lab.letter(q, sys.step(id));
                 for (b, list) in steps_with.iter_mut().enumerate() {
@@ -71,9 +72,9 @@ impl<'a> Unrolling<'a> {
         let next = Int::new_const(format!("s_{}", t + 1));
         let s = &self.states[t];
         let mut cons = Vec::new();
-        for q in 0..self.sys.num_states() as u32 {
+        for q in self.sys.state_ids() {
             let r = self.sys.step_range(q);
-            let here = s.eq(Int::from_u64(q as u64));
+            let here = s.eq(Int::from_u64(q.0 as u64));
             let ok = if r.is_empty() {
                 Bool::from_bool(false)
             } else {
@@ -82,7 +83,7 @@ impl<'a> Unrolling<'a> {
             cons.push(here.implies(&ok));
             for id in r {
                 let to = self.sys.step(id).to;
-                cons.push(e.eq(Int::from_u64(id as u64)).implies(next.eq(Int::from_u64(to as u64))));
+                cons.push(e.eq(Int::from_u64(id as u64)).implies(next.eq(Int::from_u64(to.0 as u64))));
             }
         }
         self.solver.assert(Bool::and(&cons));
@@ -100,9 +101,11 @@ impl<'a> Unrolling<'a> {
     /// Atom `bit` at the last position of a finite run ending in state `s_t`.
     fn final_atom(&self, bit: u32, t: usize) -> Bool {
         let s = &self.states[t];
-        let opts: Vec<Bool> = (0..self.sys.num_states() as u32)
+        let opts: Vec<Bool> = self
+            .sys
+            .state_ids()
             .filter(|&q| self.lab.final_letter(q) >> bit & 1 == 1)
-            .map(|q| s.eq(Int::from_u64(q as u64)))
+            .map(|q| s.eq(Int::from_u64(q.0 as u64)))
             .collect();
         Bool::or(&opts)
     }
@@ -119,7 +122,7 @@ impl<'a> Unrolling<'a> {
         let model = self.solver.get_model().expect("sat has a model");
         let val = |x: &Int| model.eval(x, true).and_then(|v| v.as_u64()).expect("integer value") as usize;
         let steps: Vec<RunStep> =
-            (0..k).map(|t| RunStep { from: val(&self.states[t]) as u32, step: val(&self.steps[t]) }).collect();
+            (0..k).map(|t| RunStep { from: StateId(val(&self.states[t]) as u32), step: val(&self.steps[t]) }).collect();
         match loop_to {
             Some(l) => {
                 let (p, c) = steps.split_at(l);
@@ -229,39 +232,13 @@ impl Encoder<'_, '_> {
     }
 }
 
-/// States from which an infinite run exists.
-fn infinite_from(sys: &TransitionSystem) -> Vec<bool> {
-    let n = sys.num_states();
-    let mut out_deg: Vec<usize> = (0..n as u32).map(|q| sys.steps(q).len()).collect();
-    let mut preds: Vec<Vec<u32>> = vec![Vec::new(); n];
-    for q in 0..n as u32 {
-        for st in sys.steps(q) {
-            preds[st.to as usize].push(q);
-        }
-    }
-    let mut alive = vec![true; n];
-    let mut dead: Vec<u32> = (0..n as u32).filter(|&q| out_deg[q as usize] == 0).collect();
-    while let Some(q) = dead.pop() {
-        if !std::mem::replace(&mut alive[q as usize], false) {
-            continue;
-        }
-        for &p in &preds[q as usize] {
-            out_deg[p as usize] -= 1;
-            if out_deg[p as usize] == 0 {
-                dead.push(p);
-            }
-        }
-    }
-    alive
-}
-
 /// Searches for an LTL counterexample of at most `bound` steps (lasso or bad prefix).
 pub fn bmc_ltl(sys: &TransitionSystem, formula: &ParsedFormula, bound: usize) -> Result<BmcOutcome, SpecError> {
     let lab = Labeller::new(sys, formula)?;
     let mut arena = NnfArena::default();
     let bit_of = |a: &Atom| lab.bit_of(a).expect("resolved");
     let root = arena.build(&formula.formula, true, false, &bit_of);
-    let inf = infinite_from(sys);
+    let inf = sys.infinite_run_states();
     let mut u = Unrolling::new(sys, &lab);
     for k in 1..=bound.max(1) {
         // Positions 0..k-1 are steps e_0..e_{k-1}; states s_0..s_k.
@@ -309,8 +286,8 @@ pub fn bmc_ltlf(
     let root = arena.build(&formula.formula, true, true, &bit_of);
     let may_end: Vec<bool> = match end {
         RunEnd::Any => vec![true; sys.num_states()],
-        RunEnd::Deadlock => (0..sys.num_states() as u32).map(|q| sys.steps(q).is_empty()).collect(),
-        RunEnd::Prop(p) => (0..sys.num_states() as u32).map(|q| sys.props_of(q).any(|x| x == p)).collect(),
+        RunEnd::Deadlock => sys.state_ids().map(|q| sys.steps(q).is_empty()).collect(),
+        RunEnd::Prop(p) => sys.state_ids().map(|q| sys.props_of(q).any(|x| x == p)).collect(),
     };
     let mut u = Unrolling::new(sys, &lab);
     for n in 0..=bound {

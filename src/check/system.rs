@@ -15,22 +15,19 @@ use std::collections::BTreeSet;
 use std::fmt::Display;
 
 use crate::automata::AnyModel;
-use crate::automata::{DetMachine, MachineKind, Pmm, Symbol, SymbolIdx};
+use crate::automata::{DetMachine, MachineKind, Pmm, StateId, Symbol, SymbolIdx};
 
 use super::spec::{Atom, ParsedFormula, SpecError};
-
-/// Marks a step without an output (DFA/Moore, or a PMM with continuous outputs).
-pub const NO_OUTPUT: u32 = u32::MAX;
 
 /// One step a state can take.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Step {
     /// Input index.
-    pub input: u32,
-    /// Output index ([`NO_OUTPUT`] when the step has none).
-    pub output: u32,
+    pub input: SymbolIdx,
+    /// Output index (`None` for a DFA or Moore machine, or a PMM with continuous outputs).
+    pub output: Option<SymbolIdx>,
     /// Next state.
-    pub to: u32,
+    pub to: StateId,
     /// Probability (1 for deterministic machines).
     pub prob: f64,
     /// Index of the branch in the PMM distribution of (state, input); 0 otherwise.
@@ -41,7 +38,7 @@ pub struct Step {
 #[derive(Clone, Debug)]
 pub struct TransitionSystem {
     kind: MachineKind,
-    initial: u32,
+    initial: StateId,
     state_names: Vec<String>,
     inputs: Vec<String>,
     outputs: Vec<String>,
@@ -50,7 +47,7 @@ pub struct TransitionSystem {
     /// Per state, indices into `props`.
     state_props: Vec<Vec<u32>>,
     /// Moore: output index of each state.
-    state_output: Option<Vec<u32>>,
+    state_output: Option<Vec<Option<SymbolIdx>>>,
     offsets: Vec<usize>,
     steps: Vec<Step>,
 }
@@ -72,10 +69,10 @@ impl TransitionSystem {
             for i in m.inputs().indices() {
                 if let Some(t) = m.successor(s, i) {
                     let output = match kind {
-                        MachineKind::Mealy => m.transition_output(s, i).map_or(NO_OUTPUT, |o| o.0),
-                        _ => NO_OUTPUT,
+                        MachineKind::Mealy => m.transition_output(s, i),
+                        _ => None,
                     };
-                    steps.push(Step { input: i.0, output, to: t.0, prob: 1.0, branch: 0 });
+                    steps.push(Step { input: i, output, to: t, prob: 1.0, branch: 0 });
                 }
             }
             offsets.push(steps.len());
@@ -96,7 +93,7 @@ impl TransitionSystem {
                 (vec!["accepting".to_string()], sp, None)
             }
             MachineKind::Moore => {
-                let so = m.states().map(|s| m.state_output(s).map_or(NO_OUTPUT, |o| o.0)).collect();
+                let so = m.states().map(|s| m.state_output(s)).collect();
                 (Vec::new(), vec![Vec::new(); n], Some(so))
             }
             _ => (Vec::new(), vec![Vec::new(); n], None),
@@ -104,7 +101,7 @@ impl TransitionSystem {
         let outputs = if kind == MachineKind::Dfa { Vec::new() } else { names_of(m.outputs().symbols()) };
         TransitionSystem {
             kind,
-            initial: m.initial().0,
+            initial: m.initial(),
             state_names: m.states().map(|s| m.state_name(s).to_string()).collect(),
             inputs: names_of(m.inputs().symbols()),
             outputs,
@@ -125,13 +122,7 @@ impl TransitionSystem {
         for s in m.state_ids() {
             for i in m.inputs().indices() {
                 for (b, br) in m.distribution(s, i).iter().enumerate() {
-                    steps.push(Step {
-                        input: i.0,
-                        output: br.output.map_or(NO_OUTPUT, |o| o.0),
-                        to: br.to.0,
-                        prob: br.prob,
-                        branch: b as u32,
-                    });
+                    steps.push(Step { input: i, output: br.output, to: br.to, prob: br.prob, branch: b as u32 });
                 }
             }
             offsets.push(steps.len());
@@ -151,7 +142,7 @@ impl TransitionSystem {
             .collect();
         TransitionSystem {
             kind: MachineKind::Pmm,
-            initial: m.initial().0,
+            initial: m.initial(),
             state_names: m.states().iter().map(|s| s.label.clone()).collect(),
             inputs: names_of(m.inputs().symbols()),
             outputs: names_of(m.outputs().symbols()),
@@ -186,18 +177,18 @@ impl TransitionSystem {
         self.steps.len()
     }
     /// The initial state.
-    pub fn initial(&self) -> u32 {
+    pub fn initial(&self) -> StateId {
         self.initial
     }
     /// The steps leaving `state`.
     #[inline]
-    pub fn steps(&self, state: u32) -> &[Step] {
-        &self.steps[self.offsets[state as usize]..self.offsets[state as usize + 1]]
+    pub fn steps(&self, state: StateId) -> &[Step] {
+        &self.steps[self.step_range(state)]
     }
     /// The index range of the steps leaving `state` (step ids are global indices).
     #[inline]
-    pub fn step_range(&self, state: u32) -> std::ops::Range<usize> {
-        self.offsets[state as usize]..self.offsets[state as usize + 1]
+    pub fn step_range(&self, state: StateId) -> std::ops::Range<usize> {
+        self.offsets[state.index()]..self.offsets[state.index() + 1]
     }
     /// The step with global index `id`.
     #[inline]
@@ -205,16 +196,20 @@ impl TransitionSystem {
         &self.steps[id]
     }
     /// A state's name.
-    pub fn state_name(&self, state: u32) -> &str {
-        &self.state_names[state as usize]
+    pub fn state_name(&self, state: StateId) -> &str {
+        &self.state_names[state.index()]
+    }
+    /// The states, in index order.
+    pub fn state_ids(&self) -> impl ExactSizeIterator<Item = StateId> + use<> {
+        (0..self.state_names.len() as u32).map(StateId)
     }
     /// An input's name.
-    pub fn input_name(&self, input: u32) -> &str {
-        &self.inputs[input as usize]
+    pub fn input_name(&self, input: SymbolIdx) -> &str {
+        &self.inputs[input.index()]
     }
-    /// An output's name (`None` for [`NO_OUTPUT`]).
-    pub fn output_name(&self, output: u32) -> Option<&str> {
-        (output != NO_OUTPUT).then(|| self.outputs[output as usize].as_str())
+    /// An output's name.
+    pub fn output_name(&self, output: SymbolIdx) -> &str {
+        &self.outputs[output.index()]
     }
     /// Input names, by index.
     pub fn input_names(&self) -> &[String] {
@@ -229,20 +224,51 @@ impl TransitionSystem {
         &self.props
     }
     /// The propositions of `state`.
-    pub fn props_of(&self, state: u32) -> impl Iterator<Item = &str> {
-        self.state_props[state as usize].iter().map(|&p| self.props[p as usize].as_str())
+    pub fn props_of(&self, state: StateId) -> impl Iterator<Item = &str> {
+        self.state_props[state.index()].iter().map(|&p| self.props[p as usize].as_str())
     }
     /// Moore: the state's output.
-    pub fn state_output(&self, state: u32) -> Option<&str> {
-        self.state_output.as_ref().and_then(|so| self.output_name(so[state as usize]))
+    pub fn state_output(&self, state: StateId) -> Option<&str> {
+        self.state_output.as_ref().and_then(|so| so[state.index()]).map(|o| self.output_name(o))
+    }
+    /// Per state, whether an infinite run starts there: states without steps are removed
+    /// until none is left, and what remains can run forever.
+    pub fn infinite_run_states(&self) -> Vec<bool> {
+        let n = self.num_states();
+        let mut out_deg: Vec<usize> = self.state_ids().map(|q| self.steps(q).len()).collect();
+        let mut preds: Vec<Vec<StateId>> = vec![Vec::new(); n];
+        for q in self.state_ids() {
+            for st in self.steps(q) {
+                preds[st.to.index()].push(q);
+            }
+        }
+        let mut alive = vec![true; n];
+        let mut dead: Vec<StateId> = self.state_ids().filter(|q| out_deg[q.index()] == 0).collect();
+        while let Some(q) = dead.pop() {
+            if !std::mem::replace(&mut alive[q.index()], false) {
+                continue;
+            }
+            for &p in &preds[q.index()] {
+                out_deg[p.index()] -= 1;
+                if out_deg[p.index()] == 0 {
+                    dead.push(p);
+                }
+            }
+        }
+        alive
+    }
+    /// What a step outputs: its own output (Mealy, PMM) or, for a Moore machine, the output of
+    /// the state it enters.
+    pub fn step_output(&self, step: &Step) -> Option<&str> {
+        step.output.map(|o| self.output_name(o)).or_else(|| self.state_output(step.to))
     }
     /// Looks up an input by name.
-    pub fn input_index(&self, name: &str) -> Option<u32> {
-        self.inputs.iter().position(|x| x == name).map(|i| i as u32)
+    pub fn input_index(&self, name: &str) -> Option<SymbolIdx> {
+        self.inputs.iter().position(|x| x == name).map(|i| SymbolIdx(i as u32))
     }
     /// Looks up an output by name.
-    pub fn output_index(&self, name: &str) -> Option<u32> {
-        self.outputs.iter().position(|x| x == name).map(|i| i as u32)
+    pub fn output_index(&self, name: &str) -> Option<SymbolIdx> {
+        self.outputs.iter().position(|x| x == name).map(|i| SymbolIdx(i as u32))
     }
 }
 
@@ -312,7 +338,7 @@ impl Labeller {
                     let i = system.input_index(x).ok_or_else(|| {
                         fail(format!("unknown input `{x}`; the model's inputs are {}", list(&system.inputs)))
                     })?;
-                    l.input_mask[i as usize] |= mask;
+                    l.input_mask[i.index()] |= mask;
                 }
                 Atom::Output(x) => {
                     if system.kind == MachineKind::Dfa {
@@ -328,12 +354,12 @@ impl Labeller {
                     match &system.state_output {
                         Some(so) => {
                             for (s, &out) in so.iter().enumerate() {
-                                if out == o {
+                                if out == Some(o) {
                                     l.state_mask[s] |= mask;
                                 }
                             }
                         }
-                        None => l.output_mask[o as usize] |= mask,
+                        None => l.output_mask[o.index()] |= mask,
                     }
                 }
                 Atom::State(x) => {
@@ -386,16 +412,16 @@ impl Labeller {
 
     /// The letter of the position where `step` is taken from `from`.
     #[inline]
-    pub fn letter(&self, from: u32, step: &Step) -> u64 {
-        let out = if step.output == NO_OUTPUT { 0 } else { self.output_mask[step.output as usize] };
-        self.state_mask[from as usize] | self.input_mask[step.input as usize] | out
+    pub fn letter(&self, from: StateId, step: &Step) -> u64 {
+        let out = step.output.map_or(0, |o| self.output_mask[o.index()]);
+        self.state_mask[from.index()] | self.input_mask[step.input.index()] | out
     }
 
     /// The letter of the last position of a finite run that ends in `state` (its state
     /// propositions only; no `in`/`out` holds there).
     #[inline]
-    pub fn final_letter(&self, state: u32) -> u64 {
-        self.state_mask[state as usize]
+    pub fn final_letter(&self, state: StateId) -> u64 {
+        self.state_mask[state.index()]
     }
 }
 

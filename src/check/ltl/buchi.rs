@@ -55,6 +55,7 @@ impl Buchi {
 
 /// Why a formula has no automaton here.
 #[derive(Clone, Debug, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum TranslateError {
     /// More until subformulas (the count) than the `u64` acceptance masks hold (64).
     TooManyUntils(usize),

@@ -6,10 +6,11 @@
 use std::collections::{HashMap, HashSet, VecDeque};
 
 use super::buchi::Buchi;
+use crate::automata::StateId;
 use crate::check::system::{Labeller, TransitionSystem};
 
 /// A product path: the system step ids, with the system state each starts in.
-pub(crate) type StepPath = Vec<(u32, usize)>;
+pub(crate) type StepPath = Vec<(StateId, usize)>;
 
 const UNSEEN: u32 = u32::MAX;
 const DONE: u32 = u32::MAX - 1;
@@ -30,14 +31,14 @@ struct Product<'a> {
 impl Product<'_> {
     /// Calls `f(step_id, successor)` for every product successor of `v`.
     fn for_each_succ(&self, v: u32, mut f: impl FnMut(usize, u32) -> bool) -> bool {
-        let (q, b) = ((v as usize / self.nb) as u32, (v as usize % self.nb) as u32);
+        let (q, b) = (StateId((v as usize / self.nb) as u32), (v as usize % self.nb) as u32);
         for id in self.sys.step_range(q) {
             let st = self.sys.step(id);
             if !self.aut.reads(b, self.lab.letter(q, st)) {
                 continue;
             }
             for &b2 in &self.aut.succ[b as usize] {
-                if f(id, st.to * self.nb as u32 + b2) {
+                if f(id, st.to.0 * self.nb as u32 + b2) {
                     return true;
                 }
             }
@@ -68,12 +69,11 @@ pub(crate) fn find_accepting_lasso(sys: &TransitionSystem, lab: &Labeller, aut: 
     let mut counter = 0u32;
     let all = aut.all_sets();
     let frame = |v: u32| {
-        let q = (v as usize / nb) as u32;
-        let r = sys.step_range(q);
+        let r = sys.step_range(StateId((v as usize / nb) as u32));
         Frame { v, step: r.start, step_end: r.end, bsucc: 0 }
     };
     for &b0 in &aut.initial {
-        let root = sys.initial() * nb as u32 + b0;
+        let root = sys.initial().0 * nb as u32 + b0;
         if index[root as usize] != UNSEEN {
             continue;
         }
@@ -85,7 +85,7 @@ pub(crate) fn find_accepting_lasso(sys: &TransitionSystem, lab: &Labeller, aut: 
         while let Some(top) = calls.last_mut() {
             let v = top.v;
             let b = v as usize % nb;
-            let q = (v as usize / nb) as u32;
+            let q = StateId((v as usize / nb) as u32);
             // Advance to the next successor of v.
             let mut next = None;
             while top.step < top.step_end {
@@ -95,7 +95,7 @@ pub(crate) fn find_accepting_lasso(sys: &TransitionSystem, lab: &Labeller, aut: 
                     continue;
                 }
                 if top.bsucc < aut.succ[b].len() {
-                    let w = st.to * nb as u32 + aut.succ[b][top.bsucc];
+                    let w = st.to.0 * nb as u32 + aut.succ[b][top.bsucc];
                     top.bsucc += 1;
                     next = Some(w);
                     break;
@@ -157,7 +157,7 @@ fn build_lasso(p: &Product<'_>, members: &[u32]) -> (StepPath, StepPath) {
     let mut seen = HashSet::new();
     let mut entry = None;
     for &b0 in &p.aut.initial {
-        let root = p.sys.initial() * nb as u32 + b0;
+        let root = p.sys.initial().0 * nb as u32 + b0;
         if seen.insert(root) {
             queue.push_back(root);
         }
@@ -222,7 +222,7 @@ fn bfs_in(p: &Product<'_>, scc: &HashSet<u32>, from: u32, goal: impl Fn(u32) -> 
     let mut cur = target;
     loop {
         let (prev, id) = parent[&cur];
-        path.push(((prev as usize / p.nb) as u32, id));
+        path.push((StateId((prev as usize / p.nb) as u32), id));
         cur = prev;
         if cur == from {
             break;
@@ -237,7 +237,7 @@ fn unwind(parent: &HashMap<u32, (u32, usize)>, to: u32, nb: usize, is_root: impl
     let mut cur = to;
     while !is_root(cur) {
         let (prev, id) = parent[&cur];
-        path.push(((prev as usize / nb) as u32, id));
+        path.push((StateId((prev as usize / nb) as u32), id));
         cur = prev;
     }
     path.reverse();

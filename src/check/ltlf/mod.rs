@@ -26,6 +26,7 @@ use super::semantics::eval_positions;
 use super::spec::{Atom, Formula, ParsedFormula, SpecError};
 use super::system::{Labeller, TransitionSystem};
 use super::{Run, RunStep};
+use crate::automata::StateId;
 
 /// An obligation on the next position: formula id times 2, plus 1 when strong.
 type Obligation = u32;
@@ -254,20 +255,20 @@ pub fn check_ltlf_labelled(
 ) -> Result<LtlfOutcome, SpecError> {
     let end_mask: Option<Vec<bool>> = match end {
         RunEnd::Any => None,
-        RunEnd::Deadlock => Some((0..system.num_states() as u32).map(|s| system.steps(s).is_empty()).collect()),
+        RunEnd::Deadlock => Some(system.state_ids().map(|s| system.steps(s).is_empty()).collect()),
         RunEnd::Prop(p) => {
             if !system.prop_names().iter().any(|x| x == p) {
                 return Err(SpecError::at(p, 0, p.len(), format!("unknown proposition `{p}` for the end of runs"))
                     .with_origin("--ends-in"));
             }
-            Some((0..system.num_states() as u32).map(|s| system.props_of(s).any(|x| x == p)).collect())
+            Some(system.state_ids().map(|s| system.props_of(s).any(|x| x == p)).collect())
         }
     };
     let bit_of = |a: &Atom| labeller.bit_of(a).expect("every atom is resolved");
     let mut aut = LtlfAutomaton::new(&formula.formula, &bit_of);
     // Product states (system state, DFA state before reading the position of that state).
-    let mut index: HashMap<(u32, u32), u32> = HashMap::new();
-    let mut nodes: Vec<(u32, u32)> = Vec::new();
+    let mut index: HashMap<(StateId, u32), u32> = HashMap::new();
+    let mut nodes: Vec<(StateId, u32)> = Vec::new();
     let mut parent: Vec<Option<(u32, usize)>> = Vec::new();
     let start = (system.initial(), aut.initial());
     index.insert(start, 0);
@@ -276,7 +277,7 @@ pub fn check_ltlf_labelled(
     let mut queue = VecDeque::from([0u32]);
     while let Some(v) = queue.pop_front() {
         let (q, d) = nodes[v as usize];
-        let may_end = end_mask.as_ref().is_none_or(|m| m[q as usize]);
+        let may_end = end_mask.as_ref().is_none_or(|m| m[q.index()]);
         if may_end {
             let last = aut.step(d, labeller.final_letter(q));
             if !aut.accepts_here(last) {
@@ -305,7 +306,7 @@ pub fn check_ltlf_labelled(
     Ok(LtlfOutcome { holds: true, counterexample: None, dfa_states: aut.num_states(), product_states: nodes.len() })
 }
 
-fn finite_run(system: &TransitionSystem, parent: &[Option<(u32, usize)>], nodes: &[(u32, u32)], v: u32) -> Run {
+fn finite_run(system: &TransitionSystem, parent: &[Option<(u32, usize)>], nodes: &[(StateId, u32)], v: u32) -> Run {
     let mut steps = Vec::new();
     let mut cur = v;
     while let Some((p, id)) = parent[cur as usize] {

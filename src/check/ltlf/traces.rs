@@ -49,6 +49,7 @@ pub struct TraceVerdict {
 
 /// Why a trace could not be monitored.
 #[derive(Clone, Debug)]
+#[non_exhaustive]
 pub enum MonitorError {
     /// The formula uses an atom neither the model nor the traces know.
     Spec(SpecError),
@@ -93,7 +94,7 @@ pub fn monitor(
                 .step_range(q)
                 .filter(|&id| {
                     let s = system.step(id);
-                    s.input == input && output.is_none_or(|o| s.output == o)
+                    s.input == input && output.is_none_or(|o| s.output == Some(o))
                 })
                 .collect();
             let Some(&first) = matching.first() else {
