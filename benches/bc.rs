@@ -36,7 +36,9 @@ fn synthetic(episodes: usize, steps: usize) -> Dataset {
 }
 
 fn policy(arch: BcArch) -> BcPolicy {
-    let config = BcConfig { epochs: 1, held_out: 0.0, ..BcConfig::new(arch) };
+    let mut config = BcConfig::new(arch);
+    config.epochs = 1;
+    config.held_out = 0.0;
     train_bc(&synthetic(4, 20), &config, |_| {}).unwrap().policy
 }
 
@@ -54,6 +56,8 @@ fn act(bencher: Bencher, arch: BcArch) {
 #[divan::bench(sample_count = 3, sample_size = 1)]
 fn train_mlp_epoch(bencher: Bencher) {
     let data = synthetic(400, 100);
-    let config = BcConfig { epochs: 1, held_out: 0.0, ..BcConfig::new(BcArch::Mlp) };
+    let mut config = BcConfig::new(BcArch::Mlp);
+    config.epochs = 1;
+    config.held_out = 0.0;
     bencher.bench(|| train_bc(&data, &config, |_| {}).unwrap());
 }

@@ -29,13 +29,12 @@ const DOWN: [f64; 4] = [0.0, 1.0, 0.0, 0.0];
 const RIGHT: [f64; 4] = [0.0, 0.0, 1.0, 0.0];
 
 fn config(encoder: EncoderSpec) -> ExtendedConfig {
-    ExtendedConfig {
-        encoder,
-        seed: 0,
-        action_check: ActionCheck::Mean,
-        record_iterations: true,
-        ..ExtendedConfig::default()
-    }
+    let mut config = ExtendedConfig::default();
+    config.encoder = encoder;
+    config.seed = 0;
+    config.action_check = ActionCheck::Mean;
+    config.record_iterations = true;
+    config
 }
 
 /// The single successor of (q, c) with probability 1.

@@ -97,7 +97,8 @@ fn main() {
     println!("\n== 3. Extended L*: a PMM from two FrozenLake demonstrations");
     println!("$ enap learn pmm --data examples/data/frozenlake.jsonl --encoder window:1");
     let data = Dataset::read("examples/data/frozenlake.jsonl").expect("the demonstrations load");
-    let config = ExtendedConfig { encoder: EncoderSpec::Window(1), ..ExtendedConfig::default() };
+    let mut config = ExtendedConfig::default();
+    config.encoder = EncoderSpec::Window(1);
     let frozenlake = learn_pmm(&data, &config).expect("extended L* learns").pmm;
     println!("learned {} states", frozenlake.num_states());
     let inputs: Vec<String> = ["c0", "c4", "c8", "c9", "c13", "c14", "c15"].map(String::from).to_vec();
@@ -109,11 +110,9 @@ fn main() {
     println!("\n== 4. From features: symbolize pick-and-place demonstrations, learn with a held-out quarter, check");
     println!("$ enap learn pmm --data examples/data/pick-place-features.jsonl --holdout 0.25 --seed 1");
     let features = Dataset::read("examples/data/pick-place-features.jsonl").expect("the demonstrations load");
-    let pipeline = PmmPipeline {
-        holdout: Some(0.25),
-        seed: 1,
-        ..PmmPipeline::new(ExtendedConfig { seed: 1, ..ExtendedConfig::default() })
-    };
+    let mut config = ExtendedConfig::default();
+    config.seed = 1;
+    let pipeline = PmmPipeline { holdout: Some(0.25), seed: 1, ..PmmPipeline::new(config) };
     let mut prepared = pipeline.prepare(features.clone()).expect("hold out and symbolize");
     let learned = prepared.learn().expect("extended L* learns");
     let report = prepared.held_out_check(&learned).expect("a quarter was held out");

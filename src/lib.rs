@@ -88,6 +88,51 @@
 #[doc = include_str!("../README.md")]
 struct ReadmeDoctests;
 
+/// Gives a fieldless enum of choices one spelling of each choice's name, used everywhere: the
+/// command line (`clap::ValueEnum`, with the `cli` feature), the Python options and the reports
+/// (`FromStr`, `Display`, `name()`, `NAMES`).
+macro_rules! named_choices {
+    ($what:literal, $ty:ident { $($variant:ident => $name:literal),+ $(,)? }) => {
+        impl $ty {
+            /// Every choice's name, in declaration order.
+            pub const NAMES: &'static [&'static str] = &[$($name),+];
+
+            /// This choice's name, as the command line and the Python options spell it.
+            pub fn name(self) -> &'static str {
+                match self {
+                    $($ty::$variant => $name),+
+                }
+            }
+        }
+
+        impl std::str::FromStr for $ty {
+            type Err = String;
+            fn from_str(s: &str) -> Result<Self, String> {
+                match s {
+                    $($name => Ok($ty::$variant),)+
+                    _ => Err(format!(concat!("unknown ", $what, " `{}`: expected {}"), s, Self::NAMES.join(", "))),
+                }
+            }
+        }
+
+        impl std::fmt::Display for $ty {
+            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str(self.name())
+            }
+        }
+
+        #[cfg(feature = "cli")]
+        impl clap::ValueEnum for $ty {
+            fn value_variants<'a>() -> &'a [Self] {
+                &[$($ty::$variant),+]
+            }
+            fn to_possible_value(&self) -> Option<clap::builder::PossibleValue> {
+                Some(clap::builder::PossibleValue::new(self.name()))
+            }
+        }
+    };
+}
+
 pub mod automata;
 pub mod bench;
 pub mod check;

@@ -144,7 +144,10 @@ fn symbolize_bad_input_exits_2_with_the_reason() {
             "HDBSCAN found no cluster among 786 steps",
         ),
         (&["symbolize", "--data", &pick_place(), "--json"], "give the dataset an --out FILE"),
-        (&["symbolize", "--data", &pick_place(), "--noise", "drop"], "expected own or nearest"),
+        (
+            &["symbolize", "--data", &pick_place(), "--noise", "drop"],
+            "invalid value 'drop' for '--noise <own|nearest>'",
+        ),
     ];
     for (args, needle) in cases {
         let o = enap(args);

@@ -64,13 +64,11 @@ proptest! {
     #[test]
     fn learned_pmms_are_well_formed(eps in episodes(), enc in encoders(), tau in 0.3f32..0.95, seed in 0u64..4, mean in any::<bool>()) {
         let data = dataset(&eps);
-        let cfg = ExtendedConfig {
-            tau_sim: tau,
-            encoder: enc,
-            seed,
-            action_check: if mean { ActionCheck::Mean } else { ActionCheck::Nearest },
-            ..ExtendedConfig::default()
-        };
+        let mut cfg = ExtendedConfig::default();
+        cfg.tau_sim = tau;
+        cfg.encoder = enc;
+        cfg.seed = seed;
+        cfg.action_check = if mean { ActionCheck::Mean } else { ActionCheck::Nearest };
         let l = learn_pmm(&data, &cfg).unwrap();
         let p = &l.pmm;
 
@@ -124,7 +122,11 @@ proptest! {
     #[test]
     fn mean_check_converges_before_pruning(eps in episodes(), enc in encoders(), seed in 0u64..4) {
         let data = dataset(&eps);
-        let cfg = ExtendedConfig { encoder: enc, seed, action_check: ActionCheck::Mean, prune: false, ..ExtendedConfig::default() };
+        let mut cfg = ExtendedConfig::default();
+        cfg.encoder = enc;
+        cfg.seed = seed;
+        cfg.action_check = ActionCheck::Mean;
+        cfg.prune = false;
         let l = learn_pmm(&data, &cfg).unwrap();
         if l.stats.eq_passed {
             for e in 0..data.num_episodes() {
@@ -140,7 +142,9 @@ proptest! {
 fn exact_encoder_gives_the_prefix_tree() {
     // Two episodes sharing a prefix: the exact encoder keeps every distinct history apart.
     let data = dataset(&[vec![(0, 0), (1, 0), (2, 1)], vec![(0, 0), (1, 0), (0, 1)]]);
-    let l = learn_pmm(&data, &ExtendedConfig { encoder: EncoderSpec::Exact, ..ExtendedConfig::default() }).unwrap();
+    let mut cfg = ExtendedConfig::default();
+    cfg.encoder = EncoderSpec::Exact;
+    let l = learn_pmm(&data, &cfg).unwrap();
     // root, s0, s0 s1, then two leaves.
     assert_eq!(l.pmm.num_states(), 5);
     assert_eq!(l.stats.rounds, 1);
@@ -168,8 +172,11 @@ fn stable_phase_pruning_merges_a_dwell_continuation() {
         ],
     };
     let data = Dataset::from_episodes(vec![ep], "dwell").unwrap();
-    let cfg = ExtendedConfig { encoder: EncoderSpec::Embeddings, ..ExtendedConfig::default() };
-    let unpruned = learn_pmm(&data, &ExtendedConfig { prune: false, ..cfg.clone() }).unwrap();
+    let mut cfg = ExtendedConfig::default();
+    cfg.encoder = EncoderSpec::Embeddings;
+    let mut unpruned_cfg = cfg.clone();
+    unpruned_cfg.prune = false;
+    let unpruned = learn_pmm(&data, &unpruned_cfg).unwrap();
     assert_eq!(unpruned.pmm.num_states(), 4, "{}", enap::learn::extended::pmm_table(&unpruned.pmm));
     let l = learn_pmm(&data, &cfg).unwrap();
     let p = &l.pmm;

@@ -17,13 +17,11 @@ fn data() -> Dataset {
 
 fn learn(encoder: EncoderSpec) -> (Dataset, ExtendedConfig, LearnedPmm) {
     let d = data();
-    let cfg = ExtendedConfig {
-        encoder,
-        seed: 0,
-        action_check: ActionCheck::Mean,
-        record_iterations: true,
-        ..ExtendedConfig::default()
-    };
+    let mut cfg = ExtendedConfig::default();
+    cfg.encoder = encoder;
+    cfg.seed = 0;
+    cfg.action_check = ActionCheck::Mean;
+    cfg.record_iterations = true;
     let l = learn_pmm(&d, &cfg).unwrap();
     (d, cfg, l)
 }

@@ -16,10 +16,10 @@ use rayon::prelude::*;
 
 use super::task::{random_task, SampleConfig, SampledEpisode, TaskClass, TaskConfig, TaskPmm};
 use crate::automata::Pmm;
-use crate::data::{Dataset, Episode, Step};
-use crate::learn::alergia::{alergia_traces, AlergiaConfig};
+use crate::data::{Dataset, Episode, IoError, Step};
+use crate::learn::alergia::{alergia_traces, AlergiaConfig, AlergiaError};
 use crate::learn::compare::{delta_tv, input_frequencies, isomorphism, tv_distance};
-use crate::learn::extended::{learn_pmm, EncoderSpec, ExtendedConfig};
+use crate::learn::extended::{learn_pmm, EncoderSpec, ExtendedConfig, ExtendedError};
 
 /// A learner of the benchmark (`--learners` of `enap bench pmm`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -86,7 +86,7 @@ impl PmmLearner {
 
 /// The episodes as an extended-L* dataset (with the true state one-hot as `embedding` when
 /// `oracle`).
-pub fn to_dataset(truth: &TaskPmm, episodes: &[SampledEpisode], oracle: bool) -> Result<Dataset, String> {
+pub fn to_dataset(truth: &TaskPmm, episodes: &[SampledEpisode], oracle: bool) -> Result<Dataset, IoError> {
     let n = truth.pmm.num_states();
     let eps = episodes
         .iter()
@@ -109,7 +109,22 @@ pub fn to_dataset(truth: &TaskPmm, episodes: &[SampledEpisode], oracle: bool) ->
         })
         .filter(|e| !e.steps.is_empty())
         .collect();
-    Dataset::from_episodes(eps, "bench-pmm").map_err(|e| e.to_string())
+    Dataset::from_episodes(eps, "bench-pmm")
+}
+
+/// Why one learner failed on one sampled model of the benchmark.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum BenchLearnError {
+    /// Alergia refused the traces.
+    #[error(transparent)]
+    Alergia(#[from] AlergiaError),
+    /// The sampled episodes did not form a dataset.
+    #[error(transparent)]
+    Dataset(#[from] IoError),
+    /// The extended L* refused the dataset.
+    #[error(transparent)]
+    Extended(#[from] ExtendedError),
 }
 
 /// One point of the sweep.
@@ -147,20 +162,20 @@ pub fn learn(
     episodes: &[SampledEpisode],
     eps: f64,
     seed: u64,
-) -> Result<Pmm, String> {
+) -> Result<Pmm, BenchLearnError> {
     match learner {
         PmmLearner::Alergia => {
             let traces: Vec<_> = episodes.iter().map(|e| e.symbols.clone()).collect();
             let actions: Vec<_> = episodes.iter().map(|e| e.actions.clone()).collect();
             alergia_traces(truth.pmm.inputs(), &traces, &actions, &AlergiaConfig::with_eps(eps))
                 .map(|r| r.model)
-                .map_err(|e| e.to_string())
+                .map_err(BenchLearnError::from)
         }
         ext => {
             let encoder = ext.encoder().expect("extended learners have an encoder");
             let data = to_dataset(truth, episodes, encoder == EncoderSpec::Embeddings)?;
             let config = ExtendedConfig { encoder, seed, ..ExtendedConfig::default() };
-            learn_pmm(&data, &config).map(|l| l.pmm).map_err(|e| e.to_string())
+            Ok(learn_pmm(&data, &config)?.pmm)
         }
     }
 }
@@ -288,7 +303,7 @@ pub fn run_bench(args: &Sweep, progress: &(dyn Fn() + Sync)) -> Vec<Row> {
                 flip_rate: setting.flip,
                 max_len: 200,
             };
-            let per_model: Vec<Vec<Result<Score, String>>> = truths
+            let per_model: Vec<Vec<Result<Score, BenchLearnError>>> = truths
                 .par_iter()
                 .enumerate()
                 .map(|(j, truth)| {

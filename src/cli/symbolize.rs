@@ -26,20 +26,12 @@ pub struct SymbolizerArgs {
     pub pca_dims: usize,
     /// Steps HDBSCAN leaves unclustered get their `own` symbol, `noise`, or the `nearest`
     /// cluster's.
-    #[arg(long, default_value = "own", value_parser = parse_noise, value_name = "own|nearest")]
+    #[arg(long, value_enum, default_value_t = NoisePolicy::OwnSymbol, hide_possible_values = true, value_name = "own|nearest")]
     pub noise: NoisePolicy,
     /// Save the fitted symbolizer (normalisation, principal axes, centroids) as JSON, for
     /// `enap run pmm --symbolizer` to symbolize new steps the same way.
     #[arg(long, value_name = "FILE")]
     pub save_symbolizer: Option<PathBuf>,
-}
-
-fn parse_noise(s: &str) -> Result<NoisePolicy, String> {
-    match s {
-        "own" => Ok(NoisePolicy::OwnSymbol),
-        "nearest" => Ok(NoisePolicy::NearestCluster),
-        _ => Err(format!("unknown noise policy `{s}`: expected own or nearest")),
-    }
 }
 
 impl SymbolizerArgs {

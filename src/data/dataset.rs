@@ -119,6 +119,29 @@ pub(crate) fn err_at(path: &Path, episode: &str, step: Option<usize>, message: i
     IoError::new(path, Location::Episode { line: None, episode: episode.to_string(), step }, message)
 }
 
+/// Why [`Dataset::split_held_out`] cannot split.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
+pub enum SplitError {
+    /// The fraction is not strictly between 0 and 1 (or is NaN).
+    Fraction(f64),
+    /// The dataset has fewer than two episodes (the count), so one cannot be held out and one kept.
+    TooFewEpisodes(usize),
+}
+
+impl std::fmt::Display for SplitError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            SplitError::Fraction(x) => write!(f, "the held-out fraction must be strictly between 0 and 1, got {x}"),
+            SplitError::TooFewEpisodes(n) => {
+                write!(f, "holding episodes out needs at least 2 episodes, the dataset has {n}")
+            }
+        }
+    }
+}
+
+impl std::error::Error for SplitError {}
+
 impl Dataset {
     /// Builds a dataset from episodes in row form, validating it as if read from `source`
     /// (the name used in error messages).
@@ -379,16 +402,16 @@ impl Dataset {
     /// parts keep the file's episode order and its input alphabet.
     ///
     /// # Errors
-    /// A message when `fraction` is not in (0, 1) or there are fewer than two episodes.
-    pub fn split_held_out(&self, fraction: f64, seed: u64) -> Result<(Dataset, Dataset), String> {
+    /// [`SplitError`] when `fraction` is not in (0, 1) or there are fewer than two episodes.
+    pub fn split_held_out(&self, fraction: f64, seed: u64) -> Result<(Dataset, Dataset), SplitError> {
         use rand::seq::SliceRandom;
         use rand::SeedableRng;
         if !(fraction > 0.0 && fraction < 1.0) {
-            return Err(format!("the held-out fraction must be strictly between 0 and 1, got {fraction}"));
+            return Err(SplitError::Fraction(fraction));
         }
         let n = self.num_episodes();
         if n < 2 {
-            return Err(format!("holding episodes out needs at least 2 episodes, the dataset has {n}"));
+            return Err(SplitError::TooFewEpisodes(n));
         }
         let count = ((fraction * n as f64).round() as usize).clamp(1, n - 1);
         let mut order: Vec<usize> = (0..n).collect();

@@ -5,5 +5,5 @@
 pub mod dataset;
 mod located;
 
-pub use dataset::{Columns, Dataset, Episode, EpisodeRef, Step};
+pub use dataset::{Columns, Dataset, Episode, EpisodeRef, SplitError, Step};
 pub use located::{IoError, Location};

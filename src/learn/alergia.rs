@@ -200,6 +200,7 @@ impl TestKind {
 
 /// Settings of Alergia / IOAlergia.
 #[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
 pub struct AlergiaConfig {
     /// The test's parameter: Hoeffding's `eps` (default 0.005, as in AALpy), or the
     /// chi-squared significance level.

@@ -27,6 +27,7 @@ impl<T: Learner + ShowTable> DynLearner for T {}
 
 /// Settings shared by every learner [`Algorithm::learner`] builds.
 #[derive(Clone, Debug, Default)]
+#[non_exhaustive]
 pub struct LearnerConfig {
     /// L* settings (counterexample processing, closing strategy, initial suffixes).
     pub lstar: LStarConfig,

@@ -22,6 +22,7 @@ const NONE: u32 = u32::MAX;
 
 /// Configuration of [`Kv`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
 pub struct KvConfig {
     /// Keep refining with the same counterexample until the hypothesis agrees with it (saves
     /// equivalence queries; default `true`).

@@ -17,7 +17,7 @@ use super::enap_err;
 use super::model::Model;
 use crate::automata::{Alphabet, AnyModel, Pmm, StateId, SymbolIdx};
 use crate::data::{Columns, Dataset};
-use crate::learn::extended::{ActionCheck, EncoderSpec, ExtendedConfig, PmmPipeline, Rules};
+use crate::learn::extended::{EncoderSpec, ExtendedConfig, PmmPipeline, Rules};
 use crate::robot::{NoisePolicy, PmmController, SymbolizerConfig};
 
 fn columns<'py>(name: &str, array: &PyReadonlyArray2<'py, f64>, rows: usize) -> PyResult<Columns<f64>> {
@@ -112,13 +112,8 @@ impl<'py> Options<'_, 'py> {
         if let Some(v) = self.get("pca_dims")? {
             c.pca_dims = v;
         }
-        match self.get::<String>("noise")?.as_deref() {
-            None => {}
-            Some("own") => c.noise = NoisePolicy::OwnSymbol,
-            Some("nearest") => c.noise = NoisePolicy::NearestCluster,
-            Some(other) => {
-                return Err(PyValueError::new_err(format!("option noise: {other:?}: expected \"own\" or \"nearest\"")))
-            }
+        if let Some(v) = self.parsed::<NoisePolicy>("noise")? {
+            c.noise = v;
         }
         Ok(c)
     }
@@ -218,15 +213,27 @@ pub fn learn_pmm<'py>(
     if let Some(v) = opts.get::<bool>("prune")? {
         config.prune = v;
     }
-    match opts.get::<String>("action_check")?.as_deref() {
-        None => {}
-        Some("nearest") => config.action_check = ActionCheck::Nearest,
-        Some("mean") => config.action_check = ActionCheck::Mean,
-        Some(other) => {
-            return Err(PyValueError::new_err(format!(
-                "option action_check: {other:?}: expected \"nearest\" or \"mean\""
-            )))
-        }
+    // The reading switches, named as `enap learn pmm` spells them; each overrides `rules`.
+    if let Some(v) = opts.parsed("action_check")? {
+        config.action_check = v;
+    }
+    if let Some(v) = opts.parsed("closedness")? {
+        config.closedness = v;
+    }
+    if let Some(v) = opts.parsed("support")? {
+        config.support = v;
+    }
+    if let Some(v) = opts.parsed("eq_order")? {
+        config.eq_order = v;
+    }
+    if let Some(v) = opts.parsed("cex_rows")? {
+        config.cex_rows = v;
+    }
+    if let Some(v) = opts.parsed("nis")? {
+        config.nis = v;
+    }
+    if let Some(v) = opts.parsed("prune_rule")? {
+        config.prune_rule = v;
     }
     let encoder: Option<EncoderSpec> = opts.parsed("encoder")?;
     let holdout: Option<f64> = opts.get("holdout")?;

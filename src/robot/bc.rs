@@ -102,6 +102,7 @@ impl FromStr for BcArch {
 
 /// Training settings. [`BcConfig::new`] gives the defaults for an architecture.
 #[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
 pub struct BcConfig {
     /// The network.
     pub arch: BcArch,
@@ -180,6 +181,7 @@ impl BcConfig {
 
 /// Why training or loading failed.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum BcError {
     /// The dataset cannot be trained on (no features, empty): the file and the place.
     #[error("{0}")]
@@ -298,7 +300,7 @@ pub fn train_bc(
         )));
     }
     let (train, held) = if config.held_out > 0.0 && data.num_episodes() >= 2 {
-        let (t, h) = data.split_held_out(config.held_out, config.seed).map_err(BcError::Config)?;
+        let (t, h) = data.split_held_out(config.held_out, config.seed).map_err(|e| BcError::Config(e.to_string()))?;
         (t, Some(h))
     } else {
         (data.clone(), None)

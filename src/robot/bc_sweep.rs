@@ -25,6 +25,7 @@ const SUBSET_SALT: u64 = 0x00DA_7A5E;
 
 /// What to run.
 #[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
 pub struct SweepConfig {
     /// The tasks.
     pub tasks: Vec<Task>,
@@ -184,6 +185,7 @@ pub struct SweepReport {
 
 /// Why a sweep stopped.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum SweepError {
     /// Training failed or an option is out of range.
     #[error("{0}")]

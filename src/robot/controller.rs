@@ -24,6 +24,7 @@ use crate::automata::{Pmm, StateId, SymbolIdx};
 
 /// Why a step could not be taken.
 #[derive(Clone, Debug, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum ControllerError {
     /// The input index is outside the model's input alphabet.
     UnknownInput(SymbolIdx),

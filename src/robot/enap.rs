@@ -91,6 +91,7 @@ impl FromStr for ResidualInputs {
 
 /// Settings of [`train_enap`]. [`Default`] is the documented setting.
 #[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
 pub struct EnapConfig {
     /// The extended L* settings (τ_sim, action tolerance, reading of the paper).
     pub pmm: ExtendedConfig,
@@ -158,6 +159,7 @@ impl EnapConfig {
 
 /// Why training or loading an ENAP policy failed.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum EnapError {
     /// The dataset cannot be trained on: the file and the place.
     #[error("{0}")]
@@ -288,7 +290,8 @@ pub fn train_enap(data: &Dataset, config: &EnapConfig) -> Result<EnapTraining, E
     let learned = prepared.learn().map_err(|e| EnapError::Learn(e.to_string()))?;
     let pmm = learned.pmm;
     let symbols = fit.symbolizer.inputs().len();
-    let mut base = PmmPolicy::new(pmm.clone(), fit.symbolizer.clone(), act_dim).map_err(EnapError::Learn)?;
+    let mut base =
+        PmmPolicy::new(pmm.clone(), fit.symbolizer.clone(), act_dim).map_err(|e| EnapError::Learn(e.to_string()))?;
 
     // Replay every demonstration through the controller as it runs online.
     let n = data.num_steps();
@@ -501,8 +504,9 @@ impl EnapPolicy {
                 l0.input, l0.output, l1.output
             )));
         }
-        let base = PmmPolicy::new(pmm, symbolizer, act_dim)
-            .map_err(|m| EnapError::PolicyFile(IoError::new(path, Location::JsonPath("$.pmm".into()), m)))?;
+        let base = PmmPolicy::new(pmm, symbolizer, act_dim).map_err(|m| {
+            EnapError::PolicyFile(IoError::new(path, Location::JsonPath("$.pmm".into()), m.to_string()))
+        })?;
         let hidden = vec![0.0; l0.output];
         Ok(Self {
             base,

@@ -80,6 +80,7 @@ pub struct Transition {
 
 /// Why a step could not be taken.
 #[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
 pub enum EnvError {
     /// The action has the wrong number of coordinates.
     ActionDim {

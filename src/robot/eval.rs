@@ -15,6 +15,7 @@ use std::fmt;
 use serde::Serialize;
 
 use crate::automata::{Pmm, StateId, SymbolIdx};
+use crate::data::{IoError, Location};
 use crate::io::dataset::{Dataset, Episode, Step};
 use crate::robot::env::{Env, EnvError, Observation, Policy, PolicyError};
 use crate::robot::sim::{SimEnv, Task};
@@ -49,6 +50,7 @@ pub fn wilson(successes: usize, n: usize) -> [f64; 2] {
 
 /// Why an evaluation stopped.
 #[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
 pub enum EvalError {
     /// Zero episodes were asked for.
     ZeroEpisodes,
@@ -384,36 +386,80 @@ pub const BC_POLICY_FORMAT: &str = "enap.policy.bc";
 pub const ENAP_POLICY_FORMAT: &str = "enap.policy.enap";
 
 /// Loads a PMM controller policy for `task` from a PMM file and a saved symbolizer file.
-pub fn load_pmm_policy(task: Task, pmm: &std::path::Path, symbolizer: &std::path::Path) -> Result<PmmPolicy, String> {
-    let model = crate::io::load_model(pmm).map_err(|e| e.to_string())?;
+///
+/// # Errors
+/// An [`IoError`] naming the file at fault: unreadable, not a PMM, a symbolizer of another
+/// feature width than the task observes, or a pair [`PmmPolicy::new`] refuses.
+pub fn load_pmm_policy(task: Task, pmm: &std::path::Path, symbolizer: &std::path::Path) -> Result<PmmPolicy, IoError> {
+    let model = crate::io::load_model(pmm)?;
     let crate::io::AnyModel::Pmm(pmm_model) = model else {
-        return Err(format!("{}: not a PMM (a policy of kind pmm: needs a PMM file)", pmm.display()));
+        return Err(IoError::new(pmm, Location::File, "not a PMM (a policy of kind pmm: needs a PMM file)"));
     };
-    let text =
-        std::fs::read_to_string(symbolizer).map_err(|e| format!("{}: cannot read: {e}", symbolizer.display()))?;
-    let sym = Symbolizer::from_json_str(&text).map_err(|e| format!("{}: {e}", symbolizer.display()))?;
+    let text = std::fs::read_to_string(symbolizer)
+        .map_err(|e| IoError::new(symbolizer, Location::File, format!("cannot read: {e}")))?;
+    let sym = Symbolizer::from_json_str(&text).map_err(|e| IoError::new(symbolizer, Location::File, e.to_string()))?;
     if sym.feature_dim() != task.observation_dim() {
-        return Err(format!(
-            "{}: the symbolizer takes {}-d features, task {} observes {}",
-            symbolizer.display(),
-            sym.feature_dim(),
-            task.name(),
-            task.observation_dim()
+        return Err(IoError::new(
+            symbolizer,
+            Location::File,
+            format!(
+                "the symbolizer takes {}-d features, task {} observes {}",
+                sym.feature_dim(),
+                task.name(),
+                task.observation_dim()
+            ),
         ));
     }
-    PmmPolicy::new(pmm_model, sym, task.action_dim()).map_err(|e| format!("{}: {e}", pmm.display()))
+    PmmPolicy::new(pmm_model, sym, task.action_dim()).map_err(|e| IoError::new(pmm, Location::File, e.to_string()))
 }
 
 /// The kind a saved policy file declares in its `"format"` field (the file must be JSON).
-pub fn policy_file_format(path: &std::path::Path) -> Result<String, String> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: cannot read: {e}", path.display()))?;
+///
+/// # Errors
+/// An [`IoError`] when the file cannot be read, is not JSON, or has no `"format"` string.
+pub fn policy_file_format(path: &std::path::Path) -> Result<String, IoError> {
+    let bad = |message: String| IoError::new(path, Location::File, message);
+    let text = std::fs::read_to_string(path).map_err(|e| bad(format!("cannot read: {e}")))?;
     let v: serde_json::Value =
-        serde_json::from_str(&text).map_err(|e| format!("{}: not a policy file (not JSON: {e})", path.display()))?;
+        serde_json::from_str(&text).map_err(|e| bad(format!("not a policy file (not JSON: {e})")))?;
     match v.get("format").and_then(|f| f.as_str()) {
         Some(f) => Ok(f.to_string()),
-        None => Err(format!("{}: not a policy file: no \"format\" field", path.display())),
+        None => Err(bad("not a policy file: no \"format\" field".into())),
     }
 }
+
+/// Why a PMM and a symbolizer do not make a [`PmmPolicy`].
+#[derive(Clone, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum PmmPolicyError {
+    /// No branch of the PMM carries action statistics, so there is no a_base to act with.
+    NoActionStats,
+    /// No symbol of the symbolizer is an input of the PMM.
+    NoSharedSymbols {
+        /// The symbolizer's symbols.
+        symbolizer: Vec<String>,
+        /// The PMM's inputs.
+        pmm: Vec<String>,
+    },
+}
+
+impl fmt::Display for PmmPolicyError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            PmmPolicyError::NoActionStats => {
+                f.write_str("the PMM has no action statistics (action_mean), so it cannot act")
+            }
+            PmmPolicyError::NoSharedSymbols { symbolizer, pmm } => write!(
+                f,
+                "the symbolizer's symbols ({}) are none of the PMM's inputs ({})",
+                symbolizer.join(", "),
+                pmm.join(", ")
+            ),
+        }
+    }
+}
+
+impl std::error::Error for PmmPolicyError {}
 
 /// Records `episodes` expert demonstrations of `task`: features, actions and the ground-truth
 /// phase of every step (episode ids `ep0`, `ep1`, ...). Failed expert episodes are kept (a
@@ -480,20 +526,23 @@ pub struct PmmPolicy {
 
 impl PmmPolicy {
     /// The policy of `pmm` with `symbolizer`; `action_dim` is the environment's.
-    pub fn new(pmm: Pmm, symbolizer: Symbolizer, action_dim: usize) -> Result<Self, String> {
+    ///
+    /// # Errors
+    /// [`PmmPolicyError`] when the PMM has no action statistics or shares no symbol with the
+    /// symbolizer.
+    pub fn new(pmm: Pmm, symbolizer: Symbolizer, action_dim: usize) -> Result<Self, PmmPolicyError> {
         let has_stats =
             pmm.state_ids().any(|q| pmm.enabled(q).any(|c| pmm.distribution(q, c).iter().any(|b| b.stats.is_some())));
         if !has_stats {
-            return Err("the PMM has no action statistics (action_mean), so it cannot act".into());
+            return Err(PmmPolicyError::NoActionStats);
         }
         let map: Vec<Option<SymbolIdx>> =
             symbolizer.inputs().symbols().iter().map(|s| pmm.inputs().index_of(s)).collect();
         if map.iter().all(Option::is_none) {
-            return Err(format!(
-                "the symbolizer's symbols ({}) are none of the PMM's inputs ({})",
-                symbolizer.inputs().symbols().join(", "),
-                pmm.inputs().symbols().join(", ")
-            ));
+            return Err(PmmPolicyError::NoSharedSymbols {
+                symbolizer: symbolizer.inputs().symbols().to_vec(),
+                pmm: pmm.inputs().symbols().to_vec(),
+            });
         }
         let state = pmm.initial();
         Ok(Self {

@@ -45,6 +45,42 @@ pub struct StructuralMetrics {
     pub ASD: Option<f64>,
 }
 
+/// Why the metrics of a PMM on a dataset cannot be computed.
+#[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
+pub enum MetricsError {
+    /// The dataset has features but no input symbols.
+    NoSymbols,
+    /// The PMM's `action_mean`s and the dataset's actions have different widths.
+    ActionWidth {
+        /// Coordinates of the PMM's actions.
+        pmm: usize,
+        /// Coordinates of the dataset's actions.
+        data: usize,
+    },
+    /// A recorded phase is not one of the task's.
+    UnknownPhase {
+        /// The phase name in the dataset.
+        phase: String,
+        /// The task's name.
+        task: String,
+    },
+}
+
+impl std::fmt::Display for MetricsError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            MetricsError::NoSymbols => f.write_str("the dataset has no input symbols (symbolize its features first)"),
+            MetricsError::ActionWidth { pmm, data } => {
+                write!(f, "the PMM's actions have {pmm} coordinates, the dataset's {data}")
+            }
+            MetricsError::UnknownPhase { phase, task } => write!(f, "phase `{phase}` is not a phase of {task}"),
+        }
+    }
+}
+
+impl std::error::Error for MetricsError {}
+
 /// One replayed episode: per step, the PMM state it is taken from and its input (`None` for a
 /// symbol the PMM never saw).
 pub type Replay = Vec<Option<(StateId, SymbolIdx)>>;
@@ -53,8 +89,8 @@ pub type Replay = Vec<Option<(StateId, SymbolIdx)>>;
 /// through the controller (the next symbol chooses the successor, as in `run pmm`). Symbols are
 /// matched to the PMM's inputs by name; a step whose symbol the PMM never saw keeps the
 /// previous state and gets `None`.
-pub fn replay_states(pmm: &Pmm, data: &Dataset) -> Result<Vec<Replay>, String> {
-    let symbols = data.symbols().ok_or("the dataset has no input symbols (symbolize its features first)")?;
+pub fn replay_states(pmm: &Pmm, data: &Dataset) -> Result<Vec<Replay>, MetricsError> {
+    let symbols = data.symbols().ok_or(MetricsError::NoSymbols)?;
     let map: Vec<Option<SymbolIdx>> = data.inputs().symbols().iter().map(|s| pmm.inputs().index_of(s)).collect();
     let mut out = Vec::with_capacity(data.num_episodes());
     for ep in data.episodes() {
@@ -76,7 +112,11 @@ pub fn replay_states(pmm: &Pmm, data: &Dataset) -> Result<Vec<Replay>, String> {
 
 /// Computes the six metrics of `pmm` on `data` (see the module docs for each reading);
 /// `success_rate` is the closed-loop SR when rollouts were made.
-pub fn structural_metrics(pmm: &Pmm, data: &Dataset, success_rate: Option<f64>) -> Result<StructuralMetrics, String> {
+pub fn structural_metrics(
+    pmm: &Pmm,
+    data: &Dataset,
+    success_rate: Option<f64>,
+) -> Result<StructuralMetrics, MetricsError> {
     let replay = replay_states(pmm, data)?;
     let q = pmm.num_states() as f64;
     // APF
@@ -88,7 +128,7 @@ pub fn structural_metrics(pmm: &Pmm, data: &Dataset, success_rate: Option<f64>) 
             let Some(a_base) = ctl.action_prior_at(*state, *c) else { continue };
             let a = data.action(r);
             if a.len() != a_base.len() {
-                return Err(format!("the PMM's actions have {} coordinates, the dataset's {}", a_base.len(), a.len()));
+                return Err(MetricsError::ActionWidth { pmm: a_base.len(), data: a.len() });
             }
             se += a.iter().zip(&a_base).map(|(x, y)| (x - y).powi(2)).sum::<f64>();
             cnt += a.len();
@@ -282,7 +322,11 @@ pub fn structure(pmm_states: usize, skeleton: &Dfa<String>, truth: &Dfa<String>)
 /// is replayed through the PMM, its steps labelled with their recorded phases (an episode
 /// counts as successful when it ends in the task's final phase). `Ok(None)` when the dataset
 /// has no phases.
-pub fn data_structure(pmm: &Pmm, data: &Dataset, task: crate::robot::sim::Task) -> Result<Option<Structure>, String> {
+pub fn data_structure(
+    pmm: &Pmm,
+    data: &Dataset,
+    task: crate::robot::sim::Task,
+) -> Result<Option<Structure>, MetricsError> {
     let Some((names, phases)) = data.phases() else { return Ok(None) };
     let index: Vec<usize> = names
         .symbols()
@@ -291,7 +335,7 @@ pub fn data_structure(pmm: &Pmm, data: &Dataset, task: crate::robot::sim::Task) 
             task.phases()
                 .iter()
                 .position(|p| p == n)
-                .ok_or_else(|| format!("phase `{n}` is not a phase of {}", task.name()))
+                .ok_or_else(|| MetricsError::UnknownPhase { phase: n.clone(), task: task.name().to_string() })
         })
         .collect::<Result<_, _>>()?;
     let replay = replay_states(pmm, data)?;

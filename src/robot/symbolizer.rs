@@ -36,8 +36,11 @@ pub enum NoisePolicy {
     NearestCluster,
 }
 
+named_choices!("noise policy", NoisePolicy { OwnSymbol => "own", NearestCluster => "nearest" });
+
 /// How to symbolize; [`Default`] is the ENAP setting.
 #[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
 pub struct SymbolizerConfig {
     /// Smallest cluster HDBSCAN reports; `None`: `max(10, round(0.035 N))` for N steps.
     pub min_cluster_size: Option<usize>,
@@ -65,6 +68,7 @@ impl Default for SymbolizerConfig {
 
 /// Why symbolizing failed.
 #[derive(Debug, thiserror::Error, PartialEq)]
+#[non_exhaustive]
 pub enum SymbolizeError {
     /// The dataset has no `features` column.
     #[error("the dataset has no `features` to symbolize")]

@@ -37,6 +37,14 @@ def test_the_paper_walkthrough_from_arrays(root):
     # The appendix's four hypotheses: 2, 4, 6 and 8 states.
     assert model.stats["hypotheses"] == [2, 4, 6, 8]
     assert model.size == 8
+    # The same reading switch by switch, as `enap learn pmm` names them: the same rounds.
+    switches = dict(closedness="initial", support="similar", eq_order="first-episode", action_check="nearest",
+                    cex_rows="dissimilar", nis="node", prune_rule="self-loop")
+    one_by_one = enap.learn_pmm(actions, inputs=cells, episode_starts=starts, encoder="random-rnn", seed=13, **switches)
+    assert one_by_one.stats["hypotheses"] == [2, 4, 6, 8]
+    assert one_by_one.to_json() == model.to_json()
+    with pytest.raises(ValueError, match="option prune_rule: unknown prune rule `loop`: expected nis, self-loop"):
+        enap.learn_pmm(actions, inputs=cells, episode_starts=starts, prune_rule="loop")
 
 
 def test_integer_ids_with_names_and_errors_name_the_place():

@@ -191,7 +191,7 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         ..PmmPipeline::new(config)
     };
     let mut prepared = pipeline.prepare(data).map_err(|e| match e {
-        PipelineError::HoldOut { fraction, message } => CliError::bad_input(format!("--holdout {fraction}: {message}")),
+        PipelineError::HoldOut { fraction, source } => CliError::bad_input(format!("--holdout {fraction}: {source}")),
         e => CliError::bad_input(e),
     })?;
     let symbolizer_report = match &prepared.symbolization {

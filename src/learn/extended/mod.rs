@@ -75,7 +75,6 @@ use crate::data::Dataset;
 
 /// How the EQ compares a step's action with an edge.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
-#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 pub enum ActionCheck {
     /// Within tolerance of *some* action stored on the edge (the authors' released code).
     #[default]
@@ -86,7 +85,6 @@ pub enum ActionCheck {
 
 /// Which next-step histories the closedness loop (Algorithm 1, lines 7–14) examines.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
-#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 pub enum Closedness {
     /// Every history reachable from 𝒰 through the database, until none is left dissimilar to
     /// all of 𝒰 (Algorithm 1 as written; enap's default). With every history reachable, a closed
@@ -101,7 +99,6 @@ pub enum Closedness {
 
 /// Which steps build the hypothesis (Algorithm 1, line 15: "from ℋ supported by 𝒰").
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
-#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 pub enum Support {
     /// Every step, leaving the node its previous history is nearest to (ties: the earlier
     /// representative): the nodes partition the steps (enap's default).
@@ -115,7 +112,6 @@ pub enum Support {
 
 /// Which failing episode the EQ turns into the counterexample.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
-#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 pub enum EqOrder {
     /// The shortest failing prefix over all episodes; ties: the lower episode (enap's default).
     #[default]
@@ -126,7 +122,6 @@ pub enum EqOrder {
 
 /// Which histories of a counterexample join 𝒰 (Algorithm 1, line 20).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
-#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 pub enum CexRows {
     /// Every history h(τ\[:j\]) not already in 𝒰 as an identical direction (𝒰 is a set; enap's
     /// default, Algorithm 1 as written).
@@ -140,7 +135,6 @@ pub enum CexRows {
 
 /// What the next-input set of an edge q –c→ q′ holds.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
-#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 pub enum NisScope {
     /// The inputs seen right after the steps of this edge (enap's default).
     #[default]
@@ -152,12 +146,10 @@ pub enum NisScope {
 
 /// When stable-phase pruning merges q′ into q (q has a self-loop on c and an edge q –c→ q′).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
-#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 pub enum PruneRule {
     /// Only when both edges have next-input set exactly {c} (the authors' released code; enap's
     /// default).
     #[default]
-    #[cfg_attr(feature = "cli", value(name = "nis"))]
     NisOnly,
     /// Always (the paper's text).
     SelfLoop,
@@ -180,31 +172,19 @@ pub enum Rules {
     Algorithm1,
 }
 
-impl std::str::FromStr for Rules {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
-        match s {
-            "enap" => Ok(Rules::Enap),
-            "paper" => Ok(Rules::Paper),
-            "algorithm1" => Ok(Rules::Algorithm1),
-            _ => Err(format!("unknown rules `{s}`: expected enap, paper or algorithm1")),
-        }
-    }
-}
-
-impl std::fmt::Display for Rules {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(match self {
-            Rules::Enap => "enap",
-            Rules::Paper => "paper",
-            Rules::Algorithm1 => "algorithm1",
-        })
-    }
-}
+named_choices!("action check", ActionCheck { Nearest => "nearest", Mean => "mean" });
+named_choices!("closedness", Closedness { All => "all", Initial => "initial" });
+named_choices!("support", Support { Nearest => "nearest", Similar => "similar" });
+named_choices!("counterexample order", EqOrder { Shortest => "shortest", FirstEpisode => "first-episode" });
+named_choices!("counterexample rows", CexRows { New => "new", Dissimilar => "dissimilar" });
+named_choices!("NIS scope", NisScope { Edge => "edge", Node => "node" });
+named_choices!("prune rule", PruneRule { NisOnly => "nis", SelfLoop => "self-loop" });
+named_choices!("rules", Rules { Enap => "enap", Paper => "paper", Algorithm1 => "algorithm1" });
 
 /// Thresholds and switches of the extended L*. Defaults are the authors' (see the book's *Design and architecture* chapter) and
 /// enap's reading of Algorithm 1 ([`Rules::Enap`]); the book's "Departures" page lists every switch.
 #[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
 pub struct ExtendedConfig {
     /// Cosine threshold τ_sim for "the same history" (default 0.6).
     pub tau_sim: f32,
@@ -277,13 +257,13 @@ impl ExtendedConfig {
     /// (`closedness`, `support`, `eq_order`, `action_check`, `cex_rows`, `nis`, `prune_rule`).
     pub fn reading(&self) -> [(&'static str, &'static str); 7] {
         [
-            ("closedness", if self.closedness == Closedness::All { "all" } else { "initial" }),
-            ("support", if self.support == Support::Nearest { "nearest" } else { "similar" }),
-            ("eq_order", if self.eq_order == EqOrder::Shortest { "shortest" } else { "first-episode" }),
-            ("action_check", if self.action_check == ActionCheck::Nearest { "nearest" } else { "mean" }),
-            ("cex_rows", if self.cex_rows == CexRows::New { "new" } else { "dissimilar" }),
-            ("nis", if self.nis == NisScope::Edge { "edge" } else { "node" }),
-            ("prune_rule", if self.prune_rule == PruneRule::NisOnly { "nis" } else { "self-loop" }),
+            ("closedness", self.closedness.name()),
+            ("support", self.support.name()),
+            ("eq_order", self.eq_order.name()),
+            ("action_check", self.action_check.name()),
+            ("cex_rows", self.cex_rows.name()),
+            ("nis", self.nis.name()),
+            ("prune_rule", self.prune_rule.name()),
         ]
     }
 

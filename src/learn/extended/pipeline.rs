@@ -30,7 +30,7 @@ use super::{
     held_out_failures, learn_from_embeddings, learn_pmm, EncoderSpec, EqFailure, ExtendedConfig, ExtendedError,
 };
 use super::{HistoryEmbeddings, LearnedPmm};
-use crate::data::Dataset;
+use crate::data::{Dataset, SplitError};
 #[cfg(feature = "robot")]
 use crate::robot::{symbolize_dataset, Symbolization, SymbolizeError, SymbolizerConfig};
 
@@ -76,7 +76,7 @@ impl PmmPipeline {
             Some(fraction) => {
                 let (train, held) = data
                     .split_held_out(fraction, self.seed)
-                    .map_err(|message| PipelineError::HoldOut { fraction, message })?;
+                    .map_err(|source| PipelineError::HoldOut { fraction, source })?;
                 (train, Some(held))
             }
             None => (data, None),
@@ -191,7 +191,7 @@ pub enum PipelineError {
         /// The fraction asked for.
         fraction: f64,
         /// What is wrong with it.
-        message: String,
+        source: SplitError,
     },
     /// The features could not be symbolized.
     #[cfg(feature = "robot")]
@@ -212,7 +212,7 @@ pub enum PipelineError {
 impl fmt::Display for PipelineError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            PipelineError::HoldOut { fraction, message } => write!(f, "hold-out fraction {fraction}: {message}"),
+            PipelineError::HoldOut { fraction, source } => write!(f, "hold-out fraction {fraction}: {source}"),
             #[cfg(feature = "robot")]
             PipelineError::Symbolize { file, source } => write!(f, "{file}: {source}"),
             #[cfg(not(feature = "robot"))]

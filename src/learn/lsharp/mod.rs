@@ -60,6 +60,7 @@ pub enum ExtensionRule {
 
 /// Configuration of [`LSharp`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[non_exhaustive]
 pub struct LSharpConfig {
     /// The separation rule (default: ADS).
     pub separation: SeparationRule,

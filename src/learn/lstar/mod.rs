@@ -104,6 +104,7 @@ pub enum InitialSuffixes {
 
 /// Settings of [`LStar`], kept apart from the learner so they can be stored and compared.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
+#[non_exhaustive]
 pub struct LStarConfig {
     /// Counterexample processing.
     pub cex: CexProcessing,
