@@ -3,7 +3,8 @@
 
 Both train the same network (features -> hidden -> hidden -> action, ReLU, Adam lr 1e-3, MSE on
 standardised actions) on the same synthetic data with the same batch size and thread count; the
-script prints one JSON object with the seconds per epoch of each and their ratio.
+script prints one JSON object with the seconds per epoch of each (the median of `--repeat` runs,
+alternating the two so that both see the same machine load) and their ratio.
 
     cargo build --release
     pip install numpy torch
@@ -95,18 +96,27 @@ def main():
     ap.add_argument("--epochs", type=int, default=5)
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--repeat", type=int, default=3,
+                    help="runs of each, alternating enap and PyTorch so that both see the same machine load; "
+                         "the medians are reported")
     a = ap.parse_args()
 
     x, y, starts = make_data(a.steps, a.episode_len, a.obs_dim, a.act_dim, a.seed)
+    enap_runs, torch_runs = [], []
     with tempfile.TemporaryDirectory() as d:
         path = os.path.join(d, "synthetic.npz")
         np.savez(path, features=x, actions=y, episode_starts=starts)
-        enap_s, enap_loss = enap_epoch_seconds(a.enap, path, a.hidden, a.batch, a.epochs, a.threads, a.seed)
-    torch_s, torch_loss, torch_version = torch_epoch_seconds(x, y, a.hidden, a.batch, a.epochs, a.threads, a.seed)
+        for _ in range(a.repeat):
+            enap_runs.append(enap_epoch_seconds(a.enap, path, a.hidden, a.batch, a.epochs, a.threads, a.seed))
+            torch_runs.append(torch_epoch_seconds(x, y, a.hidden, a.batch, a.epochs, a.threads, a.seed))
+    enap_s = float(np.median([r[0] for r in enap_runs]))
+    torch_s = float(np.median([r[0] for r in torch_runs]))
+    enap_loss, torch_loss, torch_version = enap_runs[-1][1], torch_runs[-1][1], torch_runs[-1][2]
     print(json.dumps({
         "steps": a.steps, "obs_dim": a.obs_dim, "act_dim": a.act_dim, "hidden": a.hidden, "batch": a.batch,
-        "epochs": a.epochs, "threads": a.threads,
+        "epochs": a.epochs, "threads": a.threads, "repeat": a.repeat,
         "candle_epoch_seconds": round(enap_s, 4), "torch_epoch_seconds": round(torch_s, 4),
+        "candle_runs": [round(r[0], 4) for r in enap_runs], "torch_runs": [round(r[0], 4) for r in torch_runs],
         "ratio_candle_over_torch": round(enap_s / torch_s, 2),
         "candle_final_train_mse": round(enap_loss, 4), "torch_final_train_mse": round(torch_loss, 4),
         "torch_version": torch_version,

@@ -56,7 +56,7 @@ pub struct Args {
     /// Which reading of the paper's Algorithm 1: `enap` (default), `paper` (reproduces the
     /// FrozenLake walkthrough of the appendix), `algorithm1` (the text taken literally). The
     /// options below override single switches of the set; the book's "Departures" page lists them.
-    #[arg(long, default_value = "enap", value_name = "SET")]
+    #[arg(long, default_value = "enap", hide_possible_values = true, value_name = "SET")]
     pub rules: Rules,
     /// Equivalence check: compare a step's action with the `nearest` action stored on the edge
     /// (the authors' code; enap, paper) or with the edge's `mean` action (the paper's text; algorithm1).
