@@ -28,6 +28,14 @@ pub struct SymbolizerArgs {
     /// cluster's.
     #[arg(long, default_value = "own", value_parser = parse_noise, value_name = "own|nearest")]
     pub noise: NoisePolicy,
+    /// Fit on this many steps drawn with --sample-seed, and give every other step the symbol of
+    /// its nearest sampled step (noise if that one is noise): for datasets of a million steps.
+    /// The default min-cluster-size and min-samples follow the sample's size.
+    #[arg(long, value_name = "N")]
+    pub sample: Option<usize>,
+    /// The seed of --sample.
+    #[arg(long, default_value_t = 0, value_name = "S")]
+    pub sample_seed: u64,
     /// Save the fitted symbolizer (normalisation, principal axes, centroids) as JSON, for
     /// `enap run pmm --symbolizer` to symbolize new steps the same way.
     #[arg(long, value_name = "FILE")]
@@ -51,6 +59,8 @@ impl SymbolizerArgs {
             epsilon: self.cluster_epsilon,
             pca_dims: self.pca_dims,
             noise: self.noise,
+            sample: self.sample,
+            sample_seed: self.sample_seed,
         }
     }
 
@@ -67,9 +77,14 @@ impl SymbolizerArgs {
 /// One line for standard error: what the symbolizer found.
 pub fn summary_line(fit: &Symbolization) -> String {
     let (steps, feature_dim, clusters) = (fit.symbols.len(), fit.symbolizer.feature_dim(), fit.symbolizer.clusters());
+    let sampled = if fit.fitted_steps < steps {
+        format!(", fitted on a sample of {} steps", fit.fitted_steps)
+    } else {
+        String::new()
+    };
     format!(
         "symbolized {steps} steps of {feature_dim}-d features: {} clusters, {} noise steps{} \
-         (min_cluster_size {}, min_samples {}, {} principal components)",
+         (min_cluster_size {}, min_samples {}, {} principal components{sampled})",
         clusters,
         fit.noise_steps,
         if fit.noise_steps > 0 && fit.symbolizer.inputs().len() == clusters {
@@ -98,6 +113,7 @@ pub fn summary_json(fit: &Symbolization, config: &SymbolizerConfig) -> serde_jso
         "min_samples": fit.min_samples,
         "epsilon": config.epsilon,
         "pca_dims": fit.symbolizer.pca_dims(),
+        "fitted_steps": fit.fitted_steps,
         "symbols": fit.symbolizer.inputs().symbols(),
         "steps_per_symbol": sizes,
     })

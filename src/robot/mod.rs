@@ -33,6 +33,8 @@ pub mod enap;
 pub mod env;
 #[cfg(feature = "robot")]
 pub mod eval;
+#[cfg(feature = "robot")]
+mod hdbscan;
 pub mod metrics;
 #[cfg(feature = "neural")]
 pub mod nn;

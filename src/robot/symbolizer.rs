@@ -19,6 +19,7 @@
 //! nearest centroid with [`Symbolizer::assign`].
 
 use nalgebra::{DMatrix, SymmetricEigen};
+use rayon::prelude::*;
 
 use crate::automata::{Alphabet, SymbolIdx};
 use crate::data::{Columns, Dataset};
@@ -49,6 +50,14 @@ pub struct SymbolizerConfig {
     pub pca_dims: usize,
     /// What noise steps become.
     pub noise: NoisePolicy,
+    /// Fit HDBSCAN (and the normalisation and projection) on this many steps drawn with
+    /// [`SymbolizerConfig::sample_seed`] instead of all of them, and give every other step the
+    /// symbol of its nearest sampled step (noise if that one is noise): for datasets too big to
+    /// cluster whole. `None`, or a number not below the dataset's steps: every step is fitted.
+    /// The default `min_cluster_size` and `min_samples` follow the sample's size.
+    pub sample: Option<usize>,
+    /// The seed of the sample.
+    pub sample_seed: u64,
 }
 
 impl Default for SymbolizerConfig {
@@ -59,6 +68,8 @@ impl Default for SymbolizerConfig {
             epsilon: 0.05,
             pca_dims: 10,
             noise: NoisePolicy::OwnSymbol,
+            sample: None,
+            sample_seed: 0,
         }
     }
 }
@@ -132,6 +143,8 @@ pub struct Symbolization {
     pub min_cluster_size: usize,
     /// The `min_samples` used.
     pub min_samples: usize,
+    /// Steps HDBSCAN clustered: all of them, or the [`SymbolizerConfig::sample`].
+    pub fitted_steps: usize,
 }
 
 impl SymbolizerConfig {
@@ -160,7 +173,18 @@ impl SymbolizerConfig {
                 p % features.dim
             )));
         }
-        let (mcs, ms) = self.sizes(n);
+        // The fitted rows, in row order: all, or a seeded sample.
+        let rows: Vec<usize> = match self.sample {
+            Some(m) if m < n => {
+                if m == 0 {
+                    return Err(SymbolizeError::BadConfig("a sample needs at least one step".into()));
+                }
+                sample_rows(n, m, self.sample_seed)
+            }
+            _ => (0..n).collect(),
+        };
+        let fitted = rows.len();
+        let (mcs, ms) = self.sizes(fitted);
         if mcs < 2 {
             return Err(SymbolizeError::BadConfig(format!("min_cluster_size must be at least 2, got {mcs}")));
         }
@@ -173,13 +197,12 @@ impl SymbolizerConfig {
         if self.pca_dims == 0 {
             return Err(SymbolizeError::BadConfig("at least one principal component is needed".into()));
         }
-        // HDBSCAN (the crate) panics when there are no more points than min_samples; too few
-        // steps for one cluster is the same answer as no cluster.
-        if n < mcs || n <= ms {
-            return Err(SymbolizeError::NoClusters { steps: n, min_cluster_size: mcs, min_samples: ms });
+        // Too few steps for one cluster is the same answer as no cluster.
+        if fitted < mcs || fitted <= ms {
+            return Err(SymbolizeError::NoClusters { steps: fitted, min_cluster_size: mcs, min_samples: ms });
         }
-        let (mean, inv_std) = moments(features, n);
-        // Huge values (±1e308) overflow the z-score; PCA and the crate would see infinities.
+        let (mean, inv_std) = moments(features, &rows);
+        // Huge values (±1e308) overflow the z-score; PCA and the clustering would see infinities.
         let z_ok =
             |r: usize| features.row(r).iter().zip(&mean).zip(&inv_std).all(|((x, m), s)| ((x - m) * s).is_finite());
         let bad_row =
@@ -190,21 +213,41 @@ impl SymbolizerConfig {
                  about ±1e150)"
             )));
         }
-        let components = principal_axes(features, n, &mean, &inv_std, self.pca_dims);
+        let components = principal_axes(features, &rows, &mean, &inv_std, self.pca_dims);
         let mut partial = Symbolizer { mean, inv_std, components, centroids: Vec::new(), inputs: Alphabet::default() };
-        let points: Vec<Vec<f64>> = (0..n).map(|r| partial.project_unchecked(features.row(r))).collect();
-        if let Some(row) = points.iter().position(|p| p.iter().any(|x| !x.is_finite())) {
+        let k = partial.components.len();
+        // Every step projected, row-major `n × k`.
+        let mut points = vec![0.0; n * k];
+        points.par_chunks_mut(k).enumerate().for_each(|(r, out)| partial.project_into(features.row(r), out));
+        if let Some(p) = points.iter().position(|x| !x.is_finite()) {
             return Err(SymbolizeError::BadFeatures(format!(
-                "the features are too large to standardise (row {row} overflows to infinity; keep values within \
-                 about ±1e150)"
+                "the features are too large to standardise (row {} overflows to infinity; keep values within \
+                 about ±1e150)",
+                p / k
             )));
         }
+        let point = |r: usize| &points[r * k..(r + 1) * k];
 
-        let params =
-            hdbscan::HdbscanHyperParams::builder().min_cluster_size(mcs).min_samples(ms).epsilon(self.epsilon).build();
-        let labels = hdbscan::Hdbscan::new(&points, params)
-            .cluster_par()
-            .map_err(|e| SymbolizeError::BadFeatures(e.to_string()))?;
+        let params = super::hdbscan::Params { min_cluster_size: mcs, min_samples: ms, epsilon: self.epsilon };
+        let labels = if fitted == n {
+            super::hdbscan::labels(&points, k, &params)
+        } else {
+            let fit_points: Vec<f64> = rows.iter().flat_map(|&r| point(r)).copied().collect();
+            let fit_labels = super::hdbscan::labels(&fit_points, k, &params);
+            // The other steps take their nearest sampled step's label.
+            let mut labels = vec![0i32; n];
+            let mut is_fitted = vec![false; n];
+            for (&r, &l) in rows.iter().zip(&fit_labels) {
+                labels[r] = l;
+                is_fitted[r] = true;
+            }
+            let others: Vec<usize> = (0..n).filter(|&r| !is_fitted[r]).collect();
+            let nearest = super::hdbscan::nearest(&fit_points, k, others.iter().map(|&r| point(r)));
+            for (&r, &j) in others.iter().zip(&nearest) {
+                labels[r] = fit_labels[j];
+            }
+            labels
+        };
 
         // Clusters numbered by first appearance, so the names do not depend on HDBSCAN's order.
         let mut renumber: std::collections::HashMap<i32, usize> = std::collections::HashMap::new();
@@ -220,15 +263,14 @@ impl SymbolizerConfig {
         let clusters = renumber.len();
         let noise_steps = cluster_of.iter().filter(|c| c.is_none()).count();
         if clusters == 0 {
-            return Err(SymbolizeError::NoClusters { steps: n, min_cluster_size: mcs, min_samples: ms });
+            return Err(SymbolizeError::NoClusters { steps: fitted, min_cluster_size: mcs, min_samples: ms });
         }
-        let k = points[0].len();
         let mut sums = vec![vec![0.0; k]; clusters];
         let mut counts = vec![0usize; clusters];
-        for (p, c) in points.iter().zip(&cluster_of) {
+        for (r, c) in cluster_of.iter().enumerate() {
             if let Some(c) = *c {
                 counts[c] += 1;
-                sums[c].iter_mut().zip(p).for_each(|(s, x)| *s += x);
+                sums[c].iter_mut().zip(point(r)).for_each(|(s, x)| *s += x);
             }
         }
         partial.centroids =
@@ -239,29 +281,52 @@ impl SymbolizerConfig {
             names.push(NOISE_SYMBOL.to_string());
         }
         partial.inputs = Alphabet::new(names);
-        let symbols = points
+        let symbols = cluster_of
             .iter()
-            .zip(&cluster_of)
-            .map(|(p, c)| match c {
+            .enumerate()
+            .map(|(r, c)| match c {
                 Some(c) => SymbolIdx(*c as u32),
                 None if own_noise => SymbolIdx(clusters as u32),
-                None => SymbolIdx(partial.nearest(p) as u32),
+                None => SymbolIdx(partial.nearest(point(r)) as u32),
             })
             .collect();
-        Ok(Symbolization { symbolizer: partial, symbols, noise_steps, min_cluster_size: mcs, min_samples: ms })
+        Ok(Symbolization {
+            symbolizer: partial,
+            symbols,
+            noise_steps,
+            min_cluster_size: mcs,
+            min_samples: ms,
+            fitted_steps: fitted,
+        })
     }
 }
 
-/// Per-dimension mean and inverse standard deviation (population), 0 for constant dimensions.
-fn moments(features: &Columns<f64>, n: usize) -> (Vec<f64>, Vec<f64>) {
+/// `m` of the rows `0..n`, drawn with `seed` (a partial Fisher–Yates shuffle), in row order.
+fn sample_rows(n: usize, m: usize, seed: u64) -> Vec<usize> {
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let mut all: Vec<usize> = (0..n).collect();
+    for i in 0..m {
+        let j = rng.random_range(i..n);
+        all.swap(i, j);
+    }
+    let mut rows = all[..m].to_vec();
+    rows.sort_unstable();
+    rows
+}
+
+/// Per-dimension mean and inverse standard deviation (population) over `rows`, 0 for constant
+/// dimensions.
+fn moments(features: &Columns<f64>, rows: &[usize]) -> (Vec<f64>, Vec<f64>) {
     let d = features.dim;
+    let n = rows.len();
     let mut mean = vec![0.0; d];
-    for r in 0..n {
+    for &r in rows {
         mean.iter_mut().zip(features.row(r)).for_each(|(m, x)| *m += x);
     }
     mean.iter_mut().for_each(|m| *m /= n as f64);
     let mut var = vec![0.0; d];
-    for r in 0..n {
+    for &r in rows {
         var.iter_mut().zip(features.row(r)).zip(&mean).for_each(|((v, x), m)| *v += (x - m) * (x - m));
     }
     // A spread below this is rounding noise of a constant column, not a feature.
@@ -280,12 +345,19 @@ fn moments(features: &Columns<f64>, n: usize) -> (Vec<f64>, Vec<f64>) {
     (mean, inv_std)
 }
 
-/// The `keep` leading eigenvectors of the z-scored features' covariance, largest eigenvalue
+/// The `keep` leading eigenvectors of the z-scored features' covariance (over `rows`), largest eigenvalue
 /// first, each signed so its largest-magnitude entry is positive (a fixed orientation makes the
 /// projection reproducible).
-fn principal_axes(features: &Columns<f64>, n: usize, mean: &[f64], inv_std: &[f64], keep: usize) -> Vec<Vec<f64>> {
+fn principal_axes(
+    features: &Columns<f64>,
+    rows: &[usize],
+    mean: &[f64],
+    inv_std: &[f64],
+    keep: usize,
+) -> Vec<Vec<f64>> {
     let d = features.dim;
-    let z = DMatrix::from_fn(n, d, |r, c| (features.row(r)[c] - mean[c]) * inv_std[c]);
+    let n = rows.len();
+    let z = DMatrix::from_fn(n, d, |r, c| (features.row(rows[r])[c] - mean[c]) * inv_std[c]);
     let cov = (z.transpose() * &z) / n as f64;
     let eig = SymmetricEigen::new(cov);
     let mut order: Vec<usize> = (0..d).collect();
@@ -429,16 +501,20 @@ impl Symbolizer {
     }
 
     fn project_unchecked(&self, features: &[f64]) -> Vec<f64> {
-        self.components
-            .iter()
-            .map(|axis| {
-                axis.iter()
-                    .zip(features)
-                    .zip(self.mean.iter().zip(&self.inv_std))
-                    .map(|((a, x), (m, s))| a * (x - m) * s)
-                    .sum()
-            })
-            .collect()
+        let mut out = vec![0.0; self.components.len()];
+        self.project_into(features, &mut out);
+        out
+    }
+
+    fn project_into(&self, features: &[f64], out: &mut [f64]) {
+        for (o, axis) in out.iter_mut().zip(&self.components) {
+            *o = axis
+                .iter()
+                .zip(features)
+                .zip(self.mean.iter().zip(&self.inv_std))
+                .map(|((a, x), (m, s))| a * (x - m) * s)
+                .sum();
+        }
     }
 
     /// The cluster whose centroid is nearest to a projected point (ties: the lower number).
@@ -615,8 +691,9 @@ mod tests {
             data.extend([t, -t, 3.0]);
         }
         let features = Columns { dim: 3, data };
-        let (mean, inv_std) = moments(&features, 50);
-        let axes = principal_axes(&features, 50, &mean, &inv_std, 1);
+        let rows: Vec<usize> = (0..50).collect();
+        let (mean, inv_std) = moments(&features, &rows);
+        let axes = principal_axes(&features, &rows, &mean, &inv_std, 1);
         assert_eq!(axes.len(), 1);
         let h = std::f64::consts::FRAC_1_SQRT_2;
         let a = &axes[0];
