@@ -24,11 +24,13 @@
 //! # Example: learn your own system
 //!
 //! Implement [`learn::Sul`] (reset with `pre`, feed one input with `step`), hand it to a
-//! learner and an equivalence oracle, and read the machine back:
+//! learner and an equivalence oracle, and read the machine back. `run_sul` numbers the
+//! system's outputs as they come in, so the learner (of `Mealy<_, SymbolIdx>`) works on
+//! numbers whatever your symbol types, and gives the machine back with your symbols:
 //!
 //! ```
-//! use enap::automata::{ops::equivalent, Alphabet, DetMachine, Mealy, MealyBuilder};
-//! use enap::learn::{Experiment, LSharp, LSharpConfig, Sul, SulError, SulOracle, WpMethodOracle};
+//! use enap::automata::{ops::equivalent, Alphabet, DetMachine, Mealy, MealyBuilder, SymbolIdx};
+//! use enap::learn::{Experiment, LSharp, LSharpConfig, Sul, SulError, WpMethodOracle};
 //!
 //! /// Your system: a turnstile. A coin unlocks it, a push locks it again.
 //! struct Turnstile { locked: bool }
@@ -50,9 +52,9 @@
 //! }
 //!
 //! let inputs = Alphabet::new(["coin", "push"]);
-//! let learner = LSharp::<Mealy<&str, &str>>::new(inputs.clone(), LSharpConfig::default());
-//! let system = SulOracle::new(Turnstile { locked: true }, inputs);
-//! let learned = Experiment::builder(learner, WpMethodOracle::new(1)).run(system).unwrap().hypothesis;
+//! let learner = LSharp::<Mealy<&str, SymbolIdx>>::new(inputs, LSharpConfig::default());
+//! let outcome = Experiment::builder(learner, WpMethodOracle::new(1)).run_sul(Turnstile { locked: true });
+//! let learned: Mealy<&str, &str> = outcome.unwrap().hypothesis;
 //!
 //! // Exactly the turnstile's machine: two states.
 //! let mut b = MealyBuilder::new();
@@ -87,6 +89,51 @@
 #[cfg(doctest)]
 #[doc = include_str!("../README.md")]
 struct ReadmeDoctests;
+
+/// Gives a fieldless enum of choices one spelling of each choice's name, used everywhere: the
+/// command line (`clap::ValueEnum`, with the `cli` feature), the Python options and the reports
+/// (`FromStr`, `Display`, `name()`, `NAMES`).
+macro_rules! named_choices {
+    ($what:literal, $ty:ident { $($variant:ident => $name:literal),+ $(,)? }) => {
+        impl $ty {
+            /// Every choice's name, in declaration order.
+            pub const NAMES: &'static [&'static str] = &[$($name),+];
+
+            /// This choice's name, as the command line and the Python options spell it.
+            pub fn name(self) -> &'static str {
+                match self {
+                    $($ty::$variant => $name),+
+                }
+            }
+        }
+
+        impl std::str::FromStr for $ty {
+            type Err = String;
+            fn from_str(s: &str) -> Result<Self, String> {
+                match s {
+                    $($name => Ok($ty::$variant),)+
+                    _ => Err(format!(concat!("unknown ", $what, " `{}`: expected {}"), s, Self::NAMES.join(", "))),
+                }
+            }
+        }
+
+        impl std::fmt::Display for $ty {
+            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str(self.name())
+            }
+        }
+
+        #[cfg(feature = "cli")]
+        impl clap::ValueEnum for $ty {
+            fn value_variants<'a>() -> &'a [Self] {
+                &[$($ty::$variant),+]
+            }
+            fn to_possible_value(&self) -> Option<clap::builder::PossibleValue> {
+                Some(clap::builder::PossibleValue::new(self.name()))
+            }
+        }
+    };
+}
 
 pub mod automata;
 pub mod bench;

@@ -5,6 +5,7 @@ use std::process::ExitCode;
 
 use serde_json::json;
 
+use crate::cli::progress;
 use crate::cli::CliError;
 use crate::io::dataset::Dataset;
 use crate::robot::{symbolize_dataset, NoisePolicy, Symbolization, SymbolizerConfig};
@@ -26,7 +27,7 @@ pub struct SymbolizerArgs {
     pub pca_dims: usize,
     /// Steps HDBSCAN leaves unclustered get their `own` symbol, `noise`, or the `nearest`
     /// cluster's.
-    #[arg(long, default_value = "own", value_parser = parse_noise, value_name = "own|nearest")]
+    #[arg(long, value_enum, default_value_t = NoisePolicy::OwnSymbol, hide_possible_values = true, value_name = "own|nearest")]
     pub noise: NoisePolicy,
     /// Fit on this many steps drawn with --sample-seed, and give every other step the symbol of
     /// its nearest sampled step (noise if that one is noise): for datasets of a million steps.
@@ -40,14 +41,6 @@ pub struct SymbolizerArgs {
     /// `enap run pmm --symbolizer` to symbolize new steps the same way.
     #[arg(long, value_name = "FILE")]
     pub save_symbolizer: Option<PathBuf>,
-}
-
-fn parse_noise(s: &str) -> Result<NoisePolicy, String> {
-    match s {
-        "own" => Ok(NoisePolicy::OwnSymbol),
-        "nearest" => Ok(NoisePolicy::NearestCluster),
-        _ => Err(format!("unknown noise policy `{s}`: expected own or nearest")),
-    }
 }
 
 impl SymbolizerArgs {
@@ -159,10 +152,13 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         &[("--data", &args.data)],
         &[("--out", args.out.as_deref()), ("--save-symbolizer", args.symbolizer.save_symbolizer.as_deref())],
     )?;
-    let data = Dataset::read(&args.data).map_err(CliError::bad_input)?;
+    let quiet = args.json;
+    let data = progress::spin(format!("reading {}", args.data.display()), quiet, || Dataset::read(&args.data))
+        .map_err(CliError::bad_input)?;
     let config = args.symbolizer.config();
-    let (data, fit) =
-        symbolize_dataset(data, &config).map_err(|e| CliError::bad_input(format!("{}: {e}", args.data.display())))?;
+    let message = format!("HDBSCAN on {} steps", data.num_steps());
+    let (data, fit) = progress::spin(message, quiet, || symbolize_dataset(data, &config))
+        .map_err(|e| CliError::bad_input(format!("{}: {e}", args.data.display())))?;
     args.symbolizer.save(&fit)?;
     match &args.out {
         Some(p) => data.write_jsonl(p).map_err(CliError::failure)?,

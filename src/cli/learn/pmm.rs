@@ -1,11 +1,11 @@
 //! `enap learn pmm`: the ENAP extended L* on a trajectory dataset.
 
-use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use serde_json::json;
 
+use crate::cli::progress;
 use crate::cli::symbolize::{summary_json, summary_line, SymbolizerArgs};
 use crate::cli::CliError;
 use crate::io::dataset::Dataset;
@@ -56,7 +56,7 @@ pub struct Args {
     /// Which reading of the paper's Algorithm 1: `enap` (default), `paper` (reproduces the
     /// FrozenLake walkthrough of the appendix), `algorithm1` (the text taken literally). The
     /// options below override single switches of the set; the book's "Departures" page lists them.
-    #[arg(long, default_value = "enap", value_name = "SET")]
+    #[arg(long, default_value = "enap", hide_possible_values = true, value_name = "SET")]
     pub rules: Rules,
     /// Equivalence check: compare a step's action with the `nearest` action stored on the edge
     /// (the authors' code; enap, paper) or with the edge's `mean` action (the paper's text; algorithm1).
@@ -168,7 +168,8 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
             ("--save-symbolizer", args.symbolizer.save_symbolizer.as_deref()),
         ],
     )?;
-    let data = Dataset::read(&args.data).map_err(CliError::bad_input)?;
+    let data = progress::spin(format!("reading {}", args.data.display()), false, || Dataset::read(&args.data))
+        .map_err(CliError::bad_input)?;
     let mut config = ExtendedConfig::with_rules(args.rules);
     config.tau_sim = args.tau_sim;
     config.action_tol = args.action_tol;
@@ -190,8 +191,10 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         encoder: args.encoder,
         ..PmmPipeline::new(config)
     };
-    let mut prepared = pipeline.prepare(data).map_err(|e| match e {
-        PipelineError::HoldOut { fraction, message } => CliError::bad_input(format!("--holdout {fraction}: {message}")),
+    let what = if pipeline.symbolize || data.symbols().is_none() { "symbolizing" } else { "preparing" };
+    let mut prepared = progress::spin(format!("{what} {} steps", data.num_steps()), false, || pipeline.prepare(data))
+        .map_err(|e| match e {
+        PipelineError::HoldOut { fraction, source } => CliError::bad_input(format!("--holdout {fraction}: {source}")),
         e => CliError::bad_input(e),
     })?;
     let symbolizer_report = match &prepared.symbolization {
@@ -203,17 +206,8 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         None => None,
     };
     let encoder = prepared.config.encoder;
-    let spinner = std::io::stderr().is_terminal().then(|| {
-        let pb = indicatif::ProgressBar::new_spinner();
-        pb.set_message(format!("extended L* on {} steps ({encoder})", prepared.train.num_steps()));
-        pb.enable_steady_tick(std::time::Duration::from_millis(120));
-        pb
-    });
-    let learned = prepared.learn().map_err(CliError::bad_input);
-    if let Some(pb) = spinner {
-        pb.finish_and_clear();
-    }
-    let learned = learned?;
+    let message = format!("extended L* on {} steps ({encoder})", prepared.train.num_steps());
+    let learned = progress::spin(message, false, || prepared.learn()).map_err(CliError::bad_input)?;
     let model = AnyModel::Pmm(learned.pmm.clone());
     let s = &learned.stats;
     let summary = format!(
