@@ -405,8 +405,9 @@ fn boruvka(tree: &KdTree, core: &[f64]) -> Vec<Edge> {
                 },
             )
             .collect();
-        // Per component: the lightest edge by (weight, smaller index, larger index).
-        let mut pick: Vec<Option<(f64, u32, u32, usize, usize)>> = vec![None; n];
+        // Per component: the lightest edge by (weight, smaller index, larger index), with the
+        // tree positions of its ends.
+        let mut pick: Vec<Option<Pick>> = vec![None; n];
         for (p, b) in found.iter().enumerate() {
             let Some(b) = b else { continue };
             let (i, j) = (tree.index[p], b.partner);
@@ -430,6 +431,9 @@ fn boruvka(tree: &KdTree, core: &[f64]) -> Vec<Edge> {
     }
     edges
 }
+
+/// A component's lightest edge: weight, smaller and larger input index, the ends' tree positions.
+type Pick = (f64, u32, u32, usize, usize);
 
 /// One point's search for its lightest edge to another component.
 struct Search<'a> {
