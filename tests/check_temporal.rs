@@ -353,7 +353,7 @@ fn pmm_counterexamples_list_the_demonstrations_behind_each_edge() {
     let inputs = Alphabet::new(["go".to_string()]);
     let outputs = Alphabet::new(["ok".to_string(), "fail".to_string()]);
     let prov = |v: &[(u32, u32)]| v.iter().map(|&(episode, step)| Provenance { episode, step }).collect::<Vec<_>>();
-    let stats = |count, p: Vec<Provenance>| Some(EdgeStats { count, provenance: p, ..Default::default() });
+    let stats = |count, p: Vec<Provenance>| Some(Box::new(EdgeStats { count, provenance: p, ..Default::default() }));
     let st = |label: &str| PmmState { label: label.into(), props: vec![] };
     let dist = vec![
         vec![

@@ -56,13 +56,13 @@ fn learned_pmm() -> Pmm {
                 output: None,
                 to: StateId(1),
                 prob: 0.75,
-                stats: Some(stats(3, vec![0.0, 1.0], vec![1], vec![(0, 0), (1, 0), (2, 0)])),
+                stats: Some(Box::new(stats(3, vec![0.0, 1.0], vec![1], vec![(0, 0), (1, 0), (2, 0)]))),
             },
             PmmBranch {
                 output: None,
                 to: StateId(0),
                 prob: 0.25,
-                stats: Some(stats(1, vec![1.0, 0.0], vec![0], vec![(3, 0)])),
+                stats: Some(Box::new(stats(1, vec![1.0, 0.0], vec![0], vec![(3, 0)]))),
             },
         ],
         vec![],
@@ -71,7 +71,7 @@ fn learned_pmm() -> Pmm {
             output: None,
             to: StateId(1),
             prob: 1.0,
-            stats: Some(stats(4, vec![0.5, 0.5], vec![], vec![(0, 1)])),
+            stats: Some(Box::new(stats(4, vec![0.5, 0.5], vec![], vec![(0, 1)]))),
         }],
     ];
     let states = vec![

@@ -56,8 +56,9 @@ pub struct PmmBranch {
     pub to: StateId,
     /// Probability of this outcome, in (0, 1].
     pub prob: f64,
-    /// Learned statistics, when the model was learned from data.
-    pub stats: Option<EdgeStats>,
+    /// Learned statistics, when the model was learned from data (boxed: most models have none,
+    /// and a branch without them stays small).
+    pub stats: Option<Box<EdgeStats>>,
 }
 
 /// A probabilistic Mealy machine.

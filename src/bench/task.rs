@@ -310,12 +310,12 @@ fn build(sk: &Skeleton, cfg: &TaskConfig, rng: &mut ChaCha8Rng) -> TaskPmm {
                     output: None,
                     to: StateId(q as u32),
                     prob: if targets.len() == 1 { 1.0 } else { wq / wt },
-                    stats: Some(EdgeStats {
+                    stats: Some(Box::new(EdgeStats {
                         count: 0,
                         action_var: vec![0.0; cfg.action_dim],
                         action_mean: mean,
                         ..EdgeStats::default()
-                    }),
+                    })),
                 });
             }
         }

@@ -700,7 +700,7 @@ fn io_alergia_core(
                 output: Some(o),
                 to: q.state_of[&child],
                 prob: count as f64 / total as f64,
-                stats: Some(MergedAutomaton::stats(&acc[&key], count, symbol_nis)),
+                stats: Some(Box::new(MergedAutomaton::stats(&acc[&key], count, symbol_nis))),
             });
         }
     }

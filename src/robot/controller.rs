@@ -197,13 +197,13 @@ mod tests {
             output: None,
             to: StateId(to),
             prob,
-            stats: Some(EdgeStats {
+            stats: Some(Box::new(EdgeStats {
                 count,
                 action_mean: vec![mean],
                 action_var: vec![0.0],
                 nis: nis.iter().map(|&i| SymbolIdx(i)).collect(),
                 provenance: Vec::new(),
-            }),
+            })),
         }
     }
 

@@ -324,13 +324,13 @@ mod tests {
             output: None,
             to: StateId(to),
             prob: 1.0,
-            stats: Some(EdgeStats {
+            stats: Some(Box::new(EdgeStats {
                 count,
                 action_mean: mean,
                 action_var: vec![0.0, 0.0],
                 nis: nis.iter().map(|&i| SymbolIdx(i)).collect(),
                 provenance: Vec::new(),
-            }),
+            })),
         };
         let states = vec![PmmState::default(), PmmState::default()];
         let branches =

@@ -408,10 +408,15 @@ pub fn random_pmm(config: &RandomPmmConfig) -> Result<Pmm<String, String>, Rando
                 // With nowhere else to go the self-loop takes all the mass.
                 let prob = if outcomes.is_empty() { 1.0 } else { p };
                 rest -= prob;
-                branches.push(PmmBranch { output, to: StateId(here), prob, stats: stats(&mut rng) });
+                branches.push(PmmBranch { output, to: StateId(here), prob, stats: stats(&mut rng).map(Box::new) });
             }
             for (&(output, to), w) in outcomes.iter().zip(&weights) {
-                branches.push(PmmBranch { output, to: StateId(to), prob: rest * w / total, stats: stats(&mut rng) });
+                branches.push(PmmBranch {
+                    output,
+                    to: StateId(to),
+                    prob: rest * w / total,
+                    stats: stats(&mut rng).map(Box::new),
+                });
             }
             dist.push(branches);
         }

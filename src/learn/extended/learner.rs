@@ -268,7 +268,7 @@ impl Hypothesis {
                 output: None,
                 to: StateId(e.to),
                 prob: 0.0,
-                stats: Some(EdgeStats {
+                stats: Some(Box::new(EdgeStats {
                     count: e.rows.len() as u64,
                     action_mean: e.mean.clone(),
                     action_var: e.var.clone(),
@@ -281,7 +281,7 @@ impl Hypothesis {
                             Provenance { episode: ep as u32, step: t as u32 }
                         })
                         .collect(),
-                }),
+                })),
             });
         }
         for d in &mut dist {
