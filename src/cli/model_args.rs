@@ -9,15 +9,16 @@ use crate::io::{load_model_with, AnyModel, LoadOptions};
 /// A model file and how to read it.
 #[derive(Debug, Clone, clap::Args)]
 pub struct ModelInput {
-    /// The model file: .dot/.gv (AALpy DOT) or .json (enap JSON).
+    /// The model file: .dot/.gv (AALpy DOT), .json (enap JSON), .drn (Storm DRN) or .tra (PRISM
+    /// explicit, with its .lab and optional .sta beside it).
     #[arg(value_name = "MODEL")]
     pub model: PathBuf,
     /// DOT only: read the file as this type instead of detecting it from its labels: dfa, mealy,
     /// moore, mdp or smm (stochastic Mealy).
     #[arg(long = "type", value_name = "TYPE", value_parser = clap::value_parser!(DotModelTypeArg))]
     pub dot_type: Option<DotModelTypeArg>,
-    /// DOT only: divide each (state, input) distribution by its sum instead of rejecting sums
-    /// other than 1.
+    /// DOT, DRN and .tra: divide each (state, input) distribution by its sum instead of
+    /// rejecting sums other than 1 (Storm writes 6 significant digits by default).
     #[arg(long)]
     pub normalize: bool,
 }

@@ -39,11 +39,13 @@ pub(crate) fn check_table_size(states: usize, inputs: usize, transitions: usize)
 }
 
 pub mod dot;
+pub mod drn;
+pub mod explicit;
 pub mod json;
 mod model_file;
 pub mod prism;
 
 pub use model_file::{
-    load_model, load_model_with, save_model, to_dot_string, to_format_string, to_json_string, to_prism_string,
-    LoadOptions, ModelFormat,
+    load_model, load_model_with, save_model, save_model_as, to_dot_string, to_format_string, to_json_string,
+    to_prism_string, LoadOptions, ModelFormat,
 };

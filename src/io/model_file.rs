@@ -1,5 +1,6 @@
-//! Loading and saving models by file extension: `.dot`/`.gv` (DOT), `.json` (JSON),
-//! `.prism`/`.nm`/`.pm` (PRISM, write only).
+//! Loading and saving models by file extension: `.dot`/`.gv` (DOT), `.json` (JSON), `.drn`
+//! (Storm's DRN), `.tra` (PRISM's explicit files, with `.lab` and `.sta` beside it),
+//! `.prism`/`.nm`/`.pm` (PRISM model language, write only).
 //!
 //! This is the entry point the CLI and the other modules use; reach for [`crate::io::dot`] or
 //! [`crate::io::json`] directly only when you need their options.
@@ -7,7 +8,7 @@
 use std::path::Path;
 
 use super::dot::{self, DotModelType, DotOptions, DotReadOptions};
-use super::{json, prism, AnyModel, IoError, Location};
+use super::{drn, json, prism, AnyModel, IoError, Location};
 
 /// The file formats enap reads and writes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -18,6 +19,10 @@ pub enum ModelFormat {
     Json,
     /// PRISM model language (write only).
     Prism,
+    /// Storm's explicit DRN format.
+    Drn,
+    /// PRISM's explicit `.tra` file with its `.lab` (and `.sta`) beside it.
+    PrismExplicit,
 }
 
 impl ModelFormat {
@@ -28,10 +33,13 @@ impl ModelFormat {
             Some("dot" | "gv") => Ok(ModelFormat::Dot),
             Some("json") => Ok(ModelFormat::Json),
             Some("prism" | "nm" | "pm") => Ok(ModelFormat::Prism),
+            Some("drn") => Ok(ModelFormat::Drn),
+            Some("tra") => Ok(ModelFormat::PrismExplicit),
             _ => Err(IoError::new(
                 path,
                 Location::File,
-                "unknown file extension: expected .dot or .gv (DOT), .json (JSON), or .prism/.nm/.pm (PRISM)",
+                "unknown file extension: expected .dot or .gv (DOT), .json (JSON), .drn (Storm DRN), .tra (PRISM \
+                 explicit, with .lab beside it), or .prism/.nm/.pm (PRISM)",
             )),
         }
     }
@@ -42,7 +50,8 @@ impl ModelFormat {
 pub struct LoadOptions {
     /// DOT only: read as this type instead of detecting it.
     pub dot_type: Option<DotModelType>,
-    /// DOT only: divide each distribution by its sum instead of rejecting sums other than 1.
+    /// DOT, DRN and `.tra` only: divide each distribution by its sum instead of rejecting sums
+    /// other than 1.
     pub normalize_probabilities: bool,
 }
 
@@ -59,10 +68,12 @@ pub fn load_model_with(path: &Path, opts: &LoadOptions) -> Result<AnyModel, IoEr
             &DotReadOptions { kind: opts.dot_type, normalize_probabilities: opts.normalize_probabilities },
         ),
         ModelFormat::Json => json::read_json_file(path),
+        ModelFormat::Drn => drn::read_drn_file(path, opts.normalize_probabilities),
+        ModelFormat::PrismExplicit => prism::explicit::read_prism_explicit_file(path, opts.normalize_probabilities),
         ModelFormat::Prism => Err(IoError::new(
             path,
             Location::File,
-            "enap writes PRISM files but does not read them; load the .dot or .json model instead",
+            "enap writes PRISM model files but does not read them; load the .dot, .json, .drn or .tra model instead",
         )),
     }
 }
@@ -83,18 +94,48 @@ pub fn to_prism_string(model: &AnyModel) -> String {
     prism::to_prism(model)
 }
 
-/// The model in `format`.
-pub fn to_format_string(model: &AnyModel, format: ModelFormat) -> String {
+/// The model in `format`, or why that format cannot hold it. PRISM's explicit format is several
+/// files: write it with [`save_model`].
+pub fn to_format_string(model: &AnyModel, format: ModelFormat) -> Result<String, String> {
     match format {
-        ModelFormat::Dot => to_dot_string(model),
-        ModelFormat::Json => to_json_string(model),
-        ModelFormat::Prism => to_prism_string(model),
+        ModelFormat::Dot => Ok(to_dot_string(model)),
+        ModelFormat::Json => Ok(to_json_string(model)),
+        ModelFormat::Prism => Ok(to_prism_string(model)),
+        ModelFormat::Drn => {
+            let mut out = Vec::new();
+            drn::write_drn(model, &mut out).map_err(|e| e.to_string())?;
+            Ok(String::from_utf8(out).expect("the DRN writer writes UTF-8"))
+        }
+        ModelFormat::PrismExplicit => {
+            Err("PRISM's explicit format is a .tra and a .lab file: give the output file (-o MODEL.tra)".into())
+        }
     }
 }
 
-/// Saves a model; the format follows the extension of `path`.
+/// Saves a model; the format follows the extension of `path`. JSON and DRN stream to the file;
+/// `.tra` also writes the `.lab` beside it.
 pub fn save_model(model: &AnyModel, path: &Path) -> Result<(), IoError> {
-    let text = to_format_string(model, ModelFormat::from_path(path)?);
-    crate::io::write_atomic(path, text)
-        .map_err(|e| IoError::new(path, Location::File, format!("cannot write the file: {e}")))
+    save_model_as(model, path, ModelFormat::from_path(path)?)
+}
+
+/// Saves a model in `format`, whatever the extension of `path`.
+pub fn save_model_as(model: &AnyModel, path: &Path, format: ModelFormat) -> Result<(), IoError> {
+    let fail = |e: std::io::Error| {
+        let what =
+            if e.kind() == std::io::ErrorKind::InvalidInput { String::new() } else { "cannot write the file: ".into() };
+        IoError::new(path, Location::File, format!("{what}{e}"))
+    };
+    match format {
+        ModelFormat::Json => crate::io::write_atomic_with(path, |w| json::write_json(model, w)).map_err(fail),
+        ModelFormat::Drn => {
+            // Check that DRN holds the model before a file is created.
+            super::explicit::explicit_view(model, "DRN").map_err(|m| IoError::new(path, Location::File, m))?;
+            crate::io::write_atomic_with(path, |w| drn::write_drn(model, w)).map_err(fail)
+        }
+        ModelFormat::PrismExplicit => prism::explicit::write_prism_explicit_files(model, path).map_err(fail),
+        ModelFormat::Dot | ModelFormat::Prism => {
+            let text = to_format_string(model, format).map_err(|m| IoError::new(path, Location::File, m))?;
+            crate::io::write_atomic(path, text).map_err(fail)
+        }
+    }
 }
