@@ -86,7 +86,7 @@ pub enum Command {
     Learn(learn::LearnCommand),
     /// Check LTL, LTLf and probabilistic properties of a model.
     Check(Box<check::Args>),
-    /// Convert a model between DOT, JSON and PRISM.
+    /// Convert a model between DOT, JSON, PRISM, Storm DRN and PRISM explicit files.
     Convert(convert::Args),
     /// Print what a model is: type, states, inputs, outputs, minimal, complete, deterministic.
     Info(info::Args),
