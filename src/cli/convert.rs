@@ -4,6 +4,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use super::model_args::ModelInput;
+use super::progress::Progress;
 use super::CliError;
 use crate::io::{save_model_as, to_format_string, ModelFormat};
 
@@ -69,7 +70,9 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         let (lab, _) = crate::io::prism::explicit::companions(out);
         crate::cli::refuse_clobber(&[("MODEL", &args.input.model)], &[("-o (its .lab)", Some(lab.as_path()))])?;
     }
+    let spinner = Progress::spinner(format!("reading {}", args.input.model.display()), false);
     let model = args.input.load()?;
+    spinner.set_message("converting");
     match &args.output {
         Some(path) => save_model_as(&model, path, format).map_err(|e| {
             if e.message().starts_with("cannot write") {
@@ -80,8 +83,11 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
         })?,
         None => {
             let text = to_format_string(&model, format).map_err(CliError::bad_input)?;
+            spinner.finish();
             out!("{text}");
+            return Ok(ExitCode::SUCCESS);
         }
     }
+    spinner.finish();
     Ok(ExitCode::SUCCESS)
 }
