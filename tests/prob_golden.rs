@@ -19,7 +19,12 @@ fn pmm(
         let i = ins.index_of(&i.to_string()).expect("input");
         let output = if o.is_empty() { None } else { Some(outs.index_of(&o.to_string()).expect("output")) };
         let stats = (count > 0).then(|| EdgeStats { count, ..Default::default() });
-        dist[from as usize * k + i.index()].push(PmmBranch { output, to: StateId(to), prob, stats });
+        dist[from as usize * k + i.index()].push(PmmBranch {
+            output,
+            to: StateId(to),
+            prob,
+            stats: stats.map(Box::new),
+        });
     }
     let states = states
         .iter()

@@ -939,7 +939,7 @@ fn finish(ctx: &Ctx, b: Builder) -> Result<AnyModel, IoError> {
 
 /// What streaming gave: a model or an error, or the news that the fields are out of order.
 enum Streamed {
-    Done(Result<AnyModel, IoError>),
+    Done(Box<Result<AnyModel, IoError>>),
     OutOfOrder,
 }
 
@@ -951,10 +951,10 @@ fn stream<'de, R: serde_json::de::Read<'de>>(de: &mut serde_json::Deserializer<R
     if *ctx.out_of_order.borrow() {
         return Streamed::OutOfOrder;
     }
-    Streamed::Done(match r {
+    Streamed::Done(Box::new(match r {
         Ok(()) => finish(&ctx, b),
         Err(e) => Err(ctx.error(e)),
-    })
+    }))
 }
 
 /// Reads a model from a parsed tree, visiting the fields in dependency order (for files the
@@ -973,8 +973,8 @@ fn from_tree(v: &Value, file: &Path) -> Result<AnyModel, IoError> {
         return Err(ctx.post("$", expected("an object", got)));
     };
     let mut b = Builder::default();
-    for f in 0..FIELDS.len() {
-        match doc.get(FIELDS[f]) {
+    for (f, key) in FIELDS.iter().enumerate() {
+        match doc.get(*key) {
             Some(x) => FieldSeed { b: &mut b, ctx: &ctx, f }.deserialize(x).map_err(|e| ctx.error(e))?,
             None => {
                 if let Some(key) = b.missing(f + 1) {
@@ -995,7 +995,7 @@ pub fn read_json(src: &str, path: &Path) -> Result<AnyModel, IoError> {
     // A UTF-8 byte-order mark (Windows editors write one) is not part of the text.
     let src = src.strip_prefix('\u{feff}').unwrap_or(src);
     match stream(&mut serde_json::Deserializer::from_str(src), path) {
-        Streamed::Done(r) => r,
+        Streamed::Done(r) => *r,
         Streamed::OutOfOrder => {
             let v: Value = serde_json::from_str(src).map_err(|e| syntax_error(e, path))?;
             from_tree(&v, path)
@@ -1013,7 +1013,7 @@ pub fn read_json_file(path: &Path) -> Result<AnyModel, IoError> {
         r.consume(3);
     }
     match stream(&mut serde_json::Deserializer::from_reader(r), path) {
-        Streamed::Done(res) => res,
+        Streamed::Done(res) => *res,
         Streamed::OutOfOrder => {
             let src = std::fs::read_to_string(path).map_err(cannot)?;
             read_json(&src, path)
