@@ -1,7 +1,7 @@
 //! What Storm's DRN and PRISM's explicit `.tra`/`.lab`/`.sta` files share: a model as states,
 //! each with numbered choices (an action name and a distribution over successor states), and
-//! labels on states. [`ExplicitBuilder`] turns what a reader collects into a [`Pmm`];
-//! [`explicit_view`] gives the writers a model in that shape.
+//! labels on states. `ExplicitBuilder` turns what a reader collects into a [`Pmm`];
+//! `explicit_view` gives the writers a model in that shape.
 //!
 //! Conventions (both formats): an action name becomes a PMM input (inputs in order of first
 //! appearance, unless the file declares them); the state label `init` marks the initial state
