@@ -159,36 +159,14 @@ impl<S: Sul> MembershipOracle for SulOracle<S> {
         next: &mut dyn FnMut(&[S::Output]) -> Option<SymbolIdx>,
     ) -> Result<(Vec<SymbolIdx>, Vec<S::Output>), OracleError> {
         self.sul.pre();
-        let mut word = prefix.to_vec();
-        let mut out = Vec::with_capacity(word.len());
-        let mut pos = 0;
-        loop {
-            let i = if pos < word.len() {
-                word[pos]
-            } else {
-                match next(&out) {
-                    Some(i) => {
-                        word.push(i);
-                        i
-                    }
-                    None => break,
-                }
-            };
-            pos += 1;
-            let Some(symbol) = self.inputs.get(i) else {
-                self.sul.post();
-                return Err(OracleError::InputOutsideAlphabet { word: vec![i.0], alphabet: self.inputs.len() });
-            };
-            match self.sul.step(symbol) {
-                Ok(o) => out.push(o),
-                Err(e) => {
-                    self.sul.post();
-                    return Err(e.into());
-                }
-            }
-        }
+        let (inputs, sul) = (&self.inputs, &mut self.sul);
+        let session = adaptive_session(prefix, next, |i| {
+            let symbol =
+                inputs.get(i).ok_or(OracleError::InputOutsideAlphabet { word: vec![i.0], alphabet: inputs.len() })?;
+            Ok(sul.step(symbol)?)
+        });
         self.sul.post();
-        Ok((word, out))
+        session
     }
 }
 
@@ -368,33 +346,39 @@ impl<S: Sul> MembershipOracle for InterningOracle<S> {
         next: &mut dyn FnMut(&[SymbolIdx]) -> Option<SymbolIdx>,
     ) -> Result<(Vec<SymbolIdx>, Vec<SymbolIdx>), OracleError> {
         self.sul.pre();
-        let mut word = prefix.to_vec();
-        let mut out = Vec::with_capacity(word.len());
-        let mut pos = 0;
-        loop {
-            let i = if pos < word.len() {
-                word[pos]
-            } else {
-                match next(&out) {
-                    Some(i) => {
-                        word.push(i);
-                        i
-                    }
-                    None => break,
-                }
-            };
-            pos += 1;
-            match self.step(i) {
-                Ok(o) => out.push(o),
-                Err(e) => {
-                    self.sul.post();
-                    return Err(e);
-                }
-            }
-        }
+        let session = adaptive_session(prefix, next, |i| self.step(i));
         self.sul.post();
-        Ok((word, out))
+        session
     }
+}
+
+/// One adaptive query (see [`MembershipOracle::answer_adaptive`]): the inputs of `prefix`, then
+/// those `next` picks from the outputs so far, each answered by `step`, until `next` says stop.
+/// The first error of `step` ends the session. Resets are the caller's.
+pub(crate) fn adaptive_session<O>(
+    prefix: &[SymbolIdx],
+    next: &mut dyn FnMut(&[O]) -> Option<SymbolIdx>,
+    mut step: impl FnMut(SymbolIdx) -> Result<O, OracleError>,
+) -> Result<(Vec<SymbolIdx>, Vec<O>), OracleError> {
+    let mut word = prefix.to_vec();
+    let mut out = Vec::with_capacity(word.len());
+    let mut pos = 0;
+    loop {
+        let i = if pos < word.len() {
+            word[pos]
+        } else {
+            match next(&out) {
+                Some(i) => {
+                    word.push(i);
+                    i
+                }
+                None => break,
+            }
+        };
+        pos += 1;
+        out.push(step(i)?);
+    }
+    Ok((word, out))
 }
 
 /// A membership oracle that runs a [`DetMachine`]'s tables directly (no symbol lookups).
@@ -499,30 +483,14 @@ impl<M: DetMachine, O: Symbol> MembershipOracle for MachineOracle<'_, M, O> {
         next: &mut dyn FnMut(&[O]) -> Option<SymbolIdx>,
     ) -> Result<(Vec<SymbolIdx>, Vec<O>), OracleError> {
         let m = self.machine;
-        let mut word = prefix.to_vec();
-        let mut out = Vec::with_capacity(word.len());
         let mut s = m.initial();
-        let mut pos = 0;
-        loop {
-            let i = if pos < word.len() {
-                word[pos]
-            } else {
-                match next(&out) {
-                    Some(i) => {
-                        word.push(i);
-                        i
-                    }
-                    None => break,
-                }
-            };
-            pos += 1;
+        adaptive_session(prefix, next, |i| {
             let (Some(o), Some(t)) = (m.step_output(s, i), m.successor(s, i)) else {
                 return Err(self.undefined(s, i));
             };
-            out.push(self.outputs[o.index()].clone());
             s = t;
-        }
-        Ok((word, out))
+            Ok(self.outputs[o.index()].clone())
+        })
     }
 }
 

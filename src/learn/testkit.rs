@@ -54,20 +54,11 @@ impl<M: DetMachine> MembershipOracle for MachineAnswers<'_, M> {
     ) -> Result<(Vec<SymbolIdx>, Vec<M::Output>), OracleError> {
         self.queries += 1;
         let mut s = self.machine.initial();
-        let mut word = prefix.to_vec();
-        let mut out = Vec::new();
-        for &i in prefix {
+        crate::learn::sul::adaptive_session(prefix, next, |i| {
             let (t, o) = self.step(s, i);
-            out.push(o);
             s = t;
-        }
-        while let Some(i) = next(&out) {
-            let (t, o) = self.step(s, i);
-            out.push(o);
-            word.push(i);
-            s = t;
-        }
-        Ok((word, out))
+            Ok(o)
+        })
     }
 }
 
