@@ -198,19 +198,7 @@ impl KdTree {
     /// A lower bound on the distance from `x` to any point of `node` (never above the
     /// distance [`distance`] computes, so pruning on it loses no tie).
     fn box_distance(&self, node: usize, x: &[f64]) -> f64 {
-        let (lo, hi) = (&self.lo[node * self.dim..][..self.dim], &self.hi[node * self.dim..][..self.dim]);
-        let mut s = 0.0;
-        for ((&v, &l), &h) in x.iter().zip(lo).zip(hi) {
-            let gap = if v < l {
-                l - v
-            } else if v > h {
-                v - h
-            } else {
-                0.0
-            };
-            s += gap * gap;
-        }
-        s.sqrt()
+        self.box_square(node, x).sqrt()
     }
 
     /// The distance from tree position `pos` to its `k`-th nearest point, itself counted.
