@@ -4,7 +4,6 @@
 
 mod support;
 
-use base64::Engine as _;
 use support::{output_text, run_enap};
 
 fn record(dir: &support::TempDir, task: &str, episodes: &str, name: &str) -> String {
@@ -60,13 +59,7 @@ fn bad_input_exits_2_and_writes_nothing() {
     let good = dir.file("good.enap");
     let o = run_enap(&["train", "enap", "--data", &demos, "--epochs", "2", "--hidden", "8", "--out", &good]);
     assert!(o.status.success(), "{:?}", output_text(&o));
-    let mut v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&good).unwrap()).unwrap();
-    let b64 = base64::engine::general_purpose::STANDARD;
-    let mut weights = b64.decode(v["weights"]["data"].as_str().unwrap()).unwrap();
-    let n = weights.len();
-    weights[n - 4..].copy_from_slice(&f32::NAN.to_le_bytes());
-    v["weights"]["data"] = serde_json::json!(b64.encode(&weights));
-    let nan = dir.write("nan.enap", &v.to_string());
+    let nan = dir.write("nan.enap", &support::with_nan_last_weight(&std::fs::read_to_string(&good).unwrap()));
     let no_actions = dir.write("noact.jsonl", "{\"id\": \"e\", \"steps\": [{\"features\": [1, 2], \"action\": []}]}\n");
     let symbols = dir.write("sym.jsonl", "{\"id\": \"e\", \"steps\": [{\"input\": \"c0\", \"action\": [1.0]}]}\n");
     let nan_features =

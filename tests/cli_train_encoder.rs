@@ -4,7 +4,6 @@
 
 mod support;
 
-use base64::Engine as _;
 use support::{output_text, run_enap};
 
 /// Ten peg-insert demonstrations, symbolized once so that both commands see the same symbols.
@@ -65,13 +64,7 @@ fn bad_input_exits_2_and_writes_nothing() {
     let good = dir.file("good.json");
     let o = run_enap(&[&["train", "encoder", "--data", &data, "--out", &good], &SMALL[..]].concat());
     assert!(o.status.success(), "{:?}", output_text(&o));
-    let mut v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&good).unwrap()).unwrap();
-    let b64 = base64::engine::general_purpose::STANDARD;
-    let mut weights = b64.decode(v["weights"]["data"].as_str().unwrap()).unwrap();
-    let n = weights.len();
-    weights[n - 4..].copy_from_slice(&f32::NAN.to_le_bytes());
-    v["weights"]["data"] = serde_json::json!(b64.encode(&weights));
-    let nan = dir.write("nan.json", &v.to_string());
+    let nan = dir.write("nan.json", &support::with_nan_last_weight(&std::fs::read_to_string(&good).unwrap()));
     let no_actions = dir.write(
         "noact.jsonl",
         "{\"id\": \"e\", \"steps\": [{\"input\": \"c0\", \"action\": []}, {\"input\": \"c0\", \"action\": []}]}\n",

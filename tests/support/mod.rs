@@ -89,3 +89,16 @@ impl Drop for TempDir {
         std::fs::remove_dir_all(&self.0).ok();
     }
 }
+
+/// A network file (JSON header + base64 safetensors, as `train bc/enap/encoder` write it) whose
+/// last weight is NaN: the readers must refuse it.
+pub fn with_nan_last_weight(network_file: &str) -> String {
+    use base64::Engine as _;
+    let mut v: serde_json::Value = serde_json::from_str(network_file).expect("a network file is JSON");
+    let b64 = base64::engine::general_purpose::STANDARD;
+    let mut weights = b64.decode(v["weights"]["data"].as_str().expect("base64 weights")).expect("valid base64");
+    let n = weights.len();
+    weights[n - 4..].copy_from_slice(&f32::NAN.to_le_bytes());
+    v["weights"]["data"] = serde_json::json!(b64.encode(&weights));
+    v.to_string()
+}
