@@ -50,6 +50,10 @@ pub struct ObservationTable<O> {
     /// Per column j: (class over columns `..j`, cell j) -> class over columns `..=j`. Classes
     /// are refined one column at a time, so a row's class costs one small lookup per column.
     levels: Vec<FxHashMap<(u32, O), u32>>,
+    /// The words of the last [`ObservationTable::fill`], kept so that the next fill writes
+    /// into memory already in use instead of fresh pages (first-touch faults were a visible
+    /// share of a learning run in a fresh process).
+    flat: Vec<SymbolIdx>,
 }
 
 impl<O: Symbol> ObservationTable<O> {
@@ -64,6 +68,7 @@ impl<O: Symbol> ObservationTable<O> {
             suffixes: Vec::new(),
             round: 1,
             levels: Vec::new(),
+            flat: Vec::new(),
         };
         for s in suffixes {
             t.add_suffix(s);
@@ -165,7 +170,8 @@ impl<O: Symbol> ObservationTable<O> {
     pub(crate) fn fill(&mut self, oracle: &mut dyn MembershipOracle<Output = O>) -> Result<(), OracleError> {
         // (row, column or usize::MAX for the row's own last output, end of the word in `flat`)
         let mut jobs: Vec<(u32, usize, usize)> = Vec::new();
-        let mut flat: Vec<SymbolIdx> = Vec::new();
+        let mut flat = std::mem::take(&mut self.flat);
+        flat.clear();
         let new_cells: usize = self.rows.iter().map(|r| self.suffixes.len() - r.cells.len() + 1).sum();
         jobs.reserve(new_cells);
         flat.reserve(new_cells * (self.rows.last().map_or(0, |r| r.word.len()) + 4));
@@ -181,6 +187,7 @@ impl<O: Symbol> ObservationTable<O> {
             }
         }
         if jobs.is_empty() {
+            self.flat = flat;
             self.refold();
             return Ok(());
         }
@@ -192,7 +199,10 @@ impl<O: Symbol> ObservationTable<O> {
             }
             start = end;
         }
-        let mut answers = oracle.answer_last(&asked)?.into_iter();
+        let answers = oracle.answer_last(&asked);
+        drop(asked);
+        self.flat = flat;
+        let mut answers = answers?.into_iter();
         let mut start = 0;
         for (r, j, end) in jobs {
             let cell = if end == start {

@@ -4,8 +4,9 @@ use crate::automata::{Alphabet, Symbol, SymbolIdx};
 use crate::learn::traits::{MembershipOracle, OracleError};
 
 const NONE: u32 = u32::MAX;
-/// Tree nodes room is made for up front.
-const RESERVED_NODES: usize = 1 << 16;
+/// Tree nodes room is made for up front: little, so that a short run in a fresh process does
+/// not pay for mapping (and unmapping) megabytes it never uses; the tables double as they grow.
+const RESERVED_NODES: usize = 1 << 10;
 
 /// Answers a word from memory when it (or a longer word it is a prefix of) was asked before.
 ///
@@ -110,8 +111,7 @@ impl<M: MembershipOracle> CachedOracle<M> {
         }
     }
 
-    /// `v` with room for `n` elements: the tree grows by one node per new symbol, and reserving
-    /// (untouched, so nearly free) address space saves copying it as it grows.
+    /// `v` with room for `n` elements: the tree grows by one node per new symbol.
     fn reserved<T>(mut v: Vec<T>, n: usize) -> Vec<T> {
         v.reserve(n);
         v
