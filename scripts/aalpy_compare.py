@@ -28,8 +28,9 @@ figures (`mq_learning`, perfect oracle), e.g. benches/reference/aalpy_mealy_benc
 With --cli it times the path a user takes instead: for each (model, algorithm), one `enap learn
 active --target M --type T --algorithm A --oracle perfect --stats S.json` in a fresh process
 (the first and only run; its `total_seconds` is the learning run from the loaded model), next to
-the bench fast path's first run (`enap bench active --repeat 1`) and AALpy, all in the same run;
-with --processes N each enap figure is the fastest of N such fresh processes.
+the bench fast path's first run (`enap bench active --repeat 1` on that model and algorithm
+alone, also in a fresh process) and AALpy, all in the same run; with --processes N each enap
+figure is the fastest of N such fresh processes.
 
 Usage:
     python3 scripts/aalpy_compare.py --suite examples/models/aalpy \\
@@ -60,6 +61,21 @@ def run_enap(enap, suite, repeat):
         subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         with open(out, newline="") as f:
             return list(csv.DictReader(f))
+
+
+def run_enap_bench_fresh(enap, path, algorithm):
+    """`enap bench active --repeat 1` on this one model and algorithm in a fresh process (a
+    suite of one file), so that the bench figure is a first run as the CLI's is: in a suite run
+    every model after the first finds the allocator and the code already warm."""
+    with tempfile.TemporaryDirectory() as tmp:
+        os.symlink(os.path.abspath(path), os.path.join(tmp, os.path.basename(path)))
+        out = os.path.join(tmp, "enap.csv")
+        cmd = [enap, "bench", "active", "--suite", tmp, "--algorithms", algorithm,
+               "--oracle", "perfect", "--repeat", "1", "--csv", out]
+        subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        with open(out, newline="") as f:
+            (row,) = list(csv.DictReader(f))
+            return row
 
 
 def run_enap_cli(enap, path, kind, algorithm):
@@ -231,15 +247,15 @@ def main():
 def cli_main(args):
     """The --cli mode: the CLI path, the bench path's first run and AALpy, side by side."""
     load_before = os.getloadavg()
-    # Each figure is a first run in a fresh process; with --processes N, the fastest of N such
-    # processes (on a shared machine a process is often preempted mid-run).
+    # Each figure is a first run in a fresh process (the bench's too: one process per model and
+    # algorithm); with --processes N, the fastest of N such processes (on a shared machine a
+    # process is often preempted mid-run). The suite run only lists the models and their types.
     bench_rows = run_enap(args.enap, args.suite, 1)
-    for _ in range(args.processes - 1):
-        for r, again in zip(bench_rows, run_enap(args.enap, args.suite, 1)):
-            r["total_seconds"] = str(min(float(r["total_seconds"]), float(again["total_seconds"])))
     measured = []
     for r in bench_rows:
         path = os.path.join(args.suite, r["model"])
+        fresh = [run_enap_bench_fresh(args.enap, path, r["algorithm"]) for _ in range(args.processes)]
+        r["total_seconds"] = str(min(float(f["total_seconds"]) for f in fresh))
         runs = [run_enap_cli(args.enap, path, r["type"], r["algorithm"]) for _ in range(args.processes)]
         cli = min(runs, key=lambda c: c["total_seconds"])
         if int(cli["membership_queries"]) != int(r["membership_queries"]):

@@ -43,6 +43,7 @@ pub(crate) fn enap_err(e: impl std::fmt::Display) -> PyErr {
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
+    crate::robot::nn::prefer_inline_elementwise();
     m.add("EnapError", py.get_type::<EnapError>())?;
     m.add("NondeterminismError", py.get_type::<NondeterminismError>())?;
     m.add_class::<model::Model>()?;

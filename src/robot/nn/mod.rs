@@ -20,6 +20,29 @@
 
 pub mod file;
 
+/// The environment variable that sets how many threads candle's CPU backend splits element-wise
+/// operations over (candle reads it once, at its first such operation).
+pub const CANDLE_THREADS_VAR: &str = "CANDLE_NUM_THREADS";
+
+/// Keeps candle's element-wise operations on the calling thread unless the user chose
+/// otherwise: sets [`CANDLE_THREADS_VAR`] to `1` when it is unset. Matrix products still use
+/// rayon's threads.
+///
+/// Why: candle 0.11 hands each element-wise operation to a pool of worker threads that wait at
+/// a spinning barrier. On the tensors a policy trains on (batches of 256 × 256) the hand-off
+/// costs more than the work, and when the cores are busy a spinning worker steals the time the
+/// others need: a 3-epoch behaviour-cloning run took 0.4 s of CPU with one thread and 11.8 s
+/// (60 s wall at load 12) with the default of one worker per core. The results are the same
+/// bits either way (element-wise work is split by position, not inside a sum).
+///
+/// Call it first thing in `main`, before any thread starts: it changes the process
+/// environment. The `enap` binary and the Python module do.
+pub fn prefer_inline_elementwise() {
+    if std::env::var_os(CANDLE_THREADS_VAR).is_none() {
+        std::env::set_var(CANDLE_THREADS_VAR, "1");
+    }
+}
+
 use std::collections::HashMap;
 
 use candle_core::{DType, Device, Tensor, Var};
