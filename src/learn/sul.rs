@@ -124,22 +124,8 @@ impl<S: Sul> MembershipOracle for SulOracle<S> {
     fn answer(&mut self, words: &[&[SymbolIdx]]) -> Result<Vec<Vec<S::Output>>, OracleError> {
         let mut answers = Vec::with_capacity(words.len());
         for word in words {
-            self.sul.pre();
             let mut out = Vec::with_capacity(word.len());
-            for &i in *word {
-                let symbol = self.inputs.get(i).ok_or_else(|| OracleError::InputOutsideAlphabet {
-                    word: vec![i.0],
-                    alphabet: self.inputs.len(),
-                })?;
-                match self.sul.step(symbol) {
-                    Ok(o) => out.push(o),
-                    Err(e) => {
-                        self.sul.post();
-                        return Err(e.into());
-                    }
-                }
-            }
-            self.sul.post();
+            run_word(&mut self.sul, &self.inputs, word, |o| out.push(o))?;
             answers.push(out);
         }
         Ok(answers)
@@ -160,11 +146,7 @@ impl<S: Sul> MembershipOracle for SulOracle<S> {
     ) -> Result<(Vec<SymbolIdx>, Vec<S::Output>), OracleError> {
         self.sul.pre();
         let (inputs, sul) = (&self.inputs, &mut self.sul);
-        let session = adaptive_session(prefix, next, |i| {
-            let symbol =
-                inputs.get(i).ok_or(OracleError::InputOutsideAlphabet { word: vec![i.0], alphabet: inputs.len() })?;
-            Ok(sul.step(symbol)?)
-        });
+        let session = adaptive_session(prefix, next, |i| Ok(sul.step(input_symbol(inputs, i)?)?));
         self.sul.post();
         session
     }
@@ -282,29 +264,38 @@ impl<S: Sul> InterningOracle<S> {
 
     /// One step on input number `i`, the output numbered.
     fn step(&mut self, i: SymbolIdx) -> Result<SymbolIdx, OracleError> {
-        let symbol = self
-            .inputs
-            .get(i)
-            .ok_or(OracleError::InputOutsideAlphabet { word: vec![i.0], alphabet: self.inputs.len() })?;
-        let o = self.sul.step(symbol)?;
+        let o = self.sul.step(input_symbol(&self.inputs, i)?)?;
         Ok(SymbolIdx(self.outputs.id(&o)))
     }
 
     /// Runs one word after a reset, appending its output numbers to `out`.
     fn run_into(&mut self, word: &[SymbolIdx], out: &mut Vec<SymbolIdx>) -> Result<(), OracleError> {
-        self.sul.pre();
-        for &i in word {
-            match self.step(i) {
-                Ok(o) => out.push(o),
-                Err(e) => {
-                    self.sul.post();
-                    return Err(e);
-                }
-            }
-        }
-        self.sul.post();
-        Ok(())
+        let outputs = &mut self.outputs;
+        run_word(&mut self.sul, &self.inputs, word, |o| out.push(SymbolIdx(outputs.id(&o))))
     }
+}
+
+/// The symbol that input number `i` stands for.
+fn input_symbol<I: Symbol>(inputs: &Alphabet<I>, i: SymbolIdx) -> Result<&I, OracleError> {
+    inputs.get(i).ok_or(OracleError::InputOutsideAlphabet { word: vec![i.0], alphabet: inputs.len() })
+}
+
+/// Runs `word` (input numbers) on `sul` after a reset and hands each output to `emit`. The
+/// system gets its `post` whatever happens, also when an input number is outside the alphabet
+/// or a step fails, so that a failed query never leaves it unfinished.
+fn run_word<S: Sul>(
+    sul: &mut S,
+    inputs: &Alphabet<S::Input>,
+    word: &[SymbolIdx],
+    mut emit: impl FnMut(S::Output),
+) -> Result<(), OracleError> {
+    sul.pre();
+    let run = word.iter().try_for_each(|&i| {
+        emit(sul.step(input_symbol(inputs, i)?)?);
+        Ok(())
+    });
+    sul.post();
+    run
 }
 
 impl<S: Sul> MembershipOracle for InterningOracle<S> {
@@ -562,6 +553,48 @@ mod tests {
             assert_eq!(direct.stats.membership_queries, numbered.stats.membership_queries, "{algorithm}");
             assert_eq!(direct.hypothesis, numbered.hypothesis, "{algorithm}");
         }
+    }
+
+    /// Counts resets and finishes; answers `x` to everything.
+    #[derive(Default)]
+    struct Sessions {
+        open: i32,
+        pre: u32,
+        post: u32,
+    }
+
+    impl Sul for Sessions {
+        type Input = char;
+        type Output = char;
+        fn pre(&mut self) {
+            self.open += 1;
+            self.pre += 1;
+        }
+        fn post(&mut self) {
+            self.open -= 1;
+            self.post += 1;
+        }
+        fn step(&mut self, _: &char) -> Result<char, SulError> {
+            Ok('x')
+        }
+    }
+
+    #[test]
+    fn a_word_with_an_input_outside_the_alphabet_still_finishes_its_session() {
+        let inputs = Alphabet::new(['a']);
+        let bad: &[SymbolIdx] = &[SymbolIdx(0), SymbolIdx(5)];
+        let mut plain = SulOracle::new(Sessions::default(), inputs.clone());
+        let e = plain.answer(&[bad]).unwrap_err();
+        assert!(matches!(e, OracleError::InputOutsideAlphabet { ref word, alphabet: 1 } if word == &[5]), "{e}");
+        let s = plain.into_inner();
+        assert_eq!((s.open, s.pre, s.post), (0, 1, 1));
+        let mut interning = InterningOracle::new(Sessions::default(), inputs);
+        assert!(interning.answer(&[bad]).is_err());
+        let mut flat = Vec::new();
+        assert!(interning.answer_flat(&[&[SymbolIdx(0)], bad], &mut flat).is_err());
+        assert!(flat.is_empty());
+        let s = &interning.sul;
+        assert_eq!((s.open, s.pre, s.post), (0, 3, 3));
     }
 
     #[test]
