@@ -84,3 +84,80 @@ fn bad_input_exits_2_and_writes_nothing() {
     }
     assert!(!std::path::Path::new(&out).exists());
 }
+
+#[test]
+fn em_co_training_reports_every_round_and_its_encoder_runs_in_the_policy() {
+    let dir = support::TempDir::new("enap_em");
+    let demos = record(&dir, "peg-insert", "12", "d.jsonl");
+    let (a, b) = (dir.file("a.enap"), dir.file("b.enap"));
+    let train = [
+        "train",
+        "enap",
+        "--data",
+        &demos,
+        "--epochs",
+        "3",
+        "--hidden",
+        "16",
+        "--seed",
+        "1",
+        "--em-rounds",
+        "2",
+        "--em-epochs",
+        "2",
+        "--em-hidden",
+        "8",
+        "--em-stop-ari",
+        "2",
+    ];
+    let o = run_enap(&[&train[..], &["--out", &a]].concat());
+    let (_, err) = output_text(&o);
+    assert!(o.status.success(), "{err}");
+    let table: Vec<&str> = err.lines().filter(|l| !l.starts_with("trained ENAP")).collect();
+    assert!(
+        table[0].starts_with("EM round  symbols  noise  states  ARI(phases)")
+            && table[0].ends_with("(task peg-insert)")
+    );
+    assert_eq!(table.len(), 5, "header, rounds 0, 1, 2, stop line: {err}");
+    assert_eq!(table[4], "EM stopped: all rounds run");
+    let o = run_enap(&[&train[..], &["--out", &b, "--json"]].concat());
+    assert!(o.status.success(), "{:?}", output_text(&o));
+    assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap(), "same command, same bytes");
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let rounds = v["em"]["rounds"].as_array().unwrap();
+    assert_eq!(
+        (rounds.len(), v["em"]["stopped"].as_str(), v["em"]["task"].as_str()),
+        (3, Some("rounds"), Some("peg-insert"))
+    );
+    for (k, r) in rounds.iter().enumerate() {
+        assert_eq!(r["round"].as_u64(), Some(k as u64));
+        for f in ["symbols", "noise_steps", "states", "ari", "bc_loss", "held_out_bc_loss"] {
+            assert!(r[f].is_number(), "round {k} field {f}: {r}");
+        }
+        assert!(r["structure"]["isomorphic"].is_boolean(), "{r}");
+        assert_eq!(r["center_loss"].is_number(), k < 2, "{r}");
+        assert_eq!(r["ari_previous"].is_number(), k > 0, "{r}");
+    }
+    assert_eq!((&rounds[2]["symbols"], &rounds[2]["states"]), (&v["symbols"], &v["states"]));
+
+    // `enap eval --policy FILE` runs the policy with its encoder.
+    let o = run_enap(&["eval", "--task", "peg-insert", "--episodes", "3", "--seed", "7", "--json", "--policy", &a]);
+    assert!(o.status.success(), "{:?}", output_text(&o));
+    let e: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(e["episodes"].as_u64(), Some(3));
+
+    // A NaN in the encoder's weights: exit 2, naming the file and the place.
+    let mut p: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&a).unwrap()).unwrap();
+    let enc = support::with_nan_last_weight(&p["feature_encoder"].to_string());
+    p["feature_encoder"] = serde_json::from_str(&enc).unwrap();
+    let nan = dir.write("nan.enap", &p.to_string());
+    let o = run_enap(&["eval", "--task", "peg-insert", "--episodes", "1", "--policy", &nan]);
+    let (_, err) = output_text(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains(&format!("{nan}: at $.feature_encoder.weights.data: tensor `encoder."))
+            && err.contains("a weight is not a finite number")
+            && !err.contains("panicked"),
+        "{err}"
+    );
+}

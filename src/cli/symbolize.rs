@@ -34,9 +34,13 @@ pub struct SymbolizerArgs {
     /// The default min-cluster-size and min-samples follow the sample's size.
     #[arg(long, value_name = "N")]
     pub sample: Option<usize>,
-    /// The seed of --sample.
+    /// The seed of --sample (and of the k-means++ start with --kmeans).
     #[arg(long, default_value_t = 0, value_name = "S")]
     pub sample_seed: u64,
+    /// Re-cluster with K-means at the number of clusters HDBSCAN found (the paper's clean-up of
+    /// noise artefacts): every step gets a cluster, there is no noise symbol.
+    #[arg(long)]
+    pub kmeans: bool,
     /// Save the fitted symbolizer (normalisation, principal axes, centroids) as JSON, for
     /// `enap run pmm --symbolizer` to symbolize new steps the same way.
     #[arg(long, value_name = "FILE")]
@@ -54,6 +58,7 @@ impl SymbolizerArgs {
             noise: self.noise,
             sample: self.sample,
             sample_seed: self.sample_seed,
+            kmeans: self.kmeans,
         }
     }
 

@@ -10,6 +10,7 @@ use crate::cli::CliError;
 use crate::io::dataset::Dataset;
 use crate::learn::extended::EncoderSpec;
 use crate::robot::bc::{train_bc, BcArch, BcConfig, BcError};
+use crate::robot::em::EmConfig;
 use crate::robot::enap::{train_enap, EnapConfig, EnapError, ResidualInputs};
 use crate::robot::history_rnn::{train_rnn_encoder, RnnEncoderConfig, RnnEncoderError};
 
@@ -238,6 +239,26 @@ pub struct EnapArgs {
     /// Seed of everything (held-out split, residual weights, batch order, learner).
     #[arg(long, default_value_t = 0, value_name = "S")]
     pub seed: u64,
+    /// Re-cluster with K-means at the number of clusters HDBSCAN found (no noise symbol).
+    #[arg(long)]
+    pub kmeans: bool,
+    /// EM co-training of a feature encoder and the structure (Algorithm 2): at most K M-steps;
+    /// 0 is off.
+    #[arg(long, default_value_t = 0, value_name = "K")]
+    pub em_rounds: usize,
+    /// EM: weight λ of the centre regulariser L_center.
+    #[arg(long, default_value_t = 0.1, value_name = "F")]
+    pub em_lambda: f64,
+    /// EM: passes over the training steps in each M-step.
+    #[arg(long, default_value_t = 20, value_name = "N")]
+    pub em_epochs: usize,
+    /// EM: hidden width of the feature encoder's MLP.
+    #[arg(long, default_value_t = 64, value_name = "H")]
+    pub em_hidden: usize,
+    /// EM: stop when two rounds' symbols agree at least this well (adjusted Rand index) with the
+    /// same symbol and state counts; above 1 runs every round.
+    #[arg(long, default_value_t = 0.99, value_name = "F")]
+    pub em_stop_ari: f64,
     /// Print a JSON summary of the run on standard output.
     #[arg(long)]
     pub json: bool,
@@ -256,6 +277,7 @@ impl EnapArgs {
             encoder: self.encoder.clone(),
             symbolizer: crate::robot::SymbolizerConfig {
                 min_cluster_size: self.min_cluster_size,
+                kmeans: self.kmeans,
                 ..d.symbolizer.clone()
             },
             inputs: self.inputs,
@@ -266,6 +288,18 @@ impl EnapArgs {
             held_out: self.held_out,
             patience: self.patience,
             seed: self.seed,
+            em: (self.em_rounds > 0).then(|| {
+                let e = EmConfig::default();
+                EmConfig {
+                    rounds: self.em_rounds,
+                    hidden: self.em_hidden,
+                    lambda_center: self.em_lambda,
+                    epochs: self.em_epochs,
+                    stop_ari: self.em_stop_ari,
+                    adam: crate::robot::nn::Adam { lr: self.lr, ..e.adam },
+                    ..e
+                }
+            }),
             ..d
         }
     }
@@ -301,8 +335,17 @@ fn run_enap(args: EnapArgs) -> Result<ExitCode, CliError> {
             "held_out_loss_pmm": run.held_out_loss_pmm,
             "train_seconds": train_seconds,
         });
+        let mut summary = summary;
+        if let (Some(r), Some(c)) = (&run.em, &config.em) {
+            summary["em"] = r.to_json(c);
+        }
         outln!("{}", serde_json::to_string_pretty(&summary).expect("summary serialises"));
     } else {
+        if let Some(r) = &run.em {
+            for line in r.table().lines() {
+                eprintln!("{line}");
+            }
+        }
         eprintln!(
             "trained ENAP ({} symbols, {} PMM states, residual {} parameters, {} inputs): {} epochs, kept epoch {} \
              (train MSE {:.4}{}); wrote {}",

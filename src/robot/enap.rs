@@ -42,10 +42,12 @@ use crate::automata::{Pmm, SymbolIdx};
 use crate::io::dataset::Dataset;
 use crate::io::{AnyModel, IoError, Location};
 use crate::learn::extended::{EncoderSpec, ExtendedConfig, PmmPipeline};
+use crate::robot::em::{EmConfig, EmReport};
 use crate::robot::env::{Observation, Policy, PolicyError};
 use crate::robot::eval::PmmPolicy;
+use crate::robot::feature_encoder::{EncoderScratch, FeatureEncoder};
 use crate::robot::nn::file::{
-    check_format, read_count, read_numbers, read_standardizer, read_weights, standardizer_json, weights_json,
+    check_format, read_count, read_numbers, read_standardizer, read_weights, show, standardizer_json, weights_json,
     FieldError,
 };
 use crate::robot::nn::{
@@ -56,8 +58,11 @@ use crate::robot::{Symbolizer, SymbolizerConfig};
 
 /// The `format` field of an ENAP policy file.
 pub const POLICY_FORMAT: &str = "enap.policy.enap";
-/// The policy file version this code writes and reads.
+/// The policy file version this code writes for a policy without a feature encoder (and reads).
 pub const POLICY_VERSION: u64 = 1;
+/// The policy file version of a policy with a feature encoder (EM co-training), which adds the
+/// `feature_encoder` object.
+pub const POLICY_VERSION_ENCODER: u64 = 2;
 /// Mixed into the seed to draw the held-out episodes.
 const HELD_OUT_SALT: u64 = 0x4E1D_0000;
 
@@ -119,6 +124,9 @@ pub struct EnapConfig {
     pub init_scale: f64,
     /// Seed of the learner, the residual's weights, the held-out split and the batch order.
     pub seed: u64,
+    /// EM structure–policy co-training ([`crate::robot::em`]); `None` (the default): off, the
+    /// features are symbolized as they are.
+    pub em: Option<EmConfig>,
 }
 
 impl Default for EnapConfig {
@@ -136,6 +144,7 @@ impl Default for EnapConfig {
             patience: 10,
             init_scale: 1e-4,
             seed: 0,
+            em: None,
         }
     }
 }
@@ -154,6 +163,9 @@ impl EnapConfig {
         }
         if !(self.init_scale >= 0.0 && self.init_scale.is_finite()) {
             return bad(format!("the initial scale must be a non-negative number, got {}", self.init_scale));
+        }
+        if let Some(em) = &self.em {
+            em.validate().map_err(EnapError::Config)?;
         }
         Ok(())
     }
@@ -207,6 +219,8 @@ pub struct EnapTraining {
     pub held_out_loss_pmm: Option<f64>,
     /// Trainable scalars of the residual.
     pub parameters: usize,
+    /// The EM rounds, when [`EnapConfig::em`] was set.
+    pub em: Option<EmReport>,
 }
 
 /// The residual's input width.
@@ -259,7 +273,8 @@ impl Head {
 }
 
 /// Runs the whole ENAP pipeline on `data` (steps with `features` and `action`): symbolize,
-/// learn the PMM, train the residual.
+/// learn the PMM, train the residual. With [`EnapConfig::em`] set, the structure and a feature
+/// encoder are co-trained first ([`crate::robot::em`], the paper's Algorithm 2).
 ///
 /// # Errors
 /// [`EnapError::Data`] for a dataset without features or actions; [`EnapError::Learn`] when no
@@ -267,6 +282,16 @@ impl Head {
 /// of range.
 pub fn train_enap(data: &Dataset, config: &EnapConfig) -> Result<EnapTraining, EnapError> {
     config.validate()?;
+    if let Some(em) = &config.em {
+        return crate::robot::em::train_em(data, config, em);
+    }
+    check_data(data)?;
+    let extracted = extract(data, config)?;
+    fit_residual(data, config, extracted, None)
+}
+
+/// The features of a trainable dataset, or why it is not one.
+pub(crate) fn check_data(data: &Dataset) -> Result<&crate::data::Columns<f64>, EnapError> {
     let no = |m: String| EnapError::Data(IoError::new(data.source(), Location::File, m));
     let features = data.features().ok_or_else(|| {
         no("the dataset has no `features`: the ENAP policy symbolizes observation features \
@@ -276,9 +301,21 @@ pub fn train_enap(data: &Dataset, config: &EnapConfig) -> Result<EnapTraining, E
     if data.action_dim() == 0 {
         return Err(no("the dataset has no actions (every `action` is empty): there is nothing to imitate".into()));
     }
-    let (obs_dim, act_dim) = (features.dim, data.action_dim());
+    Ok(features)
+}
 
-    // Structure: HDBSCAN symbols and the extended L*.
+/// The structure half of ENAP on `data`'s features: the symbolization and the learned PMM.
+pub(crate) struct Extracted {
+    /// The fitted symbolizer and every step's symbol.
+    pub fit: crate::robot::Symbolization,
+    /// The PMM learned from the symbolized steps.
+    pub pmm: Pmm,
+    /// The symbolized dataset the PMM was learned from (same rows as the input).
+    pub symbolized: Dataset,
+}
+
+/// Symbolizes `data`'s features with HDBSCAN and learns the PMM (the E-step of EM).
+pub(crate) fn extract(data: &Dataset, config: &EnapConfig) -> Result<Extracted, EnapError> {
     let pipeline = PmmPipeline {
         seed: config.seed,
         symbolize: true,
@@ -290,15 +327,25 @@ pub fn train_enap(data: &Dataset, config: &EnapConfig) -> Result<EnapTraining, E
     let fit =
         prepared.symbolization.take().ok_or_else(|| EnapError::Learn("the features were not symbolized".into()))?;
     let learned = prepared.learn().map_err(|e| EnapError::Learn(e.to_string()))?;
-    let pmm = learned.pmm;
-    let symbols = fit.symbolizer.inputs().len();
-    let mut base =
-        PmmPolicy::new(pmm.clone(), fit.symbolizer.clone(), act_dim).map_err(|e| EnapError::Learn(e.to_string()))?;
+    Ok(Extracted { fit, pmm: learned.pmm, symbolized: prepared.train })
+}
 
-    // Replay every demonstration through the controller as it runs online.
+/// The PMM state (index) and the symbol a step was taken in.
+pub(crate) type Visit = (usize, SymbolIdx);
+
+/// Replays every demonstration through the PMM controller as it runs online: each step's
+/// a_base (row-major, `act_dim` per step) and the (state, symbol) it was taken in.
+pub(crate) fn replay_controller(
+    data: &Dataset,
+    features: &crate::data::Columns<f64>,
+    ex: &Extracted,
+) -> Result<(Vec<f64>, Vec<Visit>), EnapError> {
+    let act_dim = data.action_dim();
+    let mut base = PmmPolicy::new(ex.pmm.clone(), ex.fit.symbolizer.clone(), act_dim)
+        .map_err(|e| EnapError::Learn(e.to_string()))?;
     let n = data.num_steps();
     let mut a_base = vec![0.0f64; n * act_dim];
-    let mut replay: Vec<(usize, SymbolIdx)> = Vec::with_capacity(n);
+    let mut replay: Vec<Visit> = Vec::with_capacity(n);
     for e in 0..data.num_episodes() {
         base.reset(0);
         for row in data.episode_range(e) {
@@ -318,8 +365,11 @@ pub fn train_enap(data: &Dataset, config: &EnapConfig) -> Result<EnapTraining, E
             replay.push((base.visits().last().map_or(0, |q| q.index()), base.last_symbol()));
         }
     }
+    Ok((a_base, replay))
+}
 
-    // Held-out episodes.
+/// Which episodes are held out for early stopping (drawn with the seed).
+pub(crate) fn held_out_episodes(data: &Dataset, config: &EnapConfig) -> Vec<bool> {
     let episodes = data.num_episodes();
     let mut held = vec![false; episodes];
     if config.held_out > 0.0 && episodes >= 2 {
@@ -328,6 +378,45 @@ pub fn train_enap(data: &Dataset, config: &EnapConfig) -> Result<EnapTraining, E
         order.shuffle(&mut ChaCha8Rng::seed_from_u64(config.seed ^ HELD_OUT_SALT));
         order[..count].iter().for_each(|&e| held[e] = true);
     }
+    held
+}
+
+/// Per action coordinate, the root mean square of (action − a_base) over `rows` (1 where it
+/// is 0 or undefined): the residual's target unit.
+pub(crate) fn residual_scale(rows: &[usize], actions: &[f64], a_base: &[f64], act_dim: usize) -> Vec<f64> {
+    let mut scale = vec![0.0f64; act_dim];
+    for &r in rows {
+        for (k, s) in scale.iter_mut().enumerate() {
+            let d = actions[r * act_dim + k] - a_base[r * act_dim + k];
+            *s += d * d;
+        }
+    }
+    for s in &mut scale {
+        *s = (*s / rows.len().max(1) as f64).sqrt();
+        if s.is_nan() || *s <= 1e-9 {
+            *s = 1.0;
+        }
+    }
+    scale
+}
+
+/// Trains the residual on `data` (whose features are what the symbolizer saw) for the
+/// structure `ex`, and bundles the policy (with the feature encoder that made those features).
+pub(crate) fn fit_residual(
+    data: &Dataset,
+    config: &EnapConfig,
+    ex: Extracted,
+    encoder: Option<(FeatureEncoder, Value)>,
+) -> Result<EnapTraining, EnapError> {
+    let features = check_data(data)?;
+    let (obs_dim, act_dim) = (features.dim, data.action_dim());
+    let (a_base, replay) = replay_controller(data, features, &ex)?;
+    let Extracted { fit, pmm, .. } = ex;
+    let symbols = fit.symbolizer.inputs().len();
+
+    // Held-out episodes.
+    let episodes = data.num_episodes();
+    let held = held_out_episodes(data, config);
     let rows_of = |want: bool| -> Vec<usize> {
         (0..episodes).filter(|&e| held[e] == want).flat_map(|e| data.episode_range(e)).collect()
     };
@@ -338,19 +427,7 @@ pub fn train_enap(data: &Dataset, config: &EnapConfig) -> Result<EnapTraining, E
     let actions = &data.actions().data;
     let observation = Standardizer::fit(&gather(&train_rows, &features.data, obs_dim), obs_dim);
     let action = Standardizer::fit(&gather(&train_rows, actions, act_dim), act_dim);
-    let mut scale = vec![0.0f64; act_dim];
-    for &r in &train_rows {
-        for (k, s) in scale.iter_mut().enumerate() {
-            let d = actions[r * act_dim + k] - a_base[r * act_dim + k];
-            *s += d * d;
-        }
-    }
-    for s in &mut scale {
-        *s = (*s / train_rows.len().max(1) as f64).sqrt();
-        if s.is_nan() || *s <= 1e-9 {
-            *s = 1.0;
-        }
-    }
+    let scale = residual_scale(&train_rows, actions, &a_base, act_dim);
     let states = pmm.num_states();
     let head = Head { inputs: config.inputs, states, observation, action, scale };
     let in_dim = input_dim(config.inputs, states, obs_dim, fit.symbolizer.pca_dims(), act_dim);
@@ -429,7 +506,7 @@ pub fn train_enap(data: &Dataset, config: &EnapConfig) -> Result<EnapTraining, E
         None => history.len(),
     };
     let (train_loss, held_out_loss) = history[best_epoch - 1];
-    let training = json!({
+    let mut training = json!({
         "data": data.source().display().to_string(),
         "episodes": episodes - held.iter().filter(|h| **h).count(),
         "held_out_episodes": held.iter().filter(|h| **h).count(),
@@ -453,8 +530,19 @@ pub fn train_enap(data: &Dataset, config: &EnapConfig) -> Result<EnapTraining, E
         "held_out_loss_pmm": held_out_loss_pmm,
     });
     let parameters = params.count();
-    let policy =
-        EnapPolicy::from_parts(pmm, fit.symbolizer, head, training, params.to_safetensors()?, Path::new("<trained>"))?;
+    let feature_encoder = encoder.map(|(enc, em)| {
+        training["em"] = em;
+        enc
+    });
+    let policy = EnapPolicy::from_parts(
+        pmm,
+        fit.symbolizer,
+        feature_encoder,
+        head,
+        training,
+        params.to_safetensors()?,
+        Path::new("<trained>"),
+    )?;
     Ok(EnapTraining {
         policy,
         states,
@@ -465,6 +553,7 @@ pub fn train_enap(data: &Dataset, config: &EnapConfig) -> Result<EnapTraining, E
         held_out_loss,
         held_out_loss_pmm,
         parameters,
+        em: None,
     })
 }
 
@@ -475,6 +564,7 @@ pub fn train_enap(data: &Dataset, config: &EnapConfig) -> Result<EnapTraining, E
 #[derive(Clone, Debug)]
 pub struct EnapPolicy {
     base: PmmPolicy,
+    encoder: Option<FeatureEncoder>,
     head: Head,
     layers: [DenseWeights; 2],
     training: Value,
@@ -482,12 +572,15 @@ pub struct EnapPolicy {
     input: Vec<f32>,
     hidden: Vec<f32>,
     out: Vec<f32>,
+    phi: Observation,
+    scratch: EncoderScratch,
 }
 
 impl EnapPolicy {
     fn from_parts(
         pmm: Pmm,
         symbolizer: Symbolizer,
+        encoder: Option<FeatureEncoder>,
         head: Head,
         training: Value,
         weights: Vec<u8>,
@@ -510,8 +603,18 @@ impl EnapPolicy {
             EnapError::PolicyFile(IoError::new(path, Location::JsonPath("$.pmm".into()), m.to_string()))
         })?;
         let hidden = vec![0.0; l0.output];
+        if let Some(enc) = &encoder {
+            if enc.dim() != obs_dim {
+                return Err(EnapError::PolicyFile(IoError::new(
+                    path,
+                    Location::JsonPath("$.feature_encoder".into()),
+                    format!("the feature encoder takes {}-d observations, the symbolizer {obs_dim}-d", enc.dim()),
+                )));
+            }
+        }
         Ok(Self {
             base,
+            encoder,
             head,
             layers: [l0, l1],
             training,
@@ -519,6 +622,8 @@ impl EnapPolicy {
             input: Vec::with_capacity(want_in),
             hidden,
             out: vec![0.0; act_dim],
+            phi: Observation { features: vec![0.0; obs_dim], image: None },
+            scratch: EncoderScratch::default(),
         })
     }
 
@@ -547,6 +652,16 @@ impl EnapPolicy {
         self.head.action.dim()
     }
 
+    /// The trained feature encoder φ_θ (EM co-training), if the policy has one.
+    pub fn feature_encoder(&self) -> Option<&FeatureEncoder> {
+        self.encoder.as_ref()
+    }
+
+    /// Replaces the `training.em` object (EM knows its last round's loss only after training).
+    pub(crate) fn set_em_json(&mut self, em: Value) {
+        self.training["em"] = em;
+    }
+
     /// The `training` object of the file.
     pub fn training(&self) -> &Value {
         &self.training
@@ -558,9 +673,9 @@ impl EnapPolicy {
         let pmm = crate::io::json::to_json_value(&AnyModel::Pmm(self.base.pmm().clone()));
         let sym: Value =
             serde_json::from_str(&self.base.symbolizer().to_json_string()).expect("a symbolizer writes JSON");
-        let v = json!({
+        let mut v = json!({
             "format": POLICY_FORMAT,
-            "version": POLICY_VERSION,
+            "version": if self.encoder.is_some() { POLICY_VERSION_ENCODER } else { POLICY_VERSION },
             "observation_dim": self.observation_dim(),
             "action_dim": self.action_dim(),
             "residual": {
@@ -577,6 +692,9 @@ impl EnapPolicy {
             "pmm": pmm,
             "weights": weights_json(&self.weights),
         });
+        if let Some(enc) = &self.encoder {
+            v["feature_encoder"] = enc.to_json();
+        }
         serde_json::to_string_pretty(&v).expect("a policy serialises") + "\n"
     }
 
@@ -611,7 +729,26 @@ impl EnapPolicy {
             ))
         })?;
         let field = |e: FieldError| at(&e.path, e.message);
-        check_format(&v, POLICY_FORMAT, POLICY_VERSION, "an ENAP policy", "policy").map_err(field)?;
+        // Version 2 adds the feature encoder; version 1 files (no encoder) still load.
+        let version = if v.get("version").and_then(Value::as_u64) == Some(POLICY_VERSION_ENCODER) {
+            POLICY_VERSION_ENCODER
+        } else {
+            POLICY_VERSION
+        };
+        check_format(&v, POLICY_FORMAT, version, "an ENAP policy", "policy").map_err(|e| {
+            if e.path == "$.version" {
+                at(
+                    "$.version",
+                    format!(
+                        "version {} is not supported (this enap reads versions {POLICY_VERSION} and \
+                         {POLICY_VERSION_ENCODER})",
+                        show(v.get("version"))
+                    ),
+                )
+            } else {
+                field(e)
+            }
+        })?;
         let obs_dim = read_count(&v, "$.observation_dim").map_err(field)?;
         let act_dim = read_count(&v, "$.action_dim").map_err(field)?;
         let r = v.get("residual").ok_or_else(|| at("$.residual", "missing".into()))?;
@@ -649,7 +786,22 @@ impl EnapPolicy {
         let weights = read_weights(&v).map_err(field)?;
         let training = v.get("training").cloned().unwrap_or(Value::Null);
         let head = Head { inputs, states, observation, action, scale };
-        Self::from_parts(pmm, symbolizer, head, training, weights, &path)
+        let encoder = match (version, v.get("feature_encoder")) {
+            (POLICY_VERSION_ENCODER, Some(e)) => {
+                Some(FeatureEncoder::from_json(e, "$.feature_encoder", obs_dim).map_err(field)?)
+            }
+            (POLICY_VERSION_ENCODER, None) => {
+                return Err(at("$.feature_encoder", format!("missing (a version {version} policy has one)")))
+            }
+            (_, Some(_)) => {
+                return Err(at(
+                    "$.feature_encoder",
+                    format!("a version {version} policy has no feature encoder (version {POLICY_VERSION_ENCODER} has)"),
+                ))
+            }
+            (_, None) => None,
+        };
+        Self::from_parts(pmm, symbolizer, encoder, head, training, weights, &path)
     }
 }
 
@@ -670,6 +822,17 @@ impl Policy for EnapPolicy {
                 observation.features.len()
             )));
         }
+        // With a feature encoder the symbolizer and the residual see φ_θ(o), not o.
+        let observation = match &self.encoder {
+            Some(enc) => {
+                if let Some(i) = observation.features.iter().position(|x| !x.is_finite()) {
+                    return Err(PolicyError::new(format!("feature {i} is not finite")));
+                }
+                enc.encode_into(&observation.features, &mut self.phi.features, &mut self.scratch);
+                &self.phi
+            }
+            None => observation,
+        };
         let mut a = self.base.act(observation)?;
         let at = (self.base.visits().last().map_or(0, |q| q.index()), self.base.last_symbol());
         self.head.input(self.base.symbolizer(), at, &observation.features, &a, &mut self.input)?;
@@ -753,7 +916,12 @@ mod tests {
                 json!("enap.policy.bc"),
                 "p.enap: at $.format: this is a `enap.policy.bc` file, not an ENAP policy (`enap.policy.enap`)",
             ),
-            ("/version", json!(2), "p.enap: at $.version: version 2 is not supported (this enap reads version 1)"),
+            (
+                "/version",
+                json!(3),
+                "p.enap: at $.version: version 3 is not supported (this enap reads versions 1 and 2)",
+            ),
+            ("/version", json!(2), "p.enap: at $.feature_encoder: missing (a version 2 policy has one)"),
             (
                 "/residual/inputs",
                 json!("both"),

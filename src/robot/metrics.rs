@@ -355,6 +355,40 @@ pub fn data_structure(
     Ok(Some(structure(pmm.num_states(), &skeleton, &task.automaton())))
 }
 
+/// The adjusted Rand index (Hubert & Arabie 1985) between two labellings of the same items:
+/// 1 for the same partition (whatever the label names), about 0 for independent ones, negative
+/// for less agreement than chance. Two trivial partitions (one group each, or one item each)
+/// count as the same (1), as scikit-learn's `adjusted_rand_score` does.
+///
+/// # Panics
+/// If the labellings have different lengths.
+pub fn adjusted_rand_index(a: &[usize], b: &[usize]) -> f64 {
+    use std::collections::HashMap;
+    assert_eq!(a.len(), b.len(), "two labellings of the same items");
+    let pairs = |n: u64| (n * n.saturating_sub(1) / 2) as f64;
+    let mut cells: HashMap<(usize, usize), u64> = HashMap::new();
+    let (mut rows, mut cols): (HashMap<usize, u64>, HashMap<usize, u64>) = (HashMap::new(), HashMap::new());
+    for (&x, &y) in a.iter().zip(b) {
+        *cells.entry((x, y)).or_default() += 1;
+        *rows.entry(x).or_default() += 1;
+        *cols.entry(y).or_default() += 1;
+    }
+    // Integer pair counts, so the sums do not depend on the hash order.
+    let sum = |m: &mut dyn Iterator<Item = u64>| m.map(|n| n * n.saturating_sub(1) / 2).sum::<u64>() as f64;
+    let index = sum(&mut cells.values().copied());
+    let (ra, cb) = (sum(&mut rows.values().copied()), sum(&mut cols.values().copied()));
+    let total = pairs(a.len() as u64);
+    if total == 0.0 {
+        return 1.0;
+    }
+    let expected = ra * cb / total;
+    let max = 0.5 * (ra + cb);
+    if max == expected {
+        return 1.0;
+    }
+    (index - expected) / (max - expected)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -387,6 +421,24 @@ mod tests {
             branches,
         )
         .unwrap()
+    }
+
+    #[test]
+    fn the_adjusted_rand_index_on_hand_computed_examples() {
+        // Contingency [[2, 1, 0], [0, 1, 2]]: index = 1 + 1 = 2; rows C(3,2) · 2 = 6; columns
+        // C(2,2) · 3 = 3; expected 6 · 3 / C(6,2) = 1.2; max (6 + 3) / 2 = 4.5; (2 − 1.2) / 3.3.
+        let ari = adjusted_rand_index(&[0, 0, 0, 1, 1, 1], &[0, 0, 1, 1, 2, 2]);
+        assert!((ari - 0.8 / 3.3).abs() < 1e-12, "{ari}");
+        // Renaming labels changes nothing; the same partition scores 1.
+        assert_eq!(adjusted_rand_index(&[0, 0, 1, 1], &[7, 7, 3, 3]), 1.0);
+        // Every item alone against two pairs: index 0, rows 0, columns 2 → expected 0, max 1:
+        // (0 − 0) / (1 − 0) = 0.
+        assert_eq!(adjusted_rand_index(&[0, 1, 2, 3], &[0, 0, 1, 1]), 0.0);
+        // [[1, 1], [1, 1]]: index 0, rows 2, columns 2, expected 2 · 2 / 6; max 2 → −1/2.
+        let ari = adjusted_rand_index(&[0, 0, 1, 1], &[0, 1, 0, 1]);
+        assert!((ari + 0.5).abs() < 1e-12, "{ari}");
+        assert_eq!(adjusted_rand_index(&[0, 0, 0], &[1, 1, 1]), 1.0);
+        assert_eq!(adjusted_rand_index(&[], &[]), 1.0);
     }
 
     #[test]

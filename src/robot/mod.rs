@@ -29,10 +29,14 @@ pub mod bc;
 pub mod bc_sweep;
 pub mod controller;
 #[cfg(all(feature = "neural", feature = "robot"))]
+pub mod em;
+#[cfg(all(feature = "neural", feature = "robot"))]
 pub mod enap;
 pub mod env;
 #[cfg(feature = "robot")]
 pub mod eval;
+#[cfg(all(feature = "neural", feature = "robot"))]
+pub mod feature_encoder;
 #[cfg(feature = "robot")]
 mod hdbscan;
 #[cfg(feature = "neural")]

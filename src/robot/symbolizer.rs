@@ -59,8 +59,12 @@ pub struct SymbolizerConfig {
     /// cluster whole. `None`, or a number not below the dataset's steps: every step is fitted.
     /// The default `min_cluster_size` and `min_samples` follow the sample's size.
     pub sample: Option<usize>,
-    /// The seed of the sample.
+    /// The seed of the sample (and of K-means++'s first centres under [`SymbolizerConfig::kmeans`]).
     pub sample_seed: u64,
+    /// Re-cluster with K-means (k-means++ start, Lloyd's iterations) using the number of
+    /// clusters HDBSCAN found, as the paper does to remove noise artefacts: every step gets a
+    /// cluster, so there is no noise symbol. Off by default.
+    pub kmeans: bool,
 }
 
 impl Default for SymbolizerConfig {
@@ -73,6 +77,7 @@ impl Default for SymbolizerConfig {
             noise: NoisePolicy::OwnSymbol,
             sample: None,
             sample_seed: 0,
+            kmeans: false,
         }
     }
 }
@@ -253,6 +258,16 @@ impl SymbolizerConfig {
             labels
         };
 
+        let hdbscan_noise = labels.iter().filter(|&&l| l < 0).count();
+        let labels = if self.kmeans {
+            let clusters = labels.iter().filter(|&&l| l >= 0).collect::<std::collections::BTreeSet<_>>().len();
+            if clusters == 0 {
+                return Err(SymbolizeError::NoClusters { steps: fitted, min_cluster_size: mcs, min_samples: ms });
+            }
+            kmeans(&points, k, clusters, self.sample_seed)
+        } else {
+            labels
+        };
         // Clusters numbered by first appearance, so the names do not depend on HDBSCAN's order.
         let mut renumber: std::collections::HashMap<i32, usize> = std::collections::HashMap::new();
         let cluster_of: Vec<Option<usize>> = labels
@@ -265,7 +280,7 @@ impl SymbolizerConfig {
             })
             .collect();
         let clusters = renumber.len();
-        let noise_steps = cluster_of.iter().filter(|c| c.is_none()).count();
+        let noise_steps = hdbscan_noise;
         if clusters == 0 {
             return Err(SymbolizeError::NoClusters { steps: fitted, min_cluster_size: mcs, min_samples: ms });
         }
@@ -280,7 +295,7 @@ impl SymbolizerConfig {
         partial.centroids =
             sums.into_iter().zip(&counts).map(|(s, &c)| s.into_iter().map(|x| x / c as f64).collect()).collect();
         let mut names: Vec<String> = (0..clusters).map(|c| format!("c{c}")).collect();
-        let own_noise = self.noise == NoisePolicy::OwnSymbol && noise_steps > 0;
+        let own_noise = self.noise == NoisePolicy::OwnSymbol && cluster_of.iter().any(Option::is_none);
         if own_noise {
             names.push(NOISE_SYMBOL.to_string());
         }
@@ -303,6 +318,68 @@ impl SymbolizerConfig {
             fitted_steps: fitted,
         })
     }
+}
+
+/// K-means on row-major `points` (`dim` values each) with `k` clusters: k-means++ seeding
+/// drawn with `seed`, then Lloyd's iterations until no label changes (at most 300). A cluster
+/// that loses every member keeps its centre. Labels `0..k`.
+pub(crate) fn kmeans(points: &[f64], dim: usize, k: usize, seed: u64) -> Vec<i32> {
+    use rand::{Rng, SeedableRng};
+    let n = points.len() / dim.max(1);
+    let point = |r: usize| &points[r * dim..(r + 1) * dim];
+    let dist2 = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum::<f64>();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let k = k.clamp(1, n.max(1));
+    let mut centres: Vec<Vec<f64>> = vec![point(rng.random_range(0..n)).to_vec()];
+    let mut nearest: Vec<f64> = (0..n).map(|r| dist2(point(r), &centres[0])).collect();
+    while centres.len() < k {
+        let total: f64 = nearest.iter().sum();
+        let pick = if total > 0.0 {
+            let mut target = rng.random::<f64>() * total;
+            nearest
+                .iter()
+                .position(|&d| {
+                    target -= d;
+                    target < 0.0
+                })
+                .unwrap_or(n - 1)
+        } else {
+            rng.random_range(0..n)
+        };
+        let c = point(pick).to_vec();
+        nearest.par_iter_mut().enumerate().for_each(|(r, d)| *d = d.min(dist2(point(r), &c)));
+        centres.push(c);
+    }
+    let closest = |r: usize, centres: &[Vec<f64>]| -> i32 {
+        let mut best = (f64::INFINITY, 0);
+        for (j, c) in centres.iter().enumerate() {
+            let d = dist2(point(r), c);
+            if d < best.0 {
+                best = (d, j);
+            }
+        }
+        best.1 as i32
+    };
+    let mut labels: Vec<i32> = (0..n).into_par_iter().map(|r| closest(r, &centres)).collect();
+    for _ in 0..300 {
+        let mut sums = vec![vec![0.0; dim]; k];
+        let mut counts = vec![0usize; k];
+        for (r, &l) in labels.iter().enumerate() {
+            counts[l as usize] += 1;
+            sums[l as usize].iter_mut().zip(point(r)).for_each(|(s, x)| *s += x);
+        }
+        for ((c, s), &m) in centres.iter_mut().zip(sums).zip(&counts) {
+            if m > 0 {
+                *c = s.into_iter().map(|x| x / m as f64).collect();
+            }
+        }
+        let next: Vec<i32> = (0..n).into_par_iter().map(|r| closest(r, &centres)).collect();
+        if next == labels {
+            break;
+        }
+        labels = next;
+    }
+    labels
 }
 
 /// `m` of the rows `0..n`, drawn with `seed` (a partial Fisher–Yates shuffle), in row order.
@@ -634,6 +711,23 @@ mod tests {
         assert_eq!(nearest.symbolizer.inputs().symbols(), ["c0", "c1"]);
         assert_eq!(nearest.symbols[80..], [SymbolIdx(0), SymbolIdx(1)]);
         assert_eq!(nearest.symbols[..80], own.symbols[..80]);
+        // K-means at HDBSCAN's count (2): every step clustered, the outliers with their blob.
+        let km = SymbolizerConfig { kmeans: true, ..Default::default() };
+        let fit = km.fit(&features).unwrap();
+        assert_eq!((fit.symbolizer.inputs().symbols(), fit.noise_steps), (&["c0".to_string(), "c1".into()][..], 2));
+        assert_eq!(fit.symbols, nearest.symbols);
+        assert_eq!(km.fit(&features).unwrap(), fit, "seeded: the same labels and centroids");
+    }
+
+    #[test]
+    fn kmeans_finds_separated_groups_from_any_seed() {
+        let centres = [[5.0, 0.0, 0.0], [0.0, 5.0, 0.0], [0.0, 0.0, 5.0]];
+        let (features, truth) = blobs(&centres, 30, 0.4, 4);
+        for seed in 0..5 {
+            let labels = kmeans(&features.data, 6, 3, seed);
+            let labels: Vec<usize> = labels.iter().map(|&l| l as usize).collect();
+            assert_eq!(crate::robot::metrics::adjusted_rand_index(&labels, &truth), 1.0, "seed {seed}");
+        }
     }
 
     #[test]
