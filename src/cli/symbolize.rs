@@ -34,7 +34,7 @@ pub struct SymbolizerArgs {
     /// The default min-cluster-size and min-samples follow the sample's size.
     #[arg(long, value_name = "N")]
     pub sample: Option<usize>,
-    /// The seed of --sample (and of the k-means++ start with --kmeans).
+    /// The seed of --sample and of --kmeans.
     #[arg(long, default_value_t = 0, value_name = "S")]
     pub sample_seed: u64,
     /// Re-cluster with K-means at the number of clusters HDBSCAN found (the paper's clean-up of

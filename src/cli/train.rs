@@ -186,6 +186,14 @@ Residual: Linear(->hidden) -> ReLU -> Linear(->action), last layer initialised n
 starts as the PMM controller), MSE, Adam, early stopping on --held-out episodes.
 --inputs centroid uses the released code's inputs instead: [features - centroid(symbol), a_base].
 
+--em-rounds K first co-trains a feature encoder phi(o) = o + std * mlp((o - mean) / std) with the
+structure (the paper's Algorithm 2): each round symbolizes phi(o), learns the PMM, then trains phi
+and a fresh residual on the BC loss + --em-lambda * L_center (M-step); it stops after K M-steps or
+when two rounds give the same structure (--em-stop-ari). The residual is then trained on the last
+round's structure; the policy file (version 2) keeps phi, and `enap eval` applies it. A per-round
+table (symbols, PMM states, ARI against the recorded phases, structure recovery, BC loss) goes to
+standard error, and under \"em\" in --json.
+
 The policy file (\"format\": \"enap.policy.enap\") holds the symbolizer, the PMM and the residual
 weights; `enap eval --policy enap:FILE` runs it. The same data, options and seed give the same
 bytes (--json adds the wall-clock `train_seconds`).
@@ -195,7 +203,8 @@ output cannot be written.
 
 Examples:
   enap train enap --data demos.jsonl --out enap.policy
-  enap train enap --data demos.jsonl --inputs centroid --epochs 50 --seed 1 --out enap.policy --json")]
+  enap train enap --data demos.jsonl --inputs centroid --epochs 50 --seed 1 --out enap.policy --json
+  enap train enap --data demos.jsonl --em-rounds 3 --out enap-em.policy")]
 pub struct EnapArgs {
     /// Demonstrations (.jsonl or .npz) with `features` and `action` on every step.
     #[arg(long, value_name = "FILE")]
