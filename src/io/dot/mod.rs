@@ -140,9 +140,13 @@ pub fn read_dot(src: &str, path: &Path, opts: &DotReadOptions) -> Result<AnyMode
 
 /// Reads a model from a DOT file.
 pub fn read_dot_file(path: &Path, opts: &DotReadOptions) -> Result<AnyModel, IoError> {
-    let src = std::fs::read_to_string(path)
-        .map_err(|e| IoError::new(path, Location::File, format!("cannot read the file: {e}")))?;
-    read_dot(&src, path, opts)
+    // The text is freed before the model is built: the scan keeps what the model needs.
+    let scanned = {
+        let src = std::fs::read_to_string(path)
+            .map_err(|e| IoError::new(path, Location::File, format!("cannot read the file: {e}")))?;
+        read::scan(src.strip_prefix('\u{feff}').unwrap_or(&src), path)?
+    };
+    read::build(&scanned, opts)
 }
 
 /// Writes any model as DOT (see the per-type writers for the syntax).

@@ -4,6 +4,7 @@
 
 use std::borrow::Cow;
 use std::collections::HashMap;
+use std::fmt::Write as _;
 use std::path::Path;
 
 use super::parse::{self, Attr, Pos, Sink, SyntaxError};
@@ -74,9 +75,30 @@ impl Interner {
     }
 }
 
+/// An edge label as the reader keeps it. Probabilistic labels are mostly distinct (each edge
+/// its own number), so one whose number is written as Rust writes it (`a/o1:0.47203040251825495`,
+/// what enap writes) is kept as its interned text before the last `:` (shared by many edges)
+/// and the number; any other label is interned whole. Either way the text is exactly there
+/// ([`Scan::label_text`]).
+#[derive(Clone, Copy, Debug)]
+struct LabelRef {
+    /// The interned head (when `prob` is a number) or whole label; [`NONE`]: no label.
+    text: u32,
+    /// The probability after the head, or NaN when `text` is the whole label.
+    prob: f64,
+}
+
+impl LabelRef {
+    const NONE: LabelRef = LabelRef { text: NONE, prob: f64::NAN };
+    /// Whether the label is kept as head and probability.
+    fn split(self) -> bool {
+        !self.prob.is_nan()
+    }
+}
+
 #[derive(Clone, Copy, Debug)]
 struct EdgeDefaults {
-    label: u32,
+    label: LabelRef,
     input: u32,
 }
 
@@ -84,7 +106,7 @@ struct EdgeDefaults {
 struct RawEdge {
     from: u32,
     to: u32,
-    label: u32,
+    label: LabelRef,
     /// `enap_input`, interned with the labels.
     input: u32,
     pos: Pos,
@@ -93,7 +115,8 @@ struct RawEdge {
 /// A graph attribute the reader honours, with its place.
 type Meta = Option<(String, Pos)>;
 
-struct Scan<'p> {
+/// What the reader keeps of a file's statements.
+pub(crate) struct Scan<'p> {
     path: &'p Path,
     /// State names in order of first appearance (start markers excluded).
     states: Vec<Box<str>>,
@@ -112,6 +135,8 @@ struct Scan<'p> {
     episodes: Meta,
     /// The last `}` seen (where a missing start edge is reported).
     closing: Pos,
+    /// Scratch text for [`Scan::label_ref`].
+    number: String,
 }
 
 impl From<SyntaxError> for IoError {
@@ -126,6 +151,27 @@ fn line_at(p: Pos) -> Location {
 }
 
 impl Scan<'_> {
+    fn edge_defaults(&mut self) -> &mut EdgeDefaults {
+        &mut self.defaults.last_mut().expect("the graph's defaults are always there").1
+    }
+    /// Keeps a label (see [`LabelRef`]).
+    fn label_ref(&mut self, label: &str) -> LabelRef {
+        if let Some((head, tail)) = label.rsplit_once(':') {
+            if let Ok(p) = tail.parse::<f64>() {
+                self.number.clear();
+                let _ = write!(self.number, "{p}");
+                if p.is_finite() && self.number == tail {
+                    return LabelRef { text: self.labels.intern(head), prob: p };
+                }
+            }
+        }
+        LabelRef { text: self.labels.intern(label), prob: f64::NAN }
+    }
+    /// The text of a label, as it was in the file; `None` for an edge without a label.
+    fn label_text(&self, l: LabelRef) -> Option<Cow<'_, str>> {
+        let text = self.labels.get(l.text)?;
+        Some(if l.split() { Cow::Owned(format!("{text}:{}", l.prob)) } else { Cow::Borrowed(text) })
+    }
     fn err(&self, pos: Pos, msg: impl Into<String>) -> IoError {
         IoError::new(self.path, line_at(pos), msg)
     }
@@ -159,17 +205,22 @@ impl Sink for Scan<'_> {
     }
 
     fn defaults(&mut self, edge: bool, attrs: &[Attr<'_>]) -> Result<(), IoError> {
-        let (n, e) = self.defaults.last_mut().expect("the graph's defaults are always there");
         if edge {
             for (k, v) in attrs {
                 match k.as_ref() {
-                    "label" => e.label = self.labels.intern(v),
-                    META_INPUT => e.input = self.labels.intern(v),
+                    "label" => {
+                        let l = self.label_ref(v);
+                        self.edge_defaults().label = l;
+                    }
+                    META_INPUT => {
+                        let i = self.labels.intern(v);
+                        self.edge_defaults().input = i;
+                    }
                     _ => {}
                 }
             }
         } else {
-            n.apply(attrs);
+            self.defaults.last_mut().expect("the graph's defaults are always there").0.apply(attrs);
         }
         Ok(())
     }
@@ -200,7 +251,7 @@ impl Sink for Scan<'_> {
         let (mut label, mut input) = (d.label, d.input);
         for (k, v) in attrs {
             match k.as_ref() {
-                "label" => label = self.labels.intern(v),
+                "label" => label = self.label_ref(v),
                 META_INPUT => input = self.labels.intern(v),
                 _ => {}
             }
@@ -307,15 +358,22 @@ fn is_learned_label(label: &str) -> bool {
 }
 
 /// The distinct edge labels in order of first use, each with the first edge that has it
-/// (a missing label counts as the empty one).
-fn distinct_labels<'s>(scan: &'s Scan) -> Vec<(&'s RawEdge, &'s str)> {
-    let mut seen = vec![false; scan.labels.strings.len() + 1];
+/// (a missing label counts as the empty one). Labels kept as head and probability count once
+/// per head: what detection asks of them depends on the head alone.
+fn distinct_labels<'s>(scan: &'s Scan) -> Vec<(&'s RawEdge, Cow<'s, str>)> {
+    let strings = scan.labels.strings.len();
+    let mut seen = vec![false; 2 * strings + 1];
     let mut out = Vec::new();
     for e in &scan.edges {
-        let slot = if e.label == NONE { scan.labels.strings.len() } else { e.label as usize };
+        let l = e.label;
+        let slot = match (l.text, l.split()) {
+            (NONE, _) => 2 * strings,
+            (t, false) => t as usize,
+            (t, true) => strings + t as usize,
+        };
         if !seen[slot] {
             seen[slot] = true;
-            out.push((e, scan.labels.get(e.label).unwrap_or("")));
+            out.push((e, scan.label_text(l).unwrap_or(Cow::Borrowed(""))));
         }
     }
     out
@@ -371,7 +429,9 @@ fn detect(scan: &Scan) -> Result<DotModelType, IoError> {
         ));
     }
     if let Some((bad, _)) = labels.iter().find(|(_, l)| split_prob(l).is_some()) {
-        let with_prob = scan.edges.iter().filter(|e| split_prob(scan.labels.get(e.label).unwrap_or("")).is_some());
+        let with_prob = scan.edges.iter().filter(|e| {
+            e.label.split() || split_prob(scan.labels.get(e.label.text).unwrap_or("")).is_some()
+        });
         if with_prob.count() * 2 > scan.edges.len() {
             let bad = labels.iter().find(|(_, l)| split_prob(l).is_none()).map_or(*bad, |(e, _)| *e);
             return Err(edge_err(
@@ -441,10 +501,11 @@ impl Declared {
 }
 
 fn parse_label(scan: &Scan, e: &RawEdge, ty: DotModelType, declared: Option<&Declared>) -> Result<EdgeLabel, IoError> {
-    let Some(label) = scan.labels.get(e.label) else {
+    let Some(label) = scan.label_text(e.label) else {
         let (f, t) = (&scan.states[e.from as usize], &scan.states[e.to as usize]);
         return Err(scan.err(e.pos, format!("edge {f} -> {t} has no label; expected {}", ty.label_syntax())));
     };
+    let label = &*label;
     let wrong =
         |why: &str| scan.err(e.pos, format!("wrong edge label \"{label}\": {why}; expected {}", ty.label_syntax()));
     let (head, prob) = match ty {
@@ -530,6 +591,12 @@ fn declared_alphabet(path: &Path, meta: &Meta, key: &str) -> Result<Alphabet<Str
 
 /// Reads a DOT model from `src` (the contents of `path`, used in errors).
 pub(crate) fn read(src: &str, path: &Path, opts: &DotReadOptions) -> Result<AnyModel, IoError> {
+    build(&scan(src, path)?, opts)
+}
+
+/// Reads the statements of `src` into a [`Scan`], which keeps no reference to the text (a
+/// caller that owns the text frees it before [`build`] makes the model).
+pub(crate) fn scan<'p>(src: &str, path: &'p Path) -> Result<Scan<'p>, IoError> {
     let mut scan = Scan {
         path,
         states: Vec::new(),
@@ -539,16 +606,17 @@ pub(crate) fn read(src: &str, path: &Path, opts: &DotReadOptions) -> Result<AnyM
         edges: Vec::new(),
         labels: Interner::default(),
         starts: Vec::new(),
-        defaults: vec![(NodeAttrs::default(), EdgeDefaults { label: NONE, input: NONE })],
+        defaults: vec![(NodeAttrs::default(), EdgeDefaults { label: LabelRef::NONE, input: NONE })],
         kind: None,
         inputs: None,
         outputs: None,
         episodes: None,
         closing: Pos::default(),
+        number: String::new(),
     };
     parse::parse(src, &mut scan).map_err(|e| IoError::new(path, e.location().clone(), e.message()))?;
     scan.closing = last_brace(src);
-    build(&scan, opts)
+    Ok(scan)
 }
 
 /// The place of the last `}` in `src` (the end of the graph), found without a second parse.
@@ -560,7 +628,7 @@ fn last_brace(src: &str) -> Pos {
     Pos { line: line as u32, col: col as u32 }
 }
 
-fn build(scan: &Scan, opts: &DotReadOptions) -> Result<AnyModel, IoError> {
+pub(crate) fn build(scan: &Scan, opts: &DotReadOptions) -> Result<AnyModel, IoError> {
     let path = scan.path;
     // The initial state.
     let initial = match scan.starts.as_slice() {
@@ -607,12 +675,16 @@ fn build(scan: &Scan, opts: &DotReadOptions) -> Result<AnyModel, IoError> {
     };
     let exact = declared.is_some();
 
-    // Each distinct (label, enap_input) is parsed once.
-    let mut parsed: HashMap<(u32, u32), usize> = HashMap::new();
+    // Each distinct (label, enap_input) is parsed once; a probabilistic type reads the
+    // probability of a label kept as head and number from the edge, so the head is parsed once.
+    let probabilistic = matches!(ty, DotModelType::Mdp | DotModelType::Smm);
+    let mut parsed: HashMap<(u32, bool, u64, u32), usize> = HashMap::new();
     let mut labels: Vec<EdgeLabel> = Vec::new();
     let mut edge_label: Vec<u32> = Vec::with_capacity(scan.edges.len());
     for e in &scan.edges {
-        let key = (e.label, if exact { e.input } else { NONE });
+        let l = e.label;
+        let number = if l.split() && !probabilistic { l.prob.to_bits() } else { 0 };
+        let key = (l.text, l.split(), number, if exact { e.input } else { NONE });
         let idx = match parsed.get(&key) {
             Some(&i) => i,
             None => {
@@ -808,8 +880,10 @@ fn build(scan: &Scan, opts: &DotReadOptions) -> Result<AnyModel, IoError> {
             let mut first_edge: Vec<u32> = vec![NONE; n * k];
             for (ei, (e, &li)) in scan.edges.iter().zip(&edge_label).enumerate() {
                 let (f, t) = (e.from as usize, StateId(e.to));
-                let l = &labels[li as usize];
-                let prob = l.prob.expect("probabilistic labels have a probability");
+                let prob = match e.label.split() {
+                    true => e.label.prob,
+                    false => labels[li as usize].prob.expect("probabilistic labels have a probability"),
+                };
                 if !(prob > 0.0 && prob <= 1.0 + PROB_SUM_TOLERANCE) {
                     return Err(scan.err(e.pos, format!("probability {prob} is not in (0, 1]")));
                 }
