@@ -139,6 +139,30 @@ fn probabilistic_models_round_trip_exactly() {
 }
 
 #[test]
+fn a_pmm_without_outputs_stays_one() {
+    // As read from DRN: no outputs at all; `"0 / 0.5"` used to read back as a Mealy machine.
+    let m = from_json(
+        r#"{"format": "enap.pmm", "version": 1, "initial": 0, "inputs": ["0", "a/b"], "outputs": [],
+            "states": [{"id": 0, "label": "q0", "props": ["init"]}, {"id": 1, "label": "q1", "props": ["goal"]}],
+            "transitions": [{"from": 0, "input": "0", "output": null, "to": 0, "prob": 0.5},
+                            {"from": 0, "input": "0", "output": null, "to": 1, "prob": 0.5},
+                            {"from": 0, "input": "a/b", "output": null, "to": 1, "prob": 1},
+                            {"from": 1, "input": "0", "output": null, "to": 1, "prob": 1}]}"#,
+    );
+    let dot = assert_round_trip(&m);
+    assert!(dot.contains("q0 -> q0 [label=\"0:0.5\", enap_input=\"0\"];"), "{dot}");
+    // Edges with and without an output in one model, an input that looks like `input/output`.
+    let mixed = from_json(
+        r#"{"format": "enap.pmm", "version": 1, "initial": 0, "inputs": ["a", "a/b"], "outputs": ["b"],
+            "states": [{"id": 0, "label": "q0"}],
+            "transitions": [{"from": 0, "input": "a", "output": "b", "to": 0, "prob": 0.5},
+                            {"from": 0, "input": "a", "output": null, "to": 0, "prob": 0.5},
+                            {"from": 0, "input": "a/b", "output": null, "to": 0, "prob": 1}]}"#,
+    );
+    assert_round_trip(&mixed);
+}
+
+#[test]
 fn plain_models_are_written_in_aalpy_syntax_alone() {
     let m = from_json(
         r#"{"format": "enap.mealy", "version": 1, "initial": 0, "inputs": ["a", "b"], "outputs": ["0", "1"],
@@ -198,7 +222,7 @@ struct Raw {
 }
 
 fn raw() -> impl Strategy<Value = Raw> {
-    (0u8..5, alphabet(3), alphabet(3), 1usize..=4).prop_flat_map(|(kind, inputs, outputs, n)| {
+    (0u8..6, alphabet(3), alphabet(3), 1usize..=4).prop_flat_map(|(kind, inputs, outputs, n)| {
         let k = inputs.len();
         (
             Just(kind),
@@ -250,8 +274,10 @@ fn build(r: Raw) -> Option<AnyModel> {
                 .map(AnyModel::Moore)
         }
         kind => {
-            // 3: outputs are the entered state's joined props (an MDP); 4: free outputs.
+            // 3: outputs are the entered state's joined props (an MDP); 4: free outputs; 5: some
+            // or all edges without an output (as read from DRN or PRISM).
             let mdp = kind == 3;
+            let outputless = kind == 5;
             let states: Vec<PmmState> =
                 r.names.iter().zip(&r.props).map(|(l, p)| PmmState { label: l.clone(), props: p.clone() }).collect();
             let outputs = if mdp {
@@ -263,7 +289,7 @@ fn build(r: Raw) -> Option<AnyModel> {
             } else {
                 r.outputs
             };
-            if outputs.is_empty() {
+            if outputs.is_empty() && !outputless {
                 return None;
             }
             let mut dist = vec![Vec::new(); n * k];
@@ -273,6 +299,9 @@ fn build(r: Raw) -> Option<AnyModel> {
                     let to = (t + j) % n;
                     let output = if mdp {
                         outputs.index_of(&states[to].props.join("__")).expect("listed")
+                    } else if outputless && (outputs.is_empty() || (o + j) % 2 == 0) {
+                        dist[cell].push(PmmBranch { output: None, to: StateId(to as u32), prob: p, stats: None });
+                        continue;
                     } else {
                         SymbolIdx(((o + j) % outputs.len()) as u32)
                     };

@@ -12,7 +12,9 @@
 //!   is the output (AALpy's `car_alarm`);
 //! - MDP: node labels are the output seen on entering the state (its `__`-separated parts
 //!   become the state's propositions), edge labels `input:probability`;
-//! - stochastic Mealy: edge labels `input/output:probability`.
+//! - stochastic Mealy: edge labels `input/output:probability`; in a file that declares its
+//!   alphabets (below), an edge without an output is `input:probability` with
+//!   `enap_input="input"`.
 //!
 //! The type is detected from these conventions; [`DotReadOptions::kind`] overrides it.
 //! Alphabets are sorted in natural order (`2 < 10`), states keep the order of the file.

@@ -429,9 +429,10 @@ fn detect(scan: &Scan) -> Result<DotModelType, IoError> {
         ));
     }
     if let Some((bad, _)) = labels.iter().find(|(_, l)| split_prob(l).is_some()) {
-        let with_prob = scan.edges.iter().filter(|e| {
-            e.label.split() || split_prob(scan.labels.get(e.label.text).unwrap_or("")).is_some()
-        });
+        let with_prob = scan
+            .edges
+            .iter()
+            .filter(|e| e.label.split() || split_prob(scan.labels.get(e.label.text).unwrap_or("")).is_some());
         if with_prob.count() * 2 > scan.edges.len() {
             let bad = labels.iter().find(|(_, l)| split_prob(l).is_none()).map_or(*bad, |(e, _)| *e);
             return Err(edge_err(
@@ -525,8 +526,16 @@ fn parse_label(scan: &Scan, e: &RawEdge, ty: DotModelType, declared: Option<&Dec
     let mealy_like = matches!(ty, DotModelType::Mealy | DotModelType::Smm);
     if let Some(d) = declared {
         // A file enap wrote: symbols are exact and must be declared.
+        let input = scan.labels.get(e.input);
+        if ty == DotModelType::Smm && input == Some(head) {
+            // An edge without an output: `input:probability` with `enap_input="input"`.
+            if !d.inputs.contains(&head.to_string()) {
+                return Err(wrong(&format!("`{head}` is not one of the inputs declared in `{META_INPUTS}`")));
+            }
+            return Ok(EdgeLabel { inputs: vec![head.to_string()], output: None, prob });
+        }
         if mealy_like {
-            let (i, o) = d.split_io(head, scan.labels.get(e.input)).map_err(|why| wrong(&why))?;
+            let (i, o) = d.split_io(head, input).map_err(|why| wrong(&why))?;
             return Ok(EdgeLabel { inputs: vec![i], output: Some(o), prob });
         }
         if !d.inputs.contains(&head.to_string()) {

@@ -224,9 +224,10 @@ enum PmmStyle {
     /// AALpy's MDP: state label = output on entering it (its props joined by `__`),
     /// edge `input:probability`.
     Mdp,
-    /// AALpy's stochastic Mealy machine: edge `input/output:probability`.
+    /// AALpy's stochastic Mealy machine: edge `input/output:probability`; an edge without
+    /// an output `input:probability` with `enap_input="input"` (declared, so exact).
     Smm,
-    /// A learned PMM: `input / mean action / probability / NIS`.
+    /// A learned PMM (edges with statistics): `input / mean action / probability / NIS`.
     Learned,
 }
 
@@ -236,7 +237,7 @@ fn branches<I: Symbol, O: Symbol>(m: &Pmm<I, O>) -> impl Iterator<Item = (Symbol
 }
 
 fn pmm_style<I: Symbol, O: Symbol + Display>(m: &Pmm<I, O>, ids_are_names: bool) -> PmmStyle {
-    if branches(m).any(|(_, b)| b.stats.is_some() || b.output.is_none()) {
+    if branches(m).any(|(_, b)| b.stats.is_some()) {
         return PmmStyle::Learned;
     }
     // An MDP state is named by its id, so the names must serve as ids; its label is its props
@@ -331,8 +332,14 @@ pub fn pmm_to_dot<I: Symbol + Display, O: Symbol + Display>(m: &Pmm<I, O>, opts:
                         .all(|s| s.props.is_empty() || xlabel_props(&format!("{{{}}}", s.props.join(","))) == s.props)
             }
         };
-        let plain =
-            usable && edges > 0 && m.episode_ids().is_empty() && rebuilt_exactly(m.inputs(), &used_in) && outputs_plain;
+        // AALpy's syntax has no edge without an output.
+        let all_outputs = branches(m).all(|(_, b)| b.output.is_some());
+        let plain = usable
+            && edges > 0
+            && all_outputs
+            && m.episode_ids().is_empty()
+            && rebuilt_exactly(m.inputs(), &used_in)
+            && outputs_plain;
         if !plain {
             let kind = if style == PmmStyle::Mdp { DotModelType::Mdp } else { DotModelType::Smm };
             out.declare(kind, m.inputs().symbols(), Some(m.outputs().symbols()));
@@ -364,10 +371,16 @@ pub fn pmm_to_dot<I: Symbol + Display, O: Symbol + Display>(m: &Pmm<I, O>, opts:
                 let (label, extra) = match style {
                     PmmStyle::Mdp => (format!("{sym}:{}", b.prob), String::new()),
                     PmmStyle::Smm => {
-                        let o = b.output.map(|o| m.outputs().symbol(o).to_string()).unwrap_or_default();
                         let inp = sym.to_string();
-                        let extra = input_attr(decl.as_ref(), &inp, &o);
-                        (format!("{inp}/{o}:{}", b.prob), extra)
+                        match b.output {
+                            Some(o) => {
+                                let o = m.outputs().symbol(o).to_string();
+                                let extra = input_attr(decl.as_ref(), &inp, &o);
+                                (format!("{inp}/{o}:{}", b.prob), extra)
+                            }
+                            // The head is the input itself, which no `input/output` equals.
+                            None => (format!("{inp}:{}", b.prob), format!(", {META_INPUT}={}", quote(&inp))),
+                        }
                     }
                     PmmStyle::Learned => (learned_label(m, sym, b), String::new()),
                 };
