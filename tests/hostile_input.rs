@@ -155,9 +155,20 @@ fn a_closed_pipe_ends_quietly_and_a_full_device_exits_3() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(0), "{err}");
     assert!(err.is_empty(), "{err}");
-    for cmd in
-        [&args[..], &["info", CHAIN], &["convert", CHAIN, "--to", "dot"], &["check", CHAIN, "--ltl", "G F \"req\""]]
-    {
+    let tcp = "examples/models/tcp_linux_client.dot";
+    let data = "examples/data/frozenlake.jsonl";
+    let cmds: [&[&str]; 9] = [
+        &args[..],
+        &["info", CHAIN],
+        &["convert", CHAIN, "--to", "dot"],
+        &["check", CHAIN, "--ltl", "G F \"req\""],
+        &["equiv", tcp, tcp],
+        &["run", "pmm", "examples/models/frozenlake.json", "--inputs", "c0,c4"],
+        &["symbolize", "--data", "examples/data/pick-place-features.jsonl"],
+        &["learn", "pmm", "--data", data],
+        &["learn", "active", "--target", tcp, "--type", "mealy", "--algorithm", "lstar", "--oracle", "perfect"],
+    ];
+    for cmd in cmds {
         let out = Command::new(env!("CARGO_BIN_EXE_enap"))
             .args(cmd)
             .current_dir(support::root())
@@ -168,6 +179,56 @@ fn a_closed_pipe_ends_quietly_and_a_full_device_exits_3() {
         assert_eq!(out.status.code(), Some(3), "{cmd:?}: {err}");
         assert!(err.contains("cannot write to standard output: No space left on device"), "{cmd:?}: {err}");
     }
+}
+
+#[test]
+fn sizes_are_checked_before_anything_is_allocated() {
+    let dir = support::TempDir::new("t");
+    // 5,000 states × 5,000 inputs (25M cells) from a file of a few hundred KB.
+    let n = 5000;
+    let names = |p: &str| (0..n).map(|i| format!("\"{p}{i}\"")).collect::<Vec<_>>().join(",");
+    let states = (0..n).map(|i| format!("{{\"id\":{i},\"label\":\"s{i}\"}}")).collect::<Vec<_>>().join(",");
+    let json = format!(
+        "{{\"format\":\"enap.mealy\",\"version\":1,\"initial\":0,\"inputs\":[{}],\"outputs\":[\"x\"],\
+         \"states\":[{states}],\"transitions\":[{{\"from\":0,\"input\":\"i0\",\"output\":\"x\",\"to\":0}}]}}",
+        names("i")
+    );
+    let too_big = "5000 states × 5000 inputs is a table of 25000000 (state, input) cells";
+    assert_bad(&["info", &dir.write("wide.json", &json)], too_big);
+    let mut dot = String::from("digraph g {\n");
+    for i in 0..n {
+        dot.push_str(&format!("s{i};\ns0 -> s0 [label=\"i{i}/x\"];\n"));
+    }
+    dot.push_str("__start0 -> s0;\n}\n");
+    assert_bad(&["info", &dir.write("wide.dot", &dot)], too_big);
+    assert_bad(&["random", "--type", "mealy", "--states", "1000000000"], "is too large (at most 67108864 transitions)");
+    assert_bad(
+        &["random", "--type", "pmm", "--states", "3", "--action-dim", "1000000000"],
+        "action dimension 1000000000 is too large",
+    );
+}
+
+#[test]
+fn symbolizing_too_few_or_huge_features_is_an_error() {
+    let dir = support::TempDir::new("t");
+    let episode = |rows: &[[f64; 2]]| {
+        let steps: Vec<String> =
+            rows.iter().map(|r| format!("{{\"features\":[{:e},{:e}],\"action\":[0]}}", r[0], r[1])).collect();
+        format!("{{\"id\":\"e\",\"steps\":[{}]}}\n", steps.join(","))
+    };
+    let one = dir.write("one.jsonl", &episode(&[[1.0, 2.0]]));
+    assert_bad(&["symbolize", "--data", &one], "HDBSCAN found no cluster among 1 steps");
+    let two = dir.write("two.jsonl", &episode(&[[1.0, 2.0], [1.5, 2.0]]));
+    assert_bad(&["symbolize", "--data", &two, "--min-cluster-size", "2"], "found no cluster among 2 steps");
+    let five: Vec<[f64; 2]> = (0..5).map(|i| [f64::from(i), 0.0]).collect();
+    let five = dir.write("five.jsonl", &episode(&five));
+    assert_bad(
+        &["symbolize", "--data", &five, "--min-cluster-size", "2", "--min-samples", "5"],
+        "no cluster among 5 steps (min_cluster_size 2, min_samples 5)",
+    );
+    let huge: Vec<[f64; 2]> = (0..30).map(|i| [if i < 15 { 1.7e308 } else { -1.7e308 }, f64::from(i % 2)]).collect();
+    let huge = dir.write("huge.jsonl", &episode(&huge));
+    assert_bad(&["symbolize", "--data", &huge], "the features are too large to standardise");
 }
 
 // --- hangs ---
