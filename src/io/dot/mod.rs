@@ -12,7 +12,9 @@
 //!   is the output (AALpy's `car_alarm`);
 //! - MDP: node labels are the output seen on entering the state (its `__`-separated parts
 //!   become the state's propositions), edge labels `input:probability`;
-//! - stochastic Mealy: edge labels `input/output:probability`.
+//! - stochastic Mealy: edge labels `input/output:probability`; in a file that declares its
+//!   alphabets (below), an edge without an output is `input:probability` with
+//!   `enap_input="input"`.
 //!
 //! The type is detected from these conventions; [`DotReadOptions::kind`] overrides it.
 //! Alphabets are sorted in natural order (`2 < 10`), states keep the order of the file.
@@ -140,9 +142,13 @@ pub fn read_dot(src: &str, path: &Path, opts: &DotReadOptions) -> Result<AnyMode
 
 /// Reads a model from a DOT file.
 pub fn read_dot_file(path: &Path, opts: &DotReadOptions) -> Result<AnyModel, IoError> {
-    let src = std::fs::read_to_string(path)
-        .map_err(|e| IoError::new(path, Location::File, format!("cannot read the file: {e}")))?;
-    read_dot(&src, path, opts)
+    // The text is freed before the model is built: the scan keeps what the model needs.
+    let scanned = {
+        let src = std::fs::read_to_string(path)
+            .map_err(|e| IoError::new(path, Location::File, format!("cannot read the file: {e}")))?;
+        read::scan(src.strip_prefix('\u{feff}').unwrap_or(&src), path)?
+    };
+    read::build(&scanned, opts)
 }
 
 /// Writes any model as DOT (see the per-type writers for the syntax).
