@@ -20,6 +20,9 @@
 //!   features to actions, on the small training layer [`nn`] (candle on the CPU).
 //! - [`enap`](mod@enap) (features `neural` and `robot`): the ENAP policy, PMM a_base plus a
 //!   residual network (Eq. 3c), trained end to end from demonstrations, saved in one file.
+//! - [`em`] and [`feature_encoder`] (features `neural` and `robot`): EM co-training of a feature
+//!   encoder φ_θ and the structure (the paper's Algorithm 2), used by `enap` when
+//!   `EnapConfig::em` is set.
 //! - [`bc_sweep`] (features `neural` and `robot`): the BC experiment of the book, success
 //!   against the number of demonstrations.
 
