@@ -231,6 +231,32 @@ fn symbolizing_too_few_or_huge_features_is_an_error() {
     assert_bad(&["symbolize", "--data", &huge], "the features are too large to standardise");
 }
 
+#[test]
+fn every_file_is_written_through_write_atomic() {
+    // A write that fails part-way must leave the old file: nothing under src/ may create or
+    // truncate a file except `io::atomic` (its own unit tests show the old file survives).
+    let mut bad = Vec::new();
+    let mut dirs = vec![support::root().join("src")];
+    while let Some(d) = dirs.pop() {
+        for e in fs::read_dir(&d).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                dirs.push(p);
+            } else if p.extension().is_some_and(|x| x == "rs") && !p.ends_with("io/atomic.rs") {
+                let text = fs::read_to_string(&p).unwrap();
+                // Test modules may write their own scratch files.
+                let code = text.split("#[cfg(test)]").next().unwrap_or("");
+                for (i, line) in code.lines().enumerate() {
+                    if ["File::create(", "fs::write(", "OpenOptions"].iter().any(|w| line.contains(w)) {
+                        bad.push(format!("{}:{}: {}", p.display(), i + 1, line.trim()));
+                    }
+                }
+            }
+        }
+    }
+    assert!(bad.is_empty(), "files written without io::write_atomic:\n{}", bad.join("\n"));
+}
+
 // --- hangs ---
 
 #[test]

@@ -23,7 +23,7 @@
 //! episodes, missing fields, an empty dataset.
 
 use std::fs::File;
-use std::io::{BufWriter, Read, Write};
+use std::io::{Read, Write};
 use std::path::Path;
 
 use super::jsonl::EpisodeRecord;
@@ -377,17 +377,20 @@ impl Dataset {
             members.push(("phases", npy_bytes("<i8", &[n], &i64_bytes(p.iter().map(|x| x.0 as i64)))));
             members.push(("phase_names", npy_string_bytes(names.symbols())));
         }
-        let file = File::create(path).map_err(|e| werr(e.to_string()))?;
-        let mut zip = zip::ZipWriter::new(BufWriter::new(file));
-        let opts = zip::write::SimpleFileOptions::default()
-            .compression_method(zip::CompressionMethod::Stored)
-            .last_modified_time(zip::DateTime::default());
-        for (name, bytes) in members {
-            zip.start_file(format!("{name}.npy"), opts).map_err(|e| werr(e.to_string()))?;
-            zip.write_all(&bytes).map_err(|e| werr(e.to_string()))?;
-        }
-        let mut w = zip.finish().map_err(|e| werr(e.to_string()))?;
-        w.flush().map_err(|e| werr(e.to_string()))
+        // Through a temporary file: a failed write leaves the old file, not half an archive.
+        super::write_atomic_with(path, |w| {
+            let mut zip = zip::ZipWriter::new(w);
+            let opts = zip::write::SimpleFileOptions::default()
+                .compression_method(zip::CompressionMethod::Stored)
+                .last_modified_time(zip::DateTime::default());
+            for (name, bytes) in members {
+                zip.start_file(format!("{name}.npy"), opts).map_err(std::io::Error::other)?;
+                zip.write_all(&bytes)?;
+            }
+            zip.finish().map_err(std::io::Error::other)?;
+            Ok(())
+        })
+        .map_err(|e| werr(e.to_string()))
     }
 }
 
