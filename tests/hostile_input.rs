@@ -206,6 +206,12 @@ fn sizes_are_checked_before_anything_is_allocated() {
         &["random", "--type", "pmm", "--states", "3", "--action-dim", "1000000000"],
         "action dimension 1000000000 is too large",
     );
+    // A window longer than every episode is the whole history: learned, not allocated.
+    let out = dir.file("w.json");
+    let data = "examples/data/frozenlake.jsonl";
+    let args = ["learn", "pmm", "--data", data, "--encoder", "window:1000000000", "--out", &out];
+    let (code, _, err) = support::run_enap_in(support::root(), &args);
+    assert_eq!(code, 0, "{err}");
 }
 
 #[test]
