@@ -84,3 +84,46 @@ fn bad_input_exits_2_and_writes_nothing() {
     }
     assert!(!std::path::Path::new(&out).exists());
 }
+
+#[test]
+fn the_gaussian_nll_option_and_bench_enap_map_their_arguments() {
+    let dir = support::TempDir::new("enap_nll");
+    let demos = record(&dir, "peg-insert", "8", "d.jsonl");
+    let out = dir.file("nll.enap");
+    let o = run_enap(&[
+        "train",
+        "enap",
+        "--data",
+        &demos,
+        "--epochs",
+        "2",
+        "--hidden",
+        "8",
+        "--loss",
+        "gaussian-nll",
+        "--json",
+        "--out",
+        &out,
+    ]);
+    assert!(o.status.success(), "{:?}", output_text(&o));
+    let summary: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(summary["loss"], "gaussian-nll");
+    let states = summary["states"].as_u64().unwrap();
+    assert_eq!(summary["parameters"].as_u64(), Some((states + 9 + 4) * 8 + 8 + 8 * 4 + 4 + 4), "{summary}");
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    assert_eq!(v["residual"]["loss"], "gaussian-nll");
+    let o = run_enap(&["train", "enap", "--data", &demos, "--loss", "nll", "--out", &dir.file("never.enap")]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(output_text(&o).1.contains("unknown residual loss `nll`"), "{:?}", output_text(&o));
+
+    // `enap bench enap` refuses settings that cannot work before recording anything.
+    for (args, want) in [
+        (vec!["--variants", "no-state-head"], "it needs --encoder rnn:train"),
+        (vec!["--variants", "enap,gmm"], "unknown variant `gmm`"),
+        (vec!["--fractions", "0"], "a data fraction must be in (0, 1], got 0"),
+    ] {
+        let o = run_enap(&[&["bench", "enap", "--tasks", "peg-insert"][..], &args].concat());
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        assert!(output_text(&o).1.contains(want), "{args:?}: {:?}", output_text(&o));
+    }
+}

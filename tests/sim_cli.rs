@@ -128,6 +128,69 @@ fn pmm_policy_closed_loop_reports_success_structure_and_metrics() {
     let m: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!((m["SR"].as_f64(), m["SRN"].as_f64()), (Some(0.0), Some(0.0)), "{m}");
     assert_eq!(m["structure_rollouts"]["isomorphic"], false);
+
+    // Safety properties over the task's phases, checked on the learned PMM: each state labelled
+    // by its majority phase (every phase names at least one state), then `enap check` with the
+    // task's spec. The learned PMM does not keep the phase order (its noise states mix them),
+    // and each counterexample step names demonstration steps that really take that edge.
+    let labelled = dir.file("phases.json");
+    let o =
+        run_enap(&[&metrics[..], &["--task", "peg-insert", "--episodes", "1", "--label-phases", &labelled]].concat());
+    assert!(o.status.success(), "{:?}", output_text(&o));
+    let v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&labelled).unwrap()).unwrap();
+    let props: Vec<String> = v["states"].as_array().unwrap().iter().map(|s| s["props"].to_string()).collect();
+    assert_eq!(
+        props,
+        [
+            "[]",
+            "[]",
+            "[]",
+            "[]",
+            "[]",
+            "[\"phase_approach\",\"phase_descend\",\"phase_insert\"]",
+            "[\"phase_approach\"]",
+            "[\"phase_search\"]",
+            "[\"phase_approach\"]",
+            "[\"phase_approach\"]",
+            "[\"phase_search\"]",
+            "[\"phase_search\"]",
+            "[\"phase_search\"]"
+        ]
+    );
+    let spec = support::root().join("specs/peg_insert_learned.spec");
+    let o = run_enap(&["check", &labelled, "--spec", spec.to_str().unwrap(), "--json"]);
+    assert_eq!(o.status.code(), Some(1), "{:?}", output_text(&o));
+    let results: Vec<serde_json::Value> =
+        String::from_utf8(o.stdout).unwrap().lines().map(|l| serde_json::from_str(l).unwrap()).collect();
+    let verdicts: Vec<(&str, &str)> =
+        results.iter().map(|r| (r["name"].as_str().unwrap(), r["result"].as_str().unwrap())).collect();
+    assert_eq!(
+        verdicts,
+        [
+            ("descend_before_insert", "violated"),
+            ("insert_stays", "violated"),
+            ("no_approach_after_descend", "violated")
+        ]
+    );
+    // Counterexample → demonstrations: the learner's own symbolization of the recorded steps
+    // (the same HDBSCAN fit as `learn pmm`) gives every evidence step the edge's input.
+    let data = enap::io::dataset::Dataset::read(&demos).unwrap();
+    let (symbolized, _) = enap::robot::symbolize_dataset(data, &enap::robot::SymbolizerConfig::default()).unwrap();
+    let names = symbolized.inputs().symbols().to_vec();
+    let symbols = symbolized.symbols().unwrap();
+    let mut checked = 0;
+    for step in results[1]["counterexample"]["steps"].as_array().unwrap() {
+        let evidence = step["evidence"].as_array().unwrap();
+        assert!(!evidence.is_empty(), "{step}");
+        for e in evidence {
+            let ep = e["episode"].as_u64().unwrap() as usize;
+            assert_eq!(e["id"], symbolized.episode_ids()[ep].as_str());
+            let row = symbolized.episode_range(ep).start + e["step"].as_u64().unwrap() as usize;
+            assert_eq!(names[symbols[row].index()], step["input"].as_str().unwrap(), "{e}");
+            checked += 1;
+        }
+    }
+    assert_eq!(checked, 11 + 5 + 11, "{}", results[1]["counterexample"]);
 }
 
 /// A policy whose actions overflow (a BC file whose action scale is at the edge of f64) is

@@ -7,9 +7,9 @@ use crate::cli::progress::Progress;
 use crate::cli::sim::task_arg;
 use crate::cli::CliError;
 use crate::io::dataset::Dataset;
-use crate::io::{load_model, AnyModel};
+use crate::io::{load_model, save_model, AnyModel};
 use crate::robot::eval::{evaluate_pmm, load_pmm_policy};
-use crate::robot::metrics::{data_structure, structural_metrics};
+use crate::robot::metrics::{data_structure, label_phases, structural_metrics};
 use crate::robot::Symbolizer;
 
 /// Arguments of `enap metrics`.
@@ -25,9 +25,15 @@ The demonstrations are replayed through the PMM: with `features` they are symbol
 record`), `structure` reports whether the PMM's phase skeleton is isomorphic to the task's
 automaton (on the demonstrations, and on the rollouts).
 
+--label-phases FILE writes the PMM with each state labelled by the proposition `phase_<name>` of
+the ground-truth phase most demonstration steps taken from it carry (the replay above), so that
+properties over the task's phases can be checked on the learned PMM with `enap check` (see the
+specs/*_learned.spec files). The demonstrations must carry phases (`enap sim record`).
+
 Examples:
   enap metrics --model pp.json --data demos.jsonl --symbolizer s.json --json
-  enap metrics --model pp.json --data demos.jsonl --symbolizer s.json --task pick-place --episodes 100")]
+  enap metrics --model pp.json --data demos.jsonl --symbolizer s.json --task pick-place --episodes 100
+  enap metrics --model pp.json --data demos.jsonl --symbolizer s.json --task pick-place --label-phases pp-phases.json")]
 pub struct Args {
     /// The learned PMM.
     #[arg(long, value_name = "FILE")]
@@ -47,6 +53,9 @@ pub struct Args {
     /// The seed of the rollouts.
     #[arg(long, default_value_t = 0, value_name = "S")]
     pub seed: u64,
+    /// Write the PMM with every state labelled by its majority ground-truth phase to this file.
+    #[arg(long, value_name = "FILE")]
+    pub label_phases: Option<PathBuf>,
     /// Print one JSON object.
     #[arg(long)]
     pub json: bool,
@@ -54,6 +63,10 @@ pub struct Args {
 
 /// Runs `enap metrics`.
 pub fn run(a: Args) -> Result<ExitCode, CliError> {
+    crate::cli::refuse_clobber(
+        &[("--model", &a.model), ("--data", &a.data)],
+        &[("--label-phases", a.label_phases.as_deref())],
+    )?;
     let task = a.task.as_deref().map(task_arg).transpose()?;
     let AnyModel::Pmm(pmm) = load_model(&a.model).map_err(CliError::bad_input)? else {
         return Err(CliError::bad_input(format!("{}: not a PMM", a.model.display())));
@@ -87,6 +100,25 @@ pub fn run(a: Args) -> Result<ExitCode, CliError> {
             evaluate_pmm(t, &mut p, a.episodes, a.seed, |n| bar.set_position(n as u64)).map_err(CliError::bad_input)?;
         bar.finish();
         rollouts = Some(r);
+    }
+    if let Some(out) = &a.label_phases {
+        let own: Vec<String>;
+        let phases: Vec<&str> = match task {
+            Some(t) => t.phases().to_vec(),
+            None => {
+                own = data.phases().map(|(n, _)| n.symbols().to_vec()).unwrap_or_default();
+                own.iter().map(String::as_str).collect()
+            }
+        };
+        let labelled = label_phases(&pmm, &data, &phases)
+            .map_err(|e| CliError::bad_input(format!("{}: {e}", a.data.display())))?
+            .ok_or_else(|| {
+                CliError::bad_input(format!(
+                    "{}: --label-phases needs demonstrations with ground-truth phases (`enap sim record`)",
+                    a.data.display()
+                ))
+            })?;
+        save_model(&AnyModel::Pmm(labelled.0), out).map_err(CliError::failure)?;
     }
     let m = structural_metrics(&pmm, &data, rollouts.as_ref().map(|(r, _)| r.success_rate))
         .map_err(|e| CliError::bad_input(format!("{}: {e}", a.data.display())))?;

@@ -10,7 +10,7 @@ use crate::cli::CliError;
 use crate::io::dataset::Dataset;
 use crate::learn::extended::EncoderSpec;
 use crate::robot::bc::{train_bc, BcArch, BcConfig, BcError};
-use crate::robot::enap::{train_enap, EnapConfig, EnapError, ResidualInputs};
+use crate::robot::enap::{train_enap, EnapConfig, EnapError, ResidualInputs, ResidualLoss};
 use crate::robot::history_rnn::{train_rnn_encoder, RnnEncoderConfig, RnnEncoderError};
 
 /// The training commands.
@@ -184,6 +184,9 @@ replayed through the PMM controller: action = a_base(q, c) + residual(q, feature
 Residual: Linear(->hidden) -> ReLU -> Linear(->action), last layer initialised near zero (so it
 starts as the PMM controller), MSE, Adam, early stopping on --held-out episodes.
 --inputs centroid uses the released code's inputs instead: [features - centroid(symbol), a_base].
+--loss gaussian-nll trains with the released code's Gaussian NLL (learned log-std per action
+coordinate; the policy acts with the mean; early stopping still on the held-out MSE).
+With --encoder rnn:train or rnn:FILE the trained history encoder is kept in the policy file.
 
 The policy file (\"format\": \"enap.policy.enap\") holds the symbolizer, the PMM and the residual
 weights; `enap eval --policy enap:FILE` runs it. The same data, options and seed give the same
@@ -205,6 +208,9 @@ pub struct EnapArgs {
     /// The residual's inputs: `paper` (one-hot state, features, a_base) or `centroid`.
     #[arg(long, default_value = "paper", value_name = "paper|centroid")]
     pub inputs: ResidualInputs,
+    /// The residual's training loss.
+    #[arg(long, default_value = "mse", value_name = "mse|gaussian-nll")]
+    pub loss: ResidualLoss,
     /// Cosine similarity at or above which two histories are the same state (τ_sim).
     #[arg(long, default_value_t = 0.6, value_name = "F")]
     pub tau_sim: f32,
@@ -259,6 +265,7 @@ impl EnapArgs {
                 ..d.symbolizer.clone()
             },
             inputs: self.inputs,
+            loss: self.loss,
             hidden: self.hidden,
             epochs: self.epochs,
             batch_size: self.batch,
@@ -289,6 +296,7 @@ fn run_enap(args: EnapArgs) -> Result<ExitCode, CliError> {
         let summary = json!({
             "policy": args.out.display().to_string(),
             "inputs": config.inputs.name(),
+            "loss": config.loss.name(),
             "observation_dim": run.policy.observation_dim(),
             "action_dim": run.policy.action_dim(),
             "symbols": run.symbols,

@@ -20,8 +20,9 @@ use crate::robot::bc::{train_bc, BcArch, BcConfig, BcError};
 use crate::robot::eval::{evaluate_task, record, wilson, EvalError};
 use crate::robot::sim::Task;
 
-/// Mixed into a run's seed to draw its subset of demonstrations.
-const SUBSET_SALT: u64 = 0x00DA_7A5E;
+/// Mixed into a run's seed to draw its subset of demonstrations (also by
+/// [`crate::robot::enap_sweep`], so both experiments train on the same subsets).
+pub(crate) const SUBSET_SALT: u64 = 0x00DA_7A5E;
 
 /// What to run.
 #[derive(Clone, Debug, PartialEq)]

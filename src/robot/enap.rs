@@ -17,9 +17,16 @@
 //! demonstrated action minus a_base, divided per coordinate by the root mean square of that
 //! difference over the training steps (no shift, so a zero output is a_base itself). The
 //! network is Linear(→`hidden`) → ReLU → Linear(→action); its last layer starts uniform in
-//! ±`init_scale` with a zero bias, so the untrained policy is the PMM controller. Loss: mean
-//! squared error; Adam; early stopping on held-out episodes as for behaviour cloning. Seeded and
-//! deterministic: the same data, settings and seed give the same policy file bytes.
+//! ±`init_scale` with a zero bias, so the untrained policy is the PMM controller. Loss
+//! ([`ResidualLoss`]): mean squared error by default; `gaussian-nll` is the released code's
+//! Gaussian negative log-likelihood with a learned log-std per action coordinate (state
+//! independent, starting at 0), the policy acting with the mean. Adam; early stopping on the
+//! held-out MSE for both losses, as for behaviour cloning. Seeded and deterministic: the same
+//! data, settings and seed give the same policy file bytes.
+//!
+//! **Encoder.** With `rnn:train` the history encoder is trained here (settings
+//! [`EnapConfig::rnn`]) on the symbolized demonstrations, with `rnn:FILE` it is read; either way
+//! the encoder is kept in the policy file, although the controller does not need it at run time.
 //!
 //! # The policy file
 //!
@@ -27,7 +34,10 @@
 //! `action_dim`, `residual` (`inputs`, `hidden`, `input_dim`, `states`, the feature and action
 //! standardisation, `scale`), `training`, the `symbolizer` (an `enap.symbolizer` object), the
 //! `pmm` (an `enap.pmm` model object) and `weights` (`safetensors+base64`, tensors
-//! `residual.0.{weight,bias}` and `residual.1.{weight,bias}` in PyTorch's layout).
+//! `residual.0.{weight,bias}` and `residual.1.{weight,bias}` in PyTorch's layout, plus
+//! `residual.log_std` with the Gaussian NLL). Optional parts (a file without them still loads):
+//! `residual.loss` (`mse` when absent) and `encoder`, an `enap.encoder.rnn` object (the trained
+//! history encoder). Other parts (e.g. a feature encoder) take keys of their own.
 
 use std::path::{Path, PathBuf};
 use std::str::FromStr;
@@ -41,9 +51,10 @@ use serde_json::{json, Value};
 use crate::automata::{Pmm, SymbolIdx};
 use crate::io::dataset::Dataset;
 use crate::io::{AnyModel, IoError, Location};
-use crate::learn::extended::{EncoderSpec, ExtendedConfig, PmmPipeline};
+use crate::learn::extended::{learn_pmm_with, EncoderSpec, ExtendedConfig, PmmPipeline, RnnSource};
 use crate::robot::env::{Observation, Policy, PolicyError};
 use crate::robot::eval::PmmPolicy;
+use crate::robot::history_rnn::{train_rnn_encoder, RnnEncoderConfig, RnnEncoderFile};
 use crate::robot::nn::file::{
     check_format, read_count, read_numbers, read_standardizer, read_weights, standardizer_json, weights_json,
     FieldError,
@@ -91,20 +102,57 @@ impl FromStr for ResidualInputs {
     }
 }
 
+/// The residual's training loss.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ResidualLoss {
+    /// Mean squared error on the scaled residual (the default).
+    Mse,
+    /// Gaussian negative log-likelihood with a learned, state-independent log-std per action
+    /// coordinate (the released code's choice); the policy acts with the mean.
+    GaussianNll,
+}
+
+impl ResidualLoss {
+    /// `mse` or `gaussian-nll`.
+    pub fn name(self) -> &'static str {
+        match self {
+            ResidualLoss::Mse => "mse",
+            ResidualLoss::GaussianNll => "gaussian-nll",
+        }
+    }
+}
+
+impl FromStr for ResidualLoss {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "mse" => Ok(ResidualLoss::Mse),
+            "gaussian-nll" => Ok(ResidualLoss::GaussianNll),
+            _ => Err(format!("unknown residual loss `{s}`: expected mse or gaussian-nll")),
+        }
+    }
+}
+
 /// Settings of [`train_enap`]. [`Default`] is the documented setting.
 #[derive(Clone, Debug, PartialEq)]
 #[non_exhaustive]
 pub struct EnapConfig {
     /// The extended L* settings (τ_sim, action tolerance, reading of the paper).
     pub pmm: ExtendedConfig,
-    /// The history encoder; `None`: `window:1`, as `enap learn pmm` picks for features.
+    /// The history encoder; `None`: `window:1`, as `enap learn pmm` picks for features. With
+    /// `rnn:train` or `rnn:FILE` the trained encoder is kept in the policy file.
     pub encoder: Option<EncoderSpec>,
+    /// The settings of `rnn:train` (its seed is replaced by [`EnapConfig::seed`]). Default: the
+    /// encoder's documented defaults.
+    pub rnn: RnnEncoderConfig,
     /// The HDBSCAN symbolizer.
     pub symbolizer: SymbolizerConfig,
     /// The residual's inputs. Default: the paper's.
     pub inputs: ResidualInputs,
     /// Hidden width of the residual network. Default 256.
     pub hidden: usize,
+    /// The training loss. Default: mean squared error.
+    pub loss: ResidualLoss,
     /// Most epochs. Default 100.
     pub epochs: usize,
     /// Minibatch size in steps. Default 256.
@@ -126,9 +174,11 @@ impl Default for EnapConfig {
         Self {
             pmm: ExtendedConfig::default(),
             encoder: None,
+            rnn: RnnEncoderConfig::default(),
             symbolizer: SymbolizerConfig::default(),
             inputs: ResidualInputs::Paper,
             hidden: 256,
+            loss: ResidualLoss::Mse,
             epochs: 100,
             batch_size: 256,
             adam: Adam::default(),
@@ -225,6 +275,7 @@ struct Head {
     observation: Standardizer,
     action: Standardizer,
     scale: Vec<f64>,
+    loss: ResidualLoss,
 }
 
 impl Head {
@@ -289,7 +340,26 @@ pub fn train_enap(data: &Dataset, config: &EnapConfig) -> Result<EnapTraining, E
     let mut prepared = pipeline.prepare(data.clone()).map_err(|e| EnapError::Learn(e.to_string()))?;
     let fit =
         prepared.symbolization.take().ok_or_else(|| EnapError::Learn("the features were not symbolized".into()))?;
-    let learned = prepared.learn().map_err(|e| EnapError::Learn(e.to_string()))?;
+    // A trained RNN encoder is trained (or read) here rather than inside the learner, so that
+    // the policy file can keep it.
+    let encoder_file = match &config.encoder {
+        Some(EncoderSpec::Rnn(RnnSource::Train)) => {
+            let rnn = RnnEncoderConfig { seed: config.seed, ..config.rnn.clone() };
+            Some(train_rnn_encoder(&prepared.train, &rnn).map_err(|e| EnapError::Learn(e.to_string()))?.encoder)
+        }
+        Some(EncoderSpec::Rnn(RnnSource::File(path))) => {
+            Some(RnnEncoderFile::load(path).map_err(|e| EnapError::Learn(e.to_string()))?)
+        }
+        _ => None,
+    };
+    let learned = match &encoder_file {
+        Some(file) => {
+            let name = prepared.config.encoder.to_string();
+            learn_pmm_with(&prepared.train, &file.encoder(name), &prepared.config)
+        }
+        None => prepared.learn(),
+    }
+    .map_err(|e| EnapError::Learn(e.to_string()))?;
     let pmm = learned.pmm;
     let symbols = fit.symbolizer.inputs().len();
     let mut base =
@@ -352,7 +422,7 @@ pub fn train_enap(data: &Dataset, config: &EnapConfig) -> Result<EnapTraining, E
         }
     }
     let states = pmm.num_states();
-    let head = Head { inputs: config.inputs, states, observation, action, scale };
+    let head = Head { inputs: config.inputs, states, observation, action, scale, loss: config.loss };
     let in_dim = input_dim(config.inputs, states, obs_dim, fit.symbolizer.pca_dims(), act_dim);
     let build = |rows: &[usize]| -> Result<(Vec<f32>, Vec<f32>), EnapError> {
         let mut x = Vec::with_capacity(rows.len() * in_dim);
@@ -380,6 +450,14 @@ pub fn train_enap(data: &Dataset, config: &EnapConfig) -> Result<EnapTraining, E
         bias: params.push("residual.1.bias", Tensor::zeros(act_dim, candle_core::DType::F32, &Device::Cpu)?)?,
     };
     let net = Mlp { layers: vec![first, last] };
+    // Gaussian NLL: a learned log-std per action coordinate, starting at 0 (σ = 1 in the
+    // scaled units, the residual's root mean square).
+    let log_std = match config.loss {
+        ResidualLoss::GaussianNll => {
+            Some(params.push("residual.log_std", Tensor::zeros(act_dim, candle_core::DType::F32, &Device::Cpu)?)?)
+        }
+        ResidualLoss::Mse => None,
+    };
     let mut opt = config.adam.build(params.vars())?;
     let tensor = |v: &[f32], rows: usize, cols: usize| Tensor::from_slice(v, (rows, cols), &Device::Cpu);
     let nt = train_rows.len();
@@ -402,9 +480,18 @@ pub fn train_enap(data: &Dataset, config: &EnapConfig) -> Result<EnapTraining, E
         for batch in shuffled_batches(nt, config.batch_size, &mut rng) {
             let idx = Tensor::from_slice(&batch, batch.len(), &Device::Cpu)?;
             let pred = net.forward(&x.index_select(&idx, 0)?)?;
-            let loss = (pred - y.index_select(&idx, 0)?)?.sqr()?.mean_all()?;
+            let sq = (pred - y.index_select(&idx, 0)?)?.sqr()?;
+            let mse = sq.mean_all()?;
+            let loss = match &log_std {
+                // ½ (y − μ)² / σ² + log σ, averaged (the constant ½ log 2π left out).
+                Some(ls) => {
+                    let inv_var = ls.affine(-2.0, 0.0)?.exp()?;
+                    (sq.broadcast_mul(&inv_var)?.affine(0.5, 0.0)?.broadcast_add(ls))?.mean_all()?
+                }
+                None => mse.clone(),
+            };
             opt.backward_step(&loss)?;
-            total += f64::from(loss.to_scalar::<f32>()?) * batch.len() as f64;
+            total += f64::from(mse.to_scalar::<f32>()?) * batch.len() as f64;
         }
         let held_loss = match &held_t {
             Some((hx, hy)) => Some(mse(net.forward(hx)?.detach(), hy)?),
@@ -447,14 +534,24 @@ pub fn train_enap(data: &Dataset, config: &EnapConfig) -> Result<EnapTraining, E
         "held_out": config.held_out,
         "patience": config.patience,
         "init_scale": config.init_scale,
-        "loss": "mse ((action - a_base) / scale)",
+        "loss": match config.loss {
+            ResidualLoss::Mse => "mse ((action - a_base) / scale)",
+            ResidualLoss::GaussianNll => "gaussian-nll ((action - a_base) / scale, learned log-std; losses reported as mse)",
+        },
         "train_loss": train_loss,
         "held_out_loss": held_out_loss,
         "held_out_loss_pmm": held_out_loss_pmm,
     });
     let parameters = params.count();
-    let policy =
-        EnapPolicy::from_parts(pmm, fit.symbolizer, head, training, params.to_safetensors()?, Path::new("<trained>"))?;
+    let policy = EnapPolicy::from_parts(
+        pmm,
+        fit.symbolizer,
+        head,
+        encoder_file,
+        training,
+        params.to_safetensors()?,
+        Path::new("<trained>"),
+    )?;
     Ok(EnapTraining {
         policy,
         states,
@@ -476,6 +573,7 @@ pub fn train_enap(data: &Dataset, config: &EnapConfig) -> Result<EnapTraining, E
 pub struct EnapPolicy {
     base: PmmPolicy,
     head: Head,
+    encoder: Option<RnnEncoderFile>,
     layers: [DenseWeights; 2],
     training: Value,
     weights: Vec<u8>,
@@ -489,6 +587,7 @@ impl EnapPolicy {
         pmm: Pmm,
         symbolizer: Symbolizer,
         head: Head,
+        encoder: Option<RnnEncoderFile>,
         training: Value,
         weights: Vec<u8>,
         path: &Path,
@@ -500,6 +599,13 @@ impl EnapPolicy {
         let tensors = safetensors_to_tensors(&weights).map_err(|e| err(format!("not safetensors: {e}")))?;
         let l0 = DenseWeights::from_tensors(&tensors, "residual.0").map_err(err)?;
         let l1 = DenseWeights::from_tensors(&tensors, "residual.1").map_err(err)?;
+        if head.loss == ResidualLoss::GaussianNll {
+            match tensors.get("residual.log_std") {
+                Some(t) if t.dims() == [act_dim] => {}
+                Some(t) => return Err(err(format!("residual.log_std has shape {:?}, expected [{act_dim}]", t.dims()))),
+                None => return Err(err("a gaussian-nll residual needs the tensor residual.log_std".into())),
+            }
+        }
         if l0.input != want_in || l1.input != l0.output || l1.output != act_dim {
             return Err(err(format!(
                 "the residual layers are {}→{}→{}, the header needs {want_in}→hidden→{act_dim}",
@@ -513,6 +619,7 @@ impl EnapPolicy {
         Ok(Self {
             base,
             head,
+            encoder,
             layers: [l0, l1],
             training,
             weights,
@@ -547,6 +654,13 @@ impl EnapPolicy {
         self.head.action.dim()
     }
 
+    /// The trained history encoder the PMM was learned with (`rnn:train` or `rnn:FILE`), if any.
+    /// The controller does not need it at run time (it tracks its state through the PMM); it is
+    /// kept so that the policy file says how its structure was found.
+    pub fn encoder(&self) -> Option<&RnnEncoderFile> {
+        self.encoder.as_ref()
+    }
+
     /// The `training` object of the file.
     pub fn training(&self) -> &Value {
         &self.training
@@ -558,7 +672,7 @@ impl EnapPolicy {
         let pmm = crate::io::json::to_json_value(&AnyModel::Pmm(self.base.pmm().clone()));
         let sym: Value =
             serde_json::from_str(&self.base.symbolizer().to_json_string()).expect("a symbolizer writes JSON");
-        let v = json!({
+        let mut v = json!({
             "format": POLICY_FORMAT,
             "version": POLICY_VERSION,
             "observation_dim": self.observation_dim(),
@@ -571,12 +685,16 @@ impl EnapPolicy {
                 "observation": std(&self.head.observation),
                 "action": std(&self.head.action),
                 "scale": self.head.scale,
+                "loss": self.head.loss.name(),
             },
             "training": self.training,
             "symbolizer": sym,
             "pmm": pmm,
             "weights": weights_json(&self.weights),
         });
+        if let Some(e) = &self.encoder {
+            v["encoder"] = serde_json::from_str(&e.to_json_string()).expect("an encoder writes JSON");
+        }
         serde_json::to_string_pretty(&v).expect("a policy serialises") + "\n"
     }
 
@@ -648,8 +766,24 @@ impl EnapPolicy {
         }
         let weights = read_weights(&v).map_err(field)?;
         let training = v.get("training").cloned().unwrap_or(Value::Null);
-        let head = Head { inputs, states, observation, action, scale };
-        Self::from_parts(pmm, symbolizer, head, training, weights, &path)
+        // Optional: files trained with a window encoder (and files from before) have none.
+        let encoder = match v.get("encoder") {
+            None => None,
+            Some(e) => {
+                Some(RnnEncoderFile::from_json_str(&e.to_string(), &path).map_err(|e| at("$.encoder", e.to_string()))?)
+            }
+        };
+        let loss = match r.get("loss") {
+            // Files written before the option have no `loss`: they were trained with MSE.
+            None => ResidualLoss::Mse,
+            Some(l) => l
+                .as_str()
+                .ok_or_else(|| at("$.residual.loss", "expected mse or gaussian-nll".into()))?
+                .parse()
+                .map_err(|m| at("$.residual.loss", m))?,
+        };
+        let head = Head { inputs, states, observation, action, scale, loss };
+        Self::from_parts(pmm, symbolizer, head, encoder, training, weights, &path)
     }
 }
 
@@ -719,6 +853,56 @@ mod tests {
             // The residual starts near zero, so training lowers the held-out error below the PMM's.
             assert!(a.held_out_loss.unwrap() < a.held_out_loss_pmm.unwrap(), "{:?}", a.held_out_loss);
         }
+    }
+
+    #[test]
+    fn gaussian_nll_and_a_trained_encoder_are_kept_in_the_file_and_old_files_still_load() {
+        let (data, _) = record(Task::PegInsert, 12, 4, |_| {}).unwrap();
+        let mut c = tiny(ResidualInputs::Paper, 1);
+        c.loss = ResidualLoss::GaussianNll;
+        c.encoder = Some(EncoderSpec::Rnn(RnnSource::Train));
+        c.rnn = RnnEncoderConfig { hidden: 6, symbol_dim: 3, epochs: 2, ..RnnEncoderConfig::default() };
+        let a = train_enap(&data, &c).unwrap();
+        let text = a.policy.to_json_string();
+        assert_eq!(text, train_enap(&data, &c).unwrap().policy.to_json_string(), "deterministic");
+        // The learned log-std adds one scalar per action coordinate.
+        assert_eq!(a.parameters, (a.states + 9 + 4) * 16 + 16 + 16 * 4 + 4 + 4);
+        assert!(a.held_out_loss.unwrap() < a.held_out_loss_pmm.unwrap(), "{:?}", a.held_out_loss);
+        let v: Value = serde_json::from_str(&text).unwrap();
+        assert_eq!(v["residual"]["loss"], "gaussian-nll");
+        assert_eq!(v["encoder"]["format"], "enap.encoder.rnn");
+        assert_eq!(v["encoder"]["hidden"], 6);
+        let loaded = EnapPolicy::from_json_str(&text, "p.enap").unwrap();
+        assert_eq!(loaded.encoder().map(|e| e.hidden()), Some(6));
+        assert_eq!(loaded.to_json_string(), text);
+        // The encoder in the file is the one the PMM was learned with: learning again with it
+        // as `rnn:FILE` gives the same PMM.
+        let dir = std::env::temp_dir().join(format!("enap-encoder-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let enc = dir.join("enc.json");
+        loaded.encoder().unwrap().save(&enc).unwrap();
+        let mut f = c.clone();
+        f.encoder = Some(EncoderSpec::Rnn(RnnSource::File(enc)));
+        let b = train_enap(&data, &f);
+        std::fs::remove_dir_all(&dir).unwrap();
+        let b = b.unwrap();
+        assert_eq!(b.policy.base().pmm(), a.policy.base().pmm());
+        assert_eq!(b.policy.encoder().unwrap().to_json_string(), a.policy.encoder().unwrap().to_json_string());
+        // A file without `encoder` and `residual.loss` (as written before both) is an MSE policy.
+        let old = tiny(ResidualInputs::Paper, 1);
+        let mut w: Value = serde_json::from_str(&train_enap(&data, &old).unwrap().policy.to_json_string()).unwrap();
+        assert!(w.get("encoder").is_none());
+        w["residual"].as_object_mut().unwrap().remove("loss");
+        let p = EnapPolicy::from_json_str(&w.to_string(), "old.enap").unwrap();
+        assert!(p.encoder().is_none());
+        assert!(p.to_json_string().contains("\"loss\": \"mse\""));
+        // A gaussian-nll header without its log-std tensor is refused.
+        let mut m: Value = serde_json::from_str(&p.to_json_string()).unwrap();
+        m["residual"]["loss"] = json!("gaussian-nll");
+        assert_eq!(
+            EnapPolicy::from_json_str(&m.to_string(), "p.enap").unwrap_err().to_string(),
+            "p.enap: at $.weights.data: a gaussian-nll residual needs the tensor residual.log_std"
+        );
     }
 
     #[test]

@@ -355,6 +355,78 @@ pub fn data_structure(
     Ok(Some(structure(pmm.num_states(), &skeleton, &task.automaton())))
 }
 
+/// Prefix of the proposition [`label_phases`] gives a PMM state (`phase_descend`).
+pub const PHASE_PROP_PREFIX: &str = "phase_";
+
+/// The phase labelling of a learned PMM, so that safety properties over the task's phases can
+/// be checked on it with `enap check` (its own atoms are cluster symbols): every demonstration
+/// step is replayed through the PMM ([`replay_states`]) and each state gets the proposition
+/// `phase_<name>` of the ground-truth phase most of the steps taken from it carry (ties: the
+/// phase first in the task's order; a state no step is taken from gets none); a phase that is
+/// no state's majority is given, in addition, to the state holding most of its steps, so every
+/// phase the demonstrations visit names at least one state. Other propositions are kept. Returns the labelled PMM and, per state, the share of
+/// its steps that carry the winning phase (its purity; `None` without steps).
+///
+/// # Errors
+/// [`MetricsError::NoSymbols`] when `data` is not symbolized; [`MetricsError::UnknownPhase`]
+/// when it carries a phase `phases` does not name. `Ok(None)` when `data` has no phases.
+pub fn label_phases(
+    pmm: &Pmm,
+    data: &Dataset,
+    phases: &[&str],
+) -> Result<Option<(Pmm, Vec<Option<f64>>)>, MetricsError> {
+    let Some((names, truth)) = data.phases() else { return Ok(None) };
+    let index: Vec<usize> = names
+        .symbols()
+        .iter()
+        .map(|n| {
+            phases
+                .iter()
+                .position(|p| p == n)
+                .ok_or_else(|| MetricsError::UnknownPhase { phase: n.clone(), task: phases.join("/") })
+        })
+        .collect::<Result<_, _>>()?;
+    let replay = replay_states(pmm, data)?;
+    let mut counts = vec![vec![0usize; phases.len()]; pmm.num_states()];
+    for (ep, states) in data.episodes().zip(&replay) {
+        for (r, s) in ep.rows().zip(states) {
+            if let Some((q, _)) = s {
+                counts[q.index()][index[truth[r].index()]] += 1;
+            }
+        }
+    }
+    let ids = pmm.episode_ids().to_vec();
+    let (inputs, outputs, initial, mut states, branches) = pmm.clone().into_parts();
+    let mut purity = Vec::with_capacity(counts.len());
+    let mut labels: Vec<Vec<usize>> = vec![Vec::new(); counts.len()];
+    for (q, c) in counts.iter().enumerate() {
+        let total: usize = c.iter().sum();
+        // The first phase among the most frequent ones.
+        let best = (0..phases.len()).rev().max_by_key(|&p| c[p]).filter(|_| total > 0);
+        purity.push(best.map(|p| c[p] as f64 / total as f64));
+        labels[q].extend(best);
+    }
+    // A phase that is no state's majority names the state holding most of its steps (the
+    // lower id on a tie), so that every phase the demonstrations visit is a proposition.
+    for p in 0..phases.len() {
+        if labels.iter().any(|l| l.contains(&p)) {
+            continue;
+        }
+        let q = (0..counts.len()).rev().max_by_key(|&q| counts[q][p]).filter(|&q| counts[q][p] > 0);
+        if let Some(q) = q {
+            labels[q].push(p);
+        }
+    }
+    for (state, l) in states.iter_mut().zip(&mut labels) {
+        l.sort_unstable();
+        state.props.extend(l.iter().map(|&p| format!("{PHASE_PROP_PREFIX}{}", phases[p])));
+    }
+    let labelled = Pmm::from_parts(inputs, outputs, initial, states, branches)
+        .expect("the parts of a valid PMM")
+        .with_episode_ids(ids);
+    Ok(Some((labelled, purity)))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -22,6 +22,8 @@
 //!   residual network (Eq. 3c), trained end to end from demonstrations, saved in one file.
 //! - [`bc_sweep`] (features `neural` and `robot`): the BC experiment of the book, success
 //!   against the number of demonstrations.
+//! - [`enap_sweep`] (features `neural` and `robot`): the ENAP against behaviour cloning
+//!   experiment, with ablations, structural metrics and structure recovery.
 
 #[cfg(feature = "neural")]
 pub mod bc;
@@ -30,6 +32,8 @@ pub mod bc_sweep;
 pub mod controller;
 #[cfg(all(feature = "neural", feature = "robot"))]
 pub mod enap;
+#[cfg(all(feature = "neural", feature = "robot"))]
+pub mod enap_sweep;
 pub mod env;
 #[cfg(feature = "robot")]
 pub mod eval;

@@ -6,6 +6,7 @@ use super::CliError;
 
 pub mod active;
 pub mod bc;
+pub mod enap;
 pub mod ltl;
 pub mod pmm;
 pub mod pmm_scale;
@@ -24,6 +25,8 @@ pub enum BenchCommand {
     Prob(prob::Args),
     /// Behaviour cloning: BC-MLP/GRU closed-loop success against the share of demonstrations.
     Bc(bc::Args),
+    /// ENAP against behaviour cloning: success, structure and metrics against the share of demonstrations.
+    Enap(enap::Args),
     /// LTL model checking on a large random Mealy machine (default 100,000 states).
     Ltl(ltl::Args),
 }
@@ -37,5 +40,6 @@ pub fn run(cmd: BenchCommand) -> Result<ExitCode, CliError> {
         BenchCommand::Prob(a) => prob::run(a),
         BenchCommand::Ltl(a) => ltl::run(a),
         BenchCommand::Bc(a) => bc::run(a),
+        BenchCommand::Enap(a) => enap::run(a),
     }
 }

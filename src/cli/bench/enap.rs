@@ -1,0 +1,163 @@
+//! `enap bench enap`: the ENAP against behaviour cloning experiment of
+//! [`crate::robot::enap_sweep`]: the Markdown tables on standard output, the CSV, JSON and SVG
+//! to files.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use crate::cli::progress::Progress;
+use crate::cli::sim::task_arg;
+use crate::cli::CliError;
+use crate::learn::extended::EncoderSpec;
+use crate::robot::enap::{EnapConfig, ResidualLoss};
+use crate::robot::enap_sweep::{markdown_table, run_enap_sweep, svg_plot, to_csv, to_json, EnapSweepConfig, Variant};
+
+/// Arguments of `enap bench enap`.
+#[derive(Debug, clap::Args)]
+#[command(after_help = "\
+For each task the expert records --demos demonstrations (seed --record-seed); for each share and
+seed a seeded subset (the same subsets as `enap bench bc`) trains every variant, the seed also
+seeding training, and each policy is rolled out --rollouts times (seed --eval-seed, the same
+episodes for every policy).
+
+Variants: enap (PMM a_base + residual; + EM once it exists), enap-pmm (its PMM controller alone),
+enap-no-em, bc-mlp, bc-gru (hidden widths sized to the residual's parameter count; --bc-default-width
+keeps BC's own), and the ablations tau-F (τ_sim = F), no-contrastive, no-state-head (the last two
+need --encoder rnn:train). Variants with equal settings are trained once.
+
+Prints the success table (pooled rate, 95% Wilson interval, per-seed rates), the structure table
+(PMM states, seeds whose phase skeleton is isomorphic to the task automaton, the six metrics) and
+the parameter counts. The same arguments give the same bytes in every output.
+
+Examples:
+  enap bench enap --csv enap.csv --json enap.json --svg enap.svg
+  enap bench enap --tasks peg-insert --variants enap,bc-mlp --demos 20 --fractions 1 --seeds 0 --rollouts 10 --epochs 5
+  enap bench enap --variants enap,tau-0.4,tau-0.8,no-contrastive,no-state-head --encoder rnn:train")]
+pub struct Args {
+    /// Tasks, comma-separated [default: all four].
+    #[arg(long, value_delimiter = ',', value_name = "NAME,...")]
+    pub tasks: Vec<String>,
+    /// Variants, comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "enap,enap-pmm,enap-no-em,bc-mlp,bc-gru", value_name = "V,...")]
+    pub variants: Vec<Variant>,
+    /// Demonstrations recorded per task (the 100% point).
+    #[arg(long, default_value_t = 400, value_name = "N")]
+    pub demos: usize,
+    /// Shares of the demonstrations to train on, comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "0.1,0.25,0.5,1", value_name = "F,...")]
+    pub fractions: Vec<f64>,
+    /// Training seeds, comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "0,1,2,3,4", value_name = "S,...")]
+    pub seeds: Vec<u64>,
+    /// Closed-loop episodes per trained policy.
+    #[arg(long, default_value_t = 100, value_name = "N")]
+    pub rollouts: usize,
+    /// Most epochs of every network (residual and BC) [default: each one's own].
+    #[arg(long, value_name = "N")]
+    pub epochs: Option<usize>,
+    /// History encoder of the ENAP variants (window:K, random-rnn, rnn:train, ...) [default: window:1].
+    #[arg(long, value_parser = |s: &str| s.parse::<EncoderSpec>(), value_name = "ENCODER")]
+    pub encoder: Option<EncoderSpec>,
+    /// The residual's training loss.
+    #[arg(long, default_value = "mse", value_name = "mse|gaussian-nll")]
+    pub loss: ResidualLoss,
+    /// Keep BC's default hidden widths instead of matching the residual's parameter count.
+    #[arg(long)]
+    pub bc_default_width: bool,
+    /// Seed of the recorded demonstrations.
+    #[arg(long, default_value_t = 0, value_name = "S")]
+    pub record_seed: u64,
+    /// Seed of the evaluation episodes.
+    #[arg(long, default_value_t = 1_000_003, value_name = "S")]
+    pub eval_seed: u64,
+    /// Also write the pooled cells as CSV to this file.
+    #[arg(long, value_name = "FILE")]
+    pub csv: Option<PathBuf>,
+    /// Also write the whole report (every run) as JSON to this file.
+    #[arg(long, value_name = "FILE")]
+    pub json: Option<PathBuf>,
+    /// Also write the plot of success against data share (SVG) to this file.
+    #[arg(long, value_name = "FILE")]
+    pub svg: Option<PathBuf>,
+    /// Also write the Markdown tables to this file (as printed).
+    #[arg(long, value_name = "FILE")]
+    pub markdown: Option<PathBuf>,
+    /// Print one line per finished run on standard error (instead of a progress bar).
+    #[arg(long)]
+    pub log: bool,
+}
+
+impl Args {
+    /// The experiment these arguments ask for.
+    pub fn config(&self) -> Result<EnapSweepConfig, CliError> {
+        let tasks = if self.tasks.is_empty() {
+            crate::robot::sim::Task::ALL.to_vec()
+        } else {
+            self.tasks.iter().map(|t| task_arg(t)).collect::<Result<_, _>>()?
+        };
+        let mut enap = EnapConfig::default();
+        enap.encoder = self.encoder.clone();
+        enap.loss = self.loss;
+        let mut c = EnapSweepConfig::default();
+        c.tasks = tasks;
+        c.variants = self.variants.clone();
+        c.demos = self.demos;
+        c.fractions = self.fractions.clone();
+        c.seeds = self.seeds.clone();
+        c.rollouts = self.rollouts;
+        c.record_seed = self.record_seed;
+        c.eval_seed = self.eval_seed;
+        c.epochs = self.epochs;
+        c.enap = enap;
+        c.match_parameters = !self.bc_default_width;
+        Ok(c)
+    }
+}
+
+/// Runs `enap bench enap`.
+pub fn run(args: Args) -> Result<ExitCode, CliError> {
+    let config = args.config()?;
+    let total = config.tasks.len() * config.variants.len() * config.fractions.len() * config.seeds.len();
+    let bar = Progress::bar(total as u64, "runs", args.log);
+    let start = std::time::Instant::now();
+    let report = run_enap_sweep(&config, |r, done, total| {
+        bar.set_position(done as u64);
+        if args.log {
+            eprintln!(
+                "[{done}/{total} {:.0}s] {} {} {} demos seed {}: {}/{} (states {}, parameters {}, epochs {}{})",
+                start.elapsed().as_secs_f64(),
+                r.task,
+                r.variant,
+                r.demos,
+                r.seed,
+                r.successes,
+                r.rollouts,
+                r.states.map_or("–".into(), |s| s.to_string()),
+                r.parameters,
+                r.epochs_run,
+                r.error.as_ref().map_or(String::new(), |e| format!("; no policy: {e}")),
+            );
+        }
+    })
+    .map_err(CliError::bad_input)?;
+    bar.finish();
+    let table = markdown_table(&report);
+    let write = |path: &PathBuf, text: &str, what: &str| {
+        crate::io::write_atomic(path, text)
+            .map_err(|e| CliError::failure(format!("{}: cannot write the {what}: {e}", path.display())))
+    };
+    if let Some(p) = &args.csv {
+        write(p, &to_csv(&report), "table")?;
+    }
+    if let Some(p) = &args.json {
+        write(p, &to_json(&report), "report")?;
+    }
+    if let Some(p) = &args.svg {
+        write(p, &svg_plot(&report), "plot")?;
+    }
+    if let Some(p) = &args.markdown {
+        write(p, &table, "tables")?;
+    }
+    out!("{table}");
+    Ok(ExitCode::SUCCESS)
+}
