@@ -947,8 +947,7 @@ mod tests {
     use super::*;
 
     fn tiny() -> EnapSweepConfig {
-        let mut enap = EnapConfig::default();
-        enap.hidden = 16;
+        let enap = EnapConfig { hidden: 16, ..EnapConfig::default() };
         EnapSweepConfig {
             tasks: vec![Task::PegInsert],
             variants: vec![Variant::Enap, Variant::EnapPmm, Variant::BcMlp],

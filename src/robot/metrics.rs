@@ -355,6 +355,9 @@ pub fn data_structure(
     Ok(Some(structure(pmm.num_states(), &skeleton, &task.automaton())))
 }
 
+/// The result of [`label_phases`]: the labelled PMM and each state's purity.
+pub type PhaseLabels = (Pmm, Vec<Option<f64>>);
+
 /// Prefix of the proposition [`label_phases`] gives a PMM state (`phase_descend`).
 pub const PHASE_PROP_PREFIX: &str = "phase_";
 
@@ -370,11 +373,7 @@ pub const PHASE_PROP_PREFIX: &str = "phase_";
 /// # Errors
 /// [`MetricsError::NoSymbols`] when `data` is not symbolized; [`MetricsError::UnknownPhase`]
 /// when it carries a phase `phases` does not name. `Ok(None)` when `data` has no phases.
-pub fn label_phases(
-    pmm: &Pmm,
-    data: &Dataset,
-    phases: &[&str],
-) -> Result<Option<(Pmm, Vec<Option<f64>>)>, MetricsError> {
+pub fn label_phases(pmm: &Pmm, data: &Dataset, phases: &[&str]) -> Result<Option<PhaseLabels>, MetricsError> {
     let Some((names, truth)) = data.phases() else { return Ok(None) };
     let index: Vec<usize> = names
         .symbols()

@@ -95,21 +95,20 @@ impl Args {
         } else {
             self.tasks.iter().map(|t| task_arg(t)).collect::<Result<_, _>>()?
         };
-        let mut enap = EnapConfig::default();
-        enap.encoder = self.encoder.clone();
-        enap.loss = self.loss;
-        let mut c = EnapSweepConfig::default();
-        c.tasks = tasks;
-        c.variants = self.variants.clone();
-        c.demos = self.demos;
-        c.fractions = self.fractions.clone();
-        c.seeds = self.seeds.clone();
-        c.rollouts = self.rollouts;
-        c.record_seed = self.record_seed;
-        c.eval_seed = self.eval_seed;
-        c.epochs = self.epochs;
-        c.enap = enap;
-        c.match_parameters = !self.bc_default_width;
+        let enap = EnapConfig { encoder: self.encoder.clone(), loss: self.loss, ..EnapConfig::default() };
+        let c = EnapSweepConfig {
+            tasks,
+            variants: self.variants.clone(),
+            demos: self.demos,
+            fractions: self.fractions.clone(),
+            seeds: self.seeds.clone(),
+            rollouts: self.rollouts,
+            record_seed: self.record_seed,
+            eval_seed: self.eval_seed,
+            epochs: self.epochs,
+            enap,
+            match_parameters: !self.bc_default_width,
+        };
         Ok(c)
     }
 }
