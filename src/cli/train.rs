@@ -10,6 +10,7 @@ use crate::cli::CliError;
 use crate::io::dataset::Dataset;
 use crate::learn::extended::EncoderSpec;
 use crate::robot::bc::{train_bc, BcArch, BcConfig, BcError};
+use crate::robot::em::EmConfig;
 use crate::robot::enap::{train_enap, EnapConfig, EnapError, ResidualInputs, ResidualLoss};
 use crate::robot::history_rnn::{train_rnn_encoder, RnnEncoderConfig, RnnEncoderError};
 
@@ -188,6 +189,14 @@ starts as the PMM controller), MSE, Adam, early stopping on --held-out episodes.
 coordinate; the policy acts with the mean; early stopping still on the held-out MSE).
 With --encoder rnn:train or rnn:FILE the trained history encoder is kept in the policy file.
 
+--em-rounds K first co-trains a feature encoder phi(o) = o + std * mlp((o - mean) / std) with the
+structure (the paper's Algorithm 2): each round symbolizes phi(o), learns the PMM, then trains phi
+and a fresh residual on the BC loss + --em-lambda * L_center (M-step); it stops after K M-steps or
+when two rounds give the same structure (--em-stop-ari). The residual is then trained on the last
+round's structure; the policy file (version 2) keeps phi, and `enap eval` applies it. A per-round
+table (symbols, PMM states, ARI against the recorded phases, structure recovery, BC loss) goes to
+standard error, and under \"em\" in --json.
+
 The policy file (\"format\": \"enap.policy.enap\") holds the symbolizer, the PMM and the residual
 weights; `enap eval --policy enap:FILE` runs it. The same data, options and seed give the same
 bytes (--json adds the wall-clock `train_seconds`).
@@ -197,7 +206,8 @@ output cannot be written.
 
 Examples:
   enap train enap --data demos.jsonl --out enap.policy
-  enap train enap --data demos.jsonl --inputs centroid --epochs 50 --seed 1 --out enap.policy --json")]
+  enap train enap --data demos.jsonl --inputs centroid --epochs 50 --seed 1 --out enap.policy --json
+  enap train enap --data demos.jsonl --em-rounds 3 --out enap-em.policy")]
 pub struct EnapArgs {
     /// Demonstrations (.jsonl or .npz) with `features` and `action` on every step.
     #[arg(long, value_name = "FILE")]
@@ -244,6 +254,26 @@ pub struct EnapArgs {
     /// Seed of everything (held-out split, residual weights, batch order, learner).
     #[arg(long, default_value_t = 0, value_name = "S")]
     pub seed: u64,
+    /// Re-cluster with K-means at the number of clusters HDBSCAN found (no noise symbol).
+    #[arg(long)]
+    pub kmeans: bool,
+    /// EM co-training of a feature encoder and the structure (Algorithm 2): at most K M-steps;
+    /// 0 is off.
+    #[arg(long, default_value_t = 0, value_name = "K")]
+    pub em_rounds: usize,
+    /// EM: weight λ of the centre regulariser L_center.
+    #[arg(long, default_value_t = 0.1, value_name = "F")]
+    pub em_lambda: f64,
+    /// EM: passes over the training steps in each M-step.
+    #[arg(long, default_value_t = 20, value_name = "N")]
+    pub em_epochs: usize,
+    /// EM: hidden width of the feature encoder's MLP.
+    #[arg(long, default_value_t = 64, value_name = "H")]
+    pub em_hidden: usize,
+    /// EM: stop when two rounds' symbols agree at least this well (adjusted Rand index) with the
+    /// same symbol and state counts; above 1 runs every round.
+    #[arg(long, default_value_t = 0.99, value_name = "F")]
+    pub em_stop_ari: f64,
     /// Print a JSON summary of the run on standard output.
     #[arg(long)]
     pub json: bool,
@@ -262,6 +292,7 @@ impl EnapArgs {
             encoder: self.encoder.clone(),
             symbolizer: crate::robot::SymbolizerConfig {
                 min_cluster_size: self.min_cluster_size,
+                kmeans: self.kmeans,
                 ..d.symbolizer.clone()
             },
             inputs: self.inputs,
@@ -273,6 +304,18 @@ impl EnapArgs {
             held_out: self.held_out,
             patience: self.patience,
             seed: self.seed,
+            em: (self.em_rounds > 0).then(|| {
+                let e = EmConfig::default();
+                EmConfig {
+                    rounds: self.em_rounds,
+                    hidden: self.em_hidden,
+                    lambda_center: self.em_lambda,
+                    epochs: self.em_epochs,
+                    stop_ari: self.em_stop_ari,
+                    adam: crate::robot::nn::Adam { lr: self.lr, ..e.adam },
+                    ..e
+                }
+            }),
             ..d
         }
     }
@@ -309,8 +352,17 @@ fn run_enap(args: EnapArgs) -> Result<ExitCode, CliError> {
             "held_out_loss_pmm": run.held_out_loss_pmm,
             "train_seconds": train_seconds,
         });
+        let mut summary = summary;
+        if let (Some(r), Some(c)) = (&run.em, &config.em) {
+            summary["em"] = r.to_json(c);
+        }
         outln!("{}", serde_json::to_string_pretty(&summary).expect("summary serialises"));
     } else {
+        if let Some(r) = &run.em {
+            for line in r.table().lines() {
+                eprintln!("{line}");
+            }
+        }
         eprintln!(
             "trained ENAP ({} symbols, {} PMM states, residual {} parameters, {} inputs): {} epochs, kept epoch {} \
              (train MSE {:.4}{}); wrote {}",

@@ -9,9 +9,13 @@
 //! each policy is rolled out `rollouts` times with the same evaluation seed for every
 //! configuration (so all policies face the same layouts, none of them a training layout).
 //!
+//! **EM.** `enap` (and `enap-pmm`, `tau-F`, `no-contrastive`, `no-state-head`) co-train the
+//! structure with EM ([`EnapSweepConfig::em`], default [`EmConfig::default`]); `enap-no-em` is
+//! the same pipeline without it.
+//!
 //! **Shared training.** Variants whose training settings are equal are trained once: `enap-pmm`
-//! is the PMM controller of the `enap` policy (a_base only), and `enap-no-em` is `enap` itself
-//! while [`EnapConfig`] has no EM rounds; `tau-0.6` is `enap` at the default τ_sim.
+//! is the PMM controller of the `enap` policy (a_base only); `tau-0.6` is `enap` at the default
+//! τ_sim; without EM (`em: None`) `enap-no-em` is `enap`.
 //!
 //! **Matched parameters.** The BC networks' hidden width is sized so that their trainable
 //! parameter count is as close as possible to the ENAP residual's *on the task's own phase
@@ -39,6 +43,7 @@ use crate::automata::DetMachine as _;
 use crate::learn::extended::{EncoderSpec, RnnSource};
 use crate::robot::bc::{train_bc, BcArch, BcConfig};
 use crate::robot::bc_sweep::{ExpertRecord, SUBSET_SALT};
+use crate::robot::em::EmConfig;
 use crate::robot::enap::{train_enap, EnapConfig, EnapError, EnapPolicy, ResidualLoss};
 use crate::robot::eval::{evaluate_pmm, evaluate_task, evaluate_tracked, record, wilson, EvalError};
 use crate::robot::metrics::{data_structure, structural_metrics, StructuralMetrics, Structure};
@@ -162,6 +167,9 @@ pub struct EnapSweepConfig {
     /// Size the BC networks to the residual's parameter count (default); `false` keeps BC's
     /// own default widths.
     pub match_parameters: bool,
+    /// EM co-training of the full variants (`enap`, `enap-pmm` and the ablations); `None`: they
+    /// are ENAP without EM. Default: [`EmConfig::default`].
+    pub em: Option<EmConfig>,
 }
 
 impl Default for EnapSweepConfig {
@@ -180,6 +188,7 @@ impl Default for EnapSweepConfig {
             epochs: None,
             enap: EnapConfig::default(),
             match_parameters: true,
+            em: Some(EmConfig::default()),
         }
     }
 }
@@ -282,11 +291,13 @@ impl EnapSweepConfig {
             }
             Training::Bc(c)
         };
+        // The full method co-trains with EM; ENAP without EM keeps the base settings.
+        enap.em = self.em.clone();
         match variant {
             Variant::BcMlp => return bc(BcArch::Mlp),
             Variant::BcGru => return bc(BcArch::Gru),
-            // EnapConfig has no EM rounds yet: ENAP without EM is ENAP.
-            Variant::Enap | Variant::EnapPmm | Variant::EnapNoEm => {}
+            Variant::EnapNoEm => enap.em = None,
+            Variant::Enap | Variant::EnapPmm => {}
             Variant::TauSim(t) => enap.pmm.tau_sim = t,
             Variant::NoContrastive => enap.rnn.contrastive = false,
             Variant::NoStateHead => enap.rnn.state_head = false,
@@ -334,6 +345,8 @@ pub struct EnapSweepRun {
     pub variant: String,
     /// Share of the demonstrations.
     pub fraction: f64,
+    /// EM rounds run (M-steps), when the variant co-trained with EM.
+    pub em_rounds: Option<usize>,
     /// Demonstrations trained on (train + held out).
     pub demos: usize,
     /// Training seed.
@@ -490,6 +503,7 @@ fn run_group(
         task: task.name().into(),
         variant: v.name(),
         fraction,
+        em_rounds: None,
         demos: k,
         seed,
         parameters: 0,
@@ -553,6 +567,7 @@ fn run_group(
                 };
                 let sr = report.success_rate;
                 out.push(EnapSweepRun {
+                    em_rounds: trained.em.as_ref().map(|e| e.rounds.len().saturating_sub(1)),
                     parameters,
                     states: Some(trained.states),
                     symbols: Some(trained.symbols),
@@ -958,6 +973,7 @@ mod tests {
             record_seed: 4,
             epochs: Some(2),
             enap,
+            em: Some(EmConfig { rounds: 1, hidden: 4, epochs: 1, ..EmConfig::default() }),
             ..EnapSweepConfig::default()
         }
     }

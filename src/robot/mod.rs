@@ -31,12 +31,16 @@ pub mod bc;
 pub mod bc_sweep;
 pub mod controller;
 #[cfg(all(feature = "neural", feature = "robot"))]
+pub mod em;
+#[cfg(all(feature = "neural", feature = "robot"))]
 pub mod enap;
 #[cfg(all(feature = "neural", feature = "robot"))]
 pub mod enap_sweep;
 pub mod env;
 #[cfg(feature = "robot")]
 pub mod eval;
+#[cfg(all(feature = "neural", feature = "robot"))]
+pub mod feature_encoder;
 #[cfg(feature = "robot")]
 mod hdbscan;
 #[cfg(feature = "neural")]

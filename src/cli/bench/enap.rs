@@ -9,6 +9,7 @@ use crate::cli::progress::Progress;
 use crate::cli::sim::task_arg;
 use crate::cli::CliError;
 use crate::learn::extended::EncoderSpec;
+use crate::robot::em::EmConfig;
 use crate::robot::enap::{EnapConfig, ResidualLoss};
 use crate::robot::enap_sweep::{markdown_table, run_enap_sweep, svg_plot, to_csv, to_json, EnapSweepConfig, Variant};
 
@@ -20,8 +21,8 @@ seed a seeded subset (the same subsets as `enap bench bc`) trains every variant,
 seeding training, and each policy is rolled out --rollouts times (seed --eval-seed, the same
 episodes for every policy).
 
-Variants: enap (PMM a_base + residual; + EM once it exists), enap-pmm (its PMM controller alone),
-enap-no-em, bc-mlp, bc-gru (hidden widths sized to the residual's parameter count; --bc-default-width
+Variants: enap (PMM a_base + residual, structure co-trained with --em-rounds of EM), enap-pmm
+(its PMM controller alone), enap-no-em (the same without EM), bc-mlp, bc-gru (hidden widths sized to the residual's parameter count; --bc-default-width
 keeps BC's own), and the ablations tau-F (τ_sim = F), no-contrastive, no-state-head (the last two
 need --encoder rnn:train). Variants with equal settings are trained once.
 
@@ -61,6 +62,10 @@ pub struct Args {
     /// The residual's training loss.
     #[arg(long, default_value = "mse", value_name = "mse|gaussian-nll")]
     pub loss: ResidualLoss,
+    /// EM rounds (M-steps) of the full variants, the other EM settings `EmConfig`'s defaults;
+    /// 0: no EM (then enap and enap-no-em are the same).
+    #[arg(long, default_value_t = 3, value_name = "K")]
+    pub em_rounds: usize,
     /// Keep BC's default hidden widths instead of matching the residual's parameter count.
     #[arg(long)]
     pub bc_default_width: bool,
@@ -108,6 +113,7 @@ impl Args {
             epochs: self.epochs,
             enap,
             match_parameters: !self.bc_default_width,
+            em: (self.em_rounds > 0).then(|| EmConfig { rounds: self.em_rounds, ..EmConfig::default() }),
         };
         Ok(c)
     }
