@@ -206,6 +206,12 @@ fn sizes_are_checked_before_anything_is_allocated() {
         &["random", "--type", "pmm", "--states", "3", "--action-dim", "1000000000"],
         "action dimension 1000000000 is too large",
     );
+    // A window longer than every episode is the whole history: learned, not allocated.
+    let out = dir.file("w.json");
+    let data = "examples/data/frozenlake.jsonl";
+    let args = ["learn", "pmm", "--data", data, "--encoder", "window:1000000000", "--out", &out];
+    let (code, _, err) = support::run_enap_in(support::root(), &args);
+    assert_eq!(code, 0, "{err}");
 }
 
 #[test]
@@ -229,6 +235,32 @@ fn symbolizing_too_few_or_huge_features_is_an_error() {
     let huge: Vec<[f64; 2]> = (0..30).map(|i| [if i < 15 { 1.7e308 } else { -1.7e308 }, f64::from(i % 2)]).collect();
     let huge = dir.write("huge.jsonl", &episode(&huge));
     assert_bad(&["symbolize", "--data", &huge], "the features are too large to standardise");
+}
+
+#[test]
+fn every_file_is_written_through_write_atomic() {
+    // A write that fails part-way must leave the old file: nothing under src/ may create or
+    // truncate a file except `io::atomic` (its own unit tests show the old file survives).
+    let mut bad = Vec::new();
+    let mut dirs = vec![support::root().join("src")];
+    while let Some(d) = dirs.pop() {
+        for e in fs::read_dir(&d).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                dirs.push(p);
+            } else if p.extension().is_some_and(|x| x == "rs") && !p.ends_with("io/atomic.rs") {
+                let text = fs::read_to_string(&p).unwrap();
+                // Test modules may write their own scratch files.
+                let code = text.split("#[cfg(test)]").next().unwrap_or("");
+                for (i, line) in code.lines().enumerate() {
+                    if ["File::create(", "fs::write(", "OpenOptions"].iter().any(|w| line.contains(w)) {
+                        bad.push(format!("{}:{}: {}", p.display(), i + 1, line.trim()));
+                    }
+                }
+            }
+        }
+    }
+    assert!(bad.is_empty(), "files written without io::write_atomic:\n{}", bad.join("\n"));
 }
 
 // --- hangs ---
