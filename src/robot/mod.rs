@@ -25,6 +25,8 @@
 //!   `EnapConfig::em` is set.
 //! - [`bc_sweep`] (features `neural` and `robot`): the BC experiment of the book, success
 //!   against the number of demonstrations.
+//! - [`enap_sweep`] (features `neural` and `robot`): the ENAP against behaviour cloning
+//!   experiment, with ablations, structural metrics and structure recovery.
 
 #[cfg(feature = "neural")]
 pub mod bc;
@@ -35,6 +37,8 @@ pub mod controller;
 pub mod em;
 #[cfg(all(feature = "neural", feature = "robot"))]
 pub mod enap;
+#[cfg(all(feature = "neural", feature = "robot"))]
+pub mod enap_sweep;
 pub mod env;
 #[cfg(feature = "robot")]
 pub mod eval;
