@@ -306,7 +306,7 @@ fn arch_label(arch: &str) -> String {
     format!("BC-{}", arch.to_uppercase())
 }
 
-fn distinct<'a>(items: impl Iterator<Item = &'a str>) -> Vec<&'a str> {
+pub(crate) fn distinct<'a>(items: impl Iterator<Item = &'a str>) -> Vec<&'a str> {
     let mut out: Vec<&str> = Vec::new();
     for s in items {
         if !out.contains(&s) {
@@ -370,12 +370,57 @@ pub fn to_json(report: &SweepReport) -> String {
 #[cfg(feature = "plot")]
 pub fn svg_plot(report: &SweepReport) -> String {
     use plotters::prelude::*;
-    let tasks = distinct(report.cells.iter().map(|c| c.task.as_str()));
-    let archs = distinct(report.cells.iter().map(|c| c.arch.as_str()));
-    let colours = [RGBColor(0x1f, 0x77, 0xb4), RGBColor(0xd6, 0x27, 0x28), RGBColor(0x2c, 0xa0, 0x2c)];
+    let points: Vec<PlotPoint> = report
+        .cells
+        .iter()
+        .map(|c| PlotPoint { task: &c.task, line: &c.arch, fraction: c.fraction, rate: c.rate, interval: c.interval })
+        .collect();
+    let style = PlotStyle {
+        panel: (420, 300),
+        colours: &[RGBColor(0x1f, 0x77, 0xb4), RGBColor(0xd6, 0x27, 0x28), RGBColor(0x2c, 0xa0, 0x2c)],
+        spread: 0.012,
+        legend: SeriesLabelPosition::LowerRight,
+    };
+    success_svg(report.demos, &points, arch_label, &style)
+}
+
+/// One point of a success plot: its panel (the task), its line, the data share, the pooled
+/// success rate and its interval.
+#[cfg(feature = "plot")]
+pub(crate) struct PlotPoint<'a> {
+    pub task: &'a str,
+    pub line: &'a str,
+    pub fraction: f64,
+    pub rate: f64,
+    pub interval: [f64; 2],
+}
+
+/// How a success plot looks: panel size, line colours (cycled), how far apart the lines' error
+/// bars are shifted, and where the legend goes.
+#[cfg(feature = "plot")]
+pub(crate) struct PlotStyle {
+    pub panel: (u32, u32),
+    pub colours: &'static [plotters::style::RGBColor],
+    pub spread: f64,
+    pub legend: plotters::chart::SeriesLabelPosition,
+}
+
+/// Success against data share as an SVG document: one panel per task (two columns), one line per
+/// `line` name (labelled by `label`), each point with its interval as an error bar. Shared by
+/// the BC and the ENAP-against-BC sweeps.
+#[cfg(feature = "plot")]
+pub(crate) fn success_svg(
+    demos: usize,
+    points: &[PlotPoint],
+    label: impl Fn(&str) -> String,
+    style: &PlotStyle,
+) -> String {
+    use plotters::prelude::*;
+    let tasks = distinct(points.iter().map(|p| p.task));
+    let lines = distinct(points.iter().map(|p| p.line));
     let cols = tasks.len().clamp(1, 2);
     let rows = tasks.len().div_ceil(cols);
-    let (w, h) = (420 * cols as u32, 300 * rows as u32);
+    let (w, h) = (style.panel.0 * cols as u32, style.panel.1 * rows as u32);
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (w, h)).into_drawing_area();
@@ -383,7 +428,7 @@ pub fn svg_plot(report: &SweepReport) -> String {
         let panels = root.split_evenly((rows, cols));
         for (task, area) in tasks.iter().zip(panels.iter()) {
             let mut chart = ChartBuilder::on(area)
-                .caption(format!("{task} ({} demos = 100%)", report.demos), ("sans-serif", 16))
+                .caption(format!("{task} ({demos} demos = 100%)"), ("sans-serif", 16))
                 .margin(10)
                 .x_label_area_size(32)
                 .y_label_area_size(40)
@@ -398,28 +443,27 @@ pub fn svg_plot(report: &SweepReport) -> String {
                 .light_line_style(WHITE)
                 .draw()
                 .expect("a mesh");
-            for (ai, arch) in archs.iter().enumerate() {
-                let colour = colours[ai % colours.len()];
-                let mine: Vec<&SweepCell> =
-                    report.cells.iter().filter(|c| c.task == *task && c.arch == *arch).collect();
-                let line: Vec<(f64, f64)> = mine.iter().map(|c| (c.fraction, c.rate)).collect();
+            for (li, line_name) in lines.iter().enumerate() {
+                let colour = style.colours[li % style.colours.len()];
+                let mine: Vec<&PlotPoint> = points.iter().filter(|p| p.task == *task && p.line == *line_name).collect();
+                let line: Vec<(f64, f64)> = mine.iter().map(|p| (p.fraction, p.rate)).collect();
                 chart
                     .draw_series(std::iter::once(PathElement::new(line, colour.stroke_width(2))))
                     .expect("a line")
-                    .label(arch_label(arch))
+                    .label(label(line_name))
                     .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], colour.stroke_width(2)));
-                // Shift the two architectures' bars apart a little so both stay visible.
-                let dx = (ai as f64 - (archs.len() as f64 - 1.0) / 2.0) * 0.012;
-                for c in &mine {
-                    let x = c.fraction + dx;
-                    let bar = vec![(x, c.interval[0]), (x, c.interval[1])];
+                // Shift the lines' bars apart a little so all stay visible.
+                let dx = (li as f64 - (lines.len() as f64 - 1.0) / 2.0) * style.spread;
+                for p in &mine {
+                    let x = p.fraction + dx;
+                    let bar = vec![(x, p.interval[0]), (x, p.interval[1])];
                     chart.draw_series(std::iter::once(PathElement::new(bar, colour.stroke_width(1)))).expect("a bar");
-                    chart.draw_series(std::iter::once(Circle::new((x, c.rate), 3, colour.filled()))).expect("a point");
+                    chart.draw_series(std::iter::once(Circle::new((x, p.rate), 3, colour.filled()))).expect("a point");
                 }
             }
             chart
                 .configure_series_labels()
-                .position(SeriesLabelPosition::LowerRight)
+                .position(style.legend.clone())
                 .background_style(WHITE.mix(0.8))
                 .border_style(BLACK.mix(0.3))
                 .draw()

@@ -42,7 +42,7 @@ use serde::Serialize;
 use crate::automata::DetMachine as _;
 use crate::learn::extended::{EncoderSpec, RnnSource};
 use crate::robot::bc::{train_bc, BcArch, BcConfig};
-use crate::robot::bc_sweep::{ExpertRecord, SUBSET_SALT};
+use crate::robot::bc_sweep::{distinct, ExpertRecord, SUBSET_SALT};
 use crate::robot::em::EmConfig;
 use crate::robot::enap::{train_enap, EnapConfig, EnapError, EnapPolicy, ResidualLoss};
 use crate::robot::eval::{evaluate_pmm, evaluate_task, evaluate_tracked, record, wilson, EvalError};
@@ -721,16 +721,6 @@ pub fn run_enap_sweep(
     })
 }
 
-fn distinct<'a>(items: impl Iterator<Item = &'a str>) -> Vec<&'a str> {
-    let mut out: Vec<&str> = Vec::new();
-    for s in items {
-        if !out.contains(&s) {
-            out.push(s);
-        }
-    }
-    out
-}
-
 fn label_of(name: &str) -> String {
     name.parse::<Variant>().map_or_else(|_| name.to_string(), Variant::label)
 }
@@ -884,77 +874,37 @@ pub fn to_json(report: &EnapSweepReport) -> String {
 /// pooled rate with its 95% Wilson interval as an error bar. An SVG document.
 #[cfg(feature = "plot")]
 pub fn svg_plot(report: &EnapSweepReport) -> String {
+    use crate::robot::bc_sweep::{success_svg, PlotPoint, PlotStyle};
     use plotters::prelude::*;
-    let tasks = distinct(report.cells.iter().map(|c| c.task.as_str()));
-    let variants = distinct(report.cells.iter().map(|c| c.variant.as_str()));
-    let colours = [
-        RGBColor(0x1f, 0x77, 0xb4),
-        RGBColor(0xd6, 0x27, 0x28),
-        RGBColor(0x2c, 0xa0, 0x2c),
-        RGBColor(0xff, 0x7f, 0x0e),
-        RGBColor(0x94, 0x67, 0xbd),
-        RGBColor(0x8c, 0x56, 0x4b),
-        RGBColor(0xe3, 0x77, 0xc2),
-        RGBColor(0x7f, 0x7f, 0x7f),
-        RGBColor(0xbc, 0xbd, 0x22),
-        RGBColor(0x17, 0xbe, 0xcf),
-    ];
-    let cols = tasks.len().clamp(1, 2);
-    let rows = tasks.len().div_ceil(cols);
-    let (w, h) = (460 * cols as u32, 320 * rows as u32);
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, (w, h)).into_drawing_area();
-        root.fill(&WHITE).expect("drawing into a string");
-        let panels = root.split_evenly((rows, cols));
-        for (task, area) in tasks.iter().zip(panels.iter()) {
-            let mut chart = ChartBuilder::on(area)
-                .caption(format!("{task} ({} demos = 100%)", report.demos), ("sans-serif", 16))
-                .margin(10)
-                .x_label_area_size(32)
-                .y_label_area_size(40)
-                .build_cartesian_2d(0.0f64..1.05, 0.0f64..1.02)
-                .expect("a chart");
-            chart
-                .configure_mesh()
-                .x_desc("share of the demonstrations")
-                .y_desc("success rate")
-                .x_labels(6)
-                .y_labels(6)
-                .light_line_style(WHITE)
-                .draw()
-                .expect("a mesh");
-            for (vi, variant) in variants.iter().enumerate() {
-                let colour = colours[vi % colours.len()];
-                let mine: Vec<&EnapSweepCell> =
-                    report.cells.iter().filter(|c| c.task == *task && c.variant == *variant).collect();
-                let line: Vec<(f64, f64)> = mine.iter().map(|c| (c.fraction, c.rate)).collect();
-                chart
-                    .draw_series(std::iter::once(PathElement::new(line, colour.stroke_width(2))))
-                    .expect("a line")
-                    .label(label_of(variant))
-                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], colour.stroke_width(2)));
-                // Shift the variants' bars apart a little so all stay visible.
-                let dx = (vi as f64 - (variants.len() as f64 - 1.0) / 2.0) * 0.008;
-                for c in &mine {
-                    let x = c.fraction + dx;
-                    let bar = vec![(x, c.interval[0]), (x, c.interval[1])];
-                    chart.draw_series(std::iter::once(PathElement::new(bar, colour.stroke_width(1)))).expect("a bar");
-                    chart.draw_series(std::iter::once(Circle::new((x, c.rate), 3, colour.filled()))).expect("a point");
-                }
-            }
-            chart
-                .configure_series_labels()
-                .position(SeriesLabelPosition::UpperLeft)
-                .background_style(WHITE.mix(0.8))
-                .border_style(BLACK.mix(0.3))
-                .draw()
-                .expect("a legend");
-        }
-        root.present().expect("drawing into a string");
-    }
-    svg.push('\n');
-    svg
+    let points: Vec<PlotPoint> = report
+        .cells
+        .iter()
+        .map(|c| PlotPoint {
+            task: &c.task,
+            line: &c.variant,
+            fraction: c.fraction,
+            rate: c.rate,
+            interval: c.interval,
+        })
+        .collect();
+    let style = PlotStyle {
+        panel: (460, 320),
+        colours: &[
+            RGBColor(0x1f, 0x77, 0xb4),
+            RGBColor(0xd6, 0x27, 0x28),
+            RGBColor(0x2c, 0xa0, 0x2c),
+            RGBColor(0xff, 0x7f, 0x0e),
+            RGBColor(0x94, 0x67, 0xbd),
+            RGBColor(0x8c, 0x56, 0x4b),
+            RGBColor(0xe3, 0x77, 0xc2),
+            RGBColor(0x7f, 0x7f, 0x7f),
+            RGBColor(0xbc, 0xbd, 0x22),
+            RGBColor(0x17, 0xbe, 0xcf),
+        ],
+        spread: 0.008,
+        legend: SeriesLabelPosition::UpperLeft,
+    };
+    success_svg(report.demos, &points, label_of, &style)
 }
 
 #[cfg(test)]
