@@ -304,6 +304,9 @@ impl<H: LearnedMachine> Kv<H> {
         } else {
             Vec::new()
         };
+        // The last round's machine goes first: the new one, a little larger, reuses its memory
+        // instead of fresh pages.
+        self.hypothesis = None;
         let symbols = self.outputs.symbols();
         self.hypothesis =
             Some(H::assemble_numbered(&self.inputs, &self.succ, &mut self.order, symbols, &state_out, &self.trans_out));

@@ -25,11 +25,14 @@ pub struct PerfectOracle<'m, M: DetMachine, O> {
 }
 
 /// Breadth-first search over (hypothesis, target) state pairs: a visited bit per pair, and
-/// the queue of visits, each pointing at the visit it was reached from.
+/// the queue of visits, each pointing at the visit it was reached from; and the hypothesis's
+/// tables (filled anew for each hypothesis, in memory kept from the last one).
 #[derive(Debug, Default)]
 struct Search {
     visited: Vec<u64>,
     queue: Vec<Visit>,
+    to_target: Vec<u32>,
+    h_table: Vec<(u32, u32)>,
 }
 
 /// A visited pair: hypothesis and target state, the visit before it and the input between
@@ -58,8 +61,16 @@ impl<'m, M: DetMachine> PerfectOracle<'m, M, M::Output> {
 
 /// A dense (successor, output) table (`NONE` where undefined), indexed `state * k + input`.
 fn tables<M: DetMachine>(m: &M, output_of: impl Fn(SymbolIdx) -> u32) -> Vec<(u32, u32)> {
+    let mut table = Vec::new();
+    tables_into(m, output_of, &mut table);
+    table
+}
+
+/// [`tables`] written into `table`.
+fn tables_into<M: DetMachine>(m: &M, output_of: impl Fn(SymbolIdx) -> u32, table: &mut Vec<(u32, u32)>) {
     let k = m.inputs().len();
-    let mut table = vec![(NONE, NONE); m.num_states() * k];
+    table.clear();
+    table.resize(m.num_states() * k, (NONE, NONE));
     for s in m.states() {
         for i in m.inputs().indices() {
             if let Some(t) = m.successor(s, i) {
@@ -67,7 +78,6 @@ fn tables<M: DetMachine>(m: &M, output_of: impl Fn(SymbolIdx) -> u32) -> Vec<(u3
             }
         }
     }
-    table
 }
 
 const NONE: u32 = u32::MAX;
@@ -91,16 +101,32 @@ impl<M: DetMachine, O: Symbol> PerfectOracle<'_, M, O> {
 
     /// [`PerfectOracle::shortest_counterexample`] with the tables `search`.
     fn search<H: DetMachine<Output = O>>(&self, hypothesis: &H, search: &mut Search) -> Option<Counterexample<O>> {
-        let target = self.target;
         // Hypothesis output index -> target output index (NONE: the target never emits it).
-        let to_target: Vec<u32> =
-            hypothesis.outputs().symbols().iter().map(|o| self.output_index.get(o).map_or(NONE - 1, |&p| p)).collect();
+        let (mut to_target, mut h_table) = (std::mem::take(&mut search.to_target), std::mem::take(&mut search.h_table));
+        to_target.clear();
+        to_target
+            .extend(hypothesis.outputs().symbols().iter().map(|o| self.output_index.get(o).map_or(NONE - 1, |&p| p)));
+        tables_into(hypothesis, |o| to_target[o.index()], &mut h_table);
+        let cex = self.product_search(hypothesis, &to_target, &h_table, search);
+        (search.to_target, search.h_table) = (to_target, h_table);
+        cex
+    }
+
+    /// The search itself, with the hypothesis's outputs mapped to the target's (`to_target`)
+    /// and its table `h_table`.
+    fn product_search<H: DetMachine<Output = O>>(
+        &self,
+        hypothesis: &H,
+        to_target: &[u32],
+        h_table: &[(u32, u32)],
+        search: &mut Search,
+    ) -> Option<Counterexample<O>> {
+        let target = self.target;
         let h_initial = hypothesis.state_output(hypothesis.initial()).map(|o| to_target[o.index()]);
         if h_initial != target.state_output(target.initial()).map(|o| o.0) {
             return Some(Counterexample { input: Vec::new(), output: Vec::new() });
         }
         let k = target.inputs().len();
-        let h_table = tables(hypothesis, |o| to_target[o.index()]);
         let nt = target.num_states();
         let pairs = hypothesis.num_states() * nt;
         // A bit per visited pair (small enough to stay in cache); the queue keeps the tree.

@@ -269,6 +269,9 @@ impl<H: LearnedMachine> LStar<H> {
                 }
             }
         }
+        // The last round's machine goes first: the new one, a little larger, reuses its memory
+        // instead of fresh pages.
+        self.hypothesis = None;
         self.hypothesis = Some(H::assemble(&self.inputs, &succ, &state_out, &trans_out));
         self.representatives = reps;
     }

@@ -5,8 +5,36 @@ use crate::learn::traits::{MembershipOracle, OracleError};
 
 const NONE: u32 = u32::MAX;
 /// Tree nodes room is made for up front: little, so that a short run in a fresh process does
-/// not pay for mapping (and unmapping) megabytes it never uses; the tables double as they grow.
+/// not pay for mapping (and unmapping) megabytes it never uses; the tables grow by
+/// [`make_room`].
 const RESERVED_NODES: usize = 1 << 10;
+
+/// Makes room in `v` for `additional` more elements: doubling, except that a table that
+/// would pass 64 KiB goes straight to 1 MiB, and one of 1 MiB or more grows fourfold.
+///
+/// Why: in a fresh process nearly all the cost of a growing table is faulting in memory the
+/// allocator has not used yet, and each block size between those two bounds gets pages of its
+/// own from the allocator (mimalloc, in the `enap` binary: 4 MiB pages per size class, backed
+/// by 2 MiB transparent huge pages, each zeroed on first touch), so plain doubling touched a
+/// fresh huge page at every step. A block of 1 MiB or more is carved out of address space on
+/// its own and faulted in only as far as it is written; growing it fourfold halves the copies.
+fn make_room<T>(v: &mut Vec<T>, additional: usize) {
+    let needed = v.len() + additional;
+    if needed <= v.capacity() {
+        return;
+    }
+    let size = std::mem::size_of::<T>().max(1);
+    let (small, large) = ((64 << 10) / size, (1 << 20) / size);
+    let doubled = (2 * v.capacity()).max(needed).max(16);
+    let cap = if doubled > small && doubled < large {
+        large
+    } else if doubled >= large {
+        (4 * v.capacity()).max(needed)
+    } else {
+        doubled
+    };
+    v.reserve_exact(cap - v.len());
+}
 
 /// Answers a word from memory when it (or a longer word it is a prefix of) was asked before.
 ///
@@ -34,8 +62,8 @@ pub struct CachedOracle<M: MembershipOracle> {
     inner: M,
     k: usize,
     input_names: Vec<String>,
-    /// `children[node * k + i]`: the node reached from `node` on input `i`, or `NONE`.
-    children: Vec<u32>,
+    /// The edges of the tree (see [`Children`]).
+    children: Children,
     /// The output on the edge into each node (`None` only for the root and, transiently,
     /// for nodes of words being asked).
     outputs: Vec<Option<M::Output>>,
@@ -82,6 +110,116 @@ impl<O> LastPath<O> {
     }
 }
 
+/// The edges of the prefix tree, compact: most nodes have at most one child (a query's
+/// suffix is a chain of fresh nodes), so each node keeps its first child inline and only a
+/// node with two or more children gets a row of `k` entries. A dense row per node made the
+/// tree `4k` bytes a node, and a learning run spent a third of its time faulting in that
+/// memory as it grew.
+#[derive(Debug)]
+struct Children {
+    k: usize,
+    /// Per node: the input of its inline child (`NONE`: none), that child, and its row in
+    /// `rows` (`NONE`: no row). A node with a row has all its children there too.
+    nodes: Vec<Edges>,
+    /// `rows[r * k + i]`: the child on input `i` of the node with row `r`, or `NONE`.
+    rows: Vec<u32>,
+}
+
+#[derive(Clone, Copy, Debug)]
+struct Edges {
+    input: u32,
+    child: u32,
+    row: u32,
+}
+
+const LEAF: Edges = Edges { input: NONE, child: NONE, row: NONE };
+
+/// The size of the tree before a batch, to roll it back to.
+#[derive(Clone, Copy, Debug)]
+struct Mark {
+    nodes: usize,
+    rows: usize,
+}
+
+impl Children {
+    /// The tree of the root alone.
+    fn new(k: usize) -> Self {
+        let mut nodes = Vec::with_capacity(RESERVED_NODES);
+        nodes.push(LEAF);
+        Self { k, nodes, rows: Vec::new() }
+    }
+
+    /// The child of `node` on input `i` (`i < k`), or `NONE`.
+    #[inline]
+    fn get(&self, node: usize, i: usize) -> u32 {
+        let e = self.nodes[node];
+        if e.input == i as u32 {
+            e.child
+        } else if e.row == NONE {
+            NONE
+        } else {
+            self.rows[e.row as usize * self.k + i]
+        }
+    }
+
+    /// Makes `child` the child of `node` on input `i` (which has none).
+    #[inline]
+    fn set(&mut self, node: usize, i: usize, child: u32) {
+        let k = self.k;
+        let e = &mut self.nodes[node];
+        if e.row != NONE {
+            self.rows[e.row as usize * k + i] = child;
+            if e.input == NONE {
+                (e.input, e.child) = (i as u32, child);
+            }
+        } else if e.input == NONE {
+            (e.input, e.child) = (i as u32, child);
+        } else {
+            let r = self.rows.len() / k;
+            e.row = r as u32;
+            make_room(&mut self.rows, k);
+            self.rows.resize(self.rows.len() + k, NONE);
+            self.rows[r * k + e.input as usize] = e.child;
+            self.rows[r * k + i] = child;
+        }
+    }
+
+    /// Adds a node with no children.
+    #[inline]
+    fn push_node(&mut self) {
+        make_room(&mut self.nodes, 1);
+        self.nodes.push(LEAF);
+    }
+
+    fn mark(&self) -> Mark {
+        Mark { nodes: self.nodes.len(), rows: self.rows.len() / self.k }
+    }
+
+    /// Removes the edges `created` (as `node * k + input`) and the nodes and rows added
+    /// since `before`. A node older than the mark that got its row since keeps only what it
+    /// had: at most one child, inline.
+    fn roll_back(&mut self, created: &[usize], before: Mark) {
+        let k = self.k;
+        for &slot in created {
+            let (node, i) = (slot / k, (slot % k) as u32);
+            if node >= before.nodes {
+                continue;
+            }
+            let e = &mut self.nodes[node];
+            if e.input == i {
+                (e.input, e.child) = (NONE, NONE);
+            }
+            if e.row != NONE && e.row as usize >= before.rows {
+                e.row = NONE;
+            } else if e.row != NONE {
+                self.rows[e.row as usize * k + i as usize] = NONE;
+            }
+        }
+        self.nodes.truncate(before.nodes);
+        self.rows.truncate(before.rows * k);
+    }
+}
+
 /// Flat copies of a batch of words and their answers: word `j` ends at `ends[j]`.
 #[derive(Debug)]
 struct Tested<O> {
@@ -100,8 +238,12 @@ impl<M: MembershipOracle> CachedOracle<M> {
             inner,
             k,
             input_names,
-            children: Self::reserved(vec![NONE; k], RESERVED_NODES * k),
-            outputs: Self::reserved(vec![None], RESERVED_NODES),
+            children: Children::new(k),
+            outputs: {
+                let mut outputs = Vec::with_capacity(RESERVED_NODES);
+                outputs.push(None);
+                outputs
+            },
             initial: None,
             hits: 0,
             recording: true,
@@ -109,12 +251,6 @@ impl<M: MembershipOracle> CachedOracle<M> {
             tested: Tested { words: Vec::new(), outputs: Vec::new(), ends: Vec::new() },
             last: LastPath { word: Vec::new(), nodes: vec![0], outputs: Vec::new() },
         }
-    }
-
-    /// `v` with room for `n` elements: the tree grows by one node per new symbol.
-    fn reserved<T>(mut v: Vec<T>, n: usize) -> Vec<T> {
-        v.reserve(n);
-        v
     }
 
     /// Queries answered from the cache so far (a word that was a prefix of another word of
@@ -158,7 +294,7 @@ impl<M: MembershipOracle> CachedOracle<M> {
             if i.index() >= self.k {
                 return None;
             }
-            let next = self.children[node * self.k + i.index()];
+            let next = self.children.get(node, i.index());
             if next == NONE {
                 return None;
             }
@@ -181,8 +317,7 @@ impl<M: MembershipOracle> CachedOracle<M> {
         }
         let mut node = 0usize;
         for (pos, (&i, o)) in word.iter().zip(answer).enumerate() {
-            let slot = node * self.k + i.index();
-            let next = self.children[slot];
+            let next = self.children.get(node, i.index());
             debug_assert!(next != NONE, "paths are added before answers are stored");
             node = next as usize;
             match &self.outputs[node] {
@@ -194,39 +329,43 @@ impl<M: MembershipOracle> CachedOracle<M> {
         Ok(())
     }
 
-    /// Removes the nodes added for a batch, so no path with unknown outputs remains.
-    fn roll_back(&mut self, created: &[usize], nodes_before: usize) {
+    /// Removes the nodes added for a batch (the edges `created`, as `node * k + input`, and
+    /// the nodes from `before` on), so no path with unknown outputs remains.
+    fn roll_back(&mut self, created: &[usize], before: Mark) {
         self.last.clear();
-        for &slot in created {
-            self.children[slot] = NONE;
-        }
-        self.outputs.truncate(nodes_before);
-        self.children.truncate(nodes_before * self.k);
+        self.children.roll_back(created, before);
+        self.outputs.truncate(before.nodes);
+    }
+
+    /// Adds a node with no children (output unknown) as the child of `node` on input `i`.
+    #[inline]
+    fn add_child(&mut self, node: usize, i: usize, output: Option<M::Output>) -> usize {
+        let n = self.outputs.len();
+        self.children.set(node, i, n as u32);
+        self.children.push_node();
+        make_room(&mut self.outputs, 1);
+        self.outputs.push(output);
+        n
     }
 
     /// Adds the path of `word` with the system's `answer` (checked against what the tree
     /// knows), keeping it only when `keep`.
     fn insert_trace(&mut self, word: &[SymbolIdx], answer: &[M::Output], keep: bool) -> Result<(), OracleError> {
-        let nodes_before = self.outputs.len();
+        let before = self.children.mark();
         let mut created = Vec::new();
         let mut node = 0usize;
         for &i in word {
-            let slot = node * self.k + i.index();
-            node = match self.children[slot] {
+            node = match self.children.get(node, i.index()) {
                 NONE => {
-                    let n = self.outputs.len();
-                    self.children[slot] = n as u32;
-                    self.children.extend(std::iter::repeat_n(NONE, self.k));
-                    self.outputs.push(None);
-                    created.push(slot);
-                    n
+                    created.push(node * self.k + i.index());
+                    self.add_child(node, i.index(), None)
                 }
                 next => next as usize,
             };
         }
         let stored = self.store(word, answer);
         if stored.is_err() || !keep {
-            self.roll_back(&created, nodes_before);
+            self.roll_back(&created, before);
         }
         stored
     }
@@ -260,7 +399,7 @@ impl<M: MembershipOracle> CachedOracle<M> {
         let mut node = 0usize;
         let mut first = Vec::with_capacity(pos + 1);
         for &i in &word[..=pos] {
-            node = self.children[node * self.k + i.index()] as usize;
+            node = self.children.get(node, i.index()) as usize;
             first.push(self.outputs[node].as_ref().map_or_else(|| "?".to_string(), crate::learn::symbol_text));
         }
         OracleError::NonDeterministic {
@@ -289,7 +428,7 @@ impl<M: MembershipOracle> CachedOracle<M> {
             if i >= k {
                 break;
             }
-            let next = self.children[node * k + i];
+            let next = self.children.get(node, i);
             if next == NONE {
                 break;
             }
@@ -321,11 +460,7 @@ impl<M: MembershipOracle> CachedOracle<M> {
             return Err(e);
         }
         for (pos, &i) in word.iter().enumerate().skip(depth) {
-            let slot = node * k + i.index();
-            let n = self.outputs.len();
-            self.children[slot] = n as u32;
-            self.children.extend(std::iter::repeat_n(NONE, k));
-            self.outputs.push(Some(answer[pos].clone()));
+            let n = self.add_child(node, i.index(), Some(answer[pos].clone()));
             self.last.push(i, n as u32, answer[pos].clone());
             node = n;
         }
@@ -343,7 +478,7 @@ impl<M: MembershipOracle> CachedOracle<M> {
     fn trace_into(&self, word: &[SymbolIdx], out: &mut Vec<M::Output>) {
         let mut node = 0usize;
         out.extend(word.iter().map(|&i| {
-            node = self.children[node * self.k + i.index()] as usize;
+            node = self.children.get(node, i.index()) as usize;
             self.outputs[node].clone().expect("stored paths carry outputs")
         }));
     }
@@ -377,7 +512,7 @@ impl<M: MembershipOracle> CachedOracle<M> {
                         alphabet: k,
                     });
                 }
-                let next = self.children[node * k + i];
+                let next = self.children.get(node, i);
                 if next == NONE {
                     break;
                 }
@@ -402,7 +537,8 @@ impl<M: MembershipOracle> CachedOracle<M> {
         }
         // Pass 2: add the missing words' paths, recording each path's nodes. A word whose
         // last node got a child in this batch is a prefix of a longer word and is not sent.
-        let nodes_before = self.outputs.len();
+        let before = self.children.mark();
+        let nodes_before = before.nodes;
         let mut leave = scratch.leave.iter();
         for (j, w) in words.iter().enumerate() {
             if scratch.ends[j] != usize::MAX {
@@ -410,19 +546,14 @@ impl<M: MembershipOracle> CachedOracle<M> {
             }
             let &(mut node, from) = leave.next().expect("one entry per missing word");
             for &i in &w[from..] {
-                let slot = node * k + i.index();
-                let next = self.children[slot];
+                let next = self.children.get(node, i.index());
                 node = if next == NONE {
                     if node >= nodes_before {
                         scratch.extended[node - nodes_before] = true;
                     }
-                    let n = self.outputs.len();
-                    self.children[slot] = n as u32;
-                    self.children.extend(std::iter::repeat_n(NONE, k));
-                    self.outputs.push(None);
                     scratch.extended.push(false);
-                    scratch.created.push(slot);
-                    n
+                    scratch.created.push(node * k + i.index());
+                    self.add_child(node, i.index(), None)
                 } else {
                     next as usize
                 };
@@ -465,7 +596,7 @@ impl<M: MembershipOracle> CachedOracle<M> {
             Ok(())
         });
         if let Err(e) = result {
-            self.roll_back(&scratch.created, nodes_before);
+            self.roll_back(&scratch.created, before);
             self.scratch = scratch;
             return Err(e);
         }
@@ -492,7 +623,7 @@ impl<M: MembershipOracle> CachedOracle<M> {
             take(self, j, end, fresh);
         }
         if !self.recording {
-            self.roll_back(&scratch.created, nodes_before);
+            self.roll_back(&scratch.created, before);
         }
         self.scratch = scratch;
         Ok(())
@@ -602,7 +733,7 @@ impl<M: MembershipOracle> MembershipOracle for CachedOracle<M> {
         if let Some(mut outputs) = self.lookup(prefix) {
             let mut node = 0usize;
             for &i in prefix {
-                node = self.children[node * self.k + i.index()] as usize;
+                node = self.children.get(node, i.index()) as usize;
             }
             loop {
                 let Some(i) = next(&outputs) else {
@@ -610,7 +741,7 @@ impl<M: MembershipOracle> MembershipOracle for CachedOracle<M> {
                     return Ok((ask, outputs));
                 };
                 ask.push(i);
-                let child = if i.index() < self.k { self.children[node * self.k + i.index()] } else { NONE };
+                let child = if i.index() < self.k { self.children.get(node, i.index()) } else { NONE };
                 match (child != NONE).then(|| self.outputs[child as usize].clone()).flatten() {
                     Some(o) => {
                         outputs.push(o);
@@ -743,6 +874,33 @@ mod tests {
         assert_eq!(out.len(), 1 + 2 + 1 + 3, "a failed query appends nothing");
         assert_eq!(c.lookup(&[a, a]), None);
         assert!(c.answer_flat(&[&[SymbolIdx(2)]], &mut out).is_err());
+    }
+
+    #[test]
+    fn a_batch_rolled_back_leaves_branching_nodes_as_they_were() {
+        let mut c = CachedOracle::new(CountingOracle::new(CountB), &Alphabet::new(['a', 'b', 'c']));
+        let (a, b, cc) = (SymbolIdx(0), SymbolIdx(1), SymbolIdx(2));
+        c.answer(&[&[a, b, b]]).unwrap();
+        let (size, rows) = (c.size(), c.children.rows.len());
+        assert_eq!((size, rows), (4, 0), "a chain needs no rows");
+        // Unrecorded batches branch the chain's nodes (and new ones) and are rolled back,
+        // every time to the same tree.
+        c.set_recording(false);
+        for _ in 0..3 {
+            let got = c.answer(&[&[a, a, cc], &[a, b, a], &[cc, cc], &[a, b, b, a]]).unwrap();
+            assert_eq!(got, vec![vec![0, 0, 2], vec![0, 1, 1], vec![2, 4], vec![0, 1, 2, 2]]);
+            assert_eq!((c.size(), c.children.rows.len()), (size, rows));
+        }
+        c.set_recording(true);
+        assert_eq!(c.lookup(&[a, b, b]), Some(vec![0, 1, 2]));
+        assert_eq!(c.lookup(&[a, a]), None);
+        // Recorded branching keeps every child, inline and in rows.
+        let words: [&[SymbolIdx]; 4] = [&[a, a, cc], &[a, b, a], &[a, cc], &[b]];
+        c.answer(&words).unwrap();
+        for w in words.iter().chain([&[a, b, b][..]].iter()) {
+            assert_eq!(c.lookup(w), Some(CountB.answer_one(w).unwrap()), "{w:?}");
+        }
+        assert_eq!(c.inner().counts().queries, 1 + 3 * 4 + 4, "unrecorded batches are asked every time");
     }
 
     /// Counts, per query, how many `b`s the word has seen so far (a deterministic system
