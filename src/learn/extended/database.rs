@@ -164,6 +164,12 @@ impl EmbeddingDatabase {
         self.best_rep.clone()
     }
 
+    /// [`nearest_all`](Self::nearest_all) without the copy: the database's own table.
+    pub fn nearest_all_ref(&mut self) -> &[RepId] {
+        self.refresh();
+        &self.best_rep
+    }
+
     /// Whether some representative has exactly the direction of `row` (adding it would change nothing).
     pub fn is_duplicate(&mut self, row: usize) -> bool {
         self.update_row(row);

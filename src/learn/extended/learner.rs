@@ -78,18 +78,25 @@ impl Hypothesis {
     /// first step); δ by normalised frequency, action statistics, per-edge NIS, provenance. Nodes
     /// are renumbered breadth-first from q0.
     pub fn from_assignment(data: &Dataset, raw: &[u32]) -> Self {
-        Self::build(data, raw, None, NisScope::Edge)
+        Self::build(data, raw.iter().copied(), None, NisScope::Edge)
     }
 
     /// Builds a hypothesis in which step `r` leaves every node of `sources[r]` (Eq. 2 support)
-    /// or, without `sources`, the node of the previous step; `raw[r]` is the node it reaches.
-    fn build(data: &Dataset, raw: &[u32], sources: Option<&StepSources>, nis_scope: NisScope) -> Self {
+    /// or, without `sources`, the node of the previous step; `raw[r]` is the node it reaches
+    /// (read once, in row order: a caller can map another table on the fly instead of
+    /// copying it).
+    fn build(
+        data: &Dataset,
+        raw: impl IntoIterator<Item = u32>,
+        sources: Option<&StepSources>,
+        nis_scope: NisScope,
+    ) -> Self {
         let symbols = data.symbols().expect("checked by the learner");
         let n = data.num_steps();
         let mut renum: HashMap<u32, u32> = HashMap::new();
         renum.insert(0, 0);
         let mut row_node = Vec::with_capacity(n);
-        for &x in raw {
+        for x in raw {
             let next = renum.len() as u32;
             row_node.push(*renum.entry(x).or_insert(next));
         }
@@ -234,7 +241,7 @@ impl Hypothesis {
         let sources = self.sources.as_ref().map(|s| {
             StepSources::from_lists((0..self.row_node.len()).map(|r| s.of(r).iter().map(|&q| map(q)).collect()))
         });
-        Self::build(data, &raw, sources.as_ref(), self.nis)
+        Self::build(data, raw, sources.as_ref(), self.nis)
     }
 
     /// Number of nodes.
@@ -559,8 +566,10 @@ impl<'d> ExtendedLStar<'d> {
     pub fn hypothesis(&mut self) -> Hypothesis {
         match self.config.support {
             Support::Nearest => {
-                let raw: Vec<u32> = self.db.nearest_all().into_iter().map(|x| x.wrapping_add(1)).collect();
-                Hypothesis::build(self.data, &raw, None, self.config.nis)
+                // Node `rep + 1` for each row, read straight from the database (a copy of the
+                // per-row table was 4 MB at a million steps, at the peak of the run).
+                let nearest = self.db.nearest_all_ref();
+                Hypothesis::build(self.data, nearest.iter().map(|x| x.wrapping_add(1)), None, self.config.nis)
             }
             Support::Similar => {
                 let raw: Vec<u32> = self.db.nearest_any().into_iter().map(|x| x.wrapping_add(1)).collect();
@@ -576,7 +585,7 @@ impl<'d> ExtendedLStar<'d> {
                     })
                     .collect();
                 let sources = StepSources::from_lists(lists.into_iter());
-                Hypothesis::build(self.data, &raw, Some(&sources), self.config.nis)
+                Hypothesis::build(self.data, raw, Some(&sources), self.config.nis)
             }
         }
     }
@@ -670,8 +679,12 @@ impl<'d> ExtendedLStar<'d> {
         };
         stats.representatives = self.db.representatives().len();
         stats.states_before_pruning = hyp.num_nodes();
+        // Pruning works on the hypothesis alone: the database (embeddings and per-row matches,
+        // the largest tables of the run) goes first.
+        let Self { data, db, config } = self;
+        drop(db);
         let t = Instant::now();
-        let hyp = if self.config.prune { prune(self.data, hyp, self.config.prune_rule) } else { hyp };
+        let hyp = if config.prune { prune(data, hyp, config.prune_rule) } else { hyp };
         stats.prune_seconds = t.elapsed().as_secs_f64();
         stats.merged_by_pruning = stats.states_before_pruning - hyp.num_nodes();
         stats.states = hyp.num_nodes();
