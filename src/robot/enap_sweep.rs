@@ -29,6 +29,14 @@
 //!
 //! Runs are independent and go in parallel; the report does not depend on the number of
 //! threads (same configuration, same bytes).
+//!
+//! **Long experiments.** The book's grid takes CPU-hours. Give [`run_enap_sweep_with`] a
+//! [`RunJournal`] (`enap bench enap --journal FILE`): every finished training is kept in the file
+//! with the settings it was trained with, and a later call reuses every run whose settings match
+//! instead of training it again. An interrupted experiment continues where it stopped, and the
+//! shares, seeds or variants of separate commands end up in one report and one plot. Trainings
+//! are started seed by seed (seed 0 on every task and share first), so a partial journal covers
+//! every cell with its first seeds.
 
 use std::fmt;
 use std::str::FromStr;
@@ -37,7 +45,7 @@ use rand::seq::SliceRandom;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::automata::DetMachine as _;
 use crate::learn::extended::{EncoderSpec, RnnSource};
@@ -337,7 +345,7 @@ impl EnapSweepConfig {
 }
 
 /// One trained and evaluated policy.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct EnapSweepRun {
     /// Task name.
     pub task: String,
@@ -471,6 +479,14 @@ pub enum EnapSweepError {
         task: String,
         /// What happened.
         error: String,
+    },
+    /// The run journal could not be written.
+    #[error("{path}: cannot write the run journal: {error}")]
+    Journal {
+        /// The journal's file.
+        path: String,
+        /// What happened.
+        error: std::io::Error,
     },
     /// Recording or a rollout failed.
     #[error("{task}: {error}")]
@@ -644,6 +660,20 @@ pub fn run_enap_sweep(
     config: &EnapSweepConfig,
     progress: impl Fn(&EnapSweepRun, usize, usize) + Sync,
 ) -> Result<EnapSweepReport, EnapSweepError> {
+    run_enap_sweep_with(config, None, progress)
+}
+
+/// [`run_enap_sweep`] that takes the runs `journal` already holds instead of training them
+/// again and adds every new run to it as soon as its training is evaluated (the report is the
+/// same bytes as without the journal). Reused runs are reported to `progress` first.
+///
+/// # Errors
+/// As [`run_enap_sweep`], and [`EnapSweepError::Journal`] when the journal cannot be written.
+pub fn run_enap_sweep_with(
+    config: &EnapSweepConfig,
+    journal: Option<&RunJournal>,
+    progress: impl Fn(&EnapSweepRun, usize, usize) + Sync,
+) -> Result<EnapSweepReport, EnapSweepError> {
     config.validate()?;
     let recorded: Vec<_> = config
         .tasks
@@ -654,11 +684,12 @@ pub fn run_enap_sweep(
                 .map_err(|error| EnapSweepError::Eval { task: t.name().into(), error })
         })
         .collect::<Result<_, _>>()?;
-    // One job per distinct training; the variants that share it ride along.
+    // One job per distinct training; the variants that share it ride along. Seed by seed, so
+    // that an interrupted journal holds the first seeds of every cell.
     let mut jobs: Vec<(usize, f64, u64, Training, Vec<Variant>)> = Vec::new();
-    for (ti, (task, _)) in recorded.iter().enumerate() {
+    for &seed in &config.seeds {
         for &fraction in &config.fractions {
-            for &seed in &config.seeds {
+            for (ti, (task, _)) in recorded.iter().enumerate() {
                 let first = jobs.len();
                 for &v in &config.variants {
                     let t = config.training(*task, v, seed);
@@ -672,18 +703,43 @@ pub fn run_enap_sweep(
     }
     let total = recorded.len() * config.fractions.len() * config.seeds.len() * config.variants.len();
     let done = std::sync::atomic::AtomicUsize::new(0);
-    let groups: Vec<Vec<EnapSweepRun>> = jobs
-        .par_iter()
-        .with_max_len(1)
-        .map(|(ti, fraction, seed, training, variants)| {
-            let (task, (data, _)) = &recorded[*ti];
-            let runs = run_group(config, *task, data, (*fraction, *seed), training, variants)?;
-            for r in &runs {
-                progress(r, done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1, total);
+    let report_done = |runs: &[EnapSweepRun]| {
+        for r in runs {
+            progress(r, done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1, total);
+        }
+    };
+    let key = |ti: usize, fraction: f64, training: &Training, v: Variant| {
+        run_key(config, recorded[ti].0, fraction, training, v)
+    };
+    let mut groups: Vec<Vec<EnapSweepRun>> = Vec::new();
+    let mut todo = Vec::new();
+    for (ti, fraction, seed, training, variants) in jobs {
+        let cached: Option<Vec<EnapSweepRun>> =
+            journal.and_then(|j| variants.iter().map(|&v| j.get(&key(ti, fraction, &training, v))).collect());
+        match cached {
+            Some(runs) => {
+                report_done(&runs);
+                groups.push(runs);
             }
+            None => todo.push((ti, fraction, seed, training, variants)),
+        }
+    }
+    // `par_bridge` hands the jobs out in order as workers become free.
+    let trained: Vec<Vec<EnapSweepRun>> = todo
+        .into_iter()
+        .par_bridge()
+        .map(|(ti, fraction, seed, training, variants)| {
+            let (task, (data, _)) = &recorded[ti];
+            let runs = run_group(config, *task, data, (fraction, seed), &training, &variants)?;
+            if let Some(j) = journal {
+                let keyed = variants.iter().zip(&runs).map(|(&v, r)| (key(ti, fraction, &training, v), r.clone()));
+                j.add(keyed.collect())?;
+            }
+            report_done(&runs);
             Ok(runs)
         })
         .collect::<Result<_, EnapSweepError>>()?;
+    groups.extend(trained);
     // Task, fraction, seed, then the configured variant order.
     let mut runs: Vec<EnapSweepRun> = groups.into_iter().flatten().collect();
     let rank = |r: &EnapSweepRun| {
@@ -719,6 +775,124 @@ pub fn run_enap_sweep(
         cells,
         runs,
     })
+}
+
+/// What a run depends on, as text: the task, share, rollouts, seeds, demonstrations, variant and
+/// every training setting (the configs' `Debug` forms), plus enap's version.
+fn run_key(config: &EnapSweepConfig, task: Task, fraction: f64, training: &Training, variant: Variant) -> String {
+    format!(
+        "enap {} | task {} | fraction {fraction} | demos {} | record seed {} | eval seed {} | rollouts {} | variant {} | {training:?}",
+        env!("CARGO_PKG_VERSION"),
+        task.name(),
+        config.demos,
+        config.record_seed,
+        config.eval_seed,
+        config.rollouts,
+        variant.name(),
+    )
+}
+
+/// One line of a journal file.
+#[derive(Serialize, Deserialize)]
+struct JournalLine {
+    settings: String,
+    run: EnapSweepRun,
+}
+
+/// Why a journal could not be opened.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum JournalError {
+    /// The file exists but cannot be read.
+    #[error("{path}: cannot read the run journal: {error}")]
+    Read {
+        /// The file.
+        path: String,
+        /// What happened.
+        error: std::io::Error,
+    },
+    /// A line is not a journal entry.
+    #[error("{path}:{line}: not a run of `enap bench enap` ({error})")]
+    Parse {
+        /// The file.
+        path: String,
+        /// 1-based line number.
+        line: usize,
+        /// What the JSON reader said.
+        error: String,
+    },
+}
+
+/// The finished runs of an experiment, kept in a JSON Lines file (one run and the settings it
+/// was trained with per line) so that [`run_enap_sweep_with`] can resume and merge experiments.
+///
+/// Runs are matched by their settings text (task, share, seeds, rollouts, every training
+/// setting and enap's version), so a journal can hold several experiments' runs and a new
+/// command reuses exactly the trainings it shares with them. It does not know the code: after
+/// changing enap itself (not its settings), start a new journal. The file is rewritten whole
+/// (atomically) after each training, so an interrupted experiment never leaves a torn line.
+#[derive(Debug)]
+pub struct RunJournal {
+    path: std::path::PathBuf,
+    lines: std::sync::Mutex<Vec<(String, EnapSweepRun)>>,
+}
+
+impl RunJournal {
+    /// Opens `path`, reading the runs it holds; a missing file is an empty journal (created at
+    /// the first finished run).
+    ///
+    /// # Errors
+    /// The file cannot be read, or a line is not a journal entry (named by line number).
+    pub fn open(path: impl Into<std::path::PathBuf>) -> Result<Self, JournalError> {
+        let path = path.into();
+        let shown = path.display().to_string();
+        let text = match std::fs::read_to_string(&path) {
+            Ok(t) => t,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => String::new(),
+            Err(error) => return Err(JournalError::Read { path: shown, error }),
+        };
+        let mut lines = Vec::new();
+        for (i, line) in text.trim_start_matches('\u{feff}').lines().enumerate() {
+            if line.trim().is_empty() {
+                continue;
+            }
+            let entry: JournalLine = serde_json::from_str(line).map_err(|e| JournalError::Parse {
+                path: shown.clone(),
+                line: i + 1,
+                error: e.to_string(),
+            })?;
+            lines.push((entry.settings, entry.run));
+        }
+        Ok(Self { path, lines: std::sync::Mutex::new(lines) })
+    }
+
+    /// Runs the journal holds.
+    pub fn len(&self) -> usize {
+        self.lines.lock().expect("journal lock").len()
+    }
+
+    /// Whether the journal holds no run.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    fn get(&self, settings: &str) -> Option<EnapSweepRun> {
+        let lines = self.lines.lock().expect("journal lock");
+        lines.iter().rev().find(|(k, _)| k == settings).map(|(_, r)| r.clone())
+    }
+
+    fn add(&self, runs: Vec<(String, EnapSweepRun)>) -> Result<(), EnapSweepError> {
+        let mut lines = self.lines.lock().expect("journal lock");
+        lines.extend(runs);
+        let mut text = String::new();
+        for (settings, run) in lines.iter() {
+            let line = JournalLine { settings: settings.clone(), run: run.clone() };
+            text.push_str(&serde_json::to_string(&line).expect("a run serialises"));
+            text.push('\n');
+        }
+        crate::io::write_atomic(&self.path, text)
+            .map_err(|error| EnapSweepError::Journal { path: self.path.display().to_string(), error })
+    }
 }
 
 fn label_of(name: &str) -> String {
@@ -981,8 +1155,30 @@ mod tests {
         }
         assert_eq!(a.cells[2].recovered, None);
         assert!(a.cells[0].recovered.is_some());
-        let b = run_enap_sweep(&config, |_, _, _| {}).unwrap();
+        // The same report again, seed 0 first into a journal, then seed 1 on top of it.
+        let dir = std::env::temp_dir().join(format!("enap-journal-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("runs.jsonl");
+        let journal = RunJournal::open(&path).unwrap();
+        assert!(journal.is_empty());
+        let first = EnapSweepConfig { seeds: vec![0], ..config.clone() };
+        run_enap_sweep_with(&first, Some(&journal), |_, _, _| {}).unwrap();
+        assert_eq!(RunJournal::open(&path).unwrap().len(), 3);
+        let b = run_enap_sweep_with(&config, Some(&RunJournal::open(&path).unwrap()), |_, _, _| {}).unwrap();
         assert_eq!(to_json(&a), to_json(&b));
+        // Runs are reused, not retrained: a marked run in the file comes back as it is.
+        let text = std::fs::read_to_string(&path).unwrap();
+        assert_eq!(text.lines().count(), 6);
+        let marked = text.replacen(r#""successes":"#, r#""successes":77,"was":"#, 1);
+        std::fs::write(&path, &marked).unwrap();
+        let journal = RunJournal::open(&path).unwrap();
+        let reused = run_enap_sweep_with(&config, Some(&journal), |_, _, _| {}).unwrap();
+        assert_eq!(reused.runs.iter().filter(|r| r.successes == 77).count(), 1);
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), marked, "nothing was trained");
+        std::fs::write(&path, "{\"settings\": 1}\n").unwrap();
+        let err = RunJournal::open(&path).unwrap_err().to_string();
+        assert!(err.ends_with("runs.jsonl:1: not a run of `enap bench enap` (invalid type: integer `1`, expected a string at line 1 column 14)"), "{err}");
+        std::fs::remove_dir_all(&dir).unwrap();
         let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
         let c = one.install(|| run_enap_sweep(&config, |_, _, _| {}).unwrap());
         assert_eq!(to_json(&a), to_json(&c));

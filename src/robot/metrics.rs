@@ -20,7 +20,7 @@
 //! - **ASD**: the mean L2 distance between the `action_mean` of every pair of distinct edges
 //!   that carry statistics (`None` with fewer than two).
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::automata::ops::{complete_dfa, equivalent, minimize, Completion};
 use crate::automata::{Alphabet, DetMachine, Dfa, DfaBuilder, Pmm, StateId, SymbolIdx};
@@ -28,7 +28,7 @@ use crate::io::dataset::Dataset;
 use crate::robot::PmmController;
 
 /// The six metrics (a metric that cannot be computed is `None`, printed as `null`).
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[allow(non_snake_case)]
 pub struct StructuralMetrics {
     /// Success rate in closed loop.
@@ -287,7 +287,7 @@ pub fn phase_skeleton(num_states: usize, phases: &[&str], runs: &[LabelledRun]) 
 
 /// Structure recovery: the PMM's state count, the truth automaton's, the minimised skeleton's,
 /// and whether the skeleton and the truth have isomorphic minimal DFAs.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Structure {
     /// States of the learned PMM.
     pub states: usize,

@@ -11,7 +11,10 @@ use crate::cli::CliError;
 use crate::learn::extended::EncoderSpec;
 use crate::robot::em::EmConfig;
 use crate::robot::enap::{EnapConfig, ResidualLoss};
-use crate::robot::enap_sweep::{markdown_table, run_enap_sweep, svg_plot, to_csv, to_json, EnapSweepConfig, Variant};
+use crate::robot::enap_sweep::{
+    markdown_table, run_enap_sweep_with, svg_plot, to_csv, to_json, EnapSweepConfig, EnapSweepError, RunJournal,
+    Variant,
+};
 
 /// Arguments of `enap bench enap`.
 #[derive(Debug, clap::Args)]
@@ -30,8 +33,14 @@ Prints the success table (pooled rate, 95% Wilson interval, per-seed rates), the
 (PMM states, seeds whose phase skeleton is isomorphic to the task automaton, the six metrics) and
 the parameter counts. The same arguments give the same bytes in every output.
 
+With --journal FILE every finished training is kept in FILE with its settings, and the runs FILE
+already holds are reused instead of trained again: run the same command again to continue an
+interrupted experiment, or separate commands (shares, seeds, variants) into one journal and a last
+command over all of them to get one report and one plot. Start a new journal after changing enap.
+
 Examples:
   enap bench enap --csv enap.csv --json enap.json --svg enap.svg
+  enap bench enap --journal grid.jsonl --fractions 1 && enap bench enap --journal grid.jsonl --svg all.svg
   enap bench enap --tasks peg-insert --variants enap,bc-mlp --demos 20 --fractions 1 --seeds 0 --rollouts 10 --epochs 5
   enap bench enap --variants enap,tau-0.4,tau-0.8,no-contrastive,no-state-head --encoder rnn:train")]
 pub struct Args {
@@ -87,6 +96,9 @@ pub struct Args {
     /// Also write the Markdown tables to this file (as printed).
     #[arg(long, value_name = "FILE")]
     pub markdown: Option<PathBuf>,
+    /// Keep every finished run in this file (JSON Lines) and reuse the runs it holds.
+    #[arg(long, value_name = "FILE")]
+    pub journal: Option<PathBuf>,
     /// Print one line per finished run on standard error (instead of a progress bar).
     #[arg(long)]
     pub log: bool,
@@ -124,8 +136,9 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     let config = args.config()?;
     let total = config.tasks.len() * config.variants.len() * config.fractions.len() * config.seeds.len();
     let bar = Progress::bar(total as u64, "runs", args.log);
+    let journal = args.journal.as_ref().map(RunJournal::open).transpose().map_err(CliError::bad_input)?;
     let start = std::time::Instant::now();
-    let report = run_enap_sweep(&config, |r, done, total| {
+    let report = run_enap_sweep_with(&config, journal.as_ref(), |r, done, total| {
         bar.set_position(done as u64);
         if args.log {
             eprintln!(
@@ -144,7 +157,10 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
             );
         }
     })
-    .map_err(CliError::bad_input)?;
+    .map_err(|e| match e {
+        EnapSweepError::Journal { .. } => CliError::failure(e.to_string()),
+        e => CliError::bad_input(e),
+    })?;
     bar.finish();
     let table = markdown_table(&report);
     let write = |path: &PathBuf, text: &str, what: &str| {
