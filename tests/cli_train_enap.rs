@@ -203,4 +203,10 @@ fn the_gaussian_nll_option_and_bench_enap_map_their_arguments() {
         assert_eq!(o.status.code(), Some(2), "{args:?}");
         assert!(output_text(&o).1.contains(want), "{args:?}: {:?}", output_text(&o));
     }
+    // A journal that is not one is refused by file and line, before any work.
+    let journal = dir.file("runs.jsonl");
+    std::fs::write(&journal, "\nnot json\n").unwrap();
+    let o = run_enap(&["bench", "enap", "--tasks", "peg-insert", "--journal", &journal]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(output_text(&o).1.contains("runs.jsonl:2: not a run of `enap bench enap`"), "{:?}", output_text(&o));
 }
