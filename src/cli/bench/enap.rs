@@ -5,8 +5,8 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+use crate::cli::bench::sweep::{write_report, SweepArgs};
 use crate::cli::progress::Progress;
-use crate::cli::sim::task_arg;
 use crate::cli::CliError;
 use crate::learn::extended::EncoderSpec;
 use crate::robot::em::EmConfig;
@@ -44,27 +44,15 @@ Examples:
   enap bench enap --tasks peg-insert --variants enap,bc-mlp --demos 20 --fractions 1 --seeds 0 --rollouts 10 --epochs 5
   enap bench enap --variants enap,tau-0.4,tau-0.8,no-contrastive,no-state-head --encoder rnn:train")]
 pub struct Args {
-    /// Tasks, comma-separated [default: all four].
-    #[arg(long, value_delimiter = ',', value_name = "NAME,...")]
-    pub tasks: Vec<String>,
+    /// Tasks, shares, rollouts, seeds of recording and evaluation, report files.
+    #[command(flatten)]
+    pub sweep: SweepArgs,
     /// Variants, comma-separated.
     #[arg(long, value_delimiter = ',', default_value = "enap,enap-pmm,enap-no-em,bc-mlp,bc-gru", value_name = "V,...")]
     pub variants: Vec<Variant>,
-    /// Demonstrations recorded per task (the 100% point).
-    #[arg(long, default_value_t = 400, value_name = "N")]
-    pub demos: usize,
-    /// Shares of the demonstrations to train on, comma-separated.
-    #[arg(long, value_delimiter = ',', default_value = "0.1,0.25,0.5,1", value_name = "F,...")]
-    pub fractions: Vec<f64>,
     /// Training seeds, comma-separated.
     #[arg(long, value_delimiter = ',', default_value = "0,1,2,3,4", value_name = "S,...")]
     pub seeds: Vec<u64>,
-    /// Closed-loop episodes per trained policy.
-    #[arg(long, default_value_t = 100, value_name = "N")]
-    pub rollouts: usize,
-    /// Most epochs of every network (residual and BC) [default: each one's own].
-    #[arg(long, value_name = "N")]
-    pub epochs: Option<usize>,
     /// History encoder of the ENAP variants (window:K, random-rnn, rnn:train, ...) [default: window:1].
     #[arg(long, value_parser = |s: &str| s.parse::<EncoderSpec>(), value_name = "ENCODER")]
     pub encoder: Option<EncoderSpec>,
@@ -78,51 +66,32 @@ pub struct Args {
     /// Keep BC's default hidden widths instead of matching the residual's parameter count.
     #[arg(long)]
     pub bc_default_width: bool,
-    /// Seed of the recorded demonstrations.
-    #[arg(long, default_value_t = 0, value_name = "S")]
-    pub record_seed: u64,
-    /// Seed of the evaluation episodes.
-    #[arg(long, default_value_t = 1_000_003, value_name = "S")]
-    pub eval_seed: u64,
     /// Also write the pooled cells as CSV to this file.
     #[arg(long, value_name = "FILE")]
     pub csv: Option<PathBuf>,
-    /// Also write the whole report (every run) as JSON to this file.
-    #[arg(long, value_name = "FILE")]
-    pub json: Option<PathBuf>,
-    /// Also write the plot of success against data share (SVG) to this file.
-    #[arg(long, value_name = "FILE")]
-    pub svg: Option<PathBuf>,
     /// Also write the Markdown tables to this file (as printed).
     #[arg(long, value_name = "FILE")]
     pub markdown: Option<PathBuf>,
     /// Keep every finished run in this file (JSON Lines) and reuse the runs it holds.
     #[arg(long, value_name = "FILE")]
     pub journal: Option<PathBuf>,
-    /// Print one line per finished run on standard error (instead of a progress bar).
-    #[arg(long)]
-    pub log: bool,
 }
 
 impl Args {
     /// The experiment these arguments ask for.
     pub fn config(&self) -> Result<EnapSweepConfig, CliError> {
-        let tasks = if self.tasks.is_empty() {
-            crate::robot::sim::Task::ALL.to_vec()
-        } else {
-            self.tasks.iter().map(|t| task_arg(t)).collect::<Result<_, _>>()?
-        };
+        let s = &self.sweep;
         let enap = EnapConfig { encoder: self.encoder.clone(), loss: self.loss, ..EnapConfig::default() };
         let c = EnapSweepConfig {
-            tasks,
+            tasks: s.tasks()?,
             variants: self.variants.clone(),
-            demos: self.demos,
-            fractions: self.fractions.clone(),
+            demos: s.demos,
+            fractions: s.fractions.clone(),
             seeds: self.seeds.clone(),
-            rollouts: self.rollouts,
-            record_seed: self.record_seed,
-            eval_seed: self.eval_seed,
-            epochs: self.epochs,
+            rollouts: s.rollouts,
+            record_seed: s.record_seed,
+            eval_seed: s.eval_seed,
+            epochs: s.epochs,
             enap,
             match_parameters: !self.bc_default_width,
             em: (self.em_rounds > 0).then(|| EmConfig { rounds: self.em_rounds, ..EmConfig::default() }),
@@ -135,12 +104,12 @@ impl Args {
 pub fn run(args: Args) -> Result<ExitCode, CliError> {
     let config = args.config()?;
     let total = config.tasks.len() * config.variants.len() * config.fractions.len() * config.seeds.len();
-    let bar = Progress::bar(total as u64, "runs", args.log);
+    let bar = Progress::bar(total as u64, "runs", args.sweep.log);
     let journal = args.journal.as_ref().map(RunJournal::open).transpose().map_err(CliError::bad_input)?;
     let start = std::time::Instant::now();
     let report = run_enap_sweep_with(&config, journal.as_ref(), |r, done, total| {
         bar.set_position(done as u64);
-        if args.log {
+        if args.sweep.log {
             eprintln!(
                 "[{done}/{total} {:.0}s] {} {} {} demos seed {}: {}/{} (states {}, parameters {}, epochs {}{})",
                 start.elapsed().as_secs_f64(),
@@ -163,21 +132,17 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     })?;
     bar.finish();
     let table = markdown_table(&report);
-    let write = |path: &PathBuf, text: &str, what: &str| {
-        crate::io::write_atomic(path, text)
-            .map_err(|e| CliError::failure(format!("{}: cannot write the {what}: {e}", path.display())))
-    };
     if let Some(p) = &args.csv {
-        write(p, &to_csv(&report), "table")?;
+        write_report(p, &to_csv(&report), "table")?;
     }
-    if let Some(p) = &args.json {
-        write(p, &to_json(&report), "report")?;
+    if let Some(p) = &args.sweep.json {
+        write_report(p, &to_json(&report), "report")?;
     }
-    if let Some(p) = &args.svg {
-        write(p, &svg_plot(&report), "plot")?;
+    if let Some(p) = &args.sweep.svg {
+        write_report(p, &svg_plot(&report), "plot")?;
     }
     if let Some(p) = &args.markdown {
-        write(p, &table, "tables")?;
+        write_report(p, &table, "tables")?;
     }
     out!("{table}");
     Ok(ExitCode::SUCCESS)

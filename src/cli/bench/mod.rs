@@ -11,6 +11,7 @@ pub mod ltl;
 pub mod pmm;
 pub mod pmm_scale;
 pub mod prob;
+pub mod sweep;
 
 /// The benchmarks.
 #[derive(Debug, clap::Subcommand)]
