@@ -30,6 +30,13 @@ use std::sync::atomic::{AtomicU64, Ordering as AtomicOrdering};
 
 use rayon::prelude::*;
 
+use core_distance::core_distances;
+use kdtree::KdTree;
+
+mod core_distance;
+mod kdtree;
+mod kernel;
+
 /// HDBSCAN's parameters (no single cluster, no maximum cluster size).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct Params {
@@ -40,9 +47,6 @@ pub(crate) struct Params {
     /// Cluster selection ε (0: none).
     pub epsilon: f64,
 }
-
-/// Points per k-d tree leaf.
-const LEAF_SIZE: usize = 24;
 
 /// The Euclidean distance, summed exactly as the `hdbscan` crate sums it (the reference
 /// [`KdTree::leaf_squares`] keeps to).
@@ -66,226 +70,12 @@ impl Ord for Key {
     }
 }
 
-/// A k-d tree over the points, which it holds in its own (tree) order.
-struct KdTree {
-    dim: usize,
-    /// The points, row-major, in tree order.
-    points: Vec<f64>,
-    /// Tree position → the point's index in the input.
-    index: Vec<u32>,
-    /// Nodes; 0 is the root.
-    nodes: Vec<Node>,
-    /// Bounding boxes, `dim` values per node.
-    lo: Vec<f64>,
-    hi: Vec<f64>,
-    /// The points again, each leaf's block dimension-major (coordinate c of the leaf's j-th
-    /// point at `start·dim + c·len + j`), so a leaf's distances are computed side by side.
-    columns: Vec<f64>,
-    /// The largest leaf.
-    max_leaf: usize,
-}
-
-#[derive(Clone, Copy, Debug)]
-struct Node {
-    /// The node's points are tree positions `start..end`.
-    start: usize,
-    end: usize,
-    /// Children (0: a leaf).
-    left: usize,
-    right: usize,
-}
-
-impl KdTree {
-    fn new(data: &[f64], dim: usize) -> Self {
-        let n = data.len() / dim;
-        let mut order: Vec<u32> = (0..n as u32).collect();
-        let mut tree = KdTree {
-            dim,
-            points: Vec::new(),
-            index: Vec::new(),
-            nodes: Vec::new(),
-            lo: Vec::new(),
-            hi: Vec::new(),
-            columns: Vec::new(),
-            max_leaf: 0,
-        };
-        tree.build(data, &mut order, 0, n);
-        tree.points = order.iter().flat_map(|&i| &data[i as usize * dim..(i as usize + 1) * dim]).copied().collect();
-        tree.index = order;
-        tree.columns = vec![0.0; tree.points.len()];
-        for node in tree.nodes.iter().filter(|node| node.left == 0) {
-            let len = node.end - node.start;
-            tree.max_leaf = tree.max_leaf.max(len);
-            for j in 0..len {
-                for c in 0..dim {
-                    tree.columns[node.start * dim + c * len + j] = tree.points[(node.start + j) * dim + c];
-                }
-            }
-        }
-        tree
-    }
-
-    /// Builds the node for input indices `order[start..end]`, splitting at the median of the
-    /// widest dimension; returns its number.
-    fn build(&mut self, data: &[f64], order: &mut [u32], start: usize, end: usize) -> usize {
-        let d = self.dim;
-        let id = self.nodes.len();
-        self.nodes.push(Node { start, end, left: 0, right: 0 });
-        let (mut lo, mut hi) = (vec![f64::INFINITY; d], vec![f64::NEG_INFINITY; d]);
-        for &i in &order[start..end] {
-            for (c, &x) in data[i as usize * d..(i as usize + 1) * d].iter().enumerate() {
-                lo[c] = lo[c].min(x);
-                hi[c] = hi[c].max(x);
-            }
-        }
-        let widest = (0..d).max_by(|&a, &b| (hi[a] - lo[a]).total_cmp(&(hi[b] - lo[b])).then(b.cmp(&a))).unwrap_or(0);
-        let spread = hi[widest] - lo[widest];
-        self.lo.extend(&lo);
-        self.hi.extend(&hi);
-        if end - start > LEAF_SIZE && spread > 0.0 {
-            let mid = start + (end - start) / 2;
-            let coord = |i: &u32| data[*i as usize * d + widest];
-            order[start..end].select_nth_unstable_by(mid - start, |a, b| coord(a).total_cmp(&coord(b)).then(a.cmp(b)));
-            let left = self.build(data, order, start, mid);
-            let right = self.build(data, order, mid, end);
-            self.nodes[id].left = left;
-            self.nodes[id].right = right;
-        }
-        id
-    }
-
-    fn len(&self) -> usize {
-        self.index.len()
-    }
-
-    fn point(&self, pos: usize) -> &[f64] {
-        &self.points[pos * self.dim..(pos + 1) * self.dim]
-    }
-
-    /// The squared distances from `x` to the points of leaf `node`, into `out`; each is summed
-    /// in dimension order, so its square root is exactly what [`distance`] gives.
-    fn leaf_squares<'b>(&self, node: Node, x: &[f64], out: &'b mut [f64]) -> &'b [f64] {
-        let len = node.end - node.start;
-        let block = &self.columns[node.start * self.dim..node.end * self.dim];
-        let out = &mut out[..len];
-        out.fill(0.0);
-        for (c, &v) in x.iter().enumerate() {
-            for (o, &y) in out.iter_mut().zip(&block[c * len..(c + 1) * len]) {
-                let t = v - y;
-                *o += t * t;
-            }
-        }
-        out
-    }
-
-    /// The square of [`KdTree::box_distance`].
-    fn box_square(&self, node: usize, x: &[f64]) -> f64 {
-        let (lo, hi) = (&self.lo[node * self.dim..][..self.dim], &self.hi[node * self.dim..][..self.dim]);
-        let mut s = 0.0;
-        for ((&v, &l), &h) in x.iter().zip(lo).zip(hi) {
-            let gap = if v < l {
-                l - v
-            } else if v > h {
-                v - h
-            } else {
-                0.0
-            };
-            s += gap * gap;
-        }
-        s
-    }
-
-    /// A lower bound on the distance from `x` to any point of `node` (never above the
-    /// distance [`distance`] computes, so pruning on it loses no tie).
-    fn box_distance(&self, node: usize, x: &[f64]) -> f64 {
-        self.box_square(node, x).sqrt()
-    }
-
-    /// The distance from tree position `pos` to its `k`-th nearest point, itself counted.
-    fn kth_distance(&self, pos: usize, k: usize, scratch: &mut (Vec<f64>, Vec<f64>)) -> f64 {
-        let (kept, squares) = scratch;
-        kept.clear();
-        squares.resize(self.max_leaf, 0.0);
-        let mut limit = f64::INFINITY;
-        self.knn(0, self.point(pos), k, kept, &mut limit, squares);
-        // The k-th smallest square root is the square root of the k-th smallest square.
-        let (_, kth, _) = kept.select_nth_unstable_by(k - 1, f64::total_cmp);
-        kth.sqrt()
-    }
-
-    /// Gathers squared distances from `x` below `limit` into `kept`; whenever `kept` holds
-    /// 2k of them it is cut to its k smallest and `limit` drops to the largest of those (a
-    /// selection instead of a heap: O(1) per distance).
-    fn knn(&self, node: usize, x: &[f64], k: usize, kept: &mut Vec<f64>, limit: &mut f64, squares: &mut [f64]) {
-        let n = self.nodes[node];
-        if n.left == 0 {
-            for &d in self.leaf_squares(n, x, squares) {
-                if d < *limit {
-                    kept.push(d);
-                }
-            }
-            if kept.len() >= 2 * k.max(32) {
-                kept.select_nth_unstable_by(k - 1, f64::total_cmp);
-                kept.truncate(k);
-                *limit = kept[..k].iter().copied().fold(f64::NEG_INFINITY, f64::max);
-            }
-            return;
-        }
-        let (a, b) = (self.box_square(n.left, x), self.box_square(n.right, x));
-        let (first, fa, second, fb) = if a <= b { (n.left, a, n.right, b) } else { (n.right, b, n.left, a) };
-        for (child, bound) in [(first, fa), (second, fb)] {
-            if bound < *limit {
-                self.knn(child, x, k, kept, limit, squares);
-            }
-        }
-    }
-}
-
-impl KdTree {
-    /// The input index of the point nearest to `x` (ties: the lower index).
-    fn nearest(&self, x: &[f64], squares: &mut [f64]) -> usize {
-        let mut best = (f64::INFINITY, u32::MAX);
-        self.nearest_in(0, x, &mut best, squares);
-        best.1 as usize
-    }
-
-    fn nearest_in(&self, node: usize, x: &[f64], best: &mut (f64, u32), squares: &mut [f64]) {
-        let n = self.nodes[node];
-        if n.left == 0 {
-            for (j, &d) in self.leaf_squares(n, x, squares).iter().enumerate() {
-                let i = self.index[n.start + j];
-                if d < best.0 || (d == best.0 && i < best.1) {
-                    *best = (d, i);
-                }
-            }
-            return;
-        }
-        let (a, b) = (self.box_square(n.left, x), self.box_square(n.right, x));
-        let (first, fa, second, fb) = if a <= b { (n.left, a, n.right, b) } else { (n.right, b, n.left, a) };
-        for (child, bound) in [(first, fa), (second, fb)] {
-            if bound <= best.0 {
-                self.nearest_in(child, x, best, squares);
-            }
-        }
-    }
-}
-
 /// For each query point, the index of its nearest point of `data` (`n × dim`, row-major;
 /// ties: the lower index).
 pub(crate) fn nearest<'q>(data: &[f64], dim: usize, queries: impl Iterator<Item = &'q [f64]>) -> Vec<usize> {
     let tree = KdTree::new(data, dim);
     let queries: Vec<&[f64]> = queries.collect();
     queries.par_iter().map_init(|| vec![0.0; tree.max_leaf], |squares, x| tree.nearest(x, squares)).collect()
-}
-
-/// Core distances in tree order: each point's distance to its `min_samples`-th nearest point
-/// (itself included), as the crate's k-d tree query gives it.
-fn core_distances(tree: &KdTree, min_samples: usize) -> Vec<f64> {
-    let k = min_samples.min(tree.len()).max(1);
-    (0..tree.len())
-        .into_par_iter()
-        .map_init(|| (Vec::with_capacity(4 * k.max(32)), Vec::new()), |scratch, pos| tree.kth_distance(pos, k, scratch))
-        .collect()
 }
 
 /// A mutual-reachability edge between two input indices.
