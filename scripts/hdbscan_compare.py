@@ -12,9 +12,11 @@ scaling + PCA + HDBSCAN on arrays already in memory. Noise counts as one more la
 
     python3 -m venv /tmp/hdbvenv && /tmp/hdbvenv/bin/pip install hdbscan scikit-learn numpy
     cargo build --release
-    /tmp/hdbvenv/bin/python scripts/hdbscan_compare.py --steps 100000 [--enap target/release/enap]
+    /tmp/hdbvenv/bin/python scripts/hdbscan_compare.py --steps 100000 [--enap target/release/enap] [--threads 0,1]
     /tmp/hdbvenv/bin/python scripts/hdbscan_compare.py --steps 1000000 --sample 100000 --no-python
 
+`--threads 0,1` runs enap once with every core (rayon's default) and once with
+RAYON_NUM_THREADS=1; Python's hdbscan keeps its own default (core distances on up to 4 jobs).
 `--sample M` passes `--sample M` to enap (fit on M seeded rows, the rest assigned); with
 `--against-full` it also runs enap without sampling and reports the ARI between the two.
 Data files go to a temporary directory that is removed afterwards.
@@ -58,12 +60,15 @@ def sizes(n):
     return mcs, ms
 
 
-def run_enap(enap, path, out, sample):
+def run_enap(enap, path, out, sample, threads=0):
     cmd = [enap, "symbolize", "--data", path, "--out", out, "--json"]
     if sample:
         cmd += ["--sample", str(sample)]
+    env = dict(os.environ)
+    if threads:
+        env["RAYON_NUM_THREADS"] = str(threads)
     t0 = time.perf_counter()
-    res = subprocess.run(cmd, capture_output=True, text=True)
+    res = subprocess.run(cmd, capture_output=True, text=True, env=env)
     wall = time.perf_counter() - t0
     if res.returncode != 0:
         raise SystemExit(f"enap failed: {res.stderr}")
@@ -84,7 +89,13 @@ def main():
     ap.add_argument("--sample", type=int, default=0)
     ap.add_argument("--against-full", action="store_true")
     ap.add_argument("--no-python", action="store_true")
+    ap.add_argument(
+        "--threads",
+        default="0",
+        help="comma-separated enap thread counts, one run each (0: every core, the default)",
+    )
     args = ap.parse_args()
+    thread_counts = [int(t) for t in args.threads.split(",")]
 
     features, truth, starts = make_data(args.steps, args.seed)
     mcs, ms = sizes(args.steps)
@@ -93,15 +104,22 @@ def main():
         path = os.path.join(tmp, "data.npz")
         np.savez(path, features=features, actions=np.zeros((args.steps, 2)), episode_starts=starts)
         out = os.path.join(tmp, "out.jsonl")
-        wall, names, summary = run_enap(args.enap, path, out, args.sample)
-        print(
-            f"enap symbolize{' --sample ' + str(args.sample) if args.sample else ''}: {wall:.2f} s, "
-            f"{summary['symbolizer']['clusters'] if 'symbolizer' in summary else summary['clusters']} clusters, "
-            f"ARI vs phases {adjusted_rand_score(truth, names):.4f}"
-        )
+        runs = []
+        for threads in thread_counts:
+            wall, names, summary = run_enap(args.enap, path, out, args.sample, threads)
+            runs.append((threads, wall, names))
+            clusters = summary["symbolizer"]["clusters"] if "symbolizer" in summary else summary["clusters"]
+            print(
+                f"enap symbolize{' --sample ' + str(args.sample) if args.sample else ''}"
+                f" ({threads or 'all'} thread{'s' if threads != 1 else ''}): {wall:.2f} s, "
+                f"{clusters} clusters, ARI vs phases {adjusted_rand_score(truth, names):.4f}"
+            )
         if args.sample and args.against_full:
             full_wall, full_names, _ = run_enap(args.enap, path, out, 0)
-            print(f"enap symbolize (full fit): {full_wall:.2f} s; ARI sample vs full {adjusted_rand_score(full_names, names):.4f}")
+            print(
+                f"enap symbolize (full fit): {full_wall:.2f} s; "
+                f"ARI sample vs full {adjusted_rand_score(full_names, runs[0][2]):.4f}"
+            )
     if args.no_python:
         return
     import hdbscan
@@ -117,7 +135,11 @@ def main():
     py_wall = time.perf_counter() - t0
     clusters = len(set(py) - {-1})
     print(f"python hdbscan {hdbscan.__version__ if hasattr(hdbscan, '__version__') else ''}: {py_wall:.2f} s, {clusters} clusters, {(py == -1).sum()} noise")
-    print(f"ARI enap vs python: {adjusted_rand_score(py, names):.4f}; python / enap time: {py_wall / wall:.1f}x")
+    for threads, wall, names in runs:
+        print(
+            f"ARI enap ({threads or 'all'} threads) vs python: {adjusted_rand_score(py, names):.4f}; "
+            f"python / enap time: {py_wall / wall:.1f}x"
+        )
 
 
 if __name__ == "__main__":

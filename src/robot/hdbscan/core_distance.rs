@@ -184,13 +184,8 @@ fn exact_square(a: &[f64], b: &[f64]) -> f64 {
 fn box_gap(lo_a: &[f64], hi_a: &[f64], lo_b: &[f64], hi_b: &[f64]) -> f64 {
     let mut s = 0.0;
     for c in 0..lo_a.len() {
-        let gap = if lo_b[c] > hi_a[c] {
-            lo_b[c] - hi_a[c]
-        } else if lo_a[c] > hi_b[c] {
-            lo_a[c] - hi_b[c]
-        } else {
-            0.0
-        };
+        // Branch-free: at most one of the two differences is positive.
+        let gap = (lo_b[c] - hi_a[c]).max(lo_a[c] - hi_b[c]).max(0.0);
         s += gap * gap;
     }
     s

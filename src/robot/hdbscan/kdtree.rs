@@ -24,6 +24,52 @@ pub(super) struct KdTree {
     pub(super) max_leaf: usize,
     /// The leaves (node numbers) in tree order.
     pub(super) leaves: Vec<usize>,
+    /// The widest vector instructions [`KdTree::leaf_squares`] may use.
+    wide: Wide,
+}
+
+/// Vector instructions for the exact leaf distances (the same floats with any of them: no
+/// fused multiply-add, the same sum order).
+#[derive(Clone, Copy, Debug)]
+enum Wide {
+    No,
+    #[cfg(target_arch = "x86_64")]
+    Avx2,
+}
+
+impl Wide {
+    fn detect() -> Wide {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx2") {
+                return Wide::Avx2;
+            }
+        }
+        Wide::No
+    }
+}
+
+/// `out[j]` = the squared distance from `x` to the j-th point of a dimension-major `block`.
+#[inline(always)]
+fn squares(x: &[f64], block: &[f64], out: &mut [f64]) {
+    let len = out.len();
+    out.fill(0.0);
+    for (c, &v) in x.iter().enumerate() {
+        for (o, &y) in out.iter_mut().zip(&block[c * len..(c + 1) * len]) {
+            let t = v - y;
+            *o += t * t;
+        }
+    }
+}
+
+/// [`squares`] compiled for AVX2.
+///
+/// # Safety
+/// The CPU must have AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn squares_avx2(x: &[f64], block: &[f64], out: &mut [f64]) {
+    squares(x, block, out)
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -50,6 +96,7 @@ impl KdTree {
             columns: Vec::new(),
             max_leaf: 0,
             leaves: Vec::new(),
+            wide: Wide::detect(),
         };
         tree.build(data, &mut order, 0, n);
         tree.points = order.iter().flat_map(|&i| &data[i as usize * dim..(i as usize + 1) * dim]).copied().collect();
@@ -117,12 +164,11 @@ impl KdTree {
         let len = node.end - node.start;
         let block = &self.columns[node.start * self.dim..node.end * self.dim];
         let out = &mut out[..len];
-        out.fill(0.0);
-        for (c, &v) in x.iter().enumerate() {
-            for (o, &y) in out.iter_mut().zip(&block[c * len..(c + 1) * len]) {
-                let t = v - y;
-                *o += t * t;
-            }
+        match self.wide {
+            // SAFETY: `wide` is set only where the CPU has the feature.
+            #[cfg(target_arch = "x86_64")]
+            Wide::Avx2 => unsafe { squares_avx2(x, block, out) },
+            Wide::No => squares(x, block, out),
         }
         out
     }
@@ -132,13 +178,8 @@ impl KdTree {
         let (lo, hi) = (&self.lo[node * self.dim..][..self.dim], &self.hi[node * self.dim..][..self.dim]);
         let mut s = 0.0;
         for ((&v, &l), &h) in x.iter().zip(lo).zip(hi) {
-            let gap = if v < l {
-                l - v
-            } else if v > h {
-                v - h
-            } else {
-                0.0
-            };
+            // l − v where v < l, v − h where v > h, else 0 (branch-free, the same floats).
+            let gap = (l - v).max(v - h).max(0.0);
             s += gap * gap;
         }
         s

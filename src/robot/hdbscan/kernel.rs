@@ -5,12 +5,13 @@
 //!
 //! The approximation only decides which pairs are looked at exactly; the core-distance pass
 //! bounds its error and recomputes the pairs that matter in f64, so the result never depends
-//! on which kernel ran. AVX-512 and AVX2 (with FMA) versions are picked at run time where the CPU has
-//! them; the portable one gives the same windows up to rounding.
+//! on which kernel ran. The AVX2 (with FMA) version is picked at run time where the CPU has it
+//! (AVX-512 measured no faster on the 2-core Zen 4 development machine, and its intrinsics need
+//! Rust 1.89); the portable one gives the same windows up to rounding.
 
 use std::ops::Range;
 
-/// Points per block (one AVX-512 register of f32).
+/// Points per block (two AVX2 registers of f32).
 pub(super) const LANES: usize = 16;
 /// Queries per pass over a block (the caller pads its queries to a multiple of this).
 pub(super) const QUERIES: usize = 4;
@@ -77,8 +78,6 @@ pub(super) enum Kernel {
     Portable,
     #[cfg(target_arch = "x86_64")]
     Avx2,
-    #[cfg(target_arch = "x86_64")]
-    Avx512,
 }
 
 impl Kernel {
@@ -96,9 +95,6 @@ impl Kernel {
             if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
                 all.push(Kernel::Avx2);
             }
-            if std::arch::is_x86_feature_detected!("avx512f") && std::arch::is_x86_feature_detected!("fma") {
-                all.push(Kernel::Avx512);
-            }
         }
         all
     }
@@ -108,16 +104,13 @@ impl Kernel {
 /// `queries` a multiple of [`QUERIES`]), adding to `w`.
 pub(super) fn scan(kernel: Kernel, q: &[f32], queries: usize, blocks: &Blocks, range: Range<usize>, w: &mut Window) {
     let dim = blocks.dim;
-    assert!(queries % QUERIES == 0 && q.len() >= queries * dim && range.end <= blocks.len());
+    assert!(queries.is_multiple_of(QUERIES) && q.len() >= queries * dim && range.end <= blocks.len());
     assert!(w.lo.len() >= queries && w.hi.len() >= queries && w.below.len() >= queries && w.kept.len() >= queries);
     match kernel {
         Kernel::Portable => scan_portable(dim, q, queries, blocks, range, w),
         // SAFETY: `Kernel::available` offers these only on CPUs with the features.
         #[cfg(target_arch = "x86_64")]
         Kernel::Avx2 => unsafe { scan_avx2(dim, q, queries, blocks, range, w) },
-        // SAFETY: as above.
-        #[cfg(target_arch = "x86_64")]
-        Kernel::Avx512 => unsafe { scan_avx512(dim, q, queries, blocks, range, w) },
     }
 }
 
@@ -141,43 +134,6 @@ fn scan_portable(dim: usize, q: &[f32], queries: usize, blocks: &Blocks, range: 
             }
             w.below[r] += below;
             push_lanes(&mut w.kept[r], &acc, inside, (b * LANES) as u32);
-        }
-    }
-}
-
-/// # Safety
-/// The CPU must have AVX-512F and FMA; the slices are as [`scan`] asserts.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f,fma")]
-unsafe fn scan_avx512(dim: usize, q: &[f32], queries: usize, blocks: &Blocks, range: Range<usize>, w: &mut Window) {
-    use std::arch::x86_64::*;
-    let mut values = [0.0f32; LANES];
-    for b in range {
-        let block = blocks.data[b * dim * LANES..(b + 1) * dim * LANES].as_ptr();
-        for qi in (0..queries).step_by(QUERIES) {
-            let x = q[qi * dim..(qi + QUERIES) * dim].as_ptr();
-            let mut acc = [_mm512_setzero_ps(); QUERIES];
-            for c in 0..dim {
-                // SAFETY: `block` holds dim·LANES floats and `x` QUERIES·dim (the slices above).
-                unsafe {
-                    let y = _mm512_loadu_ps(block.add(c * LANES));
-                    for (r, a) in acc.iter_mut().enumerate() {
-                        let t = _mm512_sub_ps(_mm512_set1_ps(*x.add(r * dim + c)), y);
-                        *a = _mm512_fmadd_ps(t, t, *a);
-                    }
-                }
-            }
-            for (r, &a) in acc.iter().enumerate() {
-                let (lo, hi) = (_mm512_set1_ps(w.lo[qi + r]), _mm512_set1_ps(w.hi[qi + r]));
-                let below = _mm512_cmp_ps_mask::<_CMP_LT_OQ>(a, lo);
-                let inside = _mm512_cmp_ps_mask::<_CMP_GE_OQ>(a, lo) & _mm512_cmp_ps_mask::<_CMP_LE_OQ>(a, hi);
-                w.below[qi + r] += below.count_ones() as usize;
-                if inside != 0 {
-                    // SAFETY: `values` holds LANES floats.
-                    unsafe { _mm512_storeu_ps(values.as_mut_ptr(), a) };
-                    push_lanes(&mut w.kept[qi + r], &values, inside as u32, (b * LANES) as u32);
-                }
-            }
         }
     }
 }
