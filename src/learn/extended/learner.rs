@@ -116,6 +116,10 @@ impl Hypothesis {
         let mut slot: HashMap<(u32, u32, u32), usize> = HashMap::new();
         let mut acc: Vec<(HypothesisEdge, Vec<f64>)> = Vec::new();
         let mut nis: Vec<BTreeSet<u32>> = Vec::new();
+        // The steps each edge leaves from, counted first so that every edge's row list is
+        // allocated once at its size (grown by doubling, the lists held up to twice their rows:
+        // 4 MB more at a million steps, at the peak of the run).
+        let mut count: Vec<usize> = Vec::new();
         for ep in data.episodes() {
             let rows = ep.rows();
             for r in rows.clone() {
@@ -125,14 +129,32 @@ impl Hypothesis {
                     None => &prev,
                 };
                 for &from in from_nodes {
-                    let key = (from, symbols[r].0, row_node[r]);
-                    let i = *slot.entry(key).or_insert_with(|| {
+                    let i = *slot.entry((from, symbols[r].0, row_node[r])).or_insert_with(|| {
+                        count.push(0);
+                        count.len() - 1
+                    });
+                    count[i] += 1;
+                }
+            }
+        }
+        for ep in data.episodes() {
+            let rows = ep.rows();
+            for r in rows.clone() {
+                let prev = [if r == rows.start { 0 } else { row_node[r - 1] }];
+                let from_nodes: &[u32] = match &sources {
+                    Some(s) => s.of(r),
+                    None => &prev,
+                };
+                for &from in from_nodes {
+                    let i = slot[&(from, symbols[r].0, row_node[r])];
+                    // Edges are numbered in the order the count met them, which is this order.
+                    if i == acc.len() {
                         acc.push((
                             HypothesisEdge {
                                 from,
                                 input: symbols[r],
                                 to: row_node[r],
-                                rows: Vec::new(),
+                                rows: Vec::with_capacity(count[i]),
                                 mean: vec![0.0; d],
                                 var: vec![0.0; d],
                                 nis: Vec::new(),
@@ -140,8 +162,7 @@ impl Hypothesis {
                             vec![0.0; d],
                         ));
                         nis.push(BTreeSet::new());
-                        acc.len() - 1
-                    });
+                    }
                     let (e, m2) = &mut acc[i];
                     e.rows.push(r as u32);
                     // Welford: numerically stable, and sequential in row order, hence deterministic.
