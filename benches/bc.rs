@@ -2,6 +2,9 @@
 //!
 //! - `act_*`: one policy step (standardise, forward, un-standardise) of the default-sized MLP
 //!   (20 → 256 → 256 → 4) and GRU (20 → GRU 128 → 128 → 4); the budget is 50 µs.
+//! - `act_enap_em`: one step of an ENAP policy with EM's feature encoder (φ_θ, the nearest
+//!   centroid, the PMM controller, the 256-wide residual) trained on 30 recorded pick-place
+//!   demonstrations; the budget is 50 µs too.
 //! - `train_mlp_epoch`: one epoch of the default MLP over 40,000 steps (400 demonstrations of
 //!   100 steps), batch 256 — the figure `scripts/bc_torch_compare.py` sets beside PyTorch's.
 
@@ -50,6 +53,42 @@ fn act(bencher: Bencher, arch: BcArch) {
     bencher.bench_local(|| {
         p.act_into(divan::black_box(&obs), &mut action).unwrap();
         divan::black_box(&action);
+    });
+}
+
+/// An ENAP policy with a feature encoder: EM with one M-step, short trainings (the step's cost
+/// does not depend on how long the networks were trained).
+fn enap_em_policy() -> (enap::robot::enap::EnapPolicy, Vec<Vec<f64>>) {
+    use enap::robot::em::EmConfig;
+    use enap::robot::enap::{train_enap, EnapConfig};
+    use enap::robot::sim::Task;
+    let (data, _) = enap::robot::eval::record(Task::PickPlace, 30, 0, |_| {}).unwrap();
+    let mut em = EmConfig::default();
+    em.rounds = 1;
+    em.epochs = 2;
+    let mut config = EnapConfig::default();
+    config.epochs = 2;
+    config.em = Some(em);
+    let policy = train_enap(&data, &config).unwrap().policy;
+    assert!(policy.feature_encoder().is_some());
+    let obs = (0..200).map(|r| data.features().unwrap().row(r).to_vec()).collect();
+    (policy, obs)
+}
+
+#[divan::bench]
+fn act_enap_em(bencher: Bencher) {
+    use enap::robot::{Observation, Policy};
+    let (mut p, rows) = enap_em_policy();
+    let obs: Vec<Observation> = rows.into_iter().map(|features| Observation { features, image: None }).collect();
+    let mut i = 0;
+    bencher.bench_local(|| {
+        // Whole episodes' worth of steps, then a new episode (the controller keeps its visits).
+        if i % obs.len() == 0 {
+            p.reset(0);
+        }
+        let a = p.act(divan::black_box(&obs[i % obs.len()])).unwrap();
+        i += 1;
+        divan::black_box(a)
     });
 }
 

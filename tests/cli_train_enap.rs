@@ -43,7 +43,8 @@ fn an_enap_policy_trains_deterministically_and_runs_in_closed_loop() {
     assert!((lo - 0.626943).abs() < 1e-5 && (hi - 0.904949).abs() < 1e-5, "{v}");
     assert_eq!(
         v["structure"],
-        serde_json::json!({"states": 6, "truth_states": 5, "skeleton_states": 3, "isomorphic": false})
+        serde_json::json!({"states": 6, "truth_states": 5, "skeleton_states": 2, "isomorphic": false,
+            "quotient_isomorphic": false, "quotient_demonstrated": false})
     );
     // The file names its own kind: `--policy FILE` runs the same policy.
     let plain = run_enap(&[&eval[..], &["--policy", &a]].concat());

@@ -106,7 +106,8 @@ fn pmm_policy_closed_loop_reports_success_structure_and_metrics() {
     assert_eq!(reached, [20, 20, 20, 0]);
     assert_eq!(
         v["structure"],
-        serde_json::json!({"states": 13, "truth_states": 5, "skeleton_states": 0, "isomorphic": false})
+        serde_json::json!({"states": 13, "truth_states": 5, "skeleton_states": 0, "isomorphic": false,
+            "quotient_isomorphic": false, "quotient_demonstrated": false})
     );
     // Same command, same bytes; a PMM policy without its symbolizer is bad input.
     assert_eq!(run_enap(&[&eval[..], &["--seed", "2", "--json"]].concat()).stdout, o.stdout);

@@ -28,8 +28,9 @@ network), or a saved policy FILE, whose \"format\" field names its kind.
 
 Reports the success rate with its 95% Wilson interval, mean episode length, how many episodes
 reached each phase, retries, for pick-place the either/matched bin split, and for a PMM policy the
-structure (PMM and ENAP policies): its state count and whether its phase skeleton is isomorphic to
-the task's automaton.
+structure (PMM and ENAP policies): its state count, whether its phase skeleton is isomorphic to
+the task's automaton, and whether its phase quotient is the task's automaton (or the rollouts' own
+phase automaton; see the book's \"Tasks and closed-loop evaluation\", Structure recovery).
 Episode e is seeded from (--seed, e): the same command gives the same report.
 
 --monitor SPEC checks the `ltlf:` properties of a spec file on every rollout (at each step the
@@ -96,11 +97,14 @@ fn print_text(r: &EvalReport, policy: &str, structure: Option<&crate::robot::met
     }
     if let Some(s) = structure {
         outln!(
-            "structure: {} states (truth {}), minimised skeleton {} states, isomorphic: {}",
+            "structure: {} states (truth {}), minimised skeleton {} states, isomorphic: {}, phase quotient = task: {}, \
+             = rollouts' own: {}",
             s.states,
             s.truth_states,
             s.skeleton_states,
-            s.isomorphic
+            s.isomorphic,
+            s.quotient_isomorphic,
+            s.quotient_demonstrated
         );
     }
 }

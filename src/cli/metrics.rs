@@ -23,7 +23,8 @@ SR and SRN need rollouts: give --task (and --symbolizer); without them they are 
 The demonstrations are replayed through the PMM: with `features` they are symbolized by
 --symbolizer first. With --task and demonstrations that carry ground-truth phases (`enap sim
 record`), `structure` reports whether the PMM's phase skeleton is isomorphic to the task's
-automaton (on the demonstrations, and on the rollouts).
+automaton, and whether its phase quotient is the task's automaton or the runs' own phase automaton
+(on the demonstrations, and on the rollouts).
 
 --label-phases FILE writes the PMM with each state labelled by the proposition `phase_<name>` of
 the ground-truth phase most demonstration steps taken from it carry (the replay above), so that
@@ -153,10 +154,13 @@ pub fn run(a: Args) -> Result<ExitCode, CliError> {
         for (what, s) in [("demonstrations", on_data.as_ref()), ("rollouts", rollouts.as_ref().map(|(_, s)| s))] {
             if let Some(s) = s {
                 outln!(
-                    "structure on the {what}: skeleton {} states (truth {}), isomorphic: {}",
+                    "structure on the {what}: skeleton {} states (truth {}), isomorphic: {}, phase quotient = task: {}, \
+                     = the {what}' own: {}",
                     s.skeleton_states,
                     s.truth_states,
-                    s.isomorphic
+                    s.isomorphic,
+                    s.quotient_isomorphic,
+                    s.quotient_demonstrated
                 );
             }
         }

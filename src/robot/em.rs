@@ -188,7 +188,14 @@ impl EmReport {
         );
         for r in &self.rounds {
             let s = r.structure.as_ref().map_or("-".to_string(), |s| {
-                format!("{}{}", s.skeleton_states, if s.isomorphic { " iso" } else { "" })
+                let q = if s.quotient_isomorphic {
+                    " q=task"
+                } else if s.quotient_demonstrated {
+                    " q=demos"
+                } else {
+                    ""
+                };
+                format!("{}{}{q}", s.skeleton_states, if s.isomorphic { " iso" } else { "" })
             });
             out += &format!(
                 "{:>8}  {:>7}  {:>5}  {:>6}  {:>11}  {:>9}  {:>9}  {:>7.4}  {:>8}  {:>8}\n",

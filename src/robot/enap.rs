@@ -766,6 +766,33 @@ impl EnapPolicy {
         self.encoder.as_ref()
     }
 
+    /// `data` symbolized as the policy symbolizes online: its features through the feature
+    /// encoder φ_θ when the policy has one (EM), then the symbolizer's nearest centroid. Use it
+    /// (not `base().symbolizer()` alone, which would see raw features) to replay demonstrations
+    /// through the PMM of a policy trained with EM.
+    ///
+    /// # Errors
+    /// A dataset without features, or features of the wrong width or not finite.
+    pub fn symbolize(&self, data: Dataset) -> Result<Dataset, crate::robot::SymbolizeError> {
+        let data = match (&self.encoder, data.features()) {
+            (Some(enc), Some(f)) => {
+                if f.dim != enc.dim() {
+                    return Err(crate::robot::SymbolizeError::BadFeatures(format!(
+                        "the policy takes {}-d features, the dataset has {}",
+                        enc.dim(),
+                        f.dim
+                    )));
+                }
+                let phi = enc.encode_rows(f);
+                let mut d = data;
+                d.features = Some(phi);
+                d
+            }
+            _ => data,
+        };
+        self.base.symbolizer().symbolize(data)
+    }
+
     /// Replaces the `training.em` object (EM knows its last round's loss only after training).
     pub(crate) fn set_em_json(&mut self, em: Value) {
         self.training["em"] = em;

@@ -364,7 +364,7 @@ pub fn evaluate_tracked_monitored<P: Policy + ?Sized>(
     progress: impl FnMut(usize),
     mut monitor: Option<&mut MonitorTally>,
 ) -> Result<(EvalReport, crate::robot::metrics::Structure), EvalError> {
-    use crate::robot::metrics::{phase_skeleton, structure, LabelledRun};
+    use crate::robot::metrics::{run_structure, LabelledRun};
     base(policy).history.clear();
     let mut labels: Vec<(Vec<usize>, bool)> = Vec::new();
     let report = evaluate_task_with(task, policy, episodes, seed, progress, |r| {
@@ -382,8 +382,7 @@ pub fn evaluate_tracked_monitored<P: Policy + ?Sized>(
         .map(|(states, (phases, success))| LabelledRun { states: states.clone(), phases, success })
         .collect();
     let n = pmm_policy.pmm.num_states();
-    let skeleton = phase_skeleton(n, task.phases(), &runs);
-    Ok((report, structure(n, &skeleton, &task.automaton())))
+    Ok((report, run_structure(n, task, &runs)))
 }
 
 /// Where a policy comes from, as `enap eval --policy` names it.
@@ -554,7 +553,8 @@ pub struct PmmPolicy {
     symbol: SymbolIdx,
     unseen: usize,
     visits: Vec<StateId>,
-    /// The visits of every finished episode since the last [`evaluate_pmm`].
+    /// The states after each step ([`crate::robot::metrics::LabelledRun`]) of every finished
+    /// episode since the last [`evaluate_pmm`].
     history: Vec<Vec<StateId>>,
 }
 
@@ -619,7 +619,8 @@ impl PmmPolicy {
 
     fn finish_episode(&mut self) {
         if !self.visits.is_empty() {
-            self.history.push(std::mem::take(&mut self.visits));
+            let visits = std::mem::take(&mut self.visits);
+            self.history.push(crate::robot::metrics::after_states(&visits, self.state));
         }
     }
 }

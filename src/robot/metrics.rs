@@ -239,11 +239,16 @@ pub fn css(data: &Dataset, replay: &[Replay], num_states: usize) -> Option<f64> 
     (inter > 0.0).then(|| intra / inter)
 }
 
-/// One labelled run for [`phase_skeleton`]: the PMM state each step was taken from, the
-/// ground-truth phase of each step (an index into the phase names), and whether it succeeded.
+/// One labelled run for [`phase_skeleton`]: per step, the PMM state the step leads to and the
+/// ground-truth phase of the step (an index into the phase names), and whether it succeeded.
+///
+/// `states[t]` is the state *after* step t: the state the controller takes step t + 1 from (after
+/// any re-localisation), and for the last step the controller's state once the run is over. It
+/// is the state whose history includes step t, as the truth automaton's state after reading
+/// phase t is that phase's (see [`after_states`]).
 #[derive(Clone, Debug, PartialEq)]
 pub struct LabelledRun {
-    /// PMM state per step.
+    /// PMM state after each step.
     pub states: Vec<StateId>,
     /// Phase per step.
     pub phases: Vec<usize>,
@@ -251,11 +256,21 @@ pub struct LabelledRun {
     pub success: bool,
 }
 
+/// The states after each step of a run from the states its steps were *taken from* (`taken[t]`,
+/// what a controller acts from at step t) and the controller's state once the run is over:
+/// `taken[1..]` followed by `end`. A PMM's step t leads from q_t to q_{t+1}; reading phase t must
+/// move the skeleton to q_{t+1}, the state that has seen step t, not to q_t, which has only seen
+/// the steps before it (with a PMM whose states were exactly the phases, q_t is the phase of step
+/// t − 1, and the skeleton would lag the truth by one step).
+pub fn after_states(taken: &[StateId], end: StateId) -> Vec<StateId> {
+    taken.iter().skip(1).copied().chain((!taken.is_empty()).then_some(end)).collect()
+}
+
 /// The phase skeleton of a PMM: a DFA over the phase names with one state per PMM state plus
-/// `start`. Reading step t's phase moves to the PMM state step t was taken from; when the runs
-/// take a (state, phase) pair to several PMM states the most frequent one wins (ties: the lower
-/// id). The states where successful runs end accept. Compare it, minimised, with
-/// [`crate::robot::sim::Task::automaton`]: the same language means the minimal DFAs are
+/// `start`. Reading step t's phase moves to the PMM state step t leads to ([`LabelledRun`]);
+/// when the runs take a (state, phase) pair to several PMM states the most frequent one wins
+/// (ties: the lower id). The states where successful runs end accept. Compare it, minimised,
+/// with [`crate::robot::sim::Task::automaton`]: the same language means the minimal DFAs are
 /// isomorphic, i.e. the PMM's structure is the task's phase structure.
 pub fn phase_skeleton(num_states: usize, phases: &[&str], runs: &[LabelledRun]) -> Dfa<String> {
     use std::collections::BTreeMap;
@@ -285,8 +300,66 @@ pub fn phase_skeleton(num_states: usize, phases: &[&str], runs: &[LabelledRun]) 
     b.build("start").expect("start exists")
 }
 
+/// The phase each PMM state stands for: the phase most of the steps leading to it carry (ties:
+/// the phase first in the task's order); `None` for a state no step of `runs` leads to.
+pub fn state_phases(num_states: usize, num_phases: usize, runs: &[LabelledRun]) -> Vec<Option<usize>> {
+    let mut counts = vec![vec![0usize; num_phases]; num_states];
+    for run in runs {
+        for (q, &p) in run.states.iter().zip(&run.phases) {
+            counts[q.index()][p] += 1;
+        }
+    }
+    counts.iter().map(|c| (0..num_phases).rev().max_by_key(|&p| c[p]).filter(|&p| c[p] > 0)).collect()
+}
+
+/// The phase quotient of a PMM: every state is replaced by the phase it stands for
+/// ([`state_phases`]), and the DFA is built from the runs' sequences of those phases, in the
+/// truth automaton's form (`start`, one state per phase; reading a phase moves to its state;
+/// the phases where successful runs end accept; every phase visited loops). It is the task
+/// automaton exactly when the PMM's states, read as the phases they stand for, move through the
+/// task's phases in the task's order: splitting a phase over several states (an entry or exit step, sub-motions)
+/// and phase boundaries a step early or late do not change it; a state that mixes phases does,
+/// as soon as the mixture takes the runs through a phase change the task does not have (or
+/// leaves a phase no state stands for).
+pub fn phase_quotient(num_states: usize, phases: &[&str], runs: &[LabelledRun]) -> Dfa<String> {
+    let label = state_phases(num_states, phases.len(), runs);
+    let words: Vec<(Vec<usize>, bool)> = runs
+        .iter()
+        .map(|r| (r.states.iter().map(|q| label[q.index()].expect("a state a step leads to")).collect(), r.success))
+        .collect();
+    phase_word_automaton(phases, &words)
+}
+
+/// The DFA in the truth automaton's form that reads the given phase words: `start`, one state
+/// per phase, reading a phase moves to its state, the phases successful words end in accept.
+/// Every phase a word visits gets its self-loop whether or not a word stays in it for two
+/// steps: the order of the phases is the structure, not how long each lasts (the task
+/// automaton loops on every phase).
+fn phase_word_automaton(phases: &[&str], words: &[(Vec<usize>, bool)]) -> Dfa<String> {
+    // Reading every phase twice gives each visited phase its loop and changes no other edge.
+    let runs: Vec<LabelledRun> = words
+        .iter()
+        .map(|(w, success)| {
+            let ps: Vec<usize> = w.iter().flat_map(|&p| [p, p]).collect();
+            LabelledRun { states: ps.iter().map(|&p| StateId(p as u32)).collect(), phases: ps, success: *success }
+        })
+        .collect();
+    phase_skeleton(phases.len(), phases, &runs)
+}
+
+/// The phase automaton the runs themselves show, in the truth automaton's form: the phase
+/// changes (and first phases, and final phases of successful runs) the runs take. The task
+/// automaton restricted to what the demonstrations teach, plus any phase change they take that
+/// the task automaton lacks: the best any learner can recover from these runs.
+pub fn demonstrated_automaton(phases: &[&str], runs: &[LabelledRun]) -> Dfa<String> {
+    let words: Vec<(Vec<usize>, bool)> = runs.iter().map(|r| (r.phases.clone(), r.success)).collect();
+    phase_word_automaton(phases, &words)
+}
+
 /// Structure recovery: the PMM's state count, the truth automaton's, the minimised skeleton's,
-/// and whether the skeleton and the truth have isomorphic minimal DFAs.
+/// whether the skeleton and the truth have isomorphic minimal DFAs, and the same question for
+/// the phase quotient (against the task automaton and against the phase automaton the runs
+/// show).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Structure {
     /// States of the learned PMM.
@@ -297,36 +370,55 @@ pub struct Structure {
     pub skeleton_states: usize,
     /// Whether the minimised skeleton is isomorphic to the minimised truth.
     pub isomorphic: bool,
+    /// Whether the phase quotient ([`phase_quotient`]) is isomorphic to the minimised truth.
+    pub quotient_isomorphic: bool,
+    /// Whether the phase quotient is isomorphic to the phase automaton of the same runs
+    /// ([`demonstrated_automaton`]): the structure the runs show, whether or not it is all of
+    /// the task automaton (demonstrations that never take a phase change cannot teach it).
+    /// False when no run succeeded.
+    pub quotient_demonstrated: bool,
 }
 
 fn minimal_complete(d: &Dfa<String>) -> Dfa<String> {
     minimize(&complete_dfa(d, Completion::Sink(false)))
 }
 
-/// Compares a skeleton with the truth automaton (both over the same phase names).
-pub fn structure(pmm_states: usize, skeleton: &Dfa<String>, truth: &Dfa<String>) -> Structure {
-    let (s, t) = (minimal_complete(skeleton), minimal_complete(truth));
-    let live = |m: &Dfa<String>| {
-        // The completed minimal DFA has one rejecting sink (when any word is rejected).
-        m.num_states() - 1
-    };
+fn same_language(a: &Dfa<String>, b: &Dfa<String>) -> bool {
+    let (a, b) = (minimal_complete(a), minimal_complete(b));
+    a.num_states() == b.num_states() && equivalent(&a, &b).unwrap_or(false)
+}
+
+/// Structure recovery of a PMM with `num_states` states from labelled runs, against `task`'s
+/// automaton: the phase skeleton ([`phase_skeleton`]) and the phase quotient ([`phase_quotient`]).
+pub fn run_structure(num_states: usize, task: crate::robot::sim::Task, runs: &[LabelledRun]) -> Structure {
+    let phases = task.phases();
+    let truth = task.automaton();
+    let skeleton = phase_skeleton(num_states, phases, runs);
+    let quotient = phase_quotient(num_states, phases, runs);
+    // The completed minimal DFA has one rejecting sink (when any word is rejected).
+    let live = minimal_complete(&skeleton).num_states() - 1;
     Structure {
-        states: pmm_states,
+        states: num_states,
         truth_states: truth.num_states(),
-        skeleton_states: live(&s),
-        isomorphic: s.num_states() == t.num_states() && equivalent(&s, &t).unwrap_or(false),
+        skeleton_states: live,
+        isomorphic: same_language(&skeleton, &truth),
+        quotient_isomorphic: same_language(&quotient, &truth),
+        // Without a successful run both languages are empty: nothing was shown to recover.
+        quotient_demonstrated: runs.iter().any(|r| r.success)
+            && same_language(&quotient, &demonstrated_automaton(phases, runs)),
     }
 }
 
-/// Structure recovery on recorded demonstrations that carry ground-truth phases: each episode
-/// is replayed through the PMM, its steps labelled with their recorded phases (an episode
-/// counts as successful when it ends in the task's final phase). `Ok(None)` when the dataset
-/// has no phases.
-pub fn data_structure(
+/// The labelled runs of recorded demonstrations that carry ground-truth phases: each episode is
+/// replayed through the PMM controller ([`replay_states`]; a step whose symbol the PMM never saw
+/// leaves the state as it is), and its steps are labelled with their recorded phases (an episode
+/// counts as successful when it ends in the task's final phase). `Ok(None)` when the dataset has
+/// no phases.
+pub fn data_runs(
     pmm: &Pmm,
     data: &Dataset,
     task: crate::robot::sim::Task,
-) -> Result<Option<Structure>, MetricsError> {
+) -> Result<Option<Vec<LabelledRun>>, MetricsError> {
     let Some((names, phases)) = data.phases() else { return Ok(None) };
     let index: Vec<usize> = names
         .symbols()
@@ -338,21 +430,37 @@ pub fn data_structure(
                 .ok_or_else(|| MetricsError::UnknownPhase { phase: n.clone(), task: task.name().to_string() })
         })
         .collect::<Result<_, _>>()?;
-    let replay = replay_states(pmm, data)?;
-    let mut runs = Vec::new();
-    for (ep, states) in data.episodes().zip(&replay) {
-        let mut run = LabelledRun { states: Vec::new(), phases: Vec::new(), success: false };
-        let mut last = pmm.initial();
-        for (r, s) in ep.rows().zip(states) {
-            last = s.map_or(last, |(q, _)| q);
-            run.states.push(last);
-            run.phases.push(index[phases[r].index()]);
+    let symbols = data.symbols().ok_or(MetricsError::NoSymbols)?;
+    let map: Vec<Option<SymbolIdx>> = data.inputs().symbols().iter().map(|s| pmm.inputs().index_of(s)).collect();
+    let mut runs = Vec::with_capacity(data.num_episodes());
+    for ep in data.episodes() {
+        let mut ctl = PmmController::new(pmm);
+        let rows: Vec<usize> = ep.rows().collect();
+        let mut taken = Vec::with_capacity(rows.len());
+        for (i, &r) in rows.iter().enumerate() {
+            let next = rows.get(i + 1).and_then(|&n| map[symbols[n].index()]);
+            let here = ctl.state();
+            let q = match map[symbols[r].index()].map(|c| ctl.step(c, next)) {
+                Some(Ok(s)) => s.state,
+                _ => here,
+            };
+            taken.push(q);
         }
-        run.success = run.phases.last() == Some(&task.final_phase());
-        runs.push(run);
+        let phases: Vec<usize> = rows.iter().map(|&r| index[phases[r].index()]).collect();
+        let success = phases.last() == Some(&task.final_phase());
+        runs.push(LabelledRun { states: after_states(&taken, ctl.state()), phases, success });
     }
-    let skeleton = phase_skeleton(pmm.num_states(), task.phases(), &runs);
-    Ok(Some(structure(pmm.num_states(), &skeleton, &task.automaton())))
+    Ok(Some(runs))
+}
+
+/// Structure recovery on recorded demonstrations that carry ground-truth phases
+/// ([`data_runs`], [`run_structure`]). `Ok(None)` when the dataset has no phases.
+pub fn data_structure(
+    pmm: &Pmm,
+    data: &Dataset,
+    task: crate::robot::sim::Task,
+) -> Result<Option<Structure>, MetricsError> {
+    Ok(data_runs(pmm, data, task)?.map(|runs| run_structure(pmm.num_states(), task, &runs)))
 }
 
 /// The result of [`label_phases`]: the labelled PMM and each state's purity.
@@ -564,40 +672,148 @@ mod tests {
         assert!((got - want).abs() < 1e-12, "{got} vs {want}");
     }
 
+    fn labelled(states: &[u32], phases: &[usize]) -> LabelledRun {
+        LabelledRun { states: states.iter().map(|&q| StateId(q)).collect(), phases: phases.to_vec(), success: true }
+    }
+
     #[test]
     fn a_pmm_whose_states_are_the_phases_has_an_isomorphic_skeleton() {
         let task = Task::PegInsert;
-        let phases = task.phases();
         // States 0..4 = approach, descend, search, insert; runs with and without a retry.
-        let run = |ps: &[usize]| LabelledRun {
-            states: ps.iter().map(|&p| StateId(p as u32)).collect(),
-            phases: ps.to_vec(),
-            success: true,
-        };
+        let run = |ps: &[usize]| labelled(&ps.iter().map(|&p| p as u32).collect::<Vec<_>>(), ps);
         let runs = vec![run(&[0, 0, 1, 1, 3, 3]), run(&[0, 1, 2, 2, 1, 3]), run(&[0, 1, 2, 1, 2, 1, 3])];
-        let sk = phase_skeleton(4, phases, &runs);
-        let s = structure(4, &sk, &task.automaton());
-        assert_eq!(s, Structure { states: 4, truth_states: 5, skeleton_states: 5, isomorphic: true });
-        // Without any retry in the runs the search loop is missing: not isomorphic.
-        let sk = phase_skeleton(4, phases, &runs[..1]);
-        assert!(!structure(4, &sk, &task.automaton()).isomorphic);
+        let all = Structure {
+            states: 4,
+            truth_states: 5,
+            skeleton_states: 5,
+            isomorphic: true,
+            quotient_isomorphic: true,
+            quotient_demonstrated: true,
+        };
+        assert_eq!(run_structure(4, task, &runs), all);
+        // Without any retry in the runs the search loop is missing: not isomorphic, but it is
+        // all these runs show.
+        let s = run_structure(4, task, &runs[..1]);
+        assert!(!s.isomorphic && !s.quotient_isomorphic && s.quotient_demonstrated, "{s:?}");
         // A run through a second "descend" state q4 is outvoted: (q0, descend) goes to q1 in
         // three runs and to q4 in one, so q4 is unreachable in the skeleton.
-        let split = LabelledRun {
-            states: [0, 4, 2, 1, 3].iter().map(|&p| StateId(p)).collect(),
-            phases: vec![0, 1, 2, 1, 3],
-            success: true,
-        };
         let mut runs2 = runs.clone();
-        runs2.push(split);
-        let s = structure(5, &phase_skeleton(5, phases, &runs2), &task.automaton());
-        assert_eq!(s, Structure { states: 5, truth_states: 5, skeleton_states: 5, isomorphic: true });
-        // A PMM with one state for everything is not the task's structure.
+        runs2.push(labelled(&[0, 4, 2, 1, 3], &[0, 1, 2, 1, 3]));
+        assert_eq!(run_structure(5, task, &runs2), Structure { states: 5, ..all });
+        // A PMM with one state for everything is not the task's structure: it stands for
+        // `descend` (6 of the 16 steps), the quotient never leaves it.
         let one = runs
             .iter()
             .map(|r| LabelledRun { states: vec![StateId(0); r.states.len()], ..r.clone() })
             .collect::<Vec<_>>();
-        let s = structure(1, &phase_skeleton(1, phases, &one), &task.automaton());
-        assert!(!s.isomorphic && s.skeleton_states < 5, "{s:?}");
+        assert_eq!(state_phases(1, 4, &one), vec![Some(1)]);
+        let s = run_structure(1, task, &one);
+        assert!(!s.isomorphic && s.skeleton_states < 5 && !s.quotient_isomorphic && !s.quotient_demonstrated, "{s:?}");
+    }
+
+    /// Drawer-sequence phases 0..5; every run o o p p l l b b c c (two steps a phase).
+    const LINEAR: [usize; 10] = [0, 0, 1, 1, 2, 2, 3, 3, 4, 4];
+
+    #[test]
+    fn a_phase_split_over_entry_and_body_states_is_the_task_in_the_quotient_only() {
+        // One state per phase, but every phase entered through an entry state of its own
+        // (q0, q2, …: the first step of a phase is a different motion), then its body (q1, q3, …).
+        let states: Vec<u32> = (0..10).collect();
+        let s = run_structure(10, Task::DrawerSequence, &[labelled(&states, &LINEAR)]);
+        // The skeleton needs two steps in every phase: not the truth's language (one is enough
+        // there), and no loop. The quotient reads o o p p … as the phases they stand for.
+        assert!(!s.isomorphic, "{s:?}");
+        assert!(s.quotient_isomorphic && s.quotient_demonstrated, "{s:?}");
+        // With a body that loops (q1 -o-> q1 …) and runs of other lengths, the same.
+        let runs = [
+            labelled(&[0, 1, 1, 2, 3, 4, 5, 6, 7, 8, 9], &[0, 0, 0, 1, 1, 2, 2, 3, 3, 4, 4]),
+            labelled(&states, &LINEAR),
+        ];
+        let s = run_structure(10, Task::DrawerSequence, &runs);
+        assert!(!s.isomorphic && s.quotient_isomorphic, "{s:?}");
+    }
+
+    #[test]
+    fn boundaries_a_step_late_keep_the_quotient_and_a_mixing_state_breaks_it() {
+        // States 0..5 are the phases, but the PMM moves one step after the phase changes (the
+        // first step of every phase still leads to the previous phase's state).
+        let late = labelled(&[0, 0, 0, 1, 1, 2, 2, 3, 3, 4], &LINEAR);
+        let exact = labelled(&[0, 0, 1, 1, 2, 2, 3, 3, 4, 4], &LINEAR);
+        let task = Task::DrawerSequence;
+        let s = run_structure(5, task, &[late.clone(), late]);
+        // The skeleton's (q0, pick) goes to q0 (the late step) as often as to q1: the tie keeps
+        // the run in q0, and the rest of the task is lost.
+        assert!(!s.isomorphic && s.quotient_isomorphic, "{s:?}");
+        assert!(run_structure(5, task, std::slice::from_ref(&exact)).isomorphic);
+        // q0 also serves `place` (phase 2): the quotient goes open-drawer → pick → open-drawer.
+        let mixed = labelled(&[0, 0, 1, 1, 0, 0, 3, 3, 4, 4], &LINEAR);
+        let s = run_structure(5, task, &[mixed, exact]);
+        assert_eq!(state_phases(5, 5, &[labelled(&[0, 0, 1, 1, 0, 0, 3, 3, 4, 4], &LINEAR)])[0], Some(0));
+        assert!(!s.isomorphic && !s.quotient_isomorphic && !s.quotient_demonstrated, "{s:?}");
+    }
+
+    #[test]
+    fn the_skeleton_reads_each_phase_into_the_state_after_its_step() {
+        // A PMM whose states are the phases of drawer-sequence as the extended L* learns them
+        // from phase symbols: q0 is the empty history, q1..q5 "the last step was phase i − 1".
+        let names: Vec<String> = Task::DrawerSequence.phases().iter().map(|s| s.to_string()).collect();
+        let edge = |to: u32| PmmBranch {
+            output: None,
+            to: StateId(to),
+            prob: 1.0,
+            stats: Some(Box::new(EdgeStats {
+                count: 1,
+                action_mean: vec![0.0],
+                action_var: vec![0.0],
+                nis: Vec::new(),
+                provenance: Vec::new(),
+            })),
+        };
+        let k = names.len();
+        let mut branches = vec![Vec::new(); 6 * k];
+        branches[0] = vec![edge(1)];
+        for q in 1..=5usize {
+            branches[q * k + q - 1] = vec![edge(q as u32)];
+            if q < 5 {
+                branches[q * k + q] = vec![edge(q as u32 + 1)];
+            }
+        }
+        let pmm = Pmm::from_parts(
+            Alphabet::new(names.clone()),
+            Alphabet::default(),
+            StateId(0),
+            vec![PmmState::default(); 6],
+            branches,
+        )
+        .unwrap();
+        let steps = LINEAR
+            .iter()
+            .map(|&p| Step {
+                input: Some(names[p].clone()),
+                action: vec![0.0],
+                phase: Some(names[p].clone()),
+                ..Step::default()
+            })
+            .collect();
+        let data = Dataset::from_episodes(vec![Episode { id: "e".into(), steps }], "t.jsonl").unwrap();
+        let runs = data_runs(&pmm, &data, Task::DrawerSequence).unwrap().unwrap();
+        assert_eq!(runs[0].states, [1, 1, 2, 2, 3, 3, 4, 4, 5, 5].map(StateId));
+        let s = data_structure(&pmm, &data, Task::DrawerSequence).unwrap().unwrap();
+        assert_eq!(
+            s,
+            Structure {
+                states: 6,
+                truth_states: 6,
+                skeleton_states: 6,
+                isomorphic: true,
+                quotient_isomorphic: true,
+                quotient_demonstrated: true
+            }
+        );
+        // The states the steps were taken from lag by one (q0 q1 q1 q2 …): that skeleton is not
+        // the truth (it was the reading before; it failed on this PMM).
+        let taken = labelled(&[0, 1, 1, 2, 2, 3, 3, 4, 4, 5], &LINEAR);
+        assert!(!run_structure(6, Task::DrawerSequence, &[taken]).isomorphic);
+        assert_eq!(after_states(&[StateId(0), StateId(1)], StateId(2)), vec![StateId(1), StateId(2)]);
     }
 }

@@ -27,6 +27,8 @@
 //!   against the number of demonstrations.
 //! - [`enap_sweep`] (features `neural` and `robot`): the ENAP against behaviour cloning
 //!   experiment, with ablations, structural metrics and structure recovery.
+//! - [`structure_study`] (features `neural` and `robot`): structure recovery stage by stage
+//!   (oracle, phase symbols, HDBSCAN symbols, EM), to find which stage loses the task's phases.
 
 #[cfg(feature = "neural")]
 pub mod bc;
@@ -54,6 +56,8 @@ pub mod monitor;
 #[cfg(feature = "neural")]
 pub mod nn;
 pub mod sim;
+#[cfg(all(feature = "neural", feature = "robot"))]
+pub mod structure_study;
 #[cfg(feature = "robot")]
 pub mod symbolizer;
 

@@ -11,6 +11,7 @@ pub mod ltl;
 pub mod pmm;
 pub mod pmm_scale;
 pub mod prob;
+pub mod structure;
 
 /// The benchmarks.
 #[derive(Debug, clap::Subcommand)]
@@ -29,6 +30,8 @@ pub enum BenchCommand {
     Enap(enap::Args),
     /// LTL model checking on a large random Mealy machine (default 100,000 states).
     Ltl(ltl::Args),
+    /// Structure recovery stage by stage: oracle, phase symbols, HDBSCAN symbols, EM (no rollouts).
+    Structure(structure::Args),
 }
 
 /// Runs `enap bench ...`.
@@ -41,5 +44,6 @@ pub fn run(cmd: BenchCommand) -> Result<ExitCode, CliError> {
         BenchCommand::Ltl(a) => ltl::run(a),
         BenchCommand::Bc(a) => bc::run(a),
         BenchCommand::Enap(a) => enap::run(a),
+        BenchCommand::Structure(a) => structure::run(a),
     }
 }
