@@ -20,7 +20,7 @@
 //! - **ASD**: the mean L2 distance between the `action_mean` of every pair of distinct edges
 //!   that carry statistics (`None` with fewer than two).
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::automata::ops::{complete_dfa, equivalent, minimize, Completion};
 use crate::automata::{Alphabet, DetMachine, Dfa, DfaBuilder, Pmm, StateId, SymbolIdx};
@@ -28,7 +28,7 @@ use crate::io::dataset::Dataset;
 use crate::robot::PmmController;
 
 /// The six metrics (a metric that cannot be computed is `None`, printed as `null`).
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[allow(non_snake_case)]
 pub struct StructuralMetrics {
     /// Success rate in closed loop.
@@ -317,10 +317,10 @@ pub fn state_phases(num_states: usize, num_phases: usize, runs: &[LabelledRun]) 
 /// truth automaton's form (`start`, one state per phase; reading a phase moves to its state;
 /// the phases where successful runs end accept; every phase visited loops). It is the task
 /// automaton exactly when the PMM's states, read as the phases they stand for, move through the
-/// task's phases in the task's order: splitting a phase over several states (an entry or exit step, sub-motions)
-/// and phase boundaries a step early or late do not change it; a state that mixes phases does,
-/// as soon as the mixture takes the runs through a phase change the task does not have (or
-/// leaves a phase no state stands for).
+/// task's phases in the task's order: splitting a phase over several states (an entry or exit
+/// step, sub-motions) and phase boundaries a step early or late do not change it; a state that
+/// mixes phases does, as soon as the mixture takes the runs through a phase change the task
+/// does not have (or leaves a phase no state stands for).
 pub fn phase_quotient(num_states: usize, phases: &[&str], runs: &[LabelledRun]) -> Dfa<String> {
     let label = state_phases(num_states, phases.len(), runs);
     let words: Vec<(Vec<usize>, bool)> = runs
@@ -360,7 +360,7 @@ pub fn demonstrated_automaton(phases: &[&str], runs: &[LabelledRun]) -> Dfa<Stri
 /// whether the skeleton and the truth have isomorphic minimal DFAs, and the same question for
 /// the phase quotient (against the task automaton and against the phase automaton the runs
 /// show).
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Structure {
     /// States of the learned PMM.
     pub states: usize,
@@ -370,12 +370,15 @@ pub struct Structure {
     pub skeleton_states: usize,
     /// Whether the minimised skeleton is isomorphic to the minimised truth.
     pub isomorphic: bool,
-    /// Whether the phase quotient ([`phase_quotient`]) is isomorphic to the minimised truth.
+    /// Whether the phase quotient ([`phase_quotient`]) is isomorphic to the minimised truth
+    /// (false when read from a file written before it existed).
+    #[serde(default)]
     pub quotient_isomorphic: bool,
     /// Whether the phase quotient is isomorphic to the phase automaton of the same runs
     /// ([`demonstrated_automaton`]): the structure the runs show, whether or not it is all of
     /// the task automaton (demonstrations that never take a phase change cannot teach it).
-    /// False when no run succeeded.
+    /// False when no run succeeded (and when read from a file written before it existed).
+    #[serde(default)]
     pub quotient_demonstrated: bool,
 }
 
