@@ -543,6 +543,13 @@ mod tests {
             let obs = Observation { features: s.features.clone().unwrap(), image: None };
             assert_eq!(trained.act(&obs).unwrap(), loaded.act(&obs).unwrap());
         }
+        // A replay symbolizes as the policy does online: through φ_θ, then the nearest centroid.
+        let symbolized = on.policy.symbolize(data.clone()).unwrap();
+        trained.reset(0);
+        for (s, r) in eps[2].steps.iter().zip(data.episode_range(2)) {
+            trained.act(&Observation { features: s.features.clone().unwrap(), image: None }).unwrap();
+            assert_eq!(trained.base().last_symbol(), symbolized.symbols().unwrap()[r], "step {r}");
+        }
     }
 
     #[test]
