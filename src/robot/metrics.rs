@@ -3,7 +3,7 @@
 //!
 //! Use [`structural_metrics`] with a PMM and the demonstrations it was learned from (symbolized:
 //! each step's input symbol, its features for CSS), and optionally a closed-loop success rate;
-//! use [`phase_skeleton`] / [`structure`] to ask whether the PMM's states are the task's phases.
+//! use [`run_structure`] / [`data_structure`] to ask whether the PMM's states are the task's phases.
 //!
 //! Readings chosen where the paper leaves room (the book's "Tasks and closed-loop evaluation"
 //! chapter states them):

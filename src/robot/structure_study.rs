@@ -266,3 +266,35 @@ pub fn study_table(report: &StudyReport) -> String {
     }
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_oracle_is_the_ceiling_and_phase_symbols_keep_the_phases() {
+        let config = StudyConfig {
+            tasks: vec![Task::DrawerSequence],
+            seeds: vec![3],
+            demos: 6,
+            stages: vec![Stage::Oracle, Stage::Phases],
+            ..StudyConfig::default()
+        };
+        let report = run_structure_study(&config, |_, _, _| {}).unwrap();
+        let [oracle, phases] = &report.runs[..] else { panic!("{report:?}") };
+        // The oracle's states are the phases: every reading recovers the linear task.
+        assert_eq!(oracle.stage, "oracle");
+        let s = &oracle.structure;
+        assert!(s.isomorphic && s.quotient_isomorphic && s.quotient_demonstrated, "{s:?}");
+        assert_eq!((s.states, s.skeleton_states, oracle.ari), (5, 6, None));
+        // From the phases as symbols the extended L* gives each phase entry and exit states: the
+        // quotient is the task, the strict skeleton is not.
+        let s = &phases.structure;
+        assert!(!s.isomorphic && s.quotient_isomorphic && s.quotient_demonstrated, "{s:?}");
+        assert!(s.states > 5 && phases.ari == Some(1.0), "{phases:?}");
+        // Same configuration, same report; the table counts per task and stage.
+        assert_eq!(run_structure_study(&config, |_, _, _| {}).unwrap(), report);
+        let table = study_table(&report);
+        assert!(table.contains("| drawer-sequence | oracle | 1 | 1/1 | 1/1 | 1/1 | 5.0 | 6.0 | 5.0 | – |"), "{table}");
+    }
+}
