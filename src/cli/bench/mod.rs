@@ -12,6 +12,7 @@ pub mod pmm;
 pub mod pmm_scale;
 pub mod prob;
 pub mod structure;
+pub mod sweep;
 
 /// The benchmarks.
 #[derive(Debug, clap::Subcommand)]
