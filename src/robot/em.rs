@@ -188,7 +188,14 @@ impl EmReport {
         );
         for r in &self.rounds {
             let s = r.structure.as_ref().map_or("-".to_string(), |s| {
-                format!("{}{}", s.skeleton_states, if s.isomorphic { " iso" } else { "" })
+                let q = if s.quotient_isomorphic {
+                    " q=task"
+                } else if s.quotient_demonstrated {
+                    " q=demos"
+                } else {
+                    ""
+                };
+                format!("{}{}{q}", s.skeleton_states, if s.isomorphic { " iso" } else { "" })
             });
             out += &format!(
                 "{:>8}  {:>7}  {:>5}  {:>6}  {:>11}  {:>9}  {:>9}  {:>7.4}  {:>8}  {:>8}\n",
@@ -535,6 +542,13 @@ mod tests {
         for s in &eps[1].steps {
             let obs = Observation { features: s.features.clone().unwrap(), image: None };
             assert_eq!(trained.act(&obs).unwrap(), loaded.act(&obs).unwrap());
+        }
+        // A replay symbolizes as the policy does online: through φ_θ, then the nearest centroid.
+        let symbolized = on.policy.symbolize(data.clone()).unwrap();
+        trained.reset(0);
+        for (s, r) in eps[2].steps.iter().zip(data.episode_range(2)) {
+            trained.act(&Observation { features: s.features.clone().unwrap(), image: None }).unwrap();
+            assert_eq!(trained.base().last_symbol(), symbolized.symbols().unwrap()[r], "step {r}");
         }
     }
 
