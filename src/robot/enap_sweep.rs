@@ -432,6 +432,9 @@ pub struct EnapSweepCell {
     pub recovered: Option<usize>,
     /// The same on the rollouts.
     pub recovered_rollouts: Option<usize>,
+    /// Seeds whose phase quotient on the training demonstrations is the demonstrations' own
+    /// phase automaton ([`Structure::quotient_demonstrated`]).
+    pub quotient_recovered: Option<usize>,
     /// Seeds.
     pub seeds: usize,
     /// The metrics' means (variants with a PMM).
@@ -565,8 +568,7 @@ fn run_group(
             };
             let policy = trained.policy;
             let pmm = policy.base().pmm().clone();
-            let symbolized =
-                policy.base().symbolizer().symbolize(subset.clone()).map_err(|e| train_err(e.to_string()))?;
+            let symbolized = policy.symbolize(subset.clone()).map_err(|e| train_err(e.to_string()))?;
             let metrics = structural_metrics(&pmm, &symbolized, None).map_err(|e| train_err(e.to_string()))?;
             let structure = data_structure(&pmm, &symbolized, task).map_err(|e| train_err(e.to_string()))?;
             let mut out = Vec::new();
@@ -638,6 +640,8 @@ fn pool(config: &EnapSweepConfig, task: Task, variant: Variant, fraction: f64, r
         states: if pmm { mean(built.iter().map(|r| r.states.map(|s| s as f64))) } else { None },
         recovered: recovered(|r| &r.structure),
         recovered_rollouts: recovered(|r| &r.structure_rollouts),
+        quotient_recovered: pmm
+            .then(|| mine.iter().filter(|r| r.structure.as_ref().is_some_and(|s| s.quotient_demonstrated)).count()),
         seeds: mine.len(),
         metrics: pmm.then(|| MeanMetrics {
             SR: rate,
@@ -777,11 +781,17 @@ pub fn run_enap_sweep_with(
     })
 }
 
+/// The version of what a run records besides its successes (structure readings, metrics): a
+/// journal's runs from another version are trained again. 2: the phase skeleton reads a step's
+/// phase into the state it leads to, the quotient readings exist, and EM runs are replayed
+/// through their feature encoder.
+const MEASURES: u32 = 2;
+
 /// What a run depends on, as text: the task, share, rollouts, seeds, demonstrations, variant and
 /// every training setting (the configs' `Debug` forms), plus enap's version.
 fn run_key(config: &EnapSweepConfig, task: Task, fraction: f64, training: &Training, variant: Variant) -> String {
     format!(
-        "enap {} | task {} | fraction {fraction} | demos {} | record seed {} | eval seed {} | rollouts {} | variant {} | {training:?}",
+        "enap {} | measures {MEASURES} | task {} | fraction {fraction} | demos {} | record seed {} | eval seed {} | rollouts {} | variant {} | {training:?}",
         env!("CARGO_PKG_VERSION"),
         task.name(),
         config.demos,
@@ -949,8 +959,8 @@ pub fn markdown_table(report: &EnapSweepReport) -> String {
         variants.iter().copied().filter(|v| v.parse::<Variant>().is_ok_and(|v| v.has_pmm())).collect();
     if !pmm_variants.is_empty() {
         out.push_str(
-            "\n| task | demos | variant | PMM states | isomorphic (demos) | isomorphic (rollouts) | SR | SRN | APF | LVR | CSS | ASD |\n\
-             |---|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
+            "\n| task | demos | variant | PMM states | isomorphic (demos) | isomorphic (rollouts) | quotient = demonstrated | SR | SRN | APF | LVR | CSS | ASD |\n\
+             |---|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n",
         );
         for &(task, fraction, demos) in &keys {
             for v in &pmm_variants {
@@ -958,11 +968,12 @@ pub fn markdown_table(report: &EnapSweepReport) -> String {
                 let m = c.metrics.as_ref();
                 let frac = |n: Option<usize>| n.map_or("–".into(), |n| format!("{n}/{}", c.seeds));
                 out.push_str(&format!(
-                    "| {task} | {demos} | {} | {} | {} | {} | {:.3} | {} | {} | {} | {} | {} |\n",
+                    "| {task} | {demos} | {} | {} | {} | {} | {} | {:.3} | {} | {} | {} | {} | {} |\n",
                     label_of(v),
                     opt(c.states, 1),
                     frac(c.recovered),
                     frac(c.recovered_rollouts),
+                    frac(c.quotient_recovered),
                     c.rate,
                     opt(m.and_then(|m| m.SRN), 4),
                     opt(m.and_then(|m| m.APF), 4),
@@ -1004,14 +1015,14 @@ pub fn markdown_table(report: &EnapSweepReport) -> String {
 pub fn to_csv(report: &EnapSweepReport) -> String {
     let mut out = String::from(
         "task,variant,fraction,demos,seeds,successes,rollouts,rate,lo,hi,failed,parameters,states,\
-         recovered,recovered_rollouts,SRN,APF,LVR,CSS,ASD\n",
+         recovered,recovered_rollouts,quotient_recovered,SRN,APF,LVR,CSS,ASD\n",
     );
     let o = |x: Option<f64>| x.map_or(String::new(), |v| format!("{v:.6}"));
     let n = |x: Option<usize>| x.map_or(String::new(), |v| v.to_string());
     for c in &report.cells {
         let m = c.metrics.as_ref();
         out.push_str(&format!(
-            "{},{},{},{},{},{},{},{:.6},{:.6},{:.6},{},{:.1},{},{},{},{},{},{},{},{}\n",
+            "{},{},{},{},{},{},{},{:.6},{:.6},{:.6},{},{:.1},{},{},{},{},{},{},{},{},{}\n",
             c.task,
             c.variant,
             c.fraction,
@@ -1027,6 +1038,7 @@ pub fn to_csv(report: &EnapSweepReport) -> String {
             o(c.states),
             n(c.recovered),
             n(c.recovered_rollouts),
+            n(c.quotient_recovered),
             o(m.and_then(|m| m.SRN)),
             o(m.and_then(|m| m.APF)),
             o(m.and_then(|m| m.LVR)),
