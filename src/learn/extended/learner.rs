@@ -120,64 +120,60 @@ impl Hypothesis {
         // allocated once at its size (grown by doubling, the lists held up to twice their rows:
         // 4 MB more at a million steps, at the peak of the run).
         let mut count: Vec<usize> = Vec::new();
-        for ep in data.episodes() {
-            let rows = ep.rows();
-            for r in rows.clone() {
-                let prev = [if r == rows.start { 0 } else { row_node[r - 1] }];
-                let from_nodes: &[u32] = match &sources {
-                    Some(s) => s.of(r),
-                    None => &prev,
-                };
-                for &from in from_nodes {
-                    let i = *slot.entry((from, symbols[r].0, row_node[r])).or_insert_with(|| {
-                        count.push(0);
-                        count.len() - 1
-                    });
-                    count[i] += 1;
-                }
-            }
-        }
-        for ep in data.episodes() {
-            let rows = ep.rows();
-            for r in rows.clone() {
-                let prev = [if r == rows.start { 0 } else { row_node[r - 1] }];
-                let from_nodes: &[u32] = match &sources {
-                    Some(s) => s.of(r),
-                    None => &prev,
-                };
-                for &from in from_nodes {
-                    let i = slot[&(from, symbols[r].0, row_node[r])];
-                    // Edges are numbered in the order the count met them, which is this order.
-                    if i == acc.len() {
-                        acc.push((
-                            HypothesisEdge {
-                                from,
-                                input: symbols[r],
-                                to: row_node[r],
-                                rows: Vec::with_capacity(count[i]),
-                                mean: vec![0.0; d],
-                                var: vec![0.0; d],
-                                nis: Vec::new(),
-                            },
-                            vec![0.0; d],
-                        ));
-                        nis.push(BTreeSet::new());
-                    }
-                    let (e, m2) = &mut acc[i];
-                    e.rows.push(r as u32);
-                    // Welford: numerically stable, and sequential in row order, hence deterministic.
-                    let k = e.rows.len() as f64;
-                    for (j, &a) in data.action(r).iter().enumerate() {
-                        let delta = a - e.mean[j];
-                        e.mean[j] += delta / k;
-                        m2[j] += delta * (a - e.mean[j]);
-                    }
-                    if r + 1 < rows.end {
-                        nis[i].insert(symbols[r + 1].0);
+        // Every step an edge is built from, in row order: (source node, row, end of its episode).
+        let each_edge_step = |visit: &mut dyn FnMut(u32, usize, usize)| {
+            for ep in data.episodes() {
+                let rows = ep.rows();
+                for r in rows.clone() {
+                    let prev = [if r == rows.start { 0 } else { row_node[r - 1] }];
+                    let from_nodes: &[u32] = match &sources {
+                        Some(s) => s.of(r),
+                        None => &prev,
+                    };
+                    for &from in from_nodes {
+                        visit(from, r, rows.end);
                     }
                 }
             }
-        }
+        };
+        each_edge_step(&mut |from, r, _| {
+            let i = *slot.entry((from, symbols[r].0, row_node[r])).or_insert_with(|| {
+                count.push(0);
+                count.len() - 1
+            });
+            count[i] += 1;
+        });
+        each_edge_step(&mut |from, r, end| {
+            let i = slot[&(from, symbols[r].0, row_node[r])];
+            // Edges are numbered in the order the count met them, which is this order.
+            if i == acc.len() {
+                acc.push((
+                    HypothesisEdge {
+                        from,
+                        input: symbols[r],
+                        to: row_node[r],
+                        rows: Vec::with_capacity(count[i]),
+                        mean: vec![0.0; d],
+                        var: vec![0.0; d],
+                        nis: Vec::new(),
+                    },
+                    vec![0.0; d],
+                ));
+                nis.push(BTreeSet::new());
+            }
+            let (e, m2) = &mut acc[i];
+            e.rows.push(r as u32);
+            // Welford: numerically stable, and sequential in row order, hence deterministic.
+            let k = e.rows.len() as f64;
+            for (j, &a) in data.action(r).iter().enumerate() {
+                let delta = a - e.mean[j];
+                e.mean[j] += delta / k;
+                m2[j] += delta * (a - e.mean[j]);
+            }
+            if r + 1 < end {
+                nis[i].insert(symbols[r + 1].0);
+            }
+        });
         let mut edges: Vec<HypothesisEdge> = acc
             .into_iter()
             .zip(nis)
