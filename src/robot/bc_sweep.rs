@@ -16,13 +16,29 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use serde::Serialize;
 
+use crate::io::dataset::Dataset;
 use crate::robot::bc::{train_bc, BcArch, BcConfig, BcError};
 use crate::robot::eval::{evaluate_task, record, wilson, EvalError};
 use crate::robot::sim::Task;
 
-/// Mixed into a run's seed to draw its subset of demonstrations (also by
-/// [`crate::robot::enap_sweep`], so both experiments train on the same subsets).
-pub(crate) const SUBSET_SALT: u64 = 0x00DA_7A5E;
+/// Mixed into a run's seed to draw its subset of demonstrations.
+const SUBSET_SALT: u64 = 0x00DA_7A5E;
+
+/// Demonstrations a share of `demos` trains on: `round(fraction · demos)`, at least 1.
+pub(crate) fn demos_at(demos: usize, fraction: f64) -> usize {
+    ((fraction * demos as f64).round() as usize).clamp(1, demos.max(1))
+}
+
+/// The demonstrations seed `seed` trains on at `fraction` of `data`'s `demos` episodes, in
+/// recorded order. [`crate::robot::enap_sweep`] draws through it too, so both experiments
+/// train on the same subsets.
+pub(crate) fn training_subset(data: &Dataset, demos: usize, fraction: f64, seed: u64) -> Dataset {
+    let mut order: Vec<usize> = (0..data.num_episodes()).collect();
+    order.shuffle(&mut ChaCha8Rng::seed_from_u64(seed ^ SUBSET_SALT));
+    let mut subset = order[..demos_at(demos, fraction)].to_vec();
+    subset.sort_unstable();
+    data.select(&subset)
+}
 
 /// What to run.
 #[derive(Clone, Debug, PartialEq)]
@@ -84,7 +100,7 @@ impl SweepConfig {
 
     /// Demonstrations a fraction trains on: `round(fraction · demos)`, at least 1.
     pub fn demos_at(&self, fraction: f64) -> usize {
-        ((fraction * self.demos as f64).round() as usize).clamp(1, self.demos.max(1))
+        demos_at(self.demos, fraction)
     }
 
     fn validate(&self) -> Result<(), BcError> {
@@ -239,11 +255,8 @@ pub fn run_sweep(
         .map(|&(ti, arch, fraction, seed)| {
             let (task, (data, _)) = &recorded[ti];
             let k = config.demos_at(fraction);
-            let mut order: Vec<usize> = (0..data.num_episodes()).collect();
-            order.shuffle(&mut ChaCha8Rng::seed_from_u64(seed ^ SUBSET_SALT));
-            let mut subset = order[..k].to_vec();
-            subset.sort_unstable();
-            let trained = train_bc(&data.select(&subset), &config.bc_config(arch, seed), |_| {})?;
+            let subset = training_subset(data, config.demos, fraction, seed);
+            let trained = train_bc(&subset, &config.bc_config(arch, seed), |_| {})?;
             let mut policy = trained.policy;
             let report = evaluate_task(*task, &mut policy, config.rollouts, config.eval_seed, |_| {})
                 .map_err(|error| SweepError::Eval { task: task.name().into(), error })?;

@@ -41,16 +41,13 @@
 use std::fmt;
 use std::str::FromStr;
 
-use rand::seq::SliceRandom;
-use rand::SeedableRng;
-use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::automata::DetMachine as _;
 use crate::learn::extended::{EncoderSpec, RnnSource};
 use crate::robot::bc::{train_bc, BcArch, BcConfig};
-use crate::robot::bc_sweep::{distinct, ExpertRecord, SUBSET_SALT};
+use crate::robot::bc_sweep::{distinct, training_subset, ExpertRecord};
 use crate::robot::em::EmConfig;
 use crate::robot::enap::{train_enap, EnapConfig, EnapError, EnapPolicy, ResidualLoss};
 use crate::robot::eval::{evaluate_pmm, evaluate_task, evaluate_tracked, record, wilson, EvalError};
@@ -260,7 +257,7 @@ enum Training {
 impl EnapSweepConfig {
     /// Demonstrations a share trains on: `round(fraction · demos)`, at least 1.
     pub fn demos_at(&self, fraction: f64) -> usize {
-        ((fraction * self.demos as f64).round() as usize).clamp(1, self.demos.max(1))
+        crate::robot::bc_sweep::demos_at(self.demos, fraction)
     }
 
     /// The parameter matching of `task` (BC's default widths when not matching).
@@ -511,11 +508,7 @@ fn run_group(
     variants: &[Variant],
 ) -> Result<Vec<EnapSweepRun>, EnapSweepError> {
     let k = config.demos_at(fraction);
-    let mut order: Vec<usize> = (0..data.num_episodes()).collect();
-    order.shuffle(&mut ChaCha8Rng::seed_from_u64(seed ^ SUBSET_SALT));
-    let mut subset = order[..k].to_vec();
-    subset.sort_unstable();
-    let subset = data.select(&subset);
+    let subset = training_subset(data, config.demos, fraction, seed);
     let eval_err = |error| EnapSweepError::Eval { task: task.name().into(), error };
     let train_err = |error: String| EnapSweepError::Train { task: task.name().into(), error };
     let blank = |v: Variant| EnapSweepRun {
