@@ -206,6 +206,13 @@ pub(crate) fn refuse_clobber(
     Ok(())
 }
 
+/// Writes one of a command's report files (`what` names it in the error) atomically; a write
+/// that fails is a failure (exit 3).
+pub(crate) fn write_report(path: &std::path::Path, text: impl AsRef<[u8]>, what: &str) -> Result<(), CliError> {
+    crate::io::write_atomic(path, text)
+        .map_err(|e| CliError::failure(format!("{}: cannot write the {what}: {e}", path.display())))
+}
+
 /// Writes `model` to `path` in the format its extension names. An extension enap does not know
 /// is bad input (exit 2); a write that fails is a failure (exit 3).
 pub(crate) fn write_model(model: &crate::io::AnyModel, path: &std::path::Path) -> Result<(), CliError> {

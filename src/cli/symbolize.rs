@@ -65,8 +65,7 @@ impl SymbolizerArgs {
     /// Writes the fitted symbolizer where `--save-symbolizer` says, if it says.
     pub fn save(&self, fit: &Symbolization) -> Result<(), CliError> {
         match &self.save_symbolizer {
-            Some(p) => crate::io::write_atomic(p, fit.symbolizer.to_json_string())
-                .map_err(|e| CliError::failure(format!("{}: cannot write the symbolizer: {e}", p.display()))),
+            Some(p) => crate::cli::write_report(p, fit.symbolizer.to_json_string(), "symbolizer"),
             None => Ok(()),
         }
     }

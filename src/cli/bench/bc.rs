@@ -3,8 +3,9 @@
 
 use std::process::ExitCode;
 
-use crate::cli::bench::sweep::{write_report, SweepArgs};
+use crate::cli::bench::sweep::SweepArgs;
 use crate::cli::progress::Progress;
+use crate::cli::write_report;
 use crate::cli::CliError;
 use crate::robot::bc::BcArch;
 use crate::robot::bc_sweep::{markdown_table, run_sweep, svg_plot, to_json, SweepConfig};
@@ -82,10 +83,10 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     .map_err(CliError::bad_input)?;
     bar.finish();
     if let Some(p) = &args.sweep.json {
-        write_report(p, &to_json(&report), "report")?;
+        write_report(p, to_json(&report), "report")?;
     }
     if let Some(p) = &args.sweep.svg {
-        write_report(p, &svg_plot(&report), "plot")?;
+        write_report(p, svg_plot(&report), "plot")?;
     }
     out!("{}", markdown_table(&report));
     Ok(ExitCode::SUCCESS)

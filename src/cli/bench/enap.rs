@@ -5,8 +5,9 @@
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use crate::cli::bench::sweep::{write_report, SweepArgs};
+use crate::cli::bench::sweep::SweepArgs;
 use crate::cli::progress::Progress;
+use crate::cli::write_report;
 use crate::cli::CliError;
 use crate::learn::extended::EncoderSpec;
 use crate::robot::em::EmConfig;
@@ -133,13 +134,13 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     bar.finish();
     let table = markdown_table(&report);
     if let Some(p) = &args.csv {
-        write_report(p, &to_csv(&report), "table")?;
+        write_report(p, to_csv(&report), "table")?;
     }
     if let Some(p) = &args.sweep.json {
-        write_report(p, &to_json(&report), "report")?;
+        write_report(p, to_json(&report), "report")?;
     }
     if let Some(p) = &args.sweep.svg {
-        write_report(p, &svg_plot(&report), "plot")?;
+        write_report(p, svg_plot(&report), "plot")?;
     }
     if let Some(p) = &args.markdown {
         write_report(p, &table, "tables")?;

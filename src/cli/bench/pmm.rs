@@ -112,8 +112,7 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     let rows = run_bench(&sweep, &|| bar.inc(1));
     bar.finish();
     if let Some(path) = &args.csv {
-        crate::io::write_atomic(path, csv(&rows, args.timing))
-            .map_err(|e| CliError::failure(format!("{}: cannot write the CSV: {e}", path.display())))?;
+        crate::cli::write_report(path, csv(&rows, args.timing), "CSV")?;
     }
     out!("{}", markdown(&rows, args.timing));
     Ok(ExitCode::SUCCESS)

@@ -122,8 +122,7 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     bar.finish();
     if let Some(p) = &args.json {
         let text = serde_json::to_string_pretty(&report).expect("serialisable") + "\n";
-        crate::io::write_atomic(p, text)
-            .map_err(|e| CliError::failure(format!("{}: cannot write the report: {e}", p.display())))?;
+        crate::cli::write_report(p, text, "report")?;
     }
     out!("{}", study_table(&report));
     Ok(ExitCode::SUCCESS)

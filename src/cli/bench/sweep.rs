@@ -1,8 +1,8 @@
 //! The arguments `enap bench bc` and `enap bench enap` share: which tasks, how many
 //! demonstrations and rollouts, the recording and evaluation seeds, the epoch cap, and the
-//! report files both write.
+//! report files both write (through `cli::write_report`).
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use crate::cli::sim::task_arg;
 use crate::cli::CliError;
@@ -52,10 +52,4 @@ impl SweepArgs {
             self.tasks.iter().map(|t| task_arg(t)).collect()
         }
     }
-}
-
-/// Writes one of an experiment's report files atomically; `what` names it in the error.
-pub fn write_report(path: &Path, text: &str, what: &str) -> Result<(), CliError> {
-    crate::io::write_atomic(path, text)
-        .map_err(|e| CliError::failure(format!("{}: cannot write the {what}: {e}", path.display())))
 }

@@ -137,8 +137,7 @@ pub fn run(args: Args) -> Result<ExitCode, CliError> {
     );
     if let Some(path) = &args.stats {
         let text = serde_json::to_string_pretty(&stats).expect("statistics serialise");
-        crate::io::write_atomic(path, text + "\n")
-            .map_err(|e| CliError::failure(format!("{}: cannot write the statistics: {e}", path.display())))?;
+        crate::cli::write_report(path, text + "\n", "statistics")?;
     }
     match &args.out {
         Some(path) => crate::cli::write_model(&learned, path)?,
